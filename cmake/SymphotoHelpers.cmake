@@ -1,0 +1,46 @@
+# Helper functions that apply the same warnings, include root and naming everywhere.
+
+# Warnings for every first-party target.
+function(sp_apply_warnings target)
+  target_compile_options(${target} PRIVATE
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+      -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference
+      -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+endfunction()
+
+# sp_add_library(NAME SOURCES ... [DEPS ...]): a static library rooted at the repository root,
+# so that includes read "core/engine/engine.h".
+function(sp_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+  sp_apply_warnings(${name})
+endfunction()
+
+# sp_add_executable(NAME SOURCES ... [DEPS ...])
+function(sp_add_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  sp_apply_warnings(${name})
+endfunction()
+
+# sp_add_test(MODULE NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s]): a Qt Test executable
+# registered with CTest as MODULE/NAME, so that `ctest -R core/` runs one layer.
+function(sp_add_test module name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  set(target test_${module}_${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE Qt6::Test ${ARG_DEPS})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  set_target_properties(${target} PROPERTIES AUTOMOC ON)
+  sp_apply_warnings(${target})
+  add_test(NAME ${module}/${name} COMMAND ${target})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set_tests_properties(${module}/${name} PROPERTIES
+    LABELS "${module};${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;SP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SP_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()

@@ -1,0 +1,377 @@
+#include "core/engine/acquisition.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include "core/engine/scheduler.h"
+#include "core/eval/relit_error.h"
+
+namespace sp::core {
+
+void AcquisitionOptions::Check() const {
+  test.Check();
+  if (!(empty_significance >= 0) || !std::isfinite(empty_significance))
+    throw std::invalid_argument("empty significance must be a finite value >= 0");
+  if (!(precision_floor >= 0) || !(precision_floor < 1))
+    throw std::invalid_argument("precision floor must be in [0, 1)");
+  if (max_levels < -1) throw std::invalid_argument("max_levels must be -1 (no limit) or >= 0");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double>(to - from).count();
+}
+
+// The measured sums of an unresolved node: c = T[a,b] 1 over a, r = T[b,a] 1 over b, with their
+// noise variances, and s (their common total) per channel, set to 0 in every channel where it
+// is not significantly positive, so that no estimate ever divides by noise.
+struct Estimate {
+  Image c, var_c;
+  Image r, var_r;
+  Eigen::RowVectorXd s;
+};
+
+// One observation: the residual image over region y while block x was lit.
+struct Observation {
+  Image value;
+  Image variance;
+};
+
+uint64_t Key(BlockId lit, BlockId region) {
+  return (uint64_t(uint32_t(lit)) << 32) | uint32_t(region);
+}
+
+class Engine {
+ public:
+  Engine(Measurement& m, const AcquisitionOptions& o, const AcquisitionCallbacks& cb)
+      : m_(m), o_(o), cb_(cb) {}
+
+  AcquisitionResult Run();
+
+ private:
+  Capture CaptureChecked(const Pattern& pattern, int level);
+  bool StopRequested() const { return cb_.should_stop && cb_.should_stop(); }
+  void Level0(LevelStats& st);
+  bool RunLevel(int level, LevelStats& st);
+  void Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st);
+  void Finish(LevelStats& st, Clock::time_point start);
+
+  Measurement& m_;
+  const AcquisitionOptions& o_;
+  const AcquisitionCallbacks& cb_;
+  std::shared_ptr<HierarchicalTensor> t_;
+  std::vector<std::pair<int32_t, Estimate>> pending_, next_;
+  double floor_var_ = 0;
+  bool have_ref_ = false;
+  RelitReference ref_;
+  double capture_wall_s_ = 0;  // wall time inside the measurement during the current level
+  double eval_wall_s_ = 0;
+  int64_t patterns_ = 0;
+  AcquisitionResult result_;
+};
+
+Capture Engine::CaptureChecked(const Pattern& pattern, int level) {
+  const auto t0 = Clock::now();
+  Capture cap = m_.Acquire(pattern);
+  capture_wall_s_ += Seconds(t0, Clock::now());
+  const int64_t n = int64_t(m_.width()) * m_.height();
+  const std::string where = "capture " + std::to_string(patterns_ + 1) + " (level " +
+                            std::to_string(level) + ")";
+  if (cap.value.rows() != n || cap.value.cols() != m_.channels() ||
+      cap.variance.rows() != n || cap.variance.cols() != m_.channels()) {
+    throw MeasurementError(where + ": the image has the wrong size");
+  }
+  int64_t row = 0;
+  int ch = 0;
+  if (!AllFinite(cap.value, &row, &ch)) {
+    throw MeasurementError(where + ": non-finite value at pixel (" + std::to_string(row % m_.width()) +
+                           ", " + std::to_string(row / m_.width()) + "), channel " + std::to_string(ch) +
+                           "; the capture was rejected and nothing entered the tensor");
+  }
+  if (!AllFinite(cap.variance, &row, &ch) || (cap.variance.array() < 0).any()) {
+    throw MeasurementError(where + ": the noise variance is negative or non-finite");
+  }
+  ++patterns_;
+  return cap;
+}
+
+void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
+  const Node n = t_->node(node);
+  const Block& a = t_->tree().block(n.a);
+  const Block& b = t_->tree().block(n.b);
+  const int C = t_->channels();
+  // The total per channel and its noise; on a diagonal node c and r are one measurement.
+  e.s.resize(C);
+  bool any = false;
+  for (int k = 0; k < C; ++k) {
+    const double sc = e.c.col(k).sum(), sr = e.r.col(k).sum();
+    const double s = diagonal ? sc : 0.5 * (sc + sr);
+    const double var =
+        diagonal ? e.var_c.col(k).sum() : 0.25 * (e.var_c.col(k).sum() + e.var_r.col(k).sum());
+    const bool significant = s > 0 && s > o_.empty_significance * std::sqrt(var);
+    e.s[k] = significant ? s : 0.0;
+    any = any || significant;
+  }
+  if (!any) {
+    t_->SetEmpty(node);
+    ++st.empty;
+    return;
+  }
+  const Eigen::RowVectorXd keep = (e.s.array() > 0).cast<double>().matrix();
+  if (a.is_pixel() && b.is_pixel()) {
+    const Eigen::RowVectorXd v = diagonal ? e.c.row(0) : Eigen::RowVectorXd(0.5 * (e.c.row(0) + e.r.row(0)));
+    t_->SetPixel(node, v.cwiseProduct(keep));
+    ++st.pixel;
+    return;
+  }
+  if (o_.method == AcquisitionMethod::kSymmetric && (a.is_pixel() || b.is_pixel())) {
+    // One ray wide: T[a,b] is a single row (or column), exactly rank 1. By symmetry the image
+    // taken while lighting the one-ray side is that row; no division is needed.
+    Image u, v;
+    if (a.is_pixel()) {
+      u = keep;
+      v = e.r * keep.asDiagonal();
+    } else {
+      u = e.c * keep.asDiagonal();
+      v = keep;
+    }
+    t_->SetRank1(node, u, v, NodeKind::kRank1);
+    ++st.rank1;
+    return;
+  }
+  // Unresolved: the estimate c r^T / s, split evenly as u = c / sqrt(s), v = r / sqrt(s).
+  Eigen::RowVectorXd inv = Eigen::RowVectorXd::Zero(C);
+  for (int k = 0; k < C; ++k)
+    if (e.s[k] > 0) inv[k] = 1.0 / std::sqrt(e.s[k]);
+  t_->SetRank1(node, e.c * inv.asDiagonal(), (diagonal ? e.c : e.r) * inv.asDiagonal(),
+               NodeKind::kUnresolved);
+  ++st.unresolved;
+  next_.emplace_back(node, std::move(e));
+}
+
+void Engine::Level0(LevelStats& st) {
+  const int64_t n = int64_t(m_.width()) * m_.height();
+  Capture f = CaptureChecked(Pattern::Full(Image::Ones(n, 1)), 0);
+  st.patterns = 1;
+  st.capture_s += f.simulated_s;
+  const double fmax = f.value.cwiseAbs().maxCoeff();
+  floor_var_ = (o_.precision_floor * fmax) * (o_.precision_floor * fmax);
+  // By symmetry the floodlit image is both the column sums and the row sums of T.
+  Estimate e;
+  e.c = f.value;
+  e.var_c = f.variance.array() + floor_var_;
+  e.r = e.c;
+  e.var_r = e.var_c;
+  Settle(0, std::move(e), true, st);
+  pending_.swap(next_);
+  next_.clear();
+}
+
+bool Engine::RunLevel(int level, LevelStats& st) {
+  const BlockTree& tree = t_->tree();
+  const int W = m_.width(), H = m_.height();
+
+  // 1. The blocks to light and the regions to observe for each.
+  std::unordered_map<BlockId, int32_t> index_of;
+  std::vector<BlockId> lit;
+  std::vector<std::vector<BlockId>> regions;
+  auto lit_index = [&](BlockId x) {
+    auto [it, inserted] = index_of.emplace(x, int32_t(lit.size()));
+    if (inserted) {
+      lit.push_back(x);
+      regions.emplace_back();
+    }
+    return it->second;
+  };
+  auto need = [&](int32_t v, BlockId region) {
+    auto& r = regions[size_t(v)];
+    for (BlockId y : r)
+      if (y == region) return;
+    r.push_back(region);
+  };
+  std::vector<std::pair<int32_t, int32_t>> unknown;
+  for (const auto& [node, est] : pending_) {
+    const Node& n = t_->node(node);
+    const auto ca = tree.children(n.a), cb = tree.children(n.b);
+    for (BlockId bj : cb) need(lit_index(bj), n.a);
+    if (!n.diagonal())
+      for (BlockId ai : ca) need(lit_index(ai), n.b);
+    // 2. Every child pair (a_i, b_j) has unknown transport: an edge of G.
+    for (BlockId ai : ca)
+      for (BlockId bj : cb) unknown.emplace_back(lit_index(ai), lit_index(bj));
+  }
+  st.lit_blocks = int64_t(lit.size());
+
+  // 3. Colour G^2: each colour is one pattern.
+  const Schedule schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
+  st.conflict_edges = schedule.conflict_edges;
+  st.square_edges = schedule.square_edges;
+  if (cb_.on_plan) {
+    LevelPlan plan;
+    plan.level = level;
+    for (const auto& [node, est] : pending_)
+      plan.unresolved.emplace_back(tree.block(t_->node(node).a), tree.block(t_->node(node).b));
+    for (const auto& pat : schedule.patterns) {
+      plan.patterns.emplace_back();
+      for (int32_t v : pat) plan.patterns.back().push_back(tree.block(lit[size_t(v)]));
+    }
+    cb_.on_plan(plan);
+  }
+
+  // 4. Capture each pattern and subtract the known transport of the other lit blocks.
+  std::unordered_map<uint64_t, Observation> obs;
+  std::vector<uint8_t> mask(size_t(int64_t(W) * H));
+  const int64_t level_patterns = int64_t(schedule.patterns.size());
+  for (int64_t k = 0; k < level_patterns; ++k) {
+    if (StopRequested()) return false;
+    const auto& members = schedule.patterns[size_t(k)];
+    std::vector<Block> blocks;
+    for (int32_t v : members) blocks.push_back(tree.block(lit[size_t(v)]));
+    const Pattern pattern = Pattern::Blocks(blocks);
+    const Capture cap = CaptureChecked(pattern, level);
+    st.capture_s += cap.simulated_s;
+    ++st.patterns;
+
+    std::fill(mask.begin(), mask.end(), 0);
+    for (int32_t v : members)
+      for (BlockId y : regions[size_t(v)]) {
+        const Block& yb = tree.block(y);
+        for (int yy = 0; yy < yb.h; ++yy)
+          std::fill_n(mask.begin() + (int64_t(yb.y + yy) * W + yb.x), yb.w, uint8_t(1));
+      }
+    Image known = Image::Zero(int64_t(W) * H, t_->channels());
+    t_->RenderInto(pattern.Rasterize(W, H), Coverage(mask.data(), W, H), false, known);
+    for (int32_t v : members)
+      for (BlockId y : regions[size_t(v)]) {
+        const Block& yb = tree.block(y);
+        Observation o;
+        o.value = CropToBlock(cap.value, W, yb) - CropToBlock(known, W, yb);
+        o.variance = CropToBlock(cap.variance, W, yb).array() + floor_var_;
+        obs.emplace(Key(lit[size_t(v)], y), std::move(o));
+      }
+    if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
+  }
+
+  // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
+  const bool symmetric = o_.method == AcquisitionMethod::kSymmetric;
+  for (auto& [node, est] : pending_) {
+    ++st.tested;
+    const Node n = t_->node(node);  // a copy: Subdivide() grows the node array
+    const Block a = tree.block(n.a), b = tree.block(n.b);
+    const auto ca = tree.children(n.a), cb = tree.children(n.b);
+    const Eigen::RowVectorXd inv_s =
+        (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+    bool accept = false;
+    if (symmetric) {
+      Rank1Evidence ev;
+      // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
+      for (BlockId bj : cb) {
+        const Observation& o = obs.at(Key(bj, n.a));
+        const Eigen::RowVectorXd frac =
+            SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)).cwiseProduct(inv_s);
+        ev.Add(o.value, est.c * frac.asDiagonal(),
+               o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal());
+      }
+      if (!n.diagonal()) {
+        for (BlockId ai : ca) {
+          const Observation& o = obs.at(Key(ai, n.b));
+          const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ai)).cwiseProduct(inv_s);
+          ev.Add(o.value, est.r * frac.asDiagonal(),
+                 o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal());
+        }
+      }
+      accept = Rank1Accepts(ev, o_.test);
+    }
+    if (accept) {
+      t_->Resolve(node);
+      ++st.rank1;
+      continue;
+    }
+    std::vector<std::pair<BlockId, BlockId>> pairs;
+    for (size_t i = 0; i < ca.size(); ++i)
+      for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j) pairs.emplace_back(ca[i], cb[j]);
+    const int32_t first = t_->Subdivide(node, pairs);
+    ++st.subdivided;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const auto [ai, bj] = pairs[k];
+      // c = T[a_i, b_j] 1: lit b_j, seen over a. r = T[b_j, a_i] 1: lit a_i, seen over b.
+      const Observation& oc = obs.at(Key(bj, n.a));
+      const Observation& orr = obs.at(Key(ai, n.b));
+      Estimate e;
+      e.c = CropSubBlock(oc.value, a, tree.block(ai));
+      e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
+      e.r = CropSubBlock(orr.value, b, tree.block(bj));
+      e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
+      Settle(first + int32_t(k), std::move(e), ai == bj, st);
+    }
+  }
+  pending_.swap(next_);
+  next_.clear();
+  return true;
+}
+
+void Engine::Finish(LevelStats& st, Clock::time_point start) {
+  const auto t0 = Clock::now();
+  if (have_ref_) st.relit_error = RelitError(*t_, ref_);
+  eval_wall_s_ = Seconds(t0, Clock::now());
+  st.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall_s_ - eval_wall_s_);
+  st.storage_bytes = t_->storage_bytes();
+  result_.levels.push_back(st);
+  result_.engine_s += st.engine_s;
+  result_.capture_s += st.capture_s;
+  if (cb_.on_level) cb_.on_level(st);
+}
+
+AcquisitionResult Engine::Run() {
+  o_.Check();
+  if (m_.channels() != 1 && m_.channels() != 3)
+    throw std::invalid_argument("the measurement must have 1 or 3 channels");
+  t_ = std::make_shared<HierarchicalTensor>(m_.width(), m_.height(), m_.channels());
+  have_ref_ = o_.evaluate_error && m_.has_ground_truth();
+  if (have_ref_) ref_ = RelitReference::From(m_);
+  result_.brute_force_patterns = t_->rays();
+
+  bool complete = true;
+  for (int level = 0; !(level > 0 && pending_.empty()); ++level) {
+    if (o_.max_levels >= 0 && level > o_.max_levels) {
+      complete = pending_.empty();
+      break;
+    }
+    if (StopRequested()) {
+      complete = false;
+      break;
+    }
+    const auto start = Clock::now();
+    capture_wall_s_ = 0;
+    LevelStats st;
+    st.level = level;
+    if (level == 0) {
+      Level0(st);
+    } else if (!RunLevel(level, st)) {
+      complete = false;
+      break;
+    }
+    Finish(st, start);
+  }
+  result_.tensor = t_;
+  result_.complete = complete && pending_.empty();
+  result_.patterns = patterns_;  // every image taken, including those of an abandoned level
+  result_.storage_bytes = t_->storage_bytes();
+  result_.relit_error = result_.levels.empty() ? -1 : result_.levels.back().relit_error;
+  return result_;
+}
+
+}  // namespace
+
+AcquisitionResult Acquire(Measurement& measurement, const AcquisitionOptions& options,
+                          const AcquisitionCallbacks& callbacks) {
+  Engine engine(measurement, options, callbacks);
+  return engine.Run();
+}
+
+}  // namespace sp::core

@@ -1,0 +1,108 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/engine/measurement.h"
+#include "core/engine/rank1_test.h"
+#include "core/tensor/hierarchical_tensor.h"
+
+namespace sp::core {
+
+// Which acquisition strategy drives the hierarchy.
+enum class AcquisitionMethod {
+  kSymmetric,  // the paper: rank-1 and empty leaves
+  kDual,       // dual photography as framed in the paper's section 6.1: empty leaves only
+};
+
+// Options of a hierarchical acquisition.
+struct AcquisitionOptions {
+  AcquisitionMethod method = AcquisitionMethod::kSymmetric;
+  Rank1TestOptions test;       // the rank-1 test (tolerance, noise-aware or RMS)
+  // Significance, in standard deviations, that a block's energy must reach to be kept (below it
+  // the block is an empty leaf), and that a sum must reach before the engine divides by it.
+  double empty_significance = 3.0;
+  // Relative precision floor: a noise of this fraction of the brightest floodlit value is
+  // assumed on every pixel, so noise-free data still has a defined floor (float rounding).
+  double precision_floor = 1e-9;
+  int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
+  bool evaluate_error = true;  // relit error after each level, when ground truth exists
+  void Check() const;
+};
+
+// What one level did (the paper's Fig. 9, plus timing and error).
+struct LevelStats {
+  int level = 0;
+  int64_t patterns = 0;          // images captured (= colours of G^2)
+  int64_t lit_blocks = 0;        // vertices of the conflict graph
+  int64_t conflict_edges = 0;    // edges of G
+  int64_t square_edges = 0;      // edges of G^2
+  int64_t tested = 0;            // unresolved nodes tested at this level
+  int64_t rank1 = 0;             // nodes that became rank-1 leaves (tested, or one ray wide)
+  int64_t empty = 0;             // new nodes found below the noise floor
+  int64_t pixel = 0;             // new single-entry leaves
+  int64_t subdivided = 0;        // tested nodes that were split
+  int64_t unresolved = 0;        // nodes left for the next level
+  double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
+  double capture_s = 0;          // simulated or real capture time of this level's images
+  double relit_error = -1;       // after this level; -1 when there is no ground truth
+  int64_t storage_bytes = 0;     // leaf storage after this level
+};
+
+// Progress within a level, reported after every captured pattern.
+struct AcquisitionProgress {
+  int level = 0;
+  int64_t pattern = 0;            // 1-based index within the level
+  int64_t level_patterns = 0;     // patterns in this level
+  int64_t patterns_so_far = 0;    // over all levels
+};
+
+// The plan of one level, for inspection and for checking separability independently: the
+// unresolved block pairs being measured (mirrors implied) and the blocks lit by each pattern.
+struct LevelPlan {
+  int level = 0;
+  std::vector<std::pair<Block, Block>> unresolved;
+  std::vector<std::vector<Block>> patterns;
+};
+
+// Callbacks of an acquisition; all are called on the engine's thread and may be empty.
+struct AcquisitionCallbacks {
+  std::function<void(const LevelStats&)> on_level;
+  std::function<void(const AcquisitionProgress&)> on_progress;
+  std::function<void(const LevelPlan&)> on_plan;
+  // Polled between patterns; returning true stops the acquisition (it may block to pause).
+  std::function<bool()> should_stop;
+};
+
+// The outcome of an acquisition. The tensor is complete, or (when stopped) holds the
+// progressive approximation of the last completed level.
+struct AcquisitionResult {
+  std::shared_ptr<const HierarchicalTensor> tensor;
+  std::vector<LevelStats> levels;
+  int64_t patterns = 0;
+  int64_t brute_force_patterns = 0;  // one pattern per projector ray
+  int64_t storage_bytes = 0;
+  double relit_error = -1;           // -1 without ground truth
+  double engine_s = 0;
+  double capture_s = 0;
+  bool complete = false;
+};
+
+// Measures the transport behind `measurement` hierarchically (ALGORITHM.md section 3): level 0
+// floodlit, then per level G^2-scheduled patterns, known-transport subtraction, rank-1 tests,
+// subdivision and empty culling. Runs on the calling thread; see AcquisitionController for a
+// cancellable background run.
+//
+//   DenseMeasurement m(transport, {.noise_sigma = 1e-4});
+//   AcquisitionResult r = Acquire(m, AcquisitionOptions{});
+//   Image relit = r.tensor->Render(pattern);
+//
+// Throws MeasurementError when a capture fails or returns non-finite values.
+AcquisitionResult Acquire(Measurement& measurement, const AcquisitionOptions& options,
+                          const AcquisitionCallbacks& callbacks = {});
+
+}  // namespace sp::core

@@ -1,0 +1,87 @@
+#include "core/engine/dense_measurement.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace sp::core {
+
+DenseTransport::Asymmetry DenseTransport::MeasureAsymmetry() const {
+  Asymmetry a;
+  const int64_t n = rays();
+  for (int c = 0; c < channels(); ++c) {
+    const Eigen::MatrixXf& m = channel[size_t(c)];
+    a.max_abs = std::max(a.max_abs, double(m.cwiseAbs().maxCoeff()));
+    for (int64_t j = 0; j < n; ++j) {
+      for (int64_t i = j + 1; i < n; ++i) {
+        const double d = std::abs(double(m(i, j)) - double(m(j, i)));
+        if (d > a.worst) {
+          a.worst = d;
+          a.i = i;
+          a.j = j;
+          a.channel = c;
+        }
+      }
+    }
+  }
+  return a;
+}
+
+void DenseTransport::Symmetrize() {
+  for (Eigen::MatrixXf& m : channel) {
+    const Eigen::MatrixXf t = m.transpose();
+    m = (0.5f * (m + t)).eval();
+  }
+}
+
+void DenseMeasurementOptions::Check() const {
+  if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
+    throw std::invalid_argument("noise_sigma must be a finite value >= 0, got " + std::to_string(noise_sigma));
+  if (!(seconds_per_capture >= 0) || !std::isfinite(seconds_per_capture))
+    throw std::invalid_argument("seconds_per_capture must be >= 0");
+}
+
+DenseMeasurement::DenseMeasurement(DenseTransport transport, DenseMeasurementOptions options)
+    : t_(std::move(transport)), options_(options), rng_(options.seed) {
+  options_.Check();
+  if (t_.channels() != 1 && t_.channels() != 3)
+    throw std::invalid_argument("a dense transport needs 1 or 3 channels");
+  for (const auto& m : t_.channel)
+    if (m.rows() != t_.rays() || m.cols() != t_.rays())
+      throw std::invalid_argument("dense transport matrix is not rays x rays");
+}
+
+Image DenseMeasurement::Exact(const Image& pattern) const {
+  const int64_t n = t_.rays();
+  if (pattern.rows() != n || (pattern.cols() != 1 && pattern.cols() != t_.channels()))
+    throw std::invalid_argument("pattern size does not match the transport");
+  Image out = Image::Zero(n, t_.channels());
+  for (int c = 0; c < t_.channels(); ++c) {
+    const int pc = pattern.cols() == 1 ? 0 : c;
+    const Eigen::MatrixXf& m = t_.channel[size_t(c)];
+    Eigen::VectorXd acc = Eigen::VectorXd::Zero(n);
+    for (int64_t j = 0; j < n; ++j) {
+      const double pj = pattern(j, pc);
+      if (pj != 0) acc += pj * m.col(j).cast<double>();
+    }
+    out.col(c) = acc;
+  }
+  return out;
+}
+
+Capture DenseMeasurement::Acquire(const Pattern& pattern) {
+  Capture cap;
+  cap.value = Exact(pattern.Rasterize(t_.width, t_.height));
+  const double var = options_.noise_sigma * options_.noise_sigma;
+  if (options_.noise_sigma > 0) {
+    std::normal_distribution<double> noise(0.0, options_.noise_sigma);
+    for (int c = 0; c < cap.value.cols(); ++c)
+      for (int64_t r = 0; r < cap.value.rows(); ++r) cap.value(r, c) += noise(rng_);
+  }
+  cap.variance = Image::Constant(cap.value.rows(), cap.value.cols(), var);
+  cap.simulated_s = options_.seconds_per_capture;
+  ++captures_;
+  return cap;
+}
+
+}  // namespace sp::core

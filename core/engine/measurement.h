@@ -1,0 +1,54 @@
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/tensor/image.h"
+#include "core/tensor/ray_space.h"
+
+namespace sp::core {
+
+// A projector pattern: either a set of disjoint lit blocks (white, value 1) or a full image
+// (rays x 1 for white light, or rays x channels), values in [0, 1].
+struct Pattern {
+  std::vector<Block> lit;  // used when `image` is empty
+  Image image;
+
+  static Pattern Blocks(std::vector<Block> blocks) { return Pattern{std::move(blocks), Image()}; }
+  static Pattern Full(Image image) { return Pattern{{}, std::move(image)}; }
+  bool is_blocks() const { return image.size() == 0; }
+  // The pattern as an image over the ray space (rays x 1 for block patterns).
+  Image Rasterize(int width, int height) const;
+};
+
+// One captured image over the ray space, black level removed, in units of T.
+struct Capture {
+  Image value;     // rays x channels
+  Image variance;  // rays x channels: noise variance estimate of each value (>= 0)
+  double simulated_s = 0;  // time this capture takes on the (real or simulated) rig
+};
+
+// A device or simulation failed to deliver a usable capture. The message says what and where.
+class MeasurementError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// What the acquisition engine drives: show a pattern, return the image and its noise. Real
+// rigs, the virtual lab and dense matrices implement it. Called from the engine's thread only.
+class Measurement {
+ public:
+  virtual ~Measurement() = default;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  virtual int channels() const = 0;
+  // Captures the image under `pattern`. Throws MeasurementError on failure.
+  virtual Capture Acquire(const Pattern& pattern) = 0;
+  // True when Exact() gives the noise-free T p (simulations); real rigs return false.
+  virtual bool has_ground_truth() const { return false; }
+  // The exact, noise-free T p (rays x channels) for any pattern (rays x 1 or rays x channels).
+  virtual Image Exact(const Image& pattern) const;
+};
+
+}  // namespace sp::core

@@ -1,0 +1,19 @@
+#pragma once
+
+#include <string>
+
+#include "core/tensor/hierarchical_tensor.h"
+
+namespace sp::core {
+
+// Writes a hierarchical tensor to an HDF5 file (layout in docs/TENSOR_FORMAT.md), atomically:
+// written to a temporary file beside `path`, then renamed. Datasets are chunked with Fletcher32
+// checksums, so corruption is detected on reading. Throws std::runtime_error on failure.
+void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor);
+
+// Reads a tensor written by WriteTensorFile. A missing, truncated, corrupted or foreign file,
+// or one whose structure fails HierarchicalTensor::Validate(), throws std::runtime_error with a
+// message naming the file and the fault; nothing partial is ever returned.
+HierarchicalTensor ReadTensorFile(const std::string& path);
+
+}  // namespace sp::core

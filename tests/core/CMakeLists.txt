@@ -1,0 +1,1 @@
+# Tests of the core library (numerics and the acquisition engine). Names: core/<test>.
