@@ -18,6 +18,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Test)
 
 enable_testing()

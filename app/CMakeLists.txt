@@ -1,0 +1,11 @@
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/app/version.h @ONLY)
+
+sp_add_executable(symphoto-cli
+  SOURCES
+    cli/main.cpp
+    cli/scene_source.cpp
+    cli/acquire_command.cpp
+    cli/relight_command.cpp
+    cli/scene_commands.cpp
+  DEPS sp_core sp_core_io CLI11::CLI11)
+target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)

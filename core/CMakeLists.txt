@@ -10,4 +10,7 @@ sp_add_library(sp_core
     engine/acquisition.cpp
     engine/acquisition_controller.cpp
     eval/relit_error.cpp
-  DEPS Eigen3::Eigen Threads::Threads)
+    lab/dense_scenes.cpp
+    eval/acquisition_report.cpp
+  DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
+add_subdirectory(io)

@@ -19,7 +19,8 @@ constexpr unsigned kSeed = 20061;
 // A scratch directory under the build tree for files a test writes.
 inline std::string ScratchDir(const std::string& name) {
   const char* bin = std::getenv("SP_BINARY_DIR");
-  const std::string dir = std::string(bin ? bin : ".") + "/test-scratch/" + name;
+  const std::string root = bin ? std::string(bin) : QDir::tempPath().toStdString();
+  const std::string dir = root + "/test-scratch/" + name;
   QDir().mkpath(QString::fromStdString(dir));
   return dir;
 }

@@ -232,7 +232,9 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     const auto& members = schedule.patterns[size_t(k)];
     std::vector<Block> blocks;
     for (int32_t v : members) blocks.push_back(tree.block(lit[size_t(v)]));
-    const Pattern pattern = Pattern::Blocks(blocks);
+    Pattern pattern = Pattern::Blocks(blocks);
+    const Image lit_image = pattern.Rasterize(W, H);
+    if (m_.wants_prediction()) pattern.predicted = t_->Render(lit_image, true);
     const Capture cap = CaptureChecked(pattern, level);
     st.capture_s += cap.simulated_s;
     ++st.patterns;
@@ -245,7 +247,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
           std::fill_n(mask.begin() + (int64_t(yb.y + yy) * W + yb.x), yb.w, uint8_t(1));
       }
     Image known = Image::Zero(int64_t(W) * H, t_->channels());
-    t_->RenderInto(pattern.Rasterize(W, H), Coverage(mask.data(), W, H), false, known);
+    t_->RenderInto(lit_image, Coverage(mask.data(), W, H), false, known);
     for (int32_t v : members)
       for (BlockId y : regions[size_t(v)]) {
         const Block& yb = tree.block(y);

@@ -14,9 +14,13 @@ namespace sp::core {
 struct Pattern {
   std::vector<Block> lit;  // used when `image` is empty
   Image image;
+  // What the engine's current approximation predicts the capture will be (rays x channels), or
+  // empty. Filled only for measurements whose wants_prediction() is true; a rig uses it to pick
+  // the exposures this pattern needs.
+  Image predicted;
 
-  static Pattern Blocks(std::vector<Block> blocks) { return Pattern{std::move(blocks), Image()}; }
-  static Pattern Full(Image image) { return Pattern{{}, std::move(image)}; }
+  static Pattern Blocks(std::vector<Block> blocks) { return Pattern{std::move(blocks), Image(), Image()}; }
+  static Pattern Full(Image image) { return Pattern{{}, std::move(image), Image()}; }
   bool is_blocks() const { return image.size() == 0; }
   // The pattern as an image over the ray space (rays x 1 for block patterns).
   Image Rasterize(int width, int height) const;
@@ -45,6 +49,8 @@ class Measurement {
   virtual int channels() const = 0;
   // Captures the image under `pattern`. Throws MeasurementError on failure.
   virtual Capture Acquire(const Pattern& pattern) = 0;
+  // True when the measurement uses Pattern::predicted (exposure planning); costs a rendering.
+  virtual bool wants_prediction() const { return false; }
   // True when Exact() gives the noise-free T p (simulations); real rigs return false.
   virtual bool has_ground_truth() const { return false; }
   // The exact, noise-free T p (rays x channels) for any pattern (rays x 1 or rays x channels).

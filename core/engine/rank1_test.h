@@ -16,7 +16,7 @@ enum class Rank1TestKind {
 struct Rank1TestOptions {
   Rank1TestKind kind = Rank1TestKind::kNoiseAware;
   // Noise-aware: accepted misfit energy relative to the measured energy (dimensionless).
-  double tolerance = 0.05;
+  double tolerance = 0.1;
   // RMS test: accepted RMS misfit per pixel and channel, in units of T.
   double rms_threshold = 0;
   // Significance, in standard deviations, of the noise allowance (chi-square bound).

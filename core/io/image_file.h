@@ -17,6 +17,11 @@ struct ImageFile {
 // 8 or 16 bit, grey or RGB, alpha ignored; values v / max taken as linear projector drive levels
 // in [0, 1]) file, chosen by extension. Throws std::runtime_error naming the file and the fault;
 // NaN or Inf pixel values are refused.
+// EXR: the data window gives the size; R, G, B are read if all present, else Y; other channels
+// (A, ...) are ignored. PNG: samples are taken exactly as stored, whatever colour-space chunks
+// (gAMA, sRGB, iCCP, cHRM) say: 8-bit v / 255, 16-bit v / 65535, palette entries / 255,
+// sub-byte grey v / (2^depth - 1). A 16-bit PNG with a transparent or translucent pixel is
+// refused, because libpng's simplified API would deliver it premultiplied by alpha.
 ImageFile ReadImageFile(const std::string& path);
 
 // Writes an image (1 or 3 channels) as float32 EXR, atomically (temporary file, then rename).

@@ -101,7 +101,8 @@ class HierarchicalTensor {
   // include_unresolved: also render the estimates of unresolved nodes (the progressive
   // approximation); without it only leaves count (the "known transport").
   Image Render(const Image& pattern, bool include_unresolved = true) const;
-  // Adds T p to `out` (rays x channels), computing only the pixels inside `roi`.
+  // Adds T p to `out` (rays x channels) for the pixels inside `roi`. Pruning works on blocks:
+  // pixels outside `roi` that share a leaf's camera block with it receive partial sums.
   void RenderInto(const Image& pattern, const Coverage& roi, bool include_unresolved,
                   Image& out) const;
   // Incremental update after the pattern changed only inside `changed`: adds T (delta) to

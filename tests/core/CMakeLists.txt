@@ -1,1 +1,6 @@
 # Tests of the core library (numerics and the acquisition engine). Names: core/<test>.
+sp_add_test(core tensor SOURCES test_tensor.cpp DEPS sp_core)
+sp_add_test(core scheduler SOURCES test_scheduler.cpp DEPS sp_core)
+sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core LABELS stability)
+sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core)
+add_subdirectory(io)

@@ -1,0 +1,134 @@
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "app/cli/commands.h"
+#include "app/cli/scene_source.h"
+#include "core/engine/acquisition.h"
+#include "core/eval/acquisition_report.h"
+#include "core/io/atomic_file.h"
+#include "core/io/tensor_file.h"
+
+namespace sp::app {
+
+namespace {
+
+struct AcquireArgs {
+  SceneSpec scene;
+  std::string method = "symmetric";
+  std::string test = "noise-aware";
+  double tolerance = core::Rank1TestOptions{}.tolerance;
+  double rms_threshold = 0;
+  double noise_sigma = 0;
+  double noise_relative = 0;
+  uint64_t seed = 1;
+  bool symmetrize = false;
+  double symmetry_tolerance = 1e-5;
+  int max_levels = -1;
+  std::string tensor_out;
+  std::string json_out;
+  bool quiet = false;
+};
+
+void RunAcquire(const AcquireArgs& args) {
+  CheckWritable(args.tensor_out, "--tensor");
+  CheckWritable(args.json_out, "--json");
+
+  core::AcquisitionOptions options;
+  options.method = args.method == "dual" ? core::AcquisitionMethod::kDual : core::AcquisitionMethod::kSymmetric;
+  options.test.kind = args.test == "rms" ? core::Rank1TestKind::kRms : core::Rank1TestKind::kNoiseAware;
+  options.test.tolerance = args.tolerance;
+  options.test.rms_threshold = args.rms_threshold;
+  options.max_levels = args.max_levels;
+  try {
+    options.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("bad option: ") + e.what());
+  }
+
+  core::DenseTransport t = LoadScene(args.scene);
+  EnsureSymmetric(t, args.scene.scene, args.symmetry_tolerance, args.symmetrize);
+  const int width = t.width, height = t.height, channels = t.channels();
+
+  core::DenseMeasurementOptions mo;
+  mo.noise_sigma = args.noise_sigma;
+  if (args.noise_relative > 0) {
+    const double flood_max = core::DenseMeasurement(t, {}).Exact(core::Image::Ones(t.rays(), 1)).maxCoeff();
+    mo.noise_sigma = args.noise_relative * flood_max;
+    std::printf("noise sigma %.6g (%.3g of the brightest floodlit pixel, %.6g)\n", mo.noise_sigma,
+                args.noise_relative, flood_max);
+  }
+  mo.seed = args.seed;
+  try {
+    mo.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--noise-sigma: ") + e.what());
+  }
+  const double noise_sigma = mo.noise_sigma;
+  core::DenseMeasurement measurement(std::move(t), mo);
+
+  core::AcquisitionCallbacks callbacks;
+  if (!args.quiet) {
+    callbacks.on_level = [](const core::LevelStats& l) {
+      std::printf("%s\n", core::LevelLine(l).c_str());
+      std::fflush(stdout);
+    };
+  }
+  const core::AcquisitionResult result = core::Acquire(measurement, options, callbacks);
+  std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
+              core::SummaryLine(result).c_str());
+
+  if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
+  if (!args.json_out.empty()) {
+    core::AcquisitionSetup setup{args.scene.scene, args.method, args.tolerance, noise_sigma, args.seed};
+    const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result);
+    core::WriteFileAtomically(args.json_out, json.data(), json.size());
+  }
+}
+
+}  // namespace
+
+void AddAcquireCommand(CLI::App& app) {
+  auto args = std::make_shared<AcquireArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "acquire", "Acquire the light transport of a scene hierarchically and report patterns, time and error");
+  cmd->add_option("--scene", args->scene.scene,
+                  "Scene: a .npy file (float32/float64, shape (n, n) or (n, n, 3), n = W*H, ray y*W + x) "
+                  "or a built-in scene name (see `symphoto-cli scenes`)")
+      ->required();
+  cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(CLI::PositiveNumber);
+  cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(CLI::PositiveNumber);
+  cmd->add_option("--size", args->scene.size, "Ray image size WxH (instead of --width and --height)");
+  cmd->add_option("--method", args->method, "symmetric (rank-1 and empty leaves) or dual (empty leaves only)")
+      ->check(CLI::IsMember({"symmetric", "dual"}))
+      ->capture_default_str();
+  cmd->add_option("--test", args->test, "Rank-1 test: noise-aware, or rms (the paper's absolute RMS threshold)")
+      ->check(CLI::IsMember({"noise-aware", "rms"}))
+      ->capture_default_str();
+  cmd->add_option("--tolerance", args->tolerance,
+                  "Noise-aware test: accepted misfit relative to the measured signal (dimensionless)")
+      ->capture_default_str();
+  cmd->add_option("--rms-threshold", args->rms_threshold, "RMS test: accepted RMS misfit, in units of T")
+      ->capture_default_str();
+  cmd->add_option("--noise-sigma", args->noise_sigma,
+                  "Gaussian measurement noise added to every capture (standard deviation, units of T); "
+                  "the engine is told")
+      ->capture_default_str();
+  cmd->add_option("--noise-relative", args->noise_relative,
+                  "Noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
+  cmd->add_flag("--symmetrize", args->symmetrize, "Accept a non-symmetric matrix by using (T + T^T) / 2");
+  cmd->add_option("--symmetry-tolerance", args->symmetry_tolerance,
+                  "Largest accepted |T_ij - T_ji| relative to max |T|")
+      ->capture_default_str();
+  cmd->add_option("--max-levels", args->max_levels, "Stop after this many levels (-1: until resolved)")
+      ->capture_default_str();
+  cmd->add_option("--tensor", args->tensor_out, "Write the hierarchical tensor (HDF5) to this file");
+  cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
+  cmd->add_flag("--quiet", args->quiet, "Print only the summary line");
+  cmd->callback([args] { RunAcquire(*args); });
+}
+
+}  // namespace sp::app

@@ -1,0 +1,25 @@
+// symphoto-cli: headless acquisition, relighting and scene export.
+
+#include <cstdio>
+#include <exception>
+
+#include "app/cli/commands.h"
+#include "app/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"symphoto-cli: measure, relight and export light transport by symmetric photography"};
+  app.set_version_flag("--version", std::string("symphoto-cli ") + SP_VERSION);
+  app.require_subcommand(1);
+  sp::app::AddAcquireCommand(app);
+  sp::app::AddRelightCommand(app);
+  sp::app::AddSceneCommands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "symphoto-cli: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,8 @@
+# File formats: dense transports (.npy), hierarchical tensors (HDF5), images (OpenEXR, PNG).
+sp_add_library(sp_core_io
+  SOURCES
+    atomic_file.cpp
+    npy.cpp
+    tensor_file.cpp
+    image_file.cpp
+  DEPS sp_core hdf5::hdf5 OpenEXR::OpenEXR PNG::PNG)

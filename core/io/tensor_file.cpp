@@ -1,0 +1,579 @@
+#include "core/io/tensor_file.h"
+
+// HDF5's C API; the layout written here is documented in docs/TENSOR_FORMAT.md.
+#include <hdf5.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstddef>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/io/atomic_file.h"
+
+namespace sp::core {
+
+namespace {
+
+constexpr char kFormatName[] = "symphoto-tensor";
+constexpr int kFormatVersion = 1;
+// Sanity bounds for sizes read from a file, so a foreign file cannot make us allocate absurdly.
+constexpr int kMaxSide = 1 << 16;
+constexpr int64_t kMaxRays = int64_t(1) << 26;
+constexpr hsize_t kNodeChunk = 4096;     // records per chunk of /nodes and rows of /blocks
+constexpr hsize_t kFactorChunk = 65536;  // values per chunk of /factors (256 KiB)
+
+// One row of /nodes (memory layout; the file layout is packed, see FileNodeType()).
+struct NodeRecord {
+  int32_t a;
+  int32_t b;
+  int32_t level;
+  int32_t kind;
+  int32_t parent;
+  int32_t first_child;
+  int32_t child_count;
+  int64_t factor;
+};
+
+// An HDF5 identifier closed by its type's close function when the handle goes out of scope.
+class H5Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  H5Handle() = default;
+  H5Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  H5Handle(const H5Handle&) = delete;
+  H5Handle& operator=(const H5Handle&) = delete;
+  H5Handle(H5Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  H5Handle& operator=(H5Handle&& o) noexcept {
+    if (this != &o) {
+      Close();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  ~H5Handle() { Close(); }
+
+  hid_t get() const { return id_; }
+  // Closes now; false if closing failed (for a file being written: the final flush failed).
+  bool Close() {
+    if (id_ < 0) return true;
+    const herr_t rc = close_(id_);
+    id_ = H5I_INVALID_HID;
+    return rc >= 0;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+// Turns off HDF5's printing of errors to stderr for this thread (the error stack is per thread
+// in a thread-safe build) and restores the previous handler afterwards.
+class QuietHdf5Errors {
+ public:
+  QuietHdf5Errors() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
+  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t CollectError(unsigned, const H5E_error2_t* err, void* client) {
+  auto* out = static_cast<std::vector<std::string>*>(client);
+  if (err->desc && *err->desc) out->emplace_back(err->desc);
+  return 0;
+}
+
+// What the HDF5 error stack says went wrong, in words; clears the stack.
+std::string Hdf5Reason() {
+  std::vector<std::string> msgs;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, CollectError, &msgs);
+  H5Eclear2(H5E_DEFAULT);
+  for (const std::string& m : msgs) {
+    if (m.find("Fletcher32") != std::string::npos || m.find("checksum") != std::string::npos)
+      return "checksum failure, the file is corrupted (" + m + ")";
+  }
+  for (const std::string& m : msgs) {
+    if (m.find("truncated file") != std::string::npos) return "the file is truncated (" + m + ")";
+  }
+  if (msgs.empty()) return "HDF5 error";
+  return msgs.back();  // the innermost, most specific description
+}
+
+[[noreturn]] void Hdf5Fail(const std::string& what) {
+  throw std::runtime_error(what + ": " + Hdf5Reason());
+}
+
+H5Handle Make(hid_t id, H5Handle::Closer close, const std::string& what) {
+  if (id < 0) Hdf5Fail(what);
+  return H5Handle(id, close);
+}
+
+void Ok(herr_t rc, const std::string& what) {
+  if (rc < 0) Hdf5Fail(what);
+}
+
+// --- Types ---
+
+H5Handle MemoryNodeType() {
+  H5Handle t = Make(H5Tcreate(H5T_COMPOUND, sizeof(NodeRecord)), H5Tclose, "node type");
+  struct Field {
+    const char* name;
+    size_t offset;
+    hid_t type;
+  };
+  const Field fields[] = {
+      {"a", offsetof(NodeRecord, a), H5T_NATIVE_INT32},
+      {"b", offsetof(NodeRecord, b), H5T_NATIVE_INT32},
+      {"level", offsetof(NodeRecord, level), H5T_NATIVE_INT32},
+      {"kind", offsetof(NodeRecord, kind), H5T_NATIVE_INT32},
+      {"parent", offsetof(NodeRecord, parent), H5T_NATIVE_INT32},
+      {"first_child", offsetof(NodeRecord, first_child), H5T_NATIVE_INT32},
+      {"child_count", offsetof(NodeRecord, child_count), H5T_NATIVE_INT32},
+      {"factor", offsetof(NodeRecord, factor), H5T_NATIVE_INT64},
+  };
+  for (const Field& f : fields) Ok(H5Tinsert(t.get(), f.name, f.offset, f.type), "node type");
+  return t;
+}
+
+// Packed little-endian file layout: seven int32 then the int64 factor offset (36 bytes).
+H5Handle FileNodeType() {
+  H5Handle t = Make(H5Tcreate(H5T_COMPOUND, 7 * 4 + 8), H5Tclose, "node type");
+  const char* names[] = {"a", "b", "level", "kind", "parent", "first_child", "child_count"};
+  size_t offset = 0;
+  for (const char* name : names) {
+    Ok(H5Tinsert(t.get(), name, offset, H5T_STD_I32LE), "node type");
+    offset += 4;
+  }
+  Ok(H5Tinsert(t.get(), "factor", offset, H5T_STD_I64LE), "node type");
+  return t;
+}
+
+// --- Writing ---
+
+void WriteStringAttribute(hid_t obj, const char* name, const std::string& value) {
+  H5Handle type = Make(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  Ok(H5Tset_size(type.get(), H5T_VARIABLE), "string type");
+  Ok(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string type");
+  H5Handle space = Make(H5Screate(H5S_SCALAR), H5Sclose, "attribute space");
+  H5Handle attr = Make(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                       H5Aclose, std::string("cannot create attribute '") + name + "'");
+  const char* text = value.c_str();
+  Ok(H5Awrite(attr.get(), type.get(), &text), std::string("cannot write attribute '") + name + "'");
+}
+
+void WriteIntAttribute(hid_t obj, const char* name, int32_t value) {
+  H5Handle space = Make(H5Screate(H5S_SCALAR), H5Sclose, "attribute space");
+  H5Handle attr = Make(H5Acreate2(obj, name, H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                       H5Aclose, std::string("cannot create attribute '") + name + "'");
+  Ok(H5Awrite(attr.get(), H5T_NATIVE_INT32, &value),
+     std::string("cannot write attribute '") + name + "'");
+}
+
+// Creates a chunked, checksummed dataset of `rank` (1 or 2) dimensions and writes `data`.
+H5Handle WriteDataset(hid_t file, const char* name, hid_t file_type, hid_t mem_type, int rank,
+                      const hsize_t* dims, const hsize_t* chunk, const void* data) {
+  const std::string what = std::string("cannot write dataset /") + name;
+  const hsize_t unlimited[2] = {H5S_UNLIMITED, H5S_UNLIMITED};  // lets an empty dataset be chunked
+  H5Handle space = Make(H5Screate_simple(rank, dims, unlimited), H5Sclose, what);
+  H5Handle dcpl = Make(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, what);
+  Ok(H5Pset_chunk(dcpl.get(), rank, chunk), what);
+  // Filters run in this order on writing, reversed on reading: the checksum covers the stored
+  // (compressed) bytes and is verified first.
+  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    Ok(H5Pset_shuffle(dcpl.get()), what);
+    Ok(H5Pset_deflate(dcpl.get(), 1), what);
+  }
+  Ok(H5Pset_fletcher32(dcpl.get()), what);
+  H5Handle ds =
+      Make(H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+           H5Dclose, what);
+  hsize_t count = 1;
+  for (int k = 0; k < rank; ++k) count *= dims[k];
+  if (count > 0) Ok(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), what);
+  return ds;
+}
+
+// Number of factor values a node needs (0 for nodes that carry none).
+int64_t NeededFactors(const Node& n, const BlockTree& tree, int channels) {
+  switch (n.kind) {
+    case NodeKind::kRank1:
+    case NodeKind::kUnresolved:
+      return n.factor < 0 ? 0 : (tree.block(n.a).size() + tree.block(n.b).size()) * channels;
+    case NodeKind::kPixel:
+      return channels;
+    default:
+      return 0;
+  }
+}
+
+struct FileContent {
+  int width = 0, height = 0, channels = 0;
+  std::vector<NodeRecord> nodes;
+  std::vector<int32_t> blocks;  // N x 8
+  std::vector<float> factors;
+};
+
+// Builds what goes into the file: node records with offsets into a compacted factor pool that
+// holds only the factors live nodes refer to, in node order.
+FileContent Compact(const HierarchicalTensor& t) {
+  FileContent fc;
+  fc.width = t.width();
+  fc.height = t.height();
+  fc.channels = t.channels();
+  const BlockTree& tree = t.tree();
+  int64_t total = 0;
+  for (const Node& n : t.nodes()) total += NeededFactors(n, tree, t.channels());
+  fc.factors.reserve(size_t(total));
+  fc.nodes.reserve(t.nodes().size());
+  fc.blocks.reserve(t.nodes().size() * 8);
+  for (size_t i = 0; i < t.nodes().size(); ++i) {
+    const Node& n = t.nodes()[i];
+    if (n.kind == NodeKind::kRank1 && n.factor < 0)
+      throw std::runtime_error("tensor node " + std::to_string(i) +
+                               ": rank-1 leaf without factors");
+    NodeRecord r{n.a, n.b, n.level, int32_t(n.kind), n.parent, -1, 0, -1};
+    if (n.kind == NodeKind::kSubdivided) {  // child links only mean something on interior nodes
+      r.first_child = n.first_child;
+      r.child_count = n.child_count;
+    }
+    const int64_t size = NeededFactors(n, tree, t.channels());
+    if (size > 0) {
+      r.factor = int64_t(fc.factors.size());
+      const auto first = t.factors().begin() + n.factor;
+      fc.factors.insert(fc.factors.end(), first, first + size);
+    }
+    fc.nodes.push_back(r);
+    for (BlockId id : {n.a, n.b}) {
+      const Block& b = tree.block(id);
+      fc.blocks.insert(fc.blocks.end(), {b.x, b.y, b.w, b.h});
+    }
+  }
+  return fc;
+}
+
+void WriteHdf5(const std::string& file_path, const FileContent& fc) {
+  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+  // The 1.8 object formats carry checksums on the file's metadata too, and every HDF5 >= 1.8
+  // (h5py, MATLAB, ...) reads them.
+  Ok(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "file access properties");
+  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
+  H5Handle file = Make(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                       H5Fclose, "cannot create the file");
+  WriteStringAttribute(file.get(), "format", kFormatName);
+  WriteIntAttribute(file.get(), "version", kFormatVersion);
+  WriteIntAttribute(file.get(), "width", fc.width);
+  WriteIntAttribute(file.get(), "height", fc.height);
+  WriteIntAttribute(file.get(), "channels", fc.channels);
+
+  const hsize_t n = fc.nodes.size();
+  const hsize_t f = fc.factors.size();
+  {
+    H5Handle mem_type = MemoryNodeType();
+    H5Handle file_type = FileNodeType();
+    const hsize_t dims[1] = {n}, chunk[1] = {std::max<hsize_t>(1, std::min(n, kNodeChunk))};
+    WriteDataset(file.get(), "nodes", file_type.get(), mem_type.get(), 1, dims, chunk,
+                 fc.nodes.data());
+  }
+  {
+    const hsize_t dims[2] = {n, 8}, chunk[2] = {std::max<hsize_t>(1, std::min(n, kNodeChunk)), 8};
+    H5Handle ds = WriteDataset(file.get(), "blocks", H5T_STD_I32LE, H5T_NATIVE_INT32, 2, dims,
+                               chunk, fc.blocks.data());
+    WriteStringAttribute(ds.get(), "columns", "a.x a.y a.w a.h b.x b.y b.w b.h");
+  }
+  {
+    const hsize_t dims[1] = {f}, chunk[1] = {std::max<hsize_t>(1, std::min(f, kFactorChunk))};
+    WriteDataset(file.get(), "factors", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 1, dims, chunk,
+                 fc.factors.data());
+  }
+  if (!file.Close()) Hdf5Fail("cannot finish writing the file");
+}
+
+// --- Reading ---
+
+bool HasAttribute(hid_t obj, const char* name) {
+  const htri_t e = H5Aexists(obj, name);
+  if (e < 0) Hdf5Fail(std::string("cannot look up attribute '") + name + "'");
+  return e > 0;
+}
+
+std::string ReadStringAttribute(hid_t obj, const char* name) {
+  const std::string what = std::string("cannot read attribute '") + name + "'";
+  H5Handle attr = Make(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose, what);
+  H5Handle type = Make(H5Aget_type(attr.get()), H5Tclose, what);
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
+  H5Handle space = Make(H5Aget_space(attr.get()), H5Sclose, what);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not a single string");
+  const htri_t variable = H5Tis_variable_str(type.get());
+  if (variable < 0) Hdf5Fail(what);
+  H5Handle mem = Make(H5Tcopy(H5T_C_S1), H5Tclose, what);
+  if (variable > 0) {
+    Ok(H5Tset_size(mem.get(), H5T_VARIABLE), what);
+    Ok(H5Tset_cset(mem.get(), H5Tget_cset(type.get())), what);
+    char* text = nullptr;
+    Ok(H5Aread(attr.get(), mem.get(), &text), what);
+    std::string s = text ? text : "";
+    H5free_memory(text);
+    return s;
+  }
+  const size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > 4096) throw std::runtime_error(what + ": implausible string size");
+  Ok(H5Tset_size(mem.get(), size), what);
+  std::string s(size, '\0');
+  Ok(H5Aread(attr.get(), mem.get(), &s[0]), what);
+  s.resize(std::strlen(s.c_str()));
+  return s;
+}
+
+int32_t ReadIntAttribute(hid_t obj, const char* name) {
+  if (!HasAttribute(obj, name))
+    throw std::runtime_error(std::string("missing attribute '") + name + "'");
+  const std::string what = std::string("cannot read attribute '") + name + "'";
+  H5Handle attr = Make(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose, what);
+  H5Handle type = Make(H5Aget_type(attr.get()), H5Tclose, what);
+  H5Handle space = Make(H5Aget_space(attr.get()), H5Sclose, what);
+  if (H5Tget_class(type.get()) != H5T_INTEGER || H5Sget_simple_extent_npoints(space.get()) != 1)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not an integer");
+  int64_t value = 0;
+  Ok(H5Aread(attr.get(), H5T_NATIVE_INT64, &value), what);
+  if (value < INT32_MIN || value > INT32_MAX)
+    throw std::runtime_error(std::string("attribute '") + name + "' is out of range");
+  return int32_t(value);
+}
+
+// Opens a dataset that must exist, with the given rank; returns it and its dimensions.
+H5Handle OpenDataset(hid_t file, const char* name, int rank, hsize_t* dims) {
+  const htri_t e = H5Lexists(file, name, H5P_DEFAULT);
+  if (e < 0) Hdf5Fail(std::string("cannot look up dataset /") + name);
+  if (e == 0) throw std::runtime_error(std::string("missing dataset /") + name);
+  const std::string what = std::string("cannot open dataset /") + name;
+  H5Handle ds = Make(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose, what);
+  H5Handle space = Make(H5Dget_space(ds.get()), H5Sclose, what);
+  if (H5Sget_simple_extent_ndims(space.get()) != rank) {
+    throw std::runtime_error(std::string("dataset /") + name + " has rank " +
+                             std::to_string(H5Sget_simple_extent_ndims(space.get())) +
+                             ", expected " + std::to_string(rank));
+  }
+  Ok(H5Sget_simple_extent_dims(space.get(), dims, nullptr), what);
+  return ds;
+}
+
+H5T_class_t DatasetClass(hid_t ds, const char* name) {
+  H5Handle type = Make(H5Dget_type(ds), H5Tclose, std::string("cannot read dataset /") + name);
+  return H5Tget_class(type.get());
+}
+
+void ReadAll(hid_t ds, const char* name, hid_t mem_type, void* out, hsize_t count) {
+  if (count == 0) return;
+  Ok(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out),
+     std::string("cannot read dataset /") + name);
+}
+
+std::vector<NodeRecord> ReadNodes(hid_t file) {
+  hsize_t dims[1];
+  H5Handle ds = OpenDataset(file, "nodes", 1, dims);
+  {
+    H5Handle type = Make(H5Dget_type(ds.get()), H5Tclose, "cannot read dataset /nodes");
+    if (H5Tget_class(type.get()) != H5T_COMPOUND)
+      throw std::runtime_error("dataset /nodes is not a table of node records");
+    for (const char* field :
+         {"a", "b", "level", "kind", "parent", "first_child", "child_count", "factor"}) {
+      const int k = H5Tget_member_index(type.get(), field);
+      if (k < 0)
+        throw std::runtime_error(std::string("dataset /nodes has no field '") + field + "'");
+      if (H5Tget_member_class(type.get(), unsigned(k)) != H5T_INTEGER)
+        throw std::runtime_error(std::string("field '") + field + "' of /nodes is not an integer");
+    }
+  }
+  if (dims[0] < 1) throw std::runtime_error("dataset /nodes is empty (a tensor has a root node)");
+  if (dims[0] > hsize_t(INT32_MAX)) throw std::runtime_error("dataset /nodes is too large");
+  std::vector<NodeRecord> nodes(dims[0]);
+  H5Handle mem_type = MemoryNodeType();
+  ReadAll(ds.get(), "nodes", mem_type.get(), nodes.data(), dims[0]);
+  return nodes;
+}
+
+std::vector<float> ReadFactors(hid_t file) {
+  hsize_t dims[1];
+  H5Handle ds = OpenDataset(file, "factors", 1, dims);
+  if (DatasetClass(ds.get(), "factors") != H5T_FLOAT)
+    throw std::runtime_error("dataset /factors is not floating point");
+  std::vector<float> factors(dims[0]);
+  ReadAll(ds.get(), "factors", H5T_NATIVE_FLOAT, factors.data(), dims[0]);
+  return factors;
+}
+
+// The optional /blocks table (empty if absent); must have one row of 8 per node.
+std::vector<int32_t> ReadBlocks(hid_t file, size_t node_count) {
+  const htri_t e = H5Lexists(file, "blocks", H5P_DEFAULT);
+  if (e < 0) Hdf5Fail("cannot look up dataset /blocks");
+  if (e == 0) return {};
+  hsize_t dims[2];
+  H5Handle ds = OpenDataset(file, "blocks", 2, dims);
+  if (dims[0] != node_count || dims[1] != 8) {
+    throw std::runtime_error("sizes inconsistent: /blocks is " + std::to_string(dims[0]) + " x " +
+                             std::to_string(dims[1]) + ", expected " + std::to_string(node_count) +
+                             " x 8 (one row per node)");
+  }
+  if (DatasetClass(ds.get(), "blocks") != H5T_INTEGER)
+    throw std::runtime_error("dataset /blocks is not integer");
+  std::vector<int32_t> blocks(node_count * 8);
+  ReadAll(ds.get(), "blocks", H5T_NATIVE_INT32, blocks.data(), node_count * 8);
+  return blocks;
+}
+
+// Checks the records beyond what HierarchicalTensor::Validate() covers, and converts them.
+std::vector<Node> ToNodes(const std::vector<NodeRecord>& records) {
+  std::vector<Node> nodes(records.size());
+  for (size_t i = 0; i < records.size(); ++i) {
+    const NodeRecord& r = records[i];
+    const std::string at = "node " + std::to_string(i) + ": ";
+    if (r.kind < 0 || r.kind > int32_t(NodeKind::kSubdivided))
+      throw std::runtime_error(at + "unknown kind " + std::to_string(r.kind));
+    Node& n = nodes[i];
+    n.a = r.a;
+    n.b = r.b;
+    n.level = r.level;
+    n.kind = static_cast<NodeKind>(r.kind);
+    n.parent = r.parent;
+    n.first_child = r.first_child;
+    n.child_count = r.child_count;
+    n.factor = r.factor;
+    if (n.factor < -1) throw std::runtime_error(at + "negative factor offset");
+    if (n.kind == NodeKind::kRank1 && n.factor < 0)
+      throw std::runtime_error(at + "rank-1 leaf without factors");
+    if ((n.kind == NodeKind::kEmpty || n.kind == NodeKind::kSubdivided) && n.factor != -1)
+      throw std::runtime_error(at + std::string(NodeKindName(n.kind)) + " node with factors");
+    if (n.kind != NodeKind::kSubdivided && (n.first_child != -1 || n.child_count != 0))
+      throw std::runtime_error(at + std::string(NodeKindName(n.kind)) + " node with children");
+  }
+  return nodes;
+}
+
+// After Validate(): every non-root node is a child of its parent, one level below it.
+void CheckTree(const std::vector<Node>& nodes) {
+  if (nodes[0].level != 0) throw std::runtime_error("node 0: root level is not 0");
+  for (size_t i = 1; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    const std::string at = "node " + std::to_string(i) + ": ";
+    if (n.parent < 0 || size_t(n.parent) >= nodes.size())
+      throw std::runtime_error(at + "parent out of range");
+    const Node& p = nodes[size_t(n.parent)];
+    if (p.kind != NodeKind::kSubdivided || int64_t(i) < p.first_child ||
+        int64_t(i) >= int64_t(p.first_child) + p.child_count)
+      throw std::runtime_error(at + "not among the children of its parent");
+    if (n.level != p.level + 1) throw std::runtime_error(at + "level is not its parent's + 1");
+  }
+}
+
+HierarchicalTensor ReadHdf5(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw std::runtime_error(std::string("cannot open: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw std::runtime_error("is a directory, not a tensor file");
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 < 0) Hdf5Fail("cannot open");
+  if (is_hdf5 == 0) throw std::runtime_error("not an HDF5 file");
+
+  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
+  H5Handle file = Make(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open");
+
+  if (!HasAttribute(file.get(), "format"))
+    throw std::runtime_error("not a symphoto tensor file (no 'format' attribute)");
+  const std::string format = ReadStringAttribute(file.get(), "format");
+  if (format != kFormatName) {
+    throw std::runtime_error("not a symphoto tensor file (format is '" + format + "', expected '" +
+                             kFormatName + "')");
+  }
+  const int32_t version = ReadIntAttribute(file.get(), "version");
+  if (version != kFormatVersion) {
+    throw std::runtime_error("wrong format version " + std::to_string(version) +
+                             " (this program reads version " + std::to_string(kFormatVersion) +
+                             ")");
+  }
+  const int32_t width = ReadIntAttribute(file.get(), "width");
+  const int32_t height = ReadIntAttribute(file.get(), "height");
+  const int32_t channels = ReadIntAttribute(file.get(), "channels");
+  if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide ||
+      int64_t(width) * height > kMaxRays)
+    throw std::runtime_error("implausible ray image size " + std::to_string(width) + "x" +
+                             std::to_string(height));
+  if (channels != 1 && channels != 3)
+    throw std::runtime_error("channels is " + std::to_string(channels) + ", expected 1 or 3");
+
+  const std::vector<NodeRecord> records = ReadNodes(file.get());
+  std::vector<float> factors = ReadFactors(file.get());
+  const std::vector<int32_t> blocks = ReadBlocks(file.get(), records.size());
+  if (!file.Close()) Hdf5Fail("cannot close");
+
+  std::vector<Node> nodes = ToNodes(records);
+  HierarchicalTensor t(width, height, channels);
+  t.Assign(std::move(nodes), std::move(factors));
+  try {
+    t.Validate();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("invalid tensor: ") + e.what());
+  }
+  CheckTree(t.nodes());
+  int64_t needed = 0;
+  for (const Node& n : t.nodes()) needed += NeededFactors(n, t.tree(), channels);
+  if (needed != int64_t(t.factors().size())) {
+    throw std::runtime_error("sizes inconsistent: the nodes need " + std::to_string(needed) +
+                             " factor values, /factors holds " +
+                             std::to_string(t.factors().size()));
+  }
+  // The block table is redundant; a mismatch means the file was written with another block
+  // numbering (or is damaged), so the block ids cannot be trusted.
+  for (size_t i = 0; i < blocks.size() / 8; ++i) {
+    const Node& n = t.nodes()[i];
+    const Block& a = t.tree().block(n.a);
+    const Block& b = t.tree().block(n.b);
+    const int32_t want[8] = {a.x, a.y, a.w, a.h, b.x, b.y, b.w, b.h};
+    if (!std::equal(want, want + 8, blocks.begin() + std::ptrdiff_t(i * 8)))
+      throw std::runtime_error("sizes inconsistent: /blocks disagrees with the block ids of node " +
+                               std::to_string(i));
+  }
+  return t;
+}
+
+}  // namespace
+
+void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor) {
+  FileContent content;
+  try {
+    tensor.Validate();
+    content = Compact(tensor);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot write an invalid tensor: " + e.what());
+  }
+  WriteFileAtomically(path, [&](const std::string& temp) {
+    QuietHdf5Errors quiet;
+    WriteHdf5(temp, content);
+  });
+}
+
+HierarchicalTensor ReadTensorFile(const std::string& path) {
+  QuietHdf5Errors quiet;
+  try {
+    return ReadHdf5(path);
+  } catch (const std::exception& e) {
+    H5Eclear2(H5E_DEFAULT);
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+}  // namespace sp::core

@@ -1,0 +1,206 @@
+// symphoto-cli end to end: acquisition reports, relighting, and refusals of bad input.
+
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <cmath>
+
+#include "core/engine/dense_measurement.h"
+#include "core/io/image_file.h"
+#include "core/io/npy.h"
+#include "core/io/tensor_file.h"
+#include "core/lab/dense_scenes.h"
+#include "tests/test_main.h"
+
+using namespace sp::core;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  QString out, err;
+};
+
+Run Cli(const QStringList& args) {
+  QProcess p;
+  p.start(QStringLiteral(SP_CLI_PATH), args);
+  p.waitForFinished(600000);
+  Run r;
+  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromLocal8Bit(p.readAllStandardOutput());
+  r.err = QString::fromLocal8Bit(p.readAllStandardError());
+  return r;
+}
+
+QString Dir() { return QString::fromStdString(sp::test::ScratchDir("cli")); }
+
+QJsonObject ReadJson(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QJsonDocument::fromJson(f.readAll()).object();
+}
+
+QString WriteScene(const QString& name, const DenseTransport& t) {
+  const QString path = Dir() + "/" + name;
+  WriteNpyTransport(path.toStdString(), t);
+  return path;
+}
+
+// Writes float32 (n, n) .npy bytes by hand (the library's writer refuses NaN, rightly).
+QString WriteRawNpy(const QString& name, const Eigen::MatrixXf& m) {
+  const QString path = Dir() + "/" + name;
+  QByteArray header = QByteArray("{'descr': '<f4', 'fortran_order': False, 'shape': (") +
+                      QByteArray::number(qlonglong(m.rows())) + ", " + QByteArray::number(qlonglong(m.cols())) + "), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  QFile f(path);
+  f.open(QIODevice::WriteOnly);
+  f.write("\x93NUMPY\x01\x00", 8);
+  const quint16 len = quint16(header.size());
+  f.write(reinterpret_cast<const char*>(&len), 2);
+  f.write(header);
+  const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = m;
+  f.write(reinterpret_cast<const char*>(rm.data()), qint64(rm.size() * 4));
+  return path;
+}
+
+DenseTransport Groove(int size) {
+  DenseSceneOptions o;
+  o.width = o.height = size;
+  return MakeDenseScene("groove-textured", o);
+}
+
+}  // namespace
+
+class TestCli : public QObject {
+  Q_OBJECT
+ private slots:
+  void version() {
+    const Run r = Cli({"--version"});
+    QCOMPARE(r.code, 0);
+    QVERIFY2(r.out.contains("symphoto-cli 0."), qPrintable(r.out));
+  }
+
+  void acquireWritesReportAndTensor() {
+    const QString npy = Dir() + "/g16.npy", json = Dir() + "/g16.json", h5 = Dir() + "/g16.h5";
+    QFile::remove(json);
+    QFile::remove(h5);
+    QCOMPARE(Cli({"export-scene", "--scene", "groove-textured", "--size", "16x16", "--out", npy}).code, 0);
+    const Run r = Cli({"acquire", "--scene", npy, "--width", "16", "--height", "16", "--noise-relative", "1e-4",
+                       "--json", json, "--tensor", h5});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY2(r.out.contains("level  0:") && r.out.contains("complete:"), qPrintable(r.out));
+    const QJsonObject j = ReadJson(json);
+    QCOMPARE(j["rays"].toInt(), 256);
+    QCOMPARE(j["brute_force_patterns"].toInt(), 256);
+    QVERIFY(j["patterns"].toInt() > 1);
+    QVERIFY(j["storage_bytes"].toDouble() > 0);
+    QVERIFY(j["relit_error"].toDouble() < 0.01);
+    QVERIFY(j["engine_s"].toDouble() >= 0);
+    const QJsonArray levels = j["levels"].toArray();
+    QVERIFY(levels.size() >= 4);
+    int total = 0;
+    for (const auto& v : levels) {
+      const QJsonObject l = v.toObject();
+      for (const char* key : {"level", "patterns", "rank1", "empty", "pixel", "subdivided", "engine_s", "relit_error"})
+        QVERIFY2(l.contains(key), key);
+      total += l["patterns"].toInt();
+    }
+    QCOMPARE(total, j["patterns"].toInt());
+
+    // Relight from the file: the image equals the tensor's own rendering of the pattern.
+    const QString png = Dir() + "/bar.png", exr = Dir() + "/relit.exr";
+    QCOMPARE(Cli({"make-pattern", "--kind", "bar", "--size", "16x16", "--out", png}).code, 0);
+    const Run rl = Cli({"relight", "--tensor", h5, "--pattern", png, "--out", exr});
+    QVERIFY2(rl.code == 0, qPrintable(rl.err));
+    const ImageFile relit = ReadImageFile(exr.toStdString());
+    const HierarchicalTensor t = ReadTensorFile(h5.toStdString());
+    const Image want = t.Render(ReadImageFile(png.toStdString()).pixels);
+    QCOMPARE(relit.width, 16);
+    QVERIFY(want.norm() > 0);
+    QVERIFY((relit.pixels - want).norm() <= 1e-6 * want.norm());
+  }
+
+  void grooveAt64NeedsSixTimesFewerPatterns() {
+    // The engine's headline on a 64x64 textured V-groove with noise at 1e-4 of the brightest
+    // floodlit pixel: at least 6x fewer patterns than brute force, relit error at most 1%.
+    const QString npy = WriteScene("g64.npy", Groove(64)), json = Dir() + "/g64.json";
+    const Run r = Cli({"acquire", "--scene", npy, "--size", "64x64", "--noise-relative", "1e-4", "--json", json,
+                       "--quiet"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const QJsonObject j = ReadJson(json);
+    const double ratio = j["brute_force_patterns"].toDouble() / j["patterns"].toDouble();
+    qInfo("64x64 groove: %d patterns, %.1fx fewer than brute force, relit error %.3f%%",
+          j["patterns"].toInt(), ratio, 100 * j["relit_error"].toDouble());
+    QVERIFY(ratio >= 6);
+    QVERIFY(j["relit_error"].toDouble() <= 0.01);
+  }
+
+  void refusesBadInput_data() {
+    QTest::addColumn<QString>("fault");
+    QTest::addColumn<QString>("message");
+    QTest::newRow("asymmetric") << "asymmetric" << "is not symmetric: |T[";
+    QTest::newRow("size mismatch") << "size" << "does not match";
+    QTest::newRow("NaN entry") << "nan" << "NaN";
+    QTest::newRow("missing file") << "missing" << "missing.npy";
+    QTest::newRow("bad tolerance") << "tolerance" << "tolerance";
+    QTest::newRow("unknown scene") << "scene" << "unknown dense scene";
+    QTest::newRow("json directory missing") << "json-dir" << "does not exist";
+  }
+  void refusesBadInput() {
+    QFETCH(QString, fault);
+    QFETCH(QString, message);
+    DenseTransport t = Groove(8);
+    QString scene = Dir() + "/ok8.npy";
+    QStringList extra;
+    if (fault == "asymmetric") {
+      t.channel[0](3, 40) += 0.01f;
+      scene = WriteScene("asym.npy", t);
+    } else if (fault == "nan") {
+      t.channel[0](5, 6) = std::nanf("");
+      scene = WriteRawNpy("nan.npy", t.channel[0]);
+    } else if (fault == "missing") {
+      scene = Dir() + "/missing.npy";
+    } else if (fault == "scene") {
+      scene = "no-such-scene";
+    } else {
+      scene = WriteScene("ok8.npy", t);
+    }
+    QString json = Dir() + "/refused.json";
+    if (fault == "json-dir") json = Dir() + "/no/such/dir/out.json";
+    QFile::remove(json);
+    QStringList args = {"acquire", "--scene", scene, "--size", fault == "size" ? "8x9" : "8x8", "--json", json};
+    if (fault == "tolerance") args << "--tolerance" << "-1";
+    const Run r = Cli(args);
+    QVERIFY2(r.code != 0, qPrintable(r.out));
+    QVERIFY2(r.err.contains(message), qPrintable(r.err));
+    QVERIFY(!QFile::exists(json));
+    QDir dir(Dir());
+    QVERIFY2(dir.entryList({"*.tmp-*"}).isEmpty(), "a temporary file was left behind");
+  }
+
+  void symmetrizeOnRequest() {
+    DenseTransport t = Groove(8);
+    t.channel[0](3, 40) += 0.01f;
+    const QString npy = WriteScene("asym2.npy", t);
+    const Run r = Cli({"acquire", "--scene", npy, "--size", "8x8", "--symmetrize", "--quiet"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    QVERIFY(r.err.contains("--symmetrize"));
+  }
+
+  void relightRefusesWrongPatternSize() {
+    const QString npy = WriteScene("r8.npy", Groove(8)), h5 = Dir() + "/r8.h5", png = Dir() + "/p9.png";
+    QCOMPARE(Cli({"acquire", "--scene", npy, "--size", "8x8", "--tensor", h5, "--quiet"}).code, 0);
+    QCOMPARE(Cli({"make-pattern", "--kind", "flood", "--size", "9x8", "--out", png}).code, 0);
+    const QString out = Dir() + "/never.exr";
+    QFile::remove(out);
+    const Run r = Cli({"relight", "--tensor", h5, "--pattern", png, "--out", out});
+    QVERIFY(r.code != 0);
+    QVERIFY2(r.err.contains("9x8") && r.err.contains("8x8"), qPrintable(r.err));
+    QVERIFY(!QFile::exists(out));
+  }
+};
+
+SP_TEST_MAIN(TestCli)
+#include "test_cli.moc"

@@ -1,0 +1,2 @@
+# Benchmarks: programs that print figures (not registered with CTest).
+sp_add_executable(engine_bench SOURCES engine_bench.cpp DEPS sp_core)

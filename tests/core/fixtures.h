@@ -1,0 +1,88 @@
+#pragma once
+
+// Dense transports with known structure for the engine tests.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+
+#include "core/engine/dense_measurement.h"
+#include "core/tensor/ray_space.h"
+
+namespace sp::test {
+
+// T made of exactly rank-1, positive blocks on the quadrant pairs of the image (each diagonal
+// quadrant block x x^T, each off-diagonal pair x y^T and its transpose).
+inline core::DenseTransport RankOneQuadrants(int w, int h, int channels, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.2, 1.0);
+  core::BlockTree tree(w, h);
+  const auto quads = tree.children(0);
+  core::DenseTransport t;
+  t.width = w;
+  t.height = h;
+  const int64_t n = t.rays();
+  for (int c = 0; c < channels; ++c) {
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+    for (size_t qa = 0; qa < quads.size(); ++qa) {
+      for (size_t qb = qa; qb < quads.size(); ++qb) {
+        const core::Block a = tree.block(quads[qa]), b = tree.block(quads[qb]);
+        Eigen::VectorXd x(a.size()), y(b.size());
+        for (auto& v : x) v = uni(rng);
+        for (auto& v : y) v = uni(rng);
+        if (qa == qb) y = x;
+        const double scale = qa == qb ? 1.0 : 0.05;
+        int64_t p = 0;
+        for (int ay = a.y; ay < a.y + a.h; ++ay)
+          for (int ax = a.x; ax < a.x + a.w; ++ax, ++p) {
+            int64_t q = 0;
+            for (int by = b.y; by < b.y + b.h; ++by)
+              for (int bx = b.x; bx < b.x + b.w; ++bx, ++q) {
+                const double v = scale * x[p] * y[q] / double(a.size());
+                m(tree.ray(ax, ay), tree.ray(bx, by)) = v;
+                m(tree.ray(bx, by), tree.ray(ax, ay)) = v;
+              }
+          }
+      }
+    }
+    t.channel.push_back(m.cast<float>());
+  }
+  return t;
+}
+
+// A random data-sparse T: a diagonal (direct bounce) with random albedo plus a smooth glow
+// rho_i rho_j exp(-d_ij / range) between all pairs (far blocks are numerically low-rank).
+inline core::DenseTransport SmoothGlow(int w, int h, double glow, double range_px, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.2, 0.9);
+  core::DenseTransport t;
+  t.width = w;
+  t.height = h;
+  const int64_t n = t.rays();
+  Eigen::VectorXd rho(n);
+  for (auto& v : rho) v = uni(rng);
+  Eigen::MatrixXd m(n, n);
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t j = 0; j < n; ++j) {
+      const double dx = double(i % w - j % w), dy = double(i / w - j / w);
+      m(i, j) = glow * rho[i] * rho[j] * std::exp(-std::sqrt(dx * dx + dy * dy) / range_px) / double(n);
+    }
+  m.diagonal() += rho;
+  t.channel.push_back(m.cast<float>());
+  return t;
+}
+
+// A diagonal T: a flat diffuse plane with no optics blur and no inter-reflection.
+inline core::DenseTransport Diagonal(int w, int h, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.2, 0.9);
+  core::DenseTransport t;
+  t.width = w;
+  t.height = h;
+  Eigen::MatrixXf m = Eigen::MatrixXf::Zero(t.rays(), t.rays());
+  for (int64_t i = 0; i < t.rays(); ++i) m(i, i) = float(uni(rng));
+  t.channel.push_back(m);
+  return t;
+}
+
+}  // namespace sp::test

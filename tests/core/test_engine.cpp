@@ -1,0 +1,333 @@
+// The acquisition engine on dense transports of known structure.
+
+#include <cmath>
+#include <random>
+
+#include "core/engine/acquisition.h"
+#include "core/engine/dense_measurement.h"
+#include "core/eval/relit_error.h"
+#include "core/lab/dense_scenes.h"
+#include "tests/core/fixtures.h"
+#include "tests/test_main.h"
+
+using namespace sp::core;
+
+namespace {
+
+AcquisitionResult Run(const DenseTransport& t, double noise_sigma = 0, double tolerance = 0.1,
+                      AcquisitionCallbacks cb = {}) {
+  DenseMeasurementOptions mo;
+  mo.noise_sigma = noise_sigma;
+  mo.seed = sp::test::kSeed;
+  DenseMeasurement m(t, mo);
+  AcquisitionOptions o;
+  o.test.tolerance = tolerance;
+  return Acquire(m, o, cb);
+}
+
+double FloodMax(const DenseTransport& t) {
+  return DenseMeasurement(t, {}).Exact(Image::Ones(t.rays(), 1)).maxCoeff();
+}
+
+bool TensorFinite(const HierarchicalTensor& t) {
+  for (float f : t.factors())
+    if (!std::isfinite(f)) return false;
+  return true;
+}
+
+// Independent separability check of one level's plan, from rectangles alone: for every pattern,
+// every lit block x needed over a region y, and every other lit block x' of the same pattern,
+// the transport between y and x' must not lie in any unresolved pair (A, B) or its mirror.
+// Also each needed block is lit exactly once and the blocks of a pattern are disjoint.
+struct Halves {
+  static std::vector<Block> Split(const Block& b) {
+    std::vector<Block> out;
+    const int w0 = b.w > 1 ? (b.w + 1) / 2 : b.w, h0 = b.h > 1 ? (b.h + 1) / 2 : b.h;
+    for (int iy = 0; iy < (b.h > 1 ? 2 : 1); ++iy)
+      for (int ix = 0; ix < (b.w > 1 ? 2 : 1); ++ix)
+        out.push_back(Block{b.x + ix * w0, b.y + iy * h0, ix ? b.w - w0 : w0, iy ? b.h - h0 : h0});
+    return out;
+  }
+};
+
+QString CheckSeparable(const LevelPlan& plan) {
+  // Needed observations: lit child of B over A, lit child of A over B.
+  struct Need {
+    Block lit, region;
+  };
+  std::vector<Need> needs;
+  for (const auto& [a, b] : plan.unresolved) {
+    for (const Block& bj : Halves::Split(b)) needs.push_back({bj, a});
+    if (!(a == b))
+      for (const Block& ai : Halves::Split(a)) needs.push_back({ai, b});
+  }
+  auto unknown = [&](const Block& cam, const Block& proj) {
+    for (const auto& [a, b] : plan.unresolved)
+      if ((cam.intersects(a) && proj.intersects(b)) || (cam.intersects(b) && proj.intersects(a))) return true;
+    return false;
+  };
+  std::vector<int> times(needs.size(), 0);
+  for (size_t k = 0; k < plan.patterns.size(); ++k) {
+    const auto& pat = plan.patterns[k];
+    for (size_t i = 0; i < pat.size(); ++i)
+      for (size_t j = i + 1; j < pat.size(); ++j)
+        if (pat[i].intersects(pat[j])) return QString("pattern %1 lights overlapping blocks").arg(k);
+    for (size_t n = 0; n < needs.size(); ++n) {
+      bool lit = false;
+      for (const Block& x : pat) lit = lit || x == needs[n].lit;
+      if (!lit) continue;
+      ++times[n];
+      for (const Block& other : pat) {
+        if (other == needs[n].lit) continue;
+        if (unknown(needs[n].region, other))
+          return QString("level %1 pattern %2: block (%3,%4 %5x%6) contaminates an observation")
+              .arg(plan.level).arg(k).arg(other.x).arg(other.y).arg(other.w).arg(other.h);
+      }
+    }
+  }
+  for (int t : times)
+    if (t != 1) return QString("level %1: a needed block is lit %2 times").arg(plan.level).arg(t);
+  return {};
+}
+
+}  // namespace
+
+class TestEngine : public QObject {
+  Q_OBJECT
+ private slots:
+  void rankOneBlocksRecoveredToFloatPrecision_data() {
+    QTest::addColumn<int>("channels");
+    QTest::newRow("grey") << 1;
+    QTest::newRow("rgb") << 3;
+  }
+  void rankOneBlocksRecoveredToFloatPrecision() {
+    QFETCH(int, channels);
+    const DenseTransport t = sp::test::RankOneQuadrants(16, 12, channels, sp::test::kSeed);
+    const AcquisitionResult r = Run(t, 0, 1e-4);
+    QVERIFY(r.complete);
+    QVERIFY2(r.relit_error < 1e-6, qPrintable(QString("relit error %1").arg(r.relit_error)));
+    // Level 1 splits the root into its 10 quadrant pairs; level 2 finds all of them rank-1.
+    QCOMPARE(int(r.levels.size()), 3);
+    QCOMPARE(r.levels[2].rank1, int64_t(10));
+    QCOMPARE(r.levels[2].subdivided, int64_t(0));
+    QCOMPARE(r.patterns, int64_t(1 + 4 + 16));
+  }
+
+  void diagonalNeedsConstantPatternsPerLevel() {
+    // A flat diffuse plane (T diagonal): only diagonal nodes stay unresolved, and the four
+    // quadrants of each can be lit together with those of every other diagonal node.
+    const DenseTransport t = sp::test::Diagonal(32, 32, sp::test::kSeed);
+    const AcquisitionResult r = Run(t);
+    QVERIFY(r.complete);
+    QCOMPARE(int(r.levels.size()), 6);
+    for (size_t l = 1; l < r.levels.size(); ++l) QCOMPARE(r.levels[l].patterns, int64_t(4));
+    QCOMPARE(r.patterns, int64_t(1 + 5 * 4));
+    QVERIFY(r.relit_error < 1e-6);
+    QCOMPARE(r.tensor->counts().pixel, int64_t(32 * 32));
+  }
+
+  void everyPatternIsSeparable_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::addColumn<double>("noise");
+    QTest::newRow("groove, noise-free") << "groove" << 0.0;
+    QTest::newRow("groove, noisy") << "groove" << 1e-4;
+    QTest::newRow("glow 13x11") << "glow" << 0.0;
+  }
+  void everyPatternIsSeparable() {
+    QFETCH(QString, scene);
+    QFETCH(double, noise);
+    DenseTransport t;
+    if (scene == "groove") {
+      DenseSceneOptions so;
+      so.width = so.height = 16;
+      t = MakeDenseScene("groove-textured", so);
+    } else {
+      t = sp::test::SmoothGlow(13, 11, 0.5, 3.0, sp::test::kSeed);
+    }
+    int levels_checked = 0;
+    QString fault;
+    AcquisitionCallbacks cb;
+    cb.on_plan = [&](const LevelPlan& plan) {
+      ++levels_checked;
+      if (fault.isEmpty()) fault = CheckSeparable(plan);
+    };
+    const AcquisitionResult r = Run(t, noise * FloodMax(t), 0.1, cb);
+    QVERIFY2(fault.isEmpty(), qPrintable(fault));
+    QCOMPARE(levels_checked, int(r.levels.size()) - 1);
+    QVERIFY(levels_checked >= 3);
+  }
+
+  void errorFallsAsToleranceTightens() {
+    const DenseTransport t = sp::test::SmoothGlow(16, 16, 2.0, 4.0, sp::test::kSeed);
+    std::vector<double> errors;
+    std::vector<int64_t> patterns;
+    for (double tol : {0.5, 0.2, 0.05, 0.01, 0.001}) {
+      const AcquisitionResult r = Run(t, 0, tol);
+      errors.push_back(r.relit_error);
+      patterns.push_back(r.patterns);
+    }
+    for (size_t k = 1; k < errors.size(); ++k) {
+      QVERIFY2(errors[k] <= errors[k - 1] * 1.05 + 1e-9,
+               qPrintable(QString("error rose from %1 to %2").arg(errors[k - 1]).arg(errors[k])));
+      QVERIFY(patterns[k] >= patterns[k - 1]);
+    }
+    QVERIFY(errors.back() < errors.front() / 5);
+    QVERIFY(errors.back() < 1e-3);
+  }
+
+  void oddAndTinySizes_data() {
+    QTest::addColumn<int>("w");
+    QTest::addColumn<int>("h");
+    QTest::newRow("1x1") << 1 << 1;
+    QTest::newRow("1x7") << 1 << 7;
+    QTest::newRow("7x1") << 7 << 1;
+    QTest::newRow("5x3") << 5 << 3;
+    QTest::newRow("13x11") << 13 << 11;
+  }
+  void oddAndTinySizes() {
+    QFETCH(int, w);
+    QFETCH(int, h);
+    const DenseTransport t = sp::test::SmoothGlow(w, h, 1.0, 2.0, sp::test::kSeed);
+    const AcquisitionResult r = Run(t, 0, 0.01);
+    QVERIFY(r.complete);
+    r.tensor->Validate();
+    QVERIFY(TensorFinite(*r.tensor));
+    QVERIFY2(r.relit_error < 5e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
+    if (w == 1 && h == 1) QCOMPARE(r.patterns, int64_t(1));
+    // One-ray-wide images are exactly rank 1 below the root: exact up to float rounding.
+    if (w == 1 || h == 1) QVERIFY(r.relit_error < 1e-6);
+  }
+
+  void stiffDynamicRange() {
+    // Direct bounce 10^6 times the indirect light. Light the left half and look at the right
+    // half, where only indirect light arrives: it must be measured, not buried in rounding.
+    const int w = 16, h = 16;
+    DenseTransport t = sp::test::SmoothGlow(w, h, 1e-6 * w * h, 4.0, sp::test::kSeed);
+    const AcquisitionResult r = Run(t, 0, 0.01);
+    QVERIFY(r.complete);
+    QVERIFY(TensorFinite(*r.tensor));
+    Image p = Image::Zero(t.rays(), 1);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w / 2; ++x) p(y * w + x, 0) = 1;
+    const Image exact = DenseMeasurement(t, {}).Exact(p);
+    const Image approx = r.tensor->Render(p);
+    double num = 0, den = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = w / 2; x < w; ++x) {
+        num += std::pow(approx(y * w + x, 0) - exact(y * w + x, 0), 2);
+        den += std::pow(exact(y * w + x, 0), 2);
+      }
+    QVERIFY(den > 0);
+    const double indirect_error = std::sqrt(num / den);
+    QVERIFY2(indirect_error < 0.05, qPrintable(QString("indirect light error %1").arg(indirect_error)));
+    QVERIFY(r.relit_error < 1e-4);
+  }
+
+  void noiseAtTheFloor() {
+    // Noise as large as the indirect light: no blown-up leaf, no NaN, dark transport culled.
+    const DenseTransport t = sp::test::SmoothGlow(16, 16, 0.5, 2.0, sp::test::kSeed);
+    const double indirect = 0.5 * 0.9 * 0.9 / 256;  // largest glow entry
+    const AcquisitionResult r = Run(t, 3 * indirect, 0.1);
+    QVERIFY(r.complete);
+    QVERIFY(TensorFinite(*r.tensor));
+    QVERIFY(r.tensor->counts().empty > 0);
+    const Image exact = DenseMeasurement(t, {}).Exact(Image::Ones(t.rays(), 1));
+    const Image approx = r.tensor->Render(Image::Ones(t.rays(), 1));
+    QVERIFY(approx.maxCoeff() < 1.5 * exact.maxCoeff());
+    QVERIFY2(r.relit_error < 0.05, qPrintable(QString("relit error %1").arg(r.relit_error)));
+  }
+
+  void darkBlockBesideBrightOne() {
+    // A zero-energy region next to a bright one, under noise: sums there are noise of either
+    // sign; the engine must never divide by them (no huge or non-finite factors).
+    const int w = 16, h = 8;
+    DenseTransport t = sp::test::SmoothGlow(w, h, 0.5, 3.0, sp::test::kSeed);
+    Eigen::MatrixXf& m = t.channel[0];
+    for (int64_t i = 0; i < t.rays(); ++i)
+      for (int64_t j = 0; j < t.rays(); ++j)
+        if (i % w >= w / 2 || j % w >= w / 2) m(i, j) = 0;
+    const AcquisitionResult r = Run(t, 1e-3, 0.1);
+    QVERIFY(TensorFinite(*r.tensor));
+    float largest = 0;
+    for (float f : r.tensor->factors()) largest = std::max(largest, std::abs(f));
+    QVERIFY2(largest < 10, qPrintable(QString("largest factor %1").arg(largest)));
+    const Image approx = r.tensor->Render(Image::Ones(t.rays(), 1));
+    for (int y = 0; y < h; ++y)
+      for (int x = w / 2; x < w; ++x) QVERIFY(std::abs(approx(y * w + x, 0)) < 0.02);
+  }
+
+  void allZeroSceneIsOnePattern() {
+    DenseTransport t = sp::test::Diagonal(9, 7, 1);
+    t.channel[0].setZero();
+    const AcquisitionResult r = Run(t, 0);
+    QVERIFY(r.complete);
+    QCOMPARE(r.patterns, int64_t(1));
+    QCOMPARE(r.storage_bytes, int64_t(0));
+    QCOMPARE(r.relit_error, 0.0);
+  }
+
+  void nonFiniteCaptureIsRejected() {
+    // A device that returns NaN on its third image.
+    class Faulty : public DenseMeasurement {
+     public:
+      using DenseMeasurement::DenseMeasurement;
+      Capture Acquire(const Pattern& p) override {
+        Capture c = DenseMeasurement::Acquire(p);
+        if (captures() == 3) c.value(5, 0) = std::numeric_limits<double>::quiet_NaN();
+        return c;
+      }
+    };
+    Faulty m(sp::test::Diagonal(8, 8, 1), {});
+    try {
+      Acquire(m, AcquisitionOptions{});
+      QFAIL("a NaN capture was accepted");
+    } catch (const MeasurementError& e) {
+      const QString msg = e.what();
+      QVERIFY2(msg.contains("non-finite") && msg.contains("capture 3") && msg.contains("pixel (5, 0)"),
+               e.what());
+    }
+  }
+
+  void reportsEveryLevelAndProgress() {
+    DenseSceneOptions so;
+    so.width = so.height = 16;
+    const DenseTransport t = MakeDenseScene("groove-textured", so);
+    std::vector<LevelStats> seen;
+    int64_t progress_calls = 0;
+    AcquisitionCallbacks cb;
+    cb.on_level = [&](const LevelStats& l) { seen.push_back(l); };
+    cb.on_progress = [&](const AcquisitionProgress&) { ++progress_calls; };
+    const AcquisitionResult r = Run(t, 1e-4 * FloodMax(t), 0.1, cb);
+    QCOMPARE(seen.size(), r.levels.size());
+    int64_t total = 0;
+    for (size_t l = 0; l < seen.size(); ++l) {
+      QCOMPARE(seen[l].level, int(l));
+      QVERIFY(seen[l].relit_error >= 0);
+      QVERIFY(seen[l].engine_s >= 0);
+      total += seen[l].patterns;
+    }
+    QCOMPARE(total, r.patterns);
+    QCOMPARE(progress_calls, r.patterns - 1);  // every pattern after the floodlit one
+    // Progressive: the error after the last level is far below the floodlit estimate's.
+    QVERIFY(seen.back().relit_error < seen.front().relit_error / 10);
+  }
+
+  void dualPhotographyHasNoRankOneLeaves() {
+    DenseSceneOptions so;
+    so.width = so.height = 16;
+    const DenseTransport t = MakeDenseScene("groove-textured", so);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4 * FloodMax(t);
+    DenseMeasurement m1(t, mo), m2(t, mo);
+    AcquisitionOptions dual;
+    dual.method = AcquisitionMethod::kDual;
+    const AcquisitionResult d = Acquire(m1, dual);
+    const AcquisitionResult s = Acquire(m2, AcquisitionOptions{});
+    QCOMPARE(d.tensor->counts().rank1, int64_t(0));
+    QVERIFY(d.patterns > s.patterns);
+    QVERIFY(d.relit_error < 0.01);
+  }
+};
+
+SP_TEST_MAIN(TestEngine)
+#include "test_engine.moc"

@@ -1,0 +1,95 @@
+// The G^2 scheduler: colourings are proper and economical on graphs of known chromatic number.
+
+#include "core/engine/scheduler.h"
+#include "tests/test_main.h"
+
+using sp::core::ColourDSatur;
+using sp::core::ScheduleLitBlocks;
+using sp::core::SquareGraph;
+
+namespace {
+
+std::vector<std::vector<int32_t>> Graph(int n, const std::vector<std::pair<int32_t, int32_t>>& edges) {
+  std::vector<std::vector<int32_t>> g(static_cast<size_t>(n));
+  for (auto [a, b] : edges) {
+    g[size_t(a)].push_back(b);
+    g[size_t(b)].push_back(a);
+  }
+  for (auto& adj : g) std::sort(adj.begin(), adj.end());
+  return g;
+}
+
+int Colours(const std::vector<int32_t>& c) { return 1 + *std::max_element(c.begin(), c.end()); }
+
+bool Proper(const std::vector<std::vector<int32_t>>& g, const std::vector<int32_t>& c) {
+  for (size_t v = 0; v < g.size(); ++v)
+    for (int32_t u : g[v])
+      if (c[v] == c[size_t(u)]) return false;
+  return true;
+}
+
+}  // namespace
+
+class TestScheduler : public QObject {
+  Q_OBJECT
+ private slots:
+  void knownChromaticNumbers_data() {
+    QTest::addColumn<int>("n");
+    QTest::addColumn<QString>("kind");
+    QTest::addColumn<int>("expected");
+    QTest::newRow("odd cycle C5") << 5 << "cycle" << 3;
+    QTest::newRow("even cycle C8") << 8 << "cycle" << 2;
+    QTest::newRow("complete K7") << 7 << "complete" << 7;
+    QTest::newRow("grid 6x6 (bipartite)") << 36 << "grid" << 2;
+    QTest::newRow("isolated vertices") << 10 << "none" << 1;
+  }
+  void knownChromaticNumbers() {
+    QFETCH(int, n);
+    QFETCH(QString, kind);
+    QFETCH(int, expected);
+    std::vector<std::pair<int32_t, int32_t>> e;
+    if (kind == "cycle")
+      for (int i = 0; i < n; ++i) e.emplace_back(i, (i + 1) % n);
+    if (kind == "complete")
+      for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) e.emplace_back(i, j);
+    if (kind == "grid")
+      for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 6; ++x) {
+          if (x + 1 < 6) e.emplace_back(y * 6 + x, y * 6 + x + 1);
+          if (y + 1 < 6) e.emplace_back(y * 6 + x, (y + 1) * 6 + x);
+        }
+    const auto g = Graph(n, e);
+    const auto c = ColourDSatur(g);
+    QVERIFY(Proper(g, c));
+    QCOMPARE(Colours(c), expected);
+  }
+
+  void squareOfAPath() {
+    // Path 0-1-2-3-4: in the square, i and j are adjacent iff |i - j| <= 2.
+    const auto sq = SquareGraph(Graph(5, {{0, 1}, {1, 2}, {2, 3}, {3, 4}}));
+    QCOMPARE(sq[0], (std::vector<int32_t>{1, 2}));
+    QCOMPARE(sq[2], (std::vector<int32_t>{0, 1, 3, 4}));
+    QCOMPARE(sq[4], (std::vector<int32_t>{2, 3}));
+  }
+
+  void scheduleSeparatesSecondNeighbours() {
+    // Star: 0 unknown to 1, 2, 3. Leaves must not share a pattern with each other (they share
+    // the unknown neighbour 0), nor with 0. 4 is isolated and may join any pattern.
+    const auto s = ScheduleLitBlocks(5, {{0, 1}, {0, 2}, {0, 3}, {2, 2}});
+    QCOMPARE(int(s.patterns.size()), 4);
+    QCOMPARE(s.conflict_edges, int64_t(3));
+    QCOMPARE(s.square_edges, int64_t(6));
+    std::vector<int> seen(5, 0);
+    for (const auto& p : s.patterns)
+      for (int32_t v : p) ++seen[size_t(v)];
+    QCOMPARE(seen, (std::vector<int>{1, 1, 1, 1, 1}));
+  }
+
+  void rejectsOutOfRangeEdges() {
+    QVERIFY_THROWS_EXCEPTION(std::out_of_range, ScheduleLitBlocks(3, {{0, 3}}));
+  }
+};
+
+SP_TEST_MAIN(TestScheduler)
+#include "test_scheduler.moc"

@@ -1,0 +1,207 @@
+// The block tree and the hierarchical tensor's rendering: full, incremental and dual.
+
+#include <random>
+
+#include "core/tensor/hierarchical_tensor.h"
+#include "tests/test_main.h"
+
+using namespace sp::core;
+
+namespace {
+
+// A 6x5 tensor with a subdivided root: rank-1, pixel and empty leaves and one unresolved node.
+HierarchicalTensor SampleTensor(int channels) {
+  HierarchicalTensor t(6, 5, channels);
+  const auto q = t.tree().children(0);  // 4 quadrants: 3x3, 3x3, 3x2, 3x2
+  std::vector<std::pair<BlockId, BlockId>> pairs;
+  for (size_t i = 0; i < q.size(); ++i)
+    for (size_t j = i; j < q.size(); ++j) pairs.emplace_back(q[i], q[j]);
+  const int32_t first = t.Subdivide(0, pairs);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0.1, 1.0);
+  for (int32_t k = 0; k < int32_t(pairs.size()); ++k) {
+    const Node& n = t.node(first + k);
+    const int64_t na = t.tree().block(n.a).size(), nb = t.tree().block(n.b).size();
+    Image u(na, channels), v(nb, channels);
+    for (int64_t i = 0; i < u.size(); ++i) u.data()[i] = uni(rng);
+    for (int64_t i = 0; i < v.size(); ++i) v.data()[i] = uni(rng);
+    if (n.diagonal()) v = u;
+    if (k == 2) t.SetEmpty(first + k);
+    else t.SetRank1(first + k, u, v, k == 5 ? NodeKind::kUnresolved : NodeKind::kRank1);
+  }
+  // Subdivide the first diagonal node further, down to pixels of its first quadrant pair.
+  const Node d = t.node(first);
+  const auto dq = t.tree().children(d.a);
+  std::vector<std::pair<BlockId, BlockId>> dp;
+  for (size_t i = 0; i < dq.size(); ++i)
+    for (size_t j = i; j < dq.size(); ++j) dp.emplace_back(dq[i], dq[j]);
+  const int32_t f2 = t.Subdivide(first, dp);
+  for (int32_t k = 0; k < int32_t(dp.size()); ++k) {
+    const Node& n = t.node(f2 + k);
+    const Block a = t.tree().block(n.a), b = t.tree().block(n.b);
+    if (a.is_pixel() && b.is_pixel()) {
+      t.SetPixel(f2 + k, Eigen::RowVectorXd::Constant(channels, 0.5 + k));
+    } else {
+      Image u = Image::Constant(a.size(), channels, 0.3), v = Image::Constant(b.size(), channels, 0.2 + k);
+      if (n.diagonal()) v = u;
+      t.SetRank1(f2 + k, u, v, NodeKind::kRank1);
+    }
+  }
+  return t;
+}
+
+// The dense matrix the tensor stands for (channel c), leaves and unresolved estimates.
+Eigen::MatrixXd Dense(const HierarchicalTensor& t, int c, bool include_unresolved) {
+  const int64_t n = t.rays();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+  for (int32_t i = 0; i < int32_t(t.nodes().size()); ++i) {
+    const Node& nd = t.node(i);
+    const Block a = t.tree().block(nd.a), b = t.tree().block(nd.b);
+    Eigen::MatrixXd blk;
+    if (nd.kind == NodeKind::kPixel) blk = Eigen::MatrixXd::Constant(1, 1, t.PixelValue(i)[c]);
+    else if (nd.kind == NodeKind::kRank1 || (include_unresolved && nd.kind == NodeKind::kUnresolved))
+      blk = t.U(i).col(c) * t.V(i).col(c).transpose();
+    else continue;
+    for (int64_t p = 0; p < a.size(); ++p)
+      for (int64_t q = 0; q < b.size(); ++q) {
+        const int64_t ri = t.tree().ray(a.x + int(p % a.w), a.y + int(p / a.w));
+        const int64_t rj = t.tree().ray(b.x + int(q % b.w), b.y + int(q / b.w));
+        m(ri, rj) += blk(p, q);
+        if (!nd.diagonal()) m(rj, ri) += blk(p, q);
+      }
+  }
+  return m;
+}
+
+}  // namespace
+
+class TestTensor : public QObject {
+  Q_OBJECT
+ private slots:
+  void blockTreeSplitsOddSizes_data() {
+    QTest::addColumn<int>("w");
+    QTest::addColumn<int>("h");
+    QTest::newRow("1x1") << 1 << 1;
+    QTest::newRow("1x7") << 1 << 7;
+    QTest::newRow("5x3") << 5 << 3;
+    QTest::newRow("13x11") << 13 << 11;
+    QTest::newRow("310x350") << 310 << 350;
+  }
+  void blockTreeSplitsOddSizes() {
+    QFETCH(int, w);
+    QFETCH(int, h);
+    BlockTree tree(w, h);
+    // Every block's children tile it exactly; pixels are their own only child.
+    for (BlockId id = 0; id < BlockId(tree.block_count()); ++id) {
+      const Block b = tree.block(id);
+      const auto kids = tree.children(id);
+      if (b.is_pixel()) {
+        QCOMPARE(kids, std::vector<BlockId>{id});
+        continue;
+      }
+      QVERIFY(kids.size() == 2 || kids.size() == 4);
+      int64_t area = 0;
+      for (BlockId k : kids) {
+        const Block c = tree.block(k);
+        QVERIFY(c.x >= b.x && c.y >= b.y && c.x + c.w <= b.x + b.w && c.y + c.h <= b.y + b.h);
+        QVERIFY(c.w >= 1 && c.h >= 1);
+        area += c.size();
+      }
+      QCOMPARE(area, b.size());
+    }
+    int pixels = 0;
+    for (BlockId id = 0; id < BlockId(tree.block_count()); ++id) pixels += tree.block(id).is_pixel();
+    QCOMPARE(pixels, w * h);
+  }
+
+  void rejectsEmptyImage() { QVERIFY_THROWS_EXCEPTION(std::invalid_argument, BlockTree(0, 3)); }
+
+  void renderMatchesDenseMatrix_data() {
+    QTest::addColumn<int>("channels");
+    QTest::newRow("grey") << 1;
+    QTest::newRow("rgb") << 3;
+  }
+  void renderMatchesDenseMatrix() {
+    QFETCH(int, channels);
+    const HierarchicalTensor t = SampleTensor(channels);
+    t.Validate();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    Image p(t.rays(), channels);
+    for (int64_t i = 0; i < p.size(); ++i) p.data()[i] = uni(rng);
+    for (bool unresolved : {true, false}) {
+      const Image r = t.Render(p, unresolved);
+      for (int c = 0; c < channels; ++c) {
+        const Eigen::VectorXd want = Dense(t, c, unresolved) * p.col(c);
+        QVERIFY2((r.col(c) - want).norm() <= 1e-6 * want.norm(), "render differs from the dense matrix");
+      }
+    }
+    // The dense matrix is symmetric, so the dual image equals the relit one.
+    const Image d = t.RenderTranspose(p);
+    for (int c = 0; c < channels; ++c) {
+      const Eigen::VectorXd want = Dense(t, c, true).transpose() * p.col(c);
+      QVERIFY((d.col(c) - want).norm() <= 1e-6 * want.norm());
+    }
+  }
+
+  void incrementalUpdateTouchesOnlyTheChange() {
+    const HierarchicalTensor t = SampleTensor(3);
+    Image p = Image::Constant(t.rays(), 3, 0.25);
+    Image out = t.Render(p);
+    // Paint a 2x2 patch at (3, 2).
+    const Block patch{3, 2, 2, 2};
+    Image delta = Image::Zero(t.rays(), 3);
+    for (int y = patch.y; y < patch.y + patch.h; ++y)
+      for (int x = patch.x; x < patch.x + patch.w; ++x) delta.row(t.tree().ray(x, y)) << 0.5, 0.1, 0.7;
+    t.RenderDelta(delta, patch, out);
+    const Image full = t.Render(p + delta);
+    QVERIFY((out - full).norm() <= 1e-9 * full.norm());
+  }
+
+  void roiLimitsTheRenderedPixels() {
+    const HierarchicalTensor t = SampleTensor(1);
+    const Image p = Image::Ones(t.rays(), 1);
+    std::vector<uint8_t> mask(size_t(t.rays()), 0);
+    mask[7] = mask[20] = 1;
+    Image out = Image::Zero(t.rays(), 1);
+    t.RenderInto(p, Coverage(mask.data(), t.width(), t.height()), true, out);
+    const Image full = t.Render(p);
+    QCOMPARE(out(7, 0), full(7, 0));
+    QCOMPARE(out(20, 0), full(20, 0));
+    // Pixel (5, 0) lies in a quadrant with no ROI pixel: no node writes to it.
+    QVERIFY(full(5, 0) > 0);
+    QCOMPARE(out(5, 0), 0.0);
+  }
+
+  void storageCountsLeafFactorsOnly() {
+    const HierarchicalTensor t = SampleTensor(1);
+    int64_t values = 0;
+    for (int32_t i = 0; i < int32_t(t.nodes().size()); ++i) {
+      const Node& n = t.node(i);
+      if (n.kind == NodeKind::kRank1) values += t.tree().block(n.a).size() + t.tree().block(n.b).size();
+      if (n.kind == NodeKind::kPixel) values += 1;
+    }
+    QCOMPARE(t.storage_bytes(), values * 4);
+    const TensorCounts c = t.counts();
+    QCOMPARE(c.empty, int64_t(1));
+    QCOMPARE(c.unresolved, int64_t(1));
+    QCOMPARE(c.subdivided, int64_t(2));
+  }
+
+  void validateCatchesBrokenStructure() {
+    HierarchicalTensor t = SampleTensor(1);
+    std::vector<Node> nodes = t.nodes();
+    std::vector<float> factors = t.factors();
+    nodes[2].factor = int64_t(factors.size()) + 10;
+    HierarchicalTensor broken(6, 5, 1);
+    broken.Assign(nodes, factors);
+    QVERIFY_THROWS_EXCEPTION(std::runtime_error, broken.Validate());
+    nodes = t.nodes();
+    factors[size_t(nodes[4].factor)] = std::numeric_limits<float>::quiet_NaN();
+    broken.Assign(nodes, factors);
+    QVERIFY_THROWS_EXCEPTION(std::runtime_error, broken.Validate());
+  }
+};
+
+SP_TEST_MAIN(TestTensor)
+#include "test_tensor.moc"
