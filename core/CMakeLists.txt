@@ -12,5 +12,7 @@ sp_add_library(sp_core
     eval/relit_error.cpp
     lab/dense_scenes.cpp
     eval/acquisition_report.cpp
+    baselines/lanczos.cpp
+    baselines/brute_force.cpp
   DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 add_subdirectory(io)

@@ -185,6 +185,8 @@ void HierarchicalTensor::Validate() const {
     } else if (n.kind == NodeKind::kPixel) {
       if (!tree_.block(n.a).is_pixel() || !tree_.block(n.b).is_pixel()) fail(int64_t(i), "pixel leaf on a block larger than one ray");
     }
+    if ((n.kind == NodeKind::kRank1 || n.kind == NodeKind::kPixel) && n.factor < 0)
+      fail(int64_t(i), "leaf without factors");
     const int64_t size = FactorSize(n);
     if (size > 0) {
       if (n.factor < 0 || n.factor + size > int64_t(factors_.size())) fail(int64_t(i), "factor offset out of range");

@@ -1,0 +1,118 @@
+// The baselines: brute force (one pattern per ray) and Lanczos with optical products.
+
+#include <cmath>
+#include <random>
+
+#include "core/baselines/brute_force.h"
+#include "core/baselines/lanczos.h"
+#include "core/engine/dense_measurement.h"
+#include "core/eval/relit_error.h"
+#include "tests/core/fixtures.h"
+#include "tests/test_main.h"
+
+using namespace sp::core;
+
+namespace {
+
+// T = U U^T with U (n x rank) positive: symmetric, rank `rank`.
+DenseTransport LowRank(int w, int h, int rank, int channels) {
+  std::mt19937 rng(sp::test::kSeed);
+  std::uniform_real_distribution<double> uni(0.1, 1.0);
+  DenseTransport t;
+  t.width = w;
+  t.height = h;
+  for (int c = 0; c < channels; ++c) {
+    Eigen::MatrixXd u(t.rays(), rank);
+    for (int64_t i = 0; i < u.size(); ++i) u.data()[i] = uni(rng) / double(t.rays());
+    t.channel.push_back((u * u.transpose()).cast<float>());
+  }
+  return t;
+}
+
+}  // namespace
+
+class TestBaselines : public QObject {
+  Q_OBJECT
+ private slots:
+  void lanczosRecoversALowRankTransport() {
+    DenseMeasurement m(LowRank(12, 10, 3, 3), {});
+    LanczosOptions o;
+    o.pattern_budget = 40;
+    const LanczosResult r = AcquireLanczos(m, o);
+    // The Krylov space of the floodlit start is span{1} + range(U): 4 vectors, the floodlit one
+    // and three signed ones (2 patterns each); float rounding may cost one more pair before
+    // every channel breaks down. Far below the budget either way.
+    QVERIFY2(r.patterns == 7 || r.patterns == 9, qPrintable(QString::number(r.patterns)));
+    QCOMPARE(r.patterns, m.captures());
+    QVERIFY2(r.relit_error < 1e-5, qPrintable(QString::number(r.relit_error)));
+  }
+
+  void lanczosCountsTwoPatternsPerSignedVector() {
+    DenseMeasurement m(sp::test::SmoothGlow(12, 12, 1.0, 3.0, 1), {});
+    LanczosOptions o;
+    o.pattern_budget = 30;
+    std::vector<LanczosStep> steps;
+    const LanczosResult r = AcquireLanczos(m, o, [&](const LanczosStep& s) { steps.push_back(s); });
+    QCOMPARE(r.patterns, int64_t(29));  // 1 + 2 * 14: a 30th capture would need a pair
+    QCOMPARE(int(steps.size()), 15);
+    for (size_t k = 0; k < steps.size(); ++k) QCOMPARE(steps[k].patterns, int64_t(1 + 2 * k));
+    // More products, better model (the Krylov space grows).
+    QVERIFY(steps.back().relit_error < steps.front().relit_error);
+    QVERIFY(r.model.storage_bytes() > 0);
+  }
+
+  void lanczosRefusesAZeroBudget() {
+    DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
+    LanczosOptions o;
+    o.pattern_budget = 0;
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, AcquireLanczos(m, o));
+  }
+
+  void bruteForceIsExactWithoutNoise() {
+    const DenseTransport t = sp::test::SmoothGlow(9, 7, 1.0, 2.0, 2);
+    DenseMeasurement m(t, {});
+    const BruteForceResult r = AcquireBruteForce(m, {});
+    QCOMPARE(r.patterns, int64_t(63));
+    QCOMPARE(r.captured, int64_t(63));
+    QVERIFY(r.measured);
+    QVERIFY(r.relit_error < 1e-6);
+    QCOMPARE(r.storage_bytes, int64_t(63 * 63 * 4));
+  }
+
+  void bruteForceErrorIsTheNoise() {
+    // With noise sigma per capture, a relit image sums n noisy columns weighted by p_j, so its
+    // expected squared error is sigma^2 * n_pixels * sum_j p_j^2, per test pattern.
+    const DenseTransport t = sp::test::SmoothGlow(16, 16, 1.0, 2.0, 3);
+    const double sigma = 1e-3;
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = sigma;
+    DenseMeasurement m(t, mo);
+    const BruteForceResult r = AcquireBruteForce(m, {});
+    const RelitReference ref = RelitReference::From(m);
+    double expected = 0, den = 0;
+    for (size_t k = 0; k < ref.patterns.size(); ++k) {
+      expected += sigma * sigma * double(t.rays()) * ref.patterns[k].squaredNorm();
+      den += ref.exact[k].squaredNorm();
+    }
+    const double want = std::sqrt(expected / den);
+    QVERIFY2(std::abs(r.relit_error / want - 1) < 0.2,
+             qPrintable(QString("error %1, expected %2").arg(r.relit_error).arg(want)));
+  }
+
+  void bruteForceCountOnly() {
+    DenseMeasurementOptions mo;
+    mo.seconds_per_capture = 2;
+    DenseMeasurement m(sp::test::Diagonal(10, 10, 1), mo);
+    BruteForceOptions o;
+    o.measure = false;
+    const BruteForceResult r = AcquireBruteForce(m, o);
+    QCOMPARE(r.patterns, int64_t(100));
+    QCOMPARE(r.captured, int64_t(1));
+    QVERIFY(!r.measured);
+    QCOMPARE(r.capture_s, 200.0);
+    QCOMPARE(r.relit_error, -1.0);
+  }
+};
+
+SP_TEST_MAIN(TestBaselines)
+#include "test_baselines.moc"
