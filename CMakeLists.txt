@@ -20,10 +20,11 @@ find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(Qt6 6.4 REQUIRED COMPONENTS Core Test)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts Test)
 
 enable_testing()
 
 add_subdirectory(core)
+add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(tests)

@@ -5,7 +5,9 @@ function(sp_apply_warnings target)
   target_compile_options(${target} PRIVATE
     $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
       -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference
-      -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+      -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>
+    # GCC 12 reports a false use-after-free inside Eigen's aligned realloc (Eigen/src/Core/util/Memory.h).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_GREATER_EQUAL:$<CXX_COMPILER_VERSION>,12>>:-Wno-use-after-free>)
 endfunction()
 
 # sp_add_library(NAME SOURCES ... [DEPS ...]): a static library rooted at the repository root,

@@ -14,5 +14,6 @@ sp_add_library(sp_core
     eval/acquisition_report.cpp
     baselines/lanczos.cpp
     baselines/brute_force.cpp
+    eval/method_runner.cpp
   DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 add_subdirectory(io)

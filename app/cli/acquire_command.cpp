@@ -1,12 +1,13 @@
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "app/cli/commands.h"
 #include "app/cli/scene_source.h"
-#include "core/engine/acquisition.h"
 #include "core/eval/acquisition_report.h"
+#include "core/eval/method_runner.h"
 #include "core/io/atomic_file.h"
 #include "core/io/tensor_file.h"
 
@@ -26,6 +27,8 @@ struct AcquireArgs {
   bool symmetrize = false;
   double symmetry_tolerance = 1e-5;
   int max_levels = -1;
+  int64_t budget = core::LanczosOptions{}.pattern_budget;
+  bool count_only = false;
   std::string tensor_out;
   std::string json_out;
   bool quiet = false;
@@ -35,14 +38,22 @@ void RunAcquire(const AcquireArgs& args) {
   CheckWritable(args.tensor_out, "--tensor");
   CheckWritable(args.json_out, "--json");
 
-  core::AcquisitionOptions options;
-  options.method = args.method == "dual" ? core::AcquisitionMethod::kDual : core::AcquisitionMethod::kSymmetric;
-  options.test.kind = args.test == "rms" ? core::Rank1TestKind::kRms : core::Rank1TestKind::kNoiseAware;
-  options.test.tolerance = args.tolerance;
-  options.test.rms_threshold = args.rms_threshold;
-  options.max_levels = args.max_levels;
+  core::MethodOptions options;
+  options.method = core::ParseMethod(args.method);
+  const bool hierarchical =
+      options.method == core::Method::kSymmetric || options.method == core::Method::kDual;
+  if (!args.tensor_out.empty() && !hierarchical)
+    throw std::runtime_error("--tensor: the " + args.method +
+                             " method does not produce a hierarchical tensor (symmetric and dual do)");
+  options.hierarchical.test.kind = args.test == "rms" ? core::Rank1TestKind::kRms : core::Rank1TestKind::kNoiseAware;
+  options.hierarchical.test.tolerance = args.tolerance;
+  options.hierarchical.test.rms_threshold = args.rms_threshold;
+  options.hierarchical.max_levels = args.max_levels;
+  options.lanczos.pattern_budget = args.budget;
+  options.brute.measure = !args.count_only;
   try {
-    options.Check();
+    options.hierarchical.Check();
+    options.lanczos.Check();
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("bad option: ") + e.what());
   }
@@ -68,14 +79,15 @@ void RunAcquire(const AcquireArgs& args) {
   const double noise_sigma = mo.noise_sigma;
   core::DenseMeasurement measurement(std::move(t), mo);
 
-  core::AcquisitionCallbacks callbacks;
+  std::function<void(const core::LevelStats&)> on_step;
   if (!args.quiet) {
-    callbacks.on_level = [](const core::LevelStats& l) {
+    on_step = [](const core::LevelStats& l) {
       std::printf("%s\n", core::LevelLine(l).c_str());
       std::fflush(stdout);
     };
   }
-  const core::AcquisitionResult result = core::Acquire(measurement, options, callbacks);
+  const core::MethodRun run = core::RunMethod(measurement, options, on_step);
+  const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
 
@@ -100,9 +112,15 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(CLI::PositiveNumber);
   cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(CLI::PositiveNumber);
   cmd->add_option("--size", args->scene.size, "Ray image size WxH (instead of --width and --height)");
-  cmd->add_option("--method", args->method, "symmetric (rank-1 and empty leaves) or dual (empty leaves only)")
-      ->check(CLI::IsMember({"symmetric", "dual"}))
+  cmd->add_option("--method", args->method,
+                  "symmetric (rank-1 and empty leaves), dual (dual photography: empty leaves only), "
+                  "brute (one pattern per ray) or lanczos (Krylov, optical products)")
+      ->check(CLI::IsMember({"symmetric", "dual", "brute", "lanczos"}))
       ->capture_default_str();
+  cmd->add_option("--budget", args->budget, "Lanczos: pattern budget (captures, signed vectors cost two)")
+      ->capture_default_str();
+  cmd->add_flag("--count-only", args->count_only,
+                "Brute force: count the n patterns and time one capture instead of measuring all");
   cmd->add_option("--test", args->test, "Rank-1 test: noise-aware, or rms (the paper's absolute RMS threshold)")
       ->check(CLI::IsMember({"noise-aware", "rms"}))
       ->capture_default_str();

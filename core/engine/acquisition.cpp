@@ -58,6 +58,9 @@ class Engine {
   bool StopRequested() const { return cb_.should_stop && cb_.should_stop(); }
   void Level0(LevelStats& st);
   bool RunLevel(int level, LevelStats& st);
+  // Sets e.s per channel: the total where it is significantly positive, else 0.
+  void Totals(Estimate& e, bool diagonal) const;
+  bool Significant(Estimate& e, bool diagonal) const;
   void Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st);
   void Finish(LevelStats& st, Clock::time_point start);
 
@@ -100,14 +103,10 @@ Capture Engine::CaptureChecked(const Pattern& pattern, int level) {
   return cap;
 }
 
-void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
-  const Node n = t_->node(node);
-  const Block& a = t_->tree().block(n.a);
-  const Block& b = t_->tree().block(n.b);
-  const int C = t_->channels();
+void Engine::Totals(Estimate& e, bool diagonal) const {
   // The total per channel and its noise; on a diagonal node c and r are one measurement.
+  const int C = int(e.c.cols());
   e.s.resize(C);
-  bool any = false;
   for (int k = 0; k < C; ++k) {
     const double sc = e.c.col(k).sum(), sr = e.r.col(k).sum();
     const double s = diagonal ? sc : 0.5 * (sc + sr);
@@ -115,9 +114,20 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
         diagonal ? e.var_c.col(k).sum() : 0.25 * (e.var_c.col(k).sum() + e.var_r.col(k).sum());
     const bool significant = s > 0 && s > o_.empty_significance * std::sqrt(var);
     e.s[k] = significant ? s : 0.0;
-    any = any || significant;
   }
-  if (!any) {
+}
+
+bool Engine::Significant(Estimate& e, bool diagonal) const {
+  Totals(e, diagonal);
+  return (e.s.array() > 0).any();
+}
+
+void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
+  const Node n = t_->node(node);
+  const Block& a = t_->tree().block(n.a);
+  const Block& b = t_->tree().block(n.b);
+  const int C = t_->channels();
+  if (!Significant(e, diagonal)) {
     t_->SetEmpty(node);
     ++st.empty;
     return;
@@ -297,20 +307,31 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     std::vector<std::pair<BlockId, BlockId>> pairs;
     for (size_t i = 0; i < ca.size(); ++i)
       for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j) pairs.emplace_back(ca[i], cb[j]);
-    const int32_t first = t_->Subdivide(node, pairs);
-    ++st.subdivided;
+    std::vector<Estimate> kids(pairs.size());
+    bool any_significant = false;
     for (size_t k = 0; k < pairs.size(); ++k) {
       const auto [ai, bj] = pairs[k];
       // c = T[a_i, b_j] 1: lit b_j, seen over a. r = T[b_j, a_i] 1: lit a_i, seen over b.
       const Observation& oc = obs.at(Key(bj, n.a));
       const Observation& orr = obs.at(Key(ai, n.b));
-      Estimate e;
+      Estimate& e = kids[k];
       e.c = CropSubBlock(oc.value, a, tree.block(ai));
       e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
       e.r = CropSubBlock(orr.value, b, tree.block(bj));
       e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
-      Settle(first + int32_t(k), std::move(e), ai == bj, st);
+      any_significant = any_significant || Significant(e, ai == bj);
     }
+    if (!symmetric && !any_significant) {
+      // Dual photography below the noise floor: the node's light is real but none of its
+      // children's is measurable on its own, so keep the coarse estimate instead of losing it.
+      t_->Resolve(node);
+      ++st.coarse;
+      continue;
+    }
+    const int32_t first = t_->Subdivide(node, pairs);
+    ++st.subdivided;
+    for (size_t k = 0; k < pairs.size(); ++k)
+      Settle(first + int32_t(k), std::move(kids[k]), pairs[k].first == pairs[k].second, st);
   }
   pending_.swap(next_);
   next_.clear();

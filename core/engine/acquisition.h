@@ -16,7 +16,9 @@ namespace sp::core {
 // Which acquisition strategy drives the hierarchy.
 enum class AcquisitionMethod {
   kSymmetric,  // the paper: rank-1 and empty leaves
-  kDual,       // dual photography as framed in the paper's section 6.1: empty leaves only
+  // Dual photography as framed in the paper's section 6.1: empty culling only, no rank-1 test;
+  // a node whose children all fall below the noise floor keeps its coarse estimate.
+  kDual,
 };
 
 // Options of a hierarchical acquisition.
@@ -46,6 +48,7 @@ struct LevelStats {
   int64_t empty = 0;             // new nodes found below the noise floor
   int64_t pixel = 0;             // new single-entry leaves
   int64_t subdivided = 0;        // tested nodes that were split
+  int64_t coarse = 0;            // dual: nodes kept at their coarse estimate (children below noise)
   int64_t unresolved = 0;        // nodes left for the next level
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
   double capture_s = 0;          // simulated or real capture time of this level's images

@@ -58,6 +58,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"empty", l.empty},
                       {"pixel", l.pixel},
                       {"subdivided", l.subdivided},
+                      {"coarse", l.coarse},
                       {"unresolved", l.unresolved},
                       {"conflict_edges", l.conflict_edges},
                       {"square_edges", l.square_edges},

@@ -323,7 +323,14 @@ class TestEngine : public QObject {
     dual.method = AcquisitionMethod::kDual;
     const AcquisitionResult d = Acquire(m1, dual);
     const AcquisitionResult s = Acquire(m2, AcquisitionOptions{});
-    QCOMPARE(d.tensor->counts().rank1, int64_t(0));
+    // No rank-1 test ever accepts; the only factored leaves are coarse estimates kept below
+    // the noise floor.
+    int64_t coarse = 0;
+    for (const LevelStats& l : d.levels) {
+      QCOMPARE(l.rank1, int64_t(0));
+      coarse += l.coarse;
+    }
+    QCOMPARE(d.tensor->counts().rank1, coarse);
     QVERIFY(d.patterns > s.patterns);
     QVERIFY(d.relit_error < 0.01);
   }

@@ -1,0 +1,91 @@
+#include "core/eval/method_runner.h"
+
+#include <stdexcept>
+
+namespace sp::core {
+
+const char* MethodName(Method m) {
+  switch (m) {
+    case Method::kBrute: return "brute";
+    case Method::kDual: return "dual";
+    case Method::kSymmetric: return "symmetric";
+    case Method::kLanczos: return "lanczos";
+  }
+  return "?";
+}
+
+Method ParseMethod(const std::string& name) {
+  for (Method m : {Method::kBrute, Method::kDual, Method::kSymmetric, Method::kLanczos})
+    if (name == MethodName(m)) return m;
+  throw std::invalid_argument("unknown method '" + name + "' (brute, dual, symmetric or lanczos)");
+}
+
+MethodRun RunMethod(Measurement& m, const MethodOptions& o,
+                    const std::function<void(const LevelStats&)>& on_step) {
+  MethodRun run;
+  run.method = o.method;
+  AcquisitionResult& r = run.result;
+  const int64_t n = int64_t(m.width()) * m.height();
+  switch (o.method) {
+    case Method::kSymmetric:
+    case Method::kDual: {
+      AcquisitionOptions ao = o.hierarchical;
+      ao.method = o.method == Method::kDual ? AcquisitionMethod::kDual : AcquisitionMethod::kSymmetric;
+      AcquisitionCallbacks cb;
+      cb.on_level = on_step;
+      r = Acquire(m, ao, cb);
+      return run;
+    }
+    case Method::kLanczos: {
+      int64_t previous = 0;
+      double prev_engine = 0, prev_capture = 0;
+      int step = 0;
+      const LanczosResult lr = AcquireLanczos(m, o.lanczos, [&](const LanczosStep& s) {
+        LevelStats l;
+        l.level = step++;
+        l.patterns = s.patterns - previous;
+        l.engine_s = s.engine_s - prev_engine;
+        l.capture_s = s.capture_s - prev_capture;
+        l.relit_error = s.relit_error;
+        l.storage_bytes = (int64_t(s.rank) * n + int64_t(s.rank) * s.rank) * m.channels() * 4;
+        previous = s.patterns;
+        prev_engine = s.engine_s;
+        prev_capture = s.capture_s;
+        r.levels.push_back(l);
+        if (on_step) on_step(l);
+      });
+      run.lanczos = lr.model;
+      r.patterns = lr.patterns;
+      r.storage_bytes = lr.model.storage_bytes();
+      r.relit_error = lr.relit_error;
+      r.engine_s = lr.engine_s;
+      r.capture_s = lr.capture_s;
+      r.complete = true;
+      break;
+    }
+    case Method::kBrute: {
+      const BruteForceResult br = AcquireBruteForce(m, o.brute);
+      LevelStats l;
+      l.patterns = br.patterns;
+      l.engine_s = br.engine_s;
+      l.capture_s = br.capture_s;
+      l.relit_error = br.relit_error;
+      l.storage_bytes = br.storage_bytes;
+      l.pixel = br.measured ? n * n : 0;
+      r.levels.push_back(l);
+      if (on_step) on_step(l);
+      r.patterns = br.patterns;
+      r.storage_bytes = br.storage_bytes;
+      r.relit_error = br.relit_error;
+      r.engine_s = br.engine_s;
+      r.capture_s = br.capture_s;
+      r.complete = br.measured;
+      run.measured = br.measured;
+      break;
+    }
+  }
+  r.brute_force_patterns = n;
+  return run;
+}
+
+}  // namespace sp::core
