@@ -7,5 +7,6 @@ sp_add_executable(symphoto-cli
     cli/acquire_command.cpp
     cli/relight_command.cpp
     cli/scene_commands.cpp
-  DEPS sp_core sp_core_io CLI11::CLI11)
+    cli/bench_command.cpp
+  DEPS sp_core sp_core_io sp_ui CLI11::CLI11)
 target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)

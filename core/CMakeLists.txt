@@ -15,5 +15,7 @@ sp_add_library(sp_core
     baselines/lanczos.cpp
     baselines/brute_force.cpp
     eval/method_runner.cpp
+    eval/bench.cpp
   DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 add_subdirectory(io)
+add_subdirectory(lab)

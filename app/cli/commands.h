@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace sp::app {
 
@@ -9,5 +10,10 @@ namespace sp::app {
 void AddAcquireCommand(CLI::App& app);
 void AddRelightCommand(CLI::App& app);
 void AddSceneCommands(CLI::App& app);
+void AddBenchCommand(CLI::App& app);
+
+// The command line as typed (for reports), recorded by main().
+void SetCommandLine(int argc, char** argv);
+const std::string& CommandLine();
 
 }  // namespace sp::app

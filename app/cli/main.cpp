@@ -6,6 +6,21 @@
 #include "app/cli/commands.h"
 #include "app/version.h"
 
+namespace sp::app {
+
+namespace {
+std::string g_command_line;
+}
+
+void SetCommandLine(int argc, char** argv) {
+  g_command_line = "symphoto-cli";
+  for (int i = 1; i < argc; ++i) g_command_line += std::string(" ") + argv[i];
+}
+
+const std::string& CommandLine() { return g_command_line; }
+
+}  // namespace sp::app
+
 int main(int argc, char** argv) {
   CLI::App app{"symphoto-cli: measure, relight and export light transport by symmetric photography"};
   app.set_version_flag("--version", std::string("symphoto-cli ") + SP_VERSION);
@@ -13,6 +28,8 @@ int main(int argc, char** argv) {
   sp::app::AddAcquireCommand(app);
   sp::app::AddRelightCommand(app);
   sp::app::AddSceneCommands(app);
+  sp::app::AddBenchCommand(app);
+  sp::app::SetCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -44,6 +44,19 @@ core::DenseTransport LoadScene(const SceneSpec& spec) {
   }
 }
 
+std::vector<std::string> BuiltInSceneNames() { return core::DenseSceneNames(); }
+
+std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(const SceneSpec& spec,
+                                                                        double noise_relative,
+                                                                        uint64_t seed) {
+  auto t = std::make_shared<core::DenseTransport>(LoadScene(spec));
+  EnsureSymmetric(*t, spec.scene, 1e-5, false);
+  core::DenseMeasurementOptions mo;
+  mo.seed = seed;
+  mo.noise_sigma = noise_relative * core::DenseMeasurement(*t, {}).Exact(core::Image::Ones(t->rays(), 1)).maxCoeff();
+  return [t, mo] { return std::make_unique<core::DenseMeasurement>(*t, mo); };
+}
+
 void EnsureSymmetric(core::DenseTransport& t, const std::string& name, double tolerance,
                      bool symmetrize) {
   const auto a = t.MeasureAsymmetry();

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <vector>
 #include <string>
 
 #include "core/engine/dense_measurement.h"
@@ -21,6 +23,16 @@ void ParseSize(const std::string& text, int* width, int* height);
 
 // Loads a .npy transport or builds a built-in dense scene. Throws with a clear message.
 core::DenseTransport LoadScene(const SceneSpec& spec);
+
+// Names of the built-in scenes, in catalogue order.
+std::vector<std::string> BuiltInSceneNames();
+
+// A factory of fresh measurements of a scene (each call: same seed, same noise), for running
+// several methods on one scene. Dense transports get Gaussian noise of `noise_relative` times
+// the brightest floodlit pixel.
+std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(const SceneSpec& spec,
+                                                                        double noise_relative,
+                                                                        uint64_t seed);
 
 // Refuses a transport that is not symmetric within `tolerance` (relative to max |T|), naming
 // the worst entry, unless `symmetrize`, which replaces T by (T + T^T) / 2 and says so.

@@ -49,6 +49,10 @@ class Measurement {
   virtual int channels() const = 0;
   // Captures the image under `pattern`. Throws MeasurementError on failure.
   virtual Capture Acquire(const Pattern& pattern) = 0;
+  // Exposures taken so far, and exposures of the full HDR bracket left out because the
+  // pattern did not need them; -1 where the measurement has no exposures (dense matrices).
+  virtual int64_t exposures_taken() const { return -1; }
+  virtual int64_t exposures_skipped() const { return -1; }
   // True when the measurement uses Pattern::predicted (exposure planning); costs a rendering.
   virtual bool wants_prediction() const { return false; }
   // True when Exact() gives the noise-free T p (simulations); real rigs return false.

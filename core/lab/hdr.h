@@ -32,7 +32,12 @@ namespace sp::core {
 //     next pilot, and so on. The exposure between the two pilots is certified by the first and
 //     keeps the estimate non-empty. Each pilot costs the estimate one short exposure, a few
 //     percent of the information at most.
-//   - Weights: 1 / RadianceVariance(latest pilot's value, t), from the noise model.
+//   - Weights: 1 / RadianceVariance(L, t) from the noise model, at L = the pilots' combined
+//     value less one deviation (a dark pixel's pilots cannot tell read-noise-limited from
+//     shot-noise-limited; erring dark gives the long exposures their due weight).
+//   - Certification keeps a margin, so an exposure within ~10% of saturation is usually not
+//     used: near each threshold the merge rests on the next shorter exposure (up to ~4x the
+//     variance of an oracle merge there), the price of deciding without looking at it.
 //   - A certified exposure that saturates anyway (probability ~ 1e-5) is dropped.
 //   - If the pilot certifies nothing (the pixel is near saturation even at the shortest
 //     exposure taken), the pilot alone is the estimate; this is the one place where a pixel's

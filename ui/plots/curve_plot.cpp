@@ -4,6 +4,7 @@
 #include <QBuffer>
 #include <QImage>
 #include <QPainter>
+#include <QPixmap>
 #include <QtCharts/QChart>
 #include <QtCharts/QChartView>
 #include <QtCharts/QLineSeries>
@@ -17,8 +18,21 @@
 
 namespace sp::ui {
 
+namespace {
+
+// The offscreen platform warns that it cannot propagate size hints, which is harmless for
+// rendering charts to images; everything else passes through.
+QtMessageHandler g_previous_handler = nullptr;
+void FilterOffscreenNoise(QtMsgType type, const QMessageLogContext& context, const QString& message) {
+  if (message.contains("propagateSizeHints")) return;
+  if (g_previous_handler) g_previous_handler(type, context, message);
+}
+
+}  // namespace
+
 void EnsureApplication() {
   if (QCoreApplication::instance()) return;
+  g_previous_handler = qInstallMessageHandler(FilterOffscreenNoise);
   if (!qEnvironmentVariableIsSet("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
   static int argc = 1;
   static char name[] = "symphoto";
@@ -92,13 +106,14 @@ void WritePlotPng(const std::string& path, const PlotSpec& spec) {
   QChartView view(chart.release());
   view.setRenderHint(QPainter::Antialiasing);
   view.resize(spec.width_px, spec.height_px);
-  QImage image(spec.width_px, spec.height_px, QImage::Format_ARGB32);
-  image.fill(Qt::white);
-  {
-    QPainter painter(&image);
-    painter.setRenderHint(QPainter::Antialiasing);
-    view.render(&painter);
-  }
+  // Lay the chart out at its final size without showing a window anywhere.
+  view.setAttribute(Qt::WA_DontShowOnScreen);
+  view.show();
+  QCoreApplication::sendPostedEvents();
+  view.chart()->resize(QSizeF(spec.width_px, spec.height_px));
+  QCoreApplication::sendPostedEvents();
+  const QImage image = view.grab().toImage();
+  view.hide();
   QByteArray bytes;
   QBuffer buffer(&bytes);
   buffer.open(QIODevice::WriteOnly);

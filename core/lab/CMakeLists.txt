@@ -1,0 +1,20 @@
+# The virtual lab: simulated scenes (exact, implicit light transport) behind the measurement
+# interface. GLM does the geometry (Debian's libglm-dev ships the glm::glm CONFIG target).
+find_package(glm CONFIG REQUIRED)
+
+# Scenes: geometry, rays, optics, textures and the symmetric transport operator.
+set(SP_LAB_SCENE_SOURCES
+  textures.cpp
+  scene_geometry.cpp
+  ray_rig.cpp
+  optics.cpp
+  scene_options.cpp
+  surface_transport.cpp
+  scenes.cpp
+  scene_transport.cpp)
+
+# Camera model, HDR and the virtual lab device (another engineer's files): camera_sources.cmake
+# sets SP_LAB_CAMERA_SOURCES. Add them there, not here.
+include(${CMAKE_CURRENT_SOURCE_DIR}/camera_sources.cmake OPTIONAL)
+
+sp_add_library(sp_lab SOURCES ${SP_LAB_SCENE_SOURCES} ${SP_LAB_CAMERA_SOURCES} DEPS sp_core glm::glm)

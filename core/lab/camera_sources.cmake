@@ -1,0 +1,1 @@
+set(SP_LAB_CAMERA_SOURCES camera_model.cpp hdr.cpp virtual_lab.cpp)
