@@ -35,7 +35,8 @@ void BlurRect(double* plane, int width, const PixelRect& rect, const std::vector
   // Columns.
   for (int x = rect.x0; x < rect.x0 + rect.w; ++x) {
     double* col = plane + static_cast<int64_t>(rect.y0) * width + x;
-    for (int y = 0; y < rect.h; ++y) line[static_cast<size_t>(y)] = col[static_cast<int64_t>(y) * width];
+    for (int y = 0; y < rect.h; ++y)
+      line[static_cast<size_t>(y)] = col[static_cast<int64_t>(y) * width];
     for (int y = 0; y < rect.h; ++y) {
       const int k0 = std::max(-r, -y), k1 = std::min(r, rect.h - 1 - y);
       double s = 0;
@@ -46,7 +47,8 @@ void BlurRect(double* plane, int width, const PixelRect& rect, const std::vector
 }
 
 void BlurImage(Image& image, int width, int height, const std::vector<double>& taps) {
-  for (int64_t c = 0; c < image.cols(); ++c) BlurRect(image.col(c).data(), width, {0, 0, width, height}, taps);
+  for (int64_t c = 0; c < image.cols(); ++c)
+    BlurRect(image.col(c).data(), width, {0, 0, width, height}, taps);
 }
 
 LensGhost::LensGhost(int width, int height) {
@@ -58,7 +60,8 @@ LensGhost::LensGhost(int width, int height) {
       const double gx = cx - 0.5 * (x + 0.5 - cx) - 0.5, gy = cy - 0.5 * (y + 0.5 - cy) - 0.5;
       const int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
       const double fx = gx - ix, fy = gy - iy;
-      Splat& s = splats_[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
+      Splat& s =
+          splats_[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
       const int px[4] = {ix, ix + 1, ix, ix + 1}, py[4] = {iy, iy, iy + 1, iy + 1};
       const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
       for (int k = 0; k < 4; ++k) {

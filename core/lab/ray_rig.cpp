@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <glm/geometric.hpp>
 
 namespace sp::core {
 
@@ -15,7 +14,8 @@ namespace {
 void Frame(const glm::dvec3& forward, const glm::dvec3& up_hint, RigView& v) {
   v.forward = glm::normalize(forward);
   glm::dvec3 up = up_hint - glm::dot(up_hint, v.forward) * v.forward;
-  if (glm::length(up) < 1e-9) throw std::invalid_argument("view up vector is parallel to the viewing direction");
+  if (glm::length(up) < 1e-9)
+    throw std::invalid_argument("view up vector is parallel to the viewing direction");
   v.up = glm::normalize(up);
   v.right = glm::cross(v.forward, v.up);
 }
@@ -52,7 +52,9 @@ RigView PinholeView(int x0, int y0, int w, int h, const glm::dvec3& eye, const g
 }
 
 RayRig::RayRig(int width, int height, std::vector<RigView> views)
-    : width_(width), height_(height), views_(std::move(views)),
+    : width_(width),
+      height_(height),
+      views_(std::move(views)),
       view_of_(static_cast<size_t>(width) * static_cast<size_t>(height), -1) {
   if (views_.empty()) throw std::invalid_argument("a ray rig needs at least one view");
   for (size_t k = 0; k < views_.size(); ++k) {
@@ -64,7 +66,8 @@ RayRig::RayRig(int width, int height, std::vector<RigView> views)
               static_cast<int>(k);
   }
   const RigView& v0 = views_.front();
-  const double side = v0.model == RigView::Model::kOrthographic ? v0.pitch : v0.pitch * v0.reference_distance;
+  const double side =
+      v0.model == RigView::Model::kOrthographic ? v0.pitch : v0.pitch * v0.reference_distance;
   reference_area_ = side * side;
 }
 

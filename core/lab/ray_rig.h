@@ -1,8 +1,7 @@
 #pragma once
 
-#include <vector>
-
 #include <glm/vec3.hpp>
+#include <vector>
 
 #include "core/lab/scene_geometry.h"
 
@@ -14,14 +13,14 @@ namespace sp::core {
 struct RigView {
   enum class Model { kOrthographic, kPinhole };
   Model model = Model::kOrthographic;
-  int x0 = 0, y0 = 0, w = 1, h = 1;   // the tile in the ray image, pixels
-  glm::dvec3 position{0, 0, 10};      // orthographic: centre of the image plane; pinhole: the eye
-  glm::dvec3 forward{0, 0, -1};       // viewing direction (unit)
-  glm::dvec3 right{1, 0, 0};          // image +x (unit, orthogonal to forward)
-  glm::dvec3 up{0, 1, 0};             // image -y (unit, orthogonal to forward and right)
-  double pitch = 0.01;                // orthographic: scene units per pixel; pinhole: tangent per pixel
-  double reference_distance = 1;      // pinhole: distance at which a ray's irradiance is nominal
-  double weight = 1;                  // reflectance of the array mirror in front of the view
+  int x0 = 0, y0 = 0, w = 1, h = 1;  // the tile in the ray image, pixels
+  glm::dvec3 position{0, 0, 10};     // orthographic: centre of the image plane; pinhole: the eye
+  glm::dvec3 forward{0, 0, -1};      // viewing direction (unit)
+  glm::dvec3 right{1, 0, 0};         // image +x (unit, orthogonal to forward)
+  glm::dvec3 up{0, 1, 0};            // image -y (unit, orthogonal to forward and right)
+  double pitch = 0.01;            // orthographic: scene units per pixel; pinhole: tangent per pixel
+  double reference_distance = 1;  // pinhole: distance at which a ray's irradiance is nominal
+  double weight = 1;              // reflectance of the array mirror in front of the view
 };
 
 // An orthographic view of a whole W x H ray image along `forward`, centred on `centre`, with

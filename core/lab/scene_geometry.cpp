@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
-
 #include <glm/geometric.hpp>
+#include <utility>
 
 namespace sp::core {
 
@@ -51,7 +50,8 @@ glm::dvec3 Surface::Normal(const glm::dvec2& uv) const {
 double Surface::Area(const glm::dvec2& uv0, const glm::dvec2& uv1) const {
   if (shape == Shape::kQuad)
     return (uv1.x - uv0.x) * (uv1.y - uv0.y) * glm::length(glm::cross(edge_u, edge_v));
-  return radius * radius * 2 * kPi * (uv1.x - uv0.x) * (std::cos(kPi * uv0.y) - std::cos(kPi * uv1.y));
+  return radius * radius * 2 * kPi * (uv1.x - uv0.x) *
+         (std::cos(kPi * uv0.y) - std::cos(kPi * uv1.y));
 }
 
 int SceneGeometry::Add(Surface surface) {
@@ -142,7 +142,8 @@ std::optional<PathHit> SceneGeometry::Trace(Ray ray, int max_mirrors) const {
       out.weight *= s.material.mirror;
       out.mirror_path = h->surface + 1;
       ray.origin = h->point;
-      ray.direction = glm::normalize(ray.direction - 2 * glm::dot(ray.direction, h->normal) * h->normal);
+      ray.direction =
+          glm::normalize(ray.direction - 2 * glm::dot(ray.direction, h->normal) * h->normal);
       continue;
     }
     out.hit = *h;

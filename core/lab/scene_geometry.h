@@ -1,11 +1,10 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
-#include <vector>
-
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <optional>
+#include <vector>
 
 #include "core/lab/textures.h"
 
@@ -17,11 +16,11 @@ namespace sp::core {
 // of the same object). A mirror surface reflects perfectly and is never itself seen diffusely.
 struct Material {
   Texture albedo = ConstantTexture({0.8, 0.8, 0.8});  // diffuse albedo per channel, [0, 1]
-  Texture retro;                        // optional retroreflective gain per channel, >= 0
-  glm::dvec3 subsurface{0, 0, 0};       // albedo of subsurface scattering per channel, [0, 1]
-  glm::dvec3 subsurface_sigma{0, 0, 0}; // widths of the three Gaussian lobes, scene units
+  Texture retro;                          // optional retroreflective gain per channel, >= 0
+  glm::dvec3 subsurface{0, 0, 0};         // albedo of subsurface scattering per channel, [0, 1]
+  glm::dvec3 subsurface_sigma{0, 0, 0};   // widths of the three Gaussian lobes, scene units
   glm::dvec3 subsurface_weight{0, 0, 0};  // weights of the lobes (they sum to 1)
-  double mirror = 0;                    // mirror reflectance (> 0 makes the surface a mirror)
+  double mirror = 0;                      // mirror reflectance (> 0 makes the surface a mirror)
   bool translucent() const { return subsurface.x + subsurface.y + subsurface.z > 0; }
 };
 
@@ -34,9 +33,9 @@ struct Surface {
   glm::dvec3 origin{0, 0, 0};  // quad corner or sphere centre, scene units
   glm::dvec3 edge_u{1, 0, 0};  // quad edges, scene units
   glm::dvec3 edge_v{0, 1, 0};
-  double radius = 1;           // sphere radius, scene units
+  double radius = 1;  // sphere radius, scene units
   Material material;
-  int object = 0;              // objects that share subsurface transport have the same id
+  int object = 0;  // objects that share subsurface transport have the same id
 
   static Surface Quad(const glm::dvec3& corner, const glm::dvec3& edge_u, const glm::dvec3& edge_v,
                       Material material);
@@ -57,20 +56,20 @@ struct Ray {
 // The first surface a ray meets.
 struct Hit {
   int surface = -1;
-  double t = 0;            // distance along the ray, scene units
+  double t = 0;  // distance along the ray, scene units
   glm::dvec3 point{0};
-  glm::dvec3 normal{0};    // front-side normal
+  glm::dvec3 normal{0};  // front-side normal
   glm::dvec2 uv{0};
-  bool front = false;      // the ray arrives on the front side
+  bool front = false;  // the ray arrives on the front side
 };
 
 // A diffuse hit at the end of a path through mirrors.
 struct PathHit {
   Hit hit;
-  double weight = 1;       // product of the mirror reflectances on the way
-  double distance = 0;     // total path length, scene units
-  double cosine = 0;       // cosine between the arriving ray and the surface normal
-  int mirror_path = 0;     // 0: seen directly; otherwise 1 + index of the last mirror (a view id)
+  double weight = 1;    // product of the mirror reflectances on the way
+  double distance = 0;  // total path length, scene units
+  double cosine = 0;    // cosine between the arriving ray and the surface normal
+  int mirror_path = 0;  // 0: seen directly; otherwise 1 + index of the last mirror (a view id)
 };
 
 // A static set of surfaces with ray queries. Immutable after construction, so queries may run on

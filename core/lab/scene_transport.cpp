@@ -13,8 +13,9 @@ namespace sp::core {
 DenseTransport ToDense(const SceneTransport& scene) {
   const int64_t n = scene.rays();
   if (n > 16384)
-    throw std::invalid_argument("scene '" + scene.name() + "' has " + std::to_string(n) +
-                                " rays; a dense export is limited to 16384 (128 x 128): use Apply()");
+    throw std::invalid_argument(
+        "scene '" + scene.name() + "' has " + std::to_string(n) +
+        " rays; a dense export is limited to 16384 (128 x 128): use Apply()");
   DenseTransport t;
   t.width = scene.width();
   t.height = scene.height();
@@ -30,7 +31,8 @@ DenseTransport ToDense(const SceneTransport& scene) {
         e(j, 0) = 1;
         const Image col = scene.Apply(e);
         e(j, 0) = 0;
-        for (int c = 0; c < scene.channels(); ++c) t.channel[static_cast<size_t>(c)].col(j) = col.col(c).cast<float>();
+        for (int c = 0; c < scene.channels(); ++c)
+          t.channel[static_cast<size_t>(c)].col(j) = col.col(c).cast<float>();
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <glm/geometric.hpp>
 #include <stdexcept>
 #include <utility>
-
-#include <glm/geometric.hpp>
 
 namespace sp::core {
 
@@ -76,11 +75,14 @@ SceneSetup Book(const SceneOptions& o) {
   TextTextureOptions text;
   text.page_size = {1, ph};
   text.line_height = 0.065;
-  s.geometry.Add(Surface::Quad({0, ph / 2, 0}, {-c, 0, sn}, {0, -ph, 0}, Diffuse(TextTexture(text, o.seed))));
-  s.geometry.Add(Surface::Quad({0, -ph / 2, 0}, {c, 0, sn}, {0, ph, 0}, Diffuse(TextTexture(text, o.seed + 1))));
+  s.geometry.Add(
+      Surface::Quad({0, ph / 2, 0}, {-c, 0, sn}, {0, -ph, 0}, Diffuse(TextTexture(text, o.seed))));
+  s.geometry.Add(Surface::Quad({0, -ph / 2, 0}, {c, 0, sn}, {0, ph, 0},
+                               Diffuse(TextTexture(text, o.seed + 1))));
   // The table under the book.
-  s.geometry.Add(Surface::Quad({-2.5, -2.5, -0.04}, {5, 0, 0}, {0, 5, 0},
-                               Diffuse(NoiseTexture(0.08, {0.22, 0.13, 0.07}, {0.42, 0.27, 0.15}, o.seed + 2))));
+  s.geometry.Add(Surface::Quad(
+      {-2.5, -2.5, -0.04}, {5, 0, 0}, {0, 5, 0},
+      Diffuse(NoiseTexture(0.08, {0.22, 0.13, 0.07}, {0.42, 0.27, 0.15}, o.seed + 2))));
   const double fov = 2 * std::atan(1.15 / 3.4);
   s.views = {PinholeView(0, 0, o.width, o.height, {0, -0.35, 3.4}, {0, 0, 0.1}, {0, 1, 0}, fov)};
   return s;
@@ -92,19 +94,21 @@ SceneSetup Blocker(const SceneOptions& o) {
   AddGroove(s.geometry, paper, Tinted(paper, {0.95, 0.97, 1.0}));
   // A thin slab standing in the crease: seen almost edge-on, it blocks most of the light
   // between the faces near y = 0 and casts inter-reflection shadows on both.
-  s.geometry.AddBox({-0.05, -0.4, 0.05}, {0.05, 0.4, 0.75}, Diffuse(ConstantTexture({0.6, 0.3, 0.2})));
+  s.geometry.AddBox({-0.05, -0.4, 0.05}, {0.05, 0.4, 0.75},
+                    Diffuse(ConstantTexture({0.6, 0.3, 0.2})));
   s.views = {TopView(o)};
   return s;
 }
 
 // Deterministic uniform in [0, 1) for layout choices.
-double LayoutRandom(uint64_t seed, int k) { return ValueNoise({k * 17.31 + 0.5, seed % 1000 + 0.5}, 1, 1, seed); }
+double LayoutRandom(uint64_t seed, int k) { return LatticeRandom(k, 0, seed ^ 0x51ab); }
 
 SceneSetup Subsurface(const SceneOptions& o) {
   SceneSetup s;
-  s.geometry.Add(Surface::Quad({-1.5, -1.5, 0}, {3, 0, 0}, {0, 3, 0},
-                               Diffuse(NoiseTexture(0.1, {0.025, 0.025, 0.03}, {0.06, 0.055, 0.06}, o.seed))));
-  const glm::dvec3 palette[6] = {{0.85, 0.12, 0.08}, {0.9, 0.45, 0.08}, {0.88, 0.78, 0.16},
+  s.geometry.Add(
+      Surface::Quad({-1.5, -1.5, 0}, {3, 0, 0}, {0, 3, 0},
+                    Diffuse(NoiseTexture(0.1, {0.025, 0.025, 0.03}, {0.06, 0.055, 0.06}, o.seed))));
+  const glm::dvec3 palette[6] = {{0.85, 0.12, 0.08}, {0.9, 0.45, 0.08},  {0.88, 0.78, 0.16},
                                  {0.22, 0.72, 0.15}, {0.75, 0.75, 0.62}, {0.62, 0.1, 0.32}};
   for (int k = 0; k < 6; ++k) {
     const double r = 0.17 + 0.05 * LayoutRandom(o.seed, 3 * k);
@@ -125,7 +129,8 @@ SceneSetup Subsurface(const SceneOptions& o) {
 
 SceneSetup MirrorScene(const SceneOptions& o) {
   SceneSetup s;
-  s.geometry.Add(Surface::Quad({-1.1, -1.1, 0}, {1.22, 0, 0}, {0, 2.2, 0}, Diffuse(PrintedTexture(o.seed, 0))));
+  s.geometry.Add(Surface::Quad({-1.1, -1.1, 0}, {1.22, 0, 0}, {0, 2.2, 0},
+                               Diffuse(PrintedTexture(o.seed, 0))));
   s.geometry.AddBox({-0.6, -0.3, 0}, {-0.3, 0.3, 0.25}, Diffuse(ConstantTexture({0.3, 0.6, 0.75})));
   // A steep mirror (75 degrees from the floor) to the right: rays going down reflect 30 degrees
   // off vertical towards -x and land on the floor, which is thus seen twice.
@@ -139,12 +144,14 @@ SceneSetup MirrorScene(const SceneOptions& o) {
 
 SceneSetup Lightfield(const SceneOptions& o) {
   SceneSetup s;
-  s.geometry.Add(Surface::Quad({-1.6, -1.6, 0}, {3.2, 0, 0}, {0, 3.2, 0},
-                               Diffuse(CheckerTexture(0.2, {0.8, 0.75, 0.6}, {0.25, 0.3, 0.35}, 0.3, o.seed))));
+  s.geometry.Add(Surface::Quad(
+      {-1.6, -1.6, 0}, {3.2, 0, 0}, {0, 3.2, 0},
+      Diffuse(CheckerTexture(0.2, {0.72, 0.68, 0.55}, {0.25, 0.3, 0.35}, 0.2, o.seed))));
   s.geometry.AddBox({-0.75, -0.05, 0}, {-0.25, 0.45, 0.45},
                     Diffuse(NoiseTexture(0.15, {0.6, 0.2, 0.12}, {0.85, 0.4, 0.25}, o.seed + 1)));
-  s.geometry.Add(Surface::Sphere({0.4, -0.25, 0.3}, 0.3,
-                                 Diffuse(NoiseTexture(0.2, {0.2, 0.45, 0.7}, {0.4, 0.65, 0.9}, o.seed + 2))));
+  s.geometry.Add(
+      Surface::Sphere({0.4, -0.25, 0.3}, 0.3,
+                      Diffuse(NoiseTexture(0.2, {0.2, 0.45, 0.7}, {0.4, 0.65, 0.9}, o.seed + 2))));
   // Nine views through a 3 x 3 mirror array: the eye circles the scene in azimuth (columns)
   // and elevation (rows), each tile one mirror of the array.
   const glm::dvec3 target{0, 0, 0.2};
@@ -154,8 +161,10 @@ SceneSetup Lightfield(const SceneOptions& o) {
       const int y0 = ty * o.height / 3, y1 = (ty + 1) * o.height / 3;
       const double az = (-90.0 + 14.0 * (tx - 1)) * kPi / 180;
       const double el = (62.0 + 10.0 * (ty - 1)) * kPi / 180;
-      const glm::dvec3 eye = target + 4.5 * glm::dvec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      RigView v = PinholeView(x0, y0, x1 - x0, y1 - y0, eye, target, {0, 0, 1}, 2 * std::atan(1.5 / 4.5));
+      const glm::dvec3 eye = target + 4.5 * glm::dvec3(std::cos(el) * std::cos(az),
+                                                       std::cos(el) * std::sin(az), std::sin(el));
+      RigView v =
+          PinholeView(x0, y0, x1 - x0, y1 - y0, eye, target, {0, 0, 1}, 2 * std::atan(1.5 / 4.5));
       v.weight = o.mirror_reflectance;
       s.views.push_back(v);
     }
@@ -164,7 +173,8 @@ SceneSetup Lightfield(const SceneOptions& o) {
 
 SceneSetup HdrExtreme(const SceneOptions& o) {
   // Neutral albedo from 1e-4 (black velvet, the left 35%) up to 1 in decade bands, plus a small
-  // retroreflective disc: the floodlit image spans more than 10^6 : 1. The plane's st = (x, y) + 1.5.
+  // retroreflective disc: the floodlit image spans more than 10^6 : 1. The plane's st = (x, y)
+  // + 1.5.
   Material m;
   m.albedo = [](const glm::dvec2& st) {
     const double x = st.x - 1.5;
@@ -186,9 +196,11 @@ SceneSetup HdrExtreme(const SceneOptions& o) {
 
 const std::vector<Entry>& Catalog() {
   static const std::vector<Entry> entries = {
-      {{"white", "calibration target: a white (albedo 1) diffuse plane facing the rig, 1/pi per ray"},
+      {{"white",
+        "calibration target: a white (albedo 1) diffuse plane facing the rig, 1/pi per ray"},
        [](const SceneOptions& o) { return FlatPlane(o, ConstantTexture(glm::dvec3(1))); }},
-      {{"plane", "textured diffuse plane (paper Fig. 2 I): direct bounce only, blurred by the optics"},
+      {{"plane",
+        "textured diffuse plane (paper Fig. 2 I): direct bounce only, blurred by the optics"},
        [](const SceneOptions& o) { return FlatPlane(o, PrintedTexture(o.seed, 0)); }},
       {{"groove-white", "two white planes at 90 degrees with inter-reflection (Fig. 2 II)"},
        [](const SceneOptions& o) { return Groove(o, false, false); }},
@@ -196,19 +208,30 @@ const std::vector<Entry>& Catalog() {
        [](const SceneOptions& o) { return Groove(o, false, true); }},
       {{"groove-textured", "two textured planes at 90 degrees with inter-reflection (Fig. 2 IV)"},
        [](const SceneOptions& o) { return Groove(o, true, true); }},
-      {{"book", "an open book: two text pages at 140 degrees on a table, pinhole view (Fig. 8)"}, Book},
-      {{"blocker", "a groove with a slab standing in the crease: visibility and inter-reflection shadows"}, Blocker},
-      {{"subsurface", "six translucent blobs on a dark base: dense transport near the diagonal (Fig. 1)"}, Subsurface},
-      {{"mirror", "a steep mirror beside a textured floor and a box: sparse off-diagonal transport"}, MirrorScene},
-      {{"lightfield-3x3", "3x3 views of a floor, a box and a ball through a mirror array (Fig. 7)"}, Lightfield},
-      {{"hdr-extreme", "albedo from 1e-4 to 1 and a retroreflective spot: floodlit range over 10^6:1"}, HdrExtreme},
+      {{"book", "an open book: two text pages at 140 degrees on a table, pinhole view (Fig. 8)"},
+       Book},
+      {{"blocker",
+        "a groove with a slab standing in the crease: visibility and inter-reflection shadows"},
+       Blocker},
+      {{"subsurface",
+        "six translucent blobs on a dark base: dense transport near the diagonal (Fig. 1)"},
+       Subsurface},
+      {{"mirror",
+        "a steep mirror beside a textured floor and a box: sparse off-diagonal transport"},
+       MirrorScene},
+      {{"lightfield-3x3", "3x3 views of a floor, a box and a ball through a mirror array (Fig. 7)"},
+       Lightfield},
+      {{"hdr-extreme",
+        "albedo from 1e-4 to 1 and a retroreflective spot: floodlit range over 10^6:1"},
+       HdrExtreme},
       {{"dark", "the textured groove scaled to 1e-4: signal at the noise floor"},
        [](const SceneOptions& o) {
          SceneSetup s = Groove(o, true, true);
          s.scale = o.dark_scale;
          return s;
        }},
-      {{"asymmetric", "the textured groove plus a lens ghost: a controlled departure from symmetry"},
+      {{"asymmetric",
+        "the textured groove plus a lens ghost: a controlled departure from symmetry"},
        [](const SceneOptions& o) {
          SceneSetup s = Groove(o, true, true);
          s.ghost = o.asymmetry;
@@ -226,7 +249,8 @@ std::vector<SceneInfo> SceneCatalog() {
   return out;
 }
 
-std::unique_ptr<SurfaceTransport> MakeSurfaceScene(const std::string& name, const SceneOptions& options) {
+std::unique_ptr<SurfaceTransport> MakeSurfaceScene(const std::string& name,
+                                                   const SceneOptions& options) {
   options.Check();
   for (const Entry& e : Catalog())
     if (e.info.name == name) {

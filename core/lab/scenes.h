@@ -29,6 +29,7 @@ std::vector<SceneInfo> SceneCatalog();
 std::unique_ptr<SceneTransport> MakeScene(const std::string& name, const SceneOptions& options);
 
 // The same, with the concrete type, for callers that want the operator's summary (tests, tools).
-std::unique_ptr<SurfaceTransport> MakeSurfaceScene(const std::string& name, const SceneOptions& options);
+std::unique_ptr<SurfaceTransport> MakeSurfaceScene(const std::string& name,
+                                                   const SceneOptions& options);
 
 }  // namespace sp::core

@@ -1,7 +1,10 @@
 #include "core/lab/surface_transport.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/vec4.hpp>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -9,9 +12,6 @@
 #include <tuple>
 #include <unordered_map>
 #include <utility>
-
-#include <glm/geometric.hpp>
-#include <glm/vec4.hpp>
 
 namespace sp::core {
 
@@ -28,16 +28,17 @@ double Channel(const glm::dvec3& v, int c, int channels) {
 struct Sample {
   int32_t ray;
   int32_t surface;
-  int32_t view;        // dense view id (tile x mirror path)
+  int32_t view;  // dense view id (tile x mirror path)
   glm::dvec2 uv;
   glm::dvec3 point;
-  double flux;         // share of the ray's flux: mirror weights / sub-samples
-  double beam;         // beam width at the hit, scene units
-  glm::dvec3 albedo;   // diffuse albedo where it lands
+  double flux;        // share of the ray's flux: mirror weights / sub-samples
+  double beam;        // beam width at the hit, scene units
+  glm::dvec3 albedo;  // diffuse albedo where it lands
 };
 
 uint64_t GridKey(int surface, int iu, int iv) {
-  return (static_cast<uint64_t>(surface) << 40) | (static_cast<uint64_t>(iu) << 20) | static_cast<uint64_t>(iv);
+  return (static_cast<uint64_t>(surface) << 40) | (static_cast<uint64_t>(iu) << 20) |
+         static_cast<uint64_t>(iv);
 }
 
 int GridIndex(double u, int n) { return std::clamp(static_cast<int>(u * n), 0, n - 1); }
@@ -101,7 +102,8 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
       const int64_t ray = static_cast<int64_t>(y) * W + x;
       for (int sy = 0; sy < S; ++sy)
         for (int sx = 0; sx < S; ++sx) {
-          const std::optional<PathHit> ph = geometry.Trace(rig.Generate(v, x, y, (sx + 0.5) / S, (sy + 0.5) / S));
+          const std::optional<PathHit> ph =
+              geometry.Trace(rig.Generate(v, x, y, (sx + 0.5) / S, (sy + 0.5) / S));
           if (!ph) continue;
           const Surface& s = surfaces[static_cast<size_t>(ph->hit.surface)];
           const glm::dvec2 st = ph->hit.uv * s.extent();
@@ -129,10 +131,13 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
               object_beams[static_cast<size_t>(label)].push_back(beam);
             }
           }
-          const int64_t view_key = static_cast<int64_t>(v) * (static_cast<int64_t>(surfaces.size()) + 1) + ph->mirror_path;
-          const int view = view_ids.emplace(view_key, static_cast<int>(view_ids.size())).first->second;
-          samples.push_back({static_cast<int32_t>(ray), ph->hit.surface, view, ph->hit.uv, ph->hit.point,
-                             w * sub, beam, albedo});
+          const int64_t view_key =
+              static_cast<int64_t>(v) * (static_cast<int64_t>(surfaces.size()) + 1) +
+              ph->mirror_path;
+          const int view =
+              view_ids.emplace(view_key, static_cast<int>(view_ids.size())).first->second;
+          samples.push_back({static_cast<int32_t>(ray), ph->hit.surface, view, ph->hit.uv,
+                             ph->hit.point, w * sub, beam, albedo});
         }
     }
   sm.views = std::max<int>(1, static_cast<int>(view_ids.size()));
@@ -160,10 +165,12 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
       const glm::dvec2 ext = surf.extent();
       const int nu = GridCount(ext.x, h), nv = GridCount(ext.y, h);
       const int iu = GridIndex(s.uv.x, nu), iv = GridIndex(s.uv.y, nv);
-      auto [it, fresh] = index.emplace(GridKey(s.surface, iu, iv), static_cast<int32_t>(cell_area.size()));
+      auto [it, fresh] =
+          index.emplace(GridKey(s.surface, iu, iv), static_cast<int32_t>(cell_area.size()));
       if (fresh) {
-        cell_area.push_back(surf.Area({static_cast<double>(iu) / nu, static_cast<double>(iv) / nv},
-                                      {static_cast<double>(iu + 1) / nu, static_cast<double>(iv + 1) / nv}));
+        cell_area.push_back(
+            surf.Area({static_cast<double>(iu) / nu, static_cast<double>(iv) / nv},
+                      {static_cast<double>(iu + 1) / nu, static_cast<double>(iv + 1) / nv}));
         cell_flux.push_back(0);
         cell_albedo.emplace_back(0);
       }
@@ -182,8 +189,10 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
       const Raw& r = raw[k];
       double per_view = 0;
       size_t e = k;
-      for (; e < raw.size() && raw[e].cell == r.cell && raw[e].view == r.view; ++e) per_view += raw[e].flux;
-      coverage[static_cast<size_t>(r.cell)] = std::max(coverage[static_cast<size_t>(r.cell)], per_view);
+      for (; e < raw.size() && raw[e].cell == r.cell && raw[e].view == r.view; ++e)
+        per_view += raw[e].flux;
+      coverage[static_cast<size_t>(r.cell)] =
+          std::max(coverage[static_cast<size_t>(r.cell)], per_view);
       // Merge the sub-samples of one ray.
       for (size_t j = k; j < e;) {
         CellEntry ce{raw[j].ray, raw[j].view, 0};
@@ -199,7 +208,8 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
       // that no view gathers more than q_max from it: this keeps the energy bound exact.
       const double area = std::max(cell_area[c], a_ref * coverage[c] / sm.irradiance_gain);
       const glm::dvec3 albedo = cell_albedo[c] / cell_flux[c];
-      for (int ch = 0; ch < C; ++ch) cell_gain_(static_cast<int64_t>(c), ch) = a_ref * Channel(albedo, ch, C) / (kPi * area);
+      for (int ch = 0; ch < C; ++ch)
+        cell_gain_(static_cast<int64_t>(c), ch) = a_ref * Channel(albedo, ch, C) / (kPi * area);
     }
     sm.cells = static_cast<int64_t>(cells);
   }
@@ -210,15 +220,20 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
     std::vector<glm::dvec4> box(surfaces.size(), glm::dvec4(1, 1, 0, 0));  // u0, v0, u1, v1
     for (const Sample& s : samples) {
       glm::dvec4& b = box[static_cast<size_t>(s.surface)];
-      b = {std::min(b.x, s.uv.x), std::min(b.y, s.uv.y), std::max(b.z, s.uv.x), std::max(b.w, s.uv.y)};
+      b = {std::min(b.x, s.uv.x), std::min(b.y, s.uv.y), std::max(b.z, s.uv.x),
+           std::max(b.w, s.uv.y)};
     }
     double hit_area = 0;
     for (size_t k = 0; k < surfaces.size(); ++k)
       if (box[k].z >= box[k].x) {
         const glm::dvec2 ext = surfaces[k].extent();
-        hit_area += std::max(box[k].z - box[k].x, 1e-6) * ext.x * std::max(box[k].w - box[k].y, 1e-6) * ext.y;
+        hit_area += std::max(box[k].z - box[k].x, 1e-6) * ext.x *
+                    std::max(box[k].w - box[k].y, 1e-6) * ext.y;
       }
     double h = std::max(std::sqrt(hit_area / options.max_patches), median_beam);
+    double max_extent = 0;
+    for (const Surface& surf : surfaces)
+      max_extent = std::max({max_extent, surf.extent().x, surf.extent().y});
     std::unordered_map<uint64_t, int32_t> index;
     std::vector<int32_t> patch_of(samples.size());
     std::vector<glm::ivec3> patch_cell;  // surface, iu, iv
@@ -230,11 +245,13 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
         const glm::dvec2 ext = surfaces[static_cast<size_t>(s.surface)].extent();
         const int nu = GridCount(ext.x, h), nv = GridCount(ext.y, h);
         const int iu = GridIndex(s.uv.x, nu), iv = GridIndex(s.uv.y, nv);
-        auto [it, fresh] = index.emplace(GridKey(s.surface, iu, iv), static_cast<int32_t>(patch_cell.size()));
+        auto [it, fresh] =
+            index.emplace(GridKey(s.surface, iu, iv), static_cast<int32_t>(patch_cell.size()));
         if (fresh) patch_cell.emplace_back(s.surface, iu, iv);
         patch_of[k] = it->second;
       }
-      if (static_cast<int>(patch_cell.size()) <= options.max_patches) break;
+      // Stop when within budget, or when every surface is already a single patch.
+      if (static_cast<int>(patch_cell.size()) <= options.max_patches || h > 4 * max_extent) break;
       h *= 1.15;
     }
     const size_t np = patch_cell.size();
@@ -264,11 +281,16 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
       area[p] = surf.Area({static_cast<double>(iu) / nu, static_cast<double>(iv) / nv},
                           {static_cast<double>(iu + 1) / nu, static_cast<double>(iv + 1) / nv});
       centroid[p] /= flux[p];
-      normal[p] = surf.shape == Surface::Shape::kQuad ? surf.Normal({0, 0})
-                                                      : glm::normalize(centroid[p] - surf.origin);
+      if (surf.shape == Surface::Shape::kQuad) {
+        normal[p] = surf.Normal({0, 0});
+      } else {  // the mean of points on a sphere lies inside it: put it back on the surface
+        normal[p] = glm::normalize(centroid[p] - surf.origin);
+        centroid[p] = surf.origin + surf.radius * normal[p];
+      }
     }
-    std::sort(raw.begin(), raw.end(),
-              [](const Raw& a, const Raw& b) { return std::tie(a.ray, a.patch) < std::tie(b.ray, b.patch); });
+    std::sort(raw.begin(), raw.end(), [](const Raw& a, const Raw& b) {
+      return std::tie(a.ray, a.patch) < std::tie(b.ray, b.patch);
+    });
     for (size_t k = 0; k < raw.size();) {
       PatchEntry e{raw[k].ray, raw[k].patch, {0, 0, 0}};
       double acc[3] = {0, 0, 0};
@@ -283,7 +305,7 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
     const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
     std::vector<std::vector<double>> ff(threads, std::vector<double>(np, 0)), ir(ff);
     std::vector<int64_t> nonzero(threads, 0);
-    const double lift = 1e-4 * h;
+    const double lift = 1e-3 * h;  // off the surfaces, for the visibility rays
     auto work = [&](unsigned t) {
       for (size_t x = t; x < np; x += threads)
         for (size_t y = x + 1; y < np; ++y) {
@@ -293,7 +315,9 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
           const double r = std::sqrt(r2);
           const double cx = glm::dot(normal[x], d) / r, cy = -glm::dot(normal[y], d) / r;
           if (cx <= 0 || cy <= 0) continue;
-          if (geometry.Occluded(centroid[x] + lift * normal[x], centroid[y] + lift * normal[y], 1e-9)) continue;
+          if (geometry.Occluded(centroid[x] + lift * normal[x], centroid[y] + lift * normal[y],
+                                1e-9))
+            continue;
           const double k = cx * cy / (kPi * std::max(r2, 0.5 * (area[x] + area[y])));
           const auto f = static_cast<float>(a_ref / kPi * k);
           kernel_(static_cast<int64_t>(x), static_cast<int64_t>(y)) = f;
@@ -347,6 +371,7 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
     const Surface* surf = nullptr;
     for (const Surface& s : surfaces)
       if (s.object == object && s.material.translucent()) surf = &s;
+    assert(surf != nullptr);  // objects are numbered from translucent surfaces only
     TranslucentObject& obj = objects_[static_cast<size_t>(o)];
     const glm::ivec4& b = bounds[static_cast<size_t>(o)];
     obj.rect = {b.x, b.y, b.z - b.x + 1, b.w - b.y + 1};
@@ -364,9 +389,12 @@ void SurfaceTransport::Build(const SceneSetup& setup, const SceneOptions& option
 Image SurfaceTransport::Apply(const Image& pattern) const {
   const int64_t n = rays();
   if (pattern.rows() != n || (pattern.cols() != 1 && pattern.cols() != channels_))
-    throw std::invalid_argument("scene '" + name_ + "': a pattern must be " + std::to_string(n) + " x 1 or " +
-                                std::to_string(n) + " x " + std::to_string(channels_) + ", got " +
-                                std::to_string(pattern.rows()) + " x " + std::to_string(pattern.cols()));
+    throw std::invalid_argument("scene '" + name_ + "': a pattern must be " + std::to_string(n) +
+                                " x 1 or " + std::to_string(n) + " x " + std::to_string(channels_) +
+                                ", got " + std::to_string(pattern.rows()) + " x " +
+                                std::to_string(pattern.cols()));
+  if (!AllFinite(pattern))
+    throw std::invalid_argument("scene '" + name_ + "': the pattern holds NaN or infinite values");
   Image q(n, channels_);
   for (int c = 0; c < channels_; ++c) q.col(c) = pattern.col(pattern.cols() == 1 ? 0 : c);
   BlurImage(q, width_, height_, psf_taps_);
@@ -383,7 +411,8 @@ Image SurfaceTransport::Apply(const Image& pattern) const {
 void SurfaceTransport::AddCrossView(const Image& q, Image& out) const {
   const size_t cells = cell_begin_.size() - 1;
   for (size_t cell = 0; cell < cells; ++cell) {
-    const auto b = static_cast<size_t>(cell_begin_[cell]), e = static_cast<size_t>(cell_begin_[cell + 1]);
+    const auto b = static_cast<size_t>(cell_begin_[cell]),
+               e = static_cast<size_t>(cell_begin_[cell + 1]);
     for (int c = 0; c < channels_; ++c) {
       double total = 0;
       for (size_t k = b; k < e; ++k) total += cell_entries_[k].flux * q(cell_entries_[k].ray, c);
@@ -395,7 +424,8 @@ void SurfaceTransport::AddCrossView(const Image& q, Image& out) const {
         double own = 0;
         for (; g < e && cell_entries_[g].view == cell_entries_[k].view; ++g)
           own += cell_entries_[g].flux * q(cell_entries_[g].ray, c);
-        for (; k < g; ++k) out(cell_entries_[k].ray, c) += gain * cell_entries_[k].flux * (total - own);
+        for (; k < g; ++k)
+          out(cell_entries_[k].ray, c) += gain * cell_entries_[k].flux * (total - own);
       }
     }
   }
@@ -405,7 +435,8 @@ void SurfaceTransport::AddInterreflection(const Image& q, Image& out) const {
   const int64_t np = kernel_.rows();
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(np, channels_);
   for (const PatchEntry& e : patch_entries_)
-    for (int c = 0; c < channels_; ++c) g(e.patch, c) += static_cast<double>(e.weight[c]) * q(e.ray, c);
+    for (int c = 0; c < channels_; ++c)
+      g(e.patch, c) += static_cast<double>(e.weight[c]) * q(e.ray, c);
   const Eigen::MatrixXf gf = g.cast<float>();
   std::vector<int64_t> lit;
   for (int64_t p = 0; p < np; ++p)
@@ -428,7 +459,9 @@ void SurfaceTransport::AddSubsurface(const Image& q, Image& out) const {
     const PixelRect& r = obj.rect;
     const auto size = static_cast<size_t>(r.w) * static_cast<size_t>(r.h);
     std::vector<double> in(size), lobe(size), acc(size);
-    auto ray_of = [&](int lx, int ly) { return static_cast<int64_t>(r.y0 + ly) * width_ + r.x0 + lx; };
+    auto ray_of = [&](int lx, int ly) {
+      return static_cast<int64_t>(r.y0 + ly) * width_ + r.x0 + lx;
+    };
     for (int c = 0; c < channels_; ++c) {
       bool any = false;
       for (int ly = 0; ly < r.h; ++ly)
@@ -450,8 +483,9 @@ void SurfaceTransport::AddSubsurface(const Image& q, Image& out) const {
         for (int lx = 0; lx < r.w; ++lx) {
           const int64_t ray = ray_of(lx, ly);
           if (object_of_ray_[static_cast<size_t>(ray)] != static_cast<int32_t>(o)) continue;
-          out(ray, c) += subsurface_t_(ray, c) / kPi *
-                         acc[static_cast<size_t>(ly) * static_cast<size_t>(r.w) + static_cast<size_t>(lx)];
+          out(ray, c) +=
+              subsurface_t_(ray, c) / kPi *
+              acc[static_cast<size_t>(ly) * static_cast<size_t>(r.w) + static_cast<size_t>(lx)];
         }
     }
   }

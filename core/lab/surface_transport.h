@@ -1,15 +1,14 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "core/lab/optics.h"
 #include "core/lab/ray_rig.h"
-#include "core/lab/scene_options.h"
 #include "core/lab/scene_geometry.h"
+#include "core/lab/scene_options.h"
 #include "core/lab/scene_transport.h"
 
 namespace sp::core {
@@ -28,18 +27,20 @@ struct SceneSetup {
 // Figures from which a bound on the light that one projector ray can return is assembled (see
 // ColumnSumBound); computed from the parts of the operator, independently of Apply().
 struct TransportSummary {
-  int views = 1;                    // distinct views (tile x mirror path) that see a diffuse surface
-  double irradiance_gain = 0;       // q_max = max a_ref / beam area over all hits (1: orthographic)
-  double gain_max = 0;              // max diffuse albedo + retroreflective gain over all hits
-  double albedo_max = 0;            // max diffuse albedo over all hits
-  double interreflection_max = 0;   // max_y sum_x K_xy c_x: kernel K (1/area) times coverage c (area)
-  double form_factor_max = 0;       // max_y sum_x F_{y->x}: largest share of a patch's light reaching others
-  double subsurface_max = 0;        // max over rays of t^2 = w^2 q cos alpha (subsurface albedo alpha)
-  double scale = 1;                 // SceneSetup::scale
-  double ghost = 0;                 // SceneSetup::ghost
-  int64_t cells = 0;                // fine surface cells carrying transport between views
-  int64_t patches = 0;              // coarse patches carrying the inter-reflection
-  double patch_size = 0;            // side of a patch, scene units
+  int views = 1;               // distinct views (tile x mirror path) that see a diffuse surface
+  double irradiance_gain = 0;  // q_max = max a_ref / beam area over all hits (1: orthographic)
+  double gain_max = 0;         // max diffuse albedo + retroreflective gain over all hits
+  double albedo_max = 0;       // max diffuse albedo over all hits
+  double interreflection_max =
+      0;  // max_y sum_x K_xy c_x: kernel K (1/area) times coverage c (area)
+  double form_factor_max =
+      0;  // max_y sum_x F_{y->x}: largest share of a patch's light reaching others
+  double subsurface_max = 0;  // max over rays of t^2 = w^2 q cos alpha (subsurface albedo alpha)
+  double scale = 1;           // SceneSetup::scale
+  double ghost = 0;           // SceneSetup::ghost
+  int64_t cells = 0;          // fine surface cells carrying transport between views
+  int64_t patches = 0;        // coarse patches carrying the inter-reflection
+  double patch_size = 0;      // side of a patch, scene units
   // Upper bound of sum_i T_ij for any projector ray j:
   //   scale (1 + ghost) / pi * [ q_max (gain_max + (views - 1) albedo_max)     direct, all views
   //                              + albedo_max^2 interreflection_max            one diffuse bounce
@@ -71,7 +72,7 @@ class SurfaceTransport : public SceneTransport {
   std::string description() const override { return description_; }
   bool symmetric() const override { return ghost_ == 0; }
   // T p for p rays x 1 (the same pattern in every channel) or rays x channels; throws
-  // std::invalid_argument for another shape.
+  // std::invalid_argument for another shape or for non-finite values.
   Image Apply(const Image& pattern) const override;
   const TransportSummary& summary() const { return summary_; }
 
@@ -87,7 +88,7 @@ class SurfaceTransport : public SceneTransport {
     float weight[3];  // share of the ray's flux in the patch times the albedo where it lands
   };
   struct TranslucentObject {
-    PixelRect rect;                     // bounding box of its rays
+    PixelRect rect;                         // bounding box of its rays
     std::vector<std::vector<double>> taps;  // one set per Gaussian lobe
     std::vector<double> lobe_weight;
   };
@@ -101,17 +102,17 @@ class SurfaceTransport : public SceneTransport {
   int width_ = 0, height_ = 0, channels_ = 1;
   double scale_ = 1, ghost_ = 0;
   std::vector<double> psf_taps_;
-  Image direct_;                         // D: rays x channels
+  Image direct_;  // D: rays x channels
   // X: fine cells, entries sorted by (cell, view).
-  std::vector<int64_t> cell_begin_;      // cells + 1
+  std::vector<int64_t> cell_begin_;  // cells + 1
   std::vector<CellEntry> cell_entries_;
-  Eigen::MatrixXd cell_gain_;            // cells x channels: a_ref rho / (pi a')
+  Eigen::MatrixXd cell_gain_;  // cells x channels: a_ref rho / (pi a')
   // B^T F B.
   std::vector<PatchEntry> patch_entries_;
-  Eigen::MatrixXf kernel_;               // patches x patches, a_ref / pi * V cos cos / (pi r^2)
+  Eigen::MatrixXf kernel_;  // patches x patches, a_ref / pi * V cos cos / (pi r^2)
   // Subsurface.
-  Image subsurface_t_;                   // rays x channels (zero off translucent objects)
-  std::vector<int32_t> object_of_ray_;   // index into objects_, -1 if none
+  Image subsurface_t_;                  // rays x channels (zero off translucent objects)
+  std::vector<int32_t> object_of_ray_;  // index into objects_, -1 if none
   std::vector<TranslucentObject> objects_;
   LensGhost lens_ghost_;
   TransportSummary summary_;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <bitset>
 #include <cmath>
-#include <utility>
-
 #include <glm/geometric.hpp>
+#include <utility>
 
 namespace sp::core {
 
@@ -21,8 +21,9 @@ uint64_t Mix(uint64_t z) {
 
 // Uniform in [0, 1) from lattice coordinates, a seed and a salt.
 double Hash01(int64_t i, int64_t j, uint64_t seed, uint64_t salt) {
-  const uint64_t h = Mix(Mix(Mix(seed ^ (salt * 0x632be59bd9b4e019ULL)) + static_cast<uint64_t>(i)) +
-                         static_cast<uint64_t>(j));
+  const uint64_t h =
+      Mix(Mix(Mix(seed ^ (salt * 0x632be59bd9b4e019ULL)) + static_cast<uint64_t>(i)) +
+          static_cast<uint64_t>(j));
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
 }
 
@@ -49,6 +50,8 @@ double SegmentDistance(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec
 }
 
 }  // namespace
+
+double LatticeRandom(int64_t i, int64_t j, uint64_t seed) { return Hash01(i, j, seed, 0x1a7); }
 
 Texture ConstantTexture(const glm::dvec3& value) {
   return [value](const glm::dvec2&) { return value; };
@@ -88,9 +91,16 @@ Texture TextTexture(const TextTextureOptions& o, uint64_t seed) {
   // The stroke set of a glyph box [0,1] x [0,1] (y down): three bars, four half-stems, two
   // diagonals and an ascender.
   static const std::array<std::pair<glm::dvec2, glm::dvec2>, 10> kStrokes = {{
-      {{0, 0}, {1, 0}},     {{0, 0.5}, {1, 0.5}}, {{0, 1}, {1, 1}},   {{0, 0}, {0, 0.5}},
-      {{0, 0.5}, {0, 1}},   {{1, 0}, {1, 0.5}},   {{1, 0.5}, {1, 1}}, {{0, 1}, {1, 0}},
-      {{0, 0}, {1, 1}},     {{0, -0.45}, {0, 0.5}},
+      {{0, 0}, {1, 0}},
+      {{0, 0.5}, {1, 0.5}},
+      {{0, 1}, {1, 1}},
+      {{0, 0}, {0, 0.5}},
+      {{0, 0.5}, {0, 1}},
+      {{1, 0}, {1, 0.5}},
+      {{1, 0.5}, {1, 1}},
+      {{0, 1}, {1, 0}},
+      {{0, 0}, {1, 1}},
+      {{0, -0.45}, {0, 0.5}},
   }};
   return [o, seed](const glm::dvec2& st) {
     const glm::dvec2 p = st - glm::dvec2(o.margin);
@@ -101,8 +111,8 @@ Texture TextTexture(const TextTextureOptions& o, uint64_t seed) {
     const double fy = p.y / lh - static_cast<double>(line);
     // Blank lines between paragraphs; the last line of a paragraph stops early.
     if (Hash01(line, 0, seed, 11) < 0.1) return o.paper;
-    const double line_end = Hash01(line, 1, seed, 12) < 0.2 ? (0.3 + 0.5 * Hash01(line, 2, seed, 13)) * body.x
-                                                            : body.x;
+    const double line_end =
+        Hash01(line, 1, seed, 12) < 0.2 ? (0.3 + 0.5 * Hash01(line, 2, seed, 13)) * body.x : body.x;
     if (p.x >= line_end) return o.paper;
     const double pitch = 0.55 * lh;
     const auto glyph = static_cast<int64_t>(std::floor(p.x / pitch));
@@ -118,7 +128,8 @@ Texture TextTexture(const TextTextureOptions& o, uint64_t seed) {
     for (size_t k = 0; k < 9; ++k)
       if (((bits >> (3 * k)) & 7) < 3) mask |= 1u << k;
     if (((bits >> 40) & 7) == 0) mask |= 1u << 9;  // an ascender, now and then
-    if (__builtin_popcount(mask) < 2) mask |= (1u << ((bits >> 44) % 9)) | (1u << ((bits >> 52) % 9));
+    if (std::bitset<10>(mask).count() < 2)
+      mask |= (1u << ((bits >> 44) % 9)) | (1u << ((bits >> 52) % 9));
     double nearest = 1e9;
     for (size_t k = 0; k < kStrokes.size(); ++k) {
       if (!(mask & (1u << k))) continue;

@@ -2,7 +2,6 @@
 
 #include <cstdint>
 #include <functional>
-
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -20,6 +19,10 @@ using Texture = std::function<glm::dvec3(const glm::dvec2& st)>;
 // The same albedo everywhere.
 Texture ConstantTexture(const glm::dvec3& value);
 
+// A uniform pseudo-random number in [0, 1) for lattice point (i, j): a seeded hash, so layouts
+// and textures need no generator state.
+double LatticeRandom(int64_t i, int64_t j, uint64_t seed);
+
 // Smooth value noise in [0, 1]: `octaves` octaves of bilinear-smoothstep lattice noise whose
 // coarsest lattice has spacing `scale` (scene units). Deterministic for a seed.
 double ValueNoise(const glm::dvec2& st, double scale, int octaves, uint64_t seed);
@@ -34,9 +37,9 @@ Texture NoiseTexture(double scale, const glm::dvec3& lo, const glm::dvec3& hi, u
 
 // Options of the text-like texture: lines of glyphs made of pen strokes.
 struct TextTextureOptions {
-  double line_height = 0.06;  // distance between text lines, scene units
-  double margin = 0.08;       // blank margin inside the page rectangle, scene units
-  glm::dvec2 page_size{1, 1}; // page rectangle [0, page_size] in st, scene units
+  double line_height = 0.06;           // distance between text lines, scene units
+  double margin = 0.08;                // blank margin inside the page rectangle, scene units
+  glm::dvec2 page_size{1, 1};          // page rectangle [0, page_size] in st, scene units
   glm::dvec3 paper{0.85, 0.83, 0.78};  // paper albedo
   glm::dvec3 ink{0.04, 0.04, 0.05};    // ink albedo
 };
