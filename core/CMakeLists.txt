@@ -10,7 +10,6 @@ sp_add_library(sp_core
     engine/acquisition.cpp
     engine/acquisition_controller.cpp
     eval/relit_error.cpp
-    lab/dense_scenes.cpp
     eval/acquisition_report.cpp
     baselines/lanczos.cpp
     baselines/brute_force.cpp

@@ -58,26 +58,12 @@ void RunAcquire(const AcquireArgs& args) {
     throw std::runtime_error(std::string("bad option: ") + e.what());
   }
 
-  core::DenseTransport t = LoadScene(args.scene);
-  EnsureSymmetric(t, args.scene.scene, args.symmetry_tolerance, args.symmetrize);
-  const int width = t.width, height = t.height, channels = t.channels();
-
-  core::DenseMeasurementOptions mo;
-  mo.noise_sigma = args.noise_sigma;
-  if (args.noise_relative > 0) {
-    const double flood_max = core::DenseMeasurement(t, {}).Exact(core::Image::Ones(t.rays(), 1)).maxCoeff();
-    mo.noise_sigma = args.noise_relative * flood_max;
-    std::printf("noise sigma %.6g (%.3g of the brightest floodlit pixel, %.6g)\n", mo.noise_sigma,
-                args.noise_relative, flood_max);
-  }
-  mo.seed = args.seed;
-  try {
-    mo.Check();
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("--noise-sigma: ") + e.what());
-  }
-  const double noise_sigma = mo.noise_sigma;
-  core::DenseMeasurement measurement(std::move(t), mo);
+  DenseNoise noise{args.noise_sigma, args.noise_relative, args.symmetrize, args.symmetry_tolerance};
+  auto factory = MeasurementFactory(args.scene, noise, args.seed, [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+  });
+  std::unique_ptr<core::Measurement> measurement = factory();
+  const int width = measurement->width(), height = measurement->height(), channels = measurement->channels();
 
   std::function<void(const core::LevelStats&)> on_step;
   if (!args.quiet) {
@@ -86,14 +72,15 @@ void RunAcquire(const AcquireArgs& args) {
       std::fflush(stdout);
     };
   }
-  const core::MethodRun run = core::RunMethod(measurement, options, on_step);
+  const core::MethodRun run = core::RunMethod(*measurement, options, on_step);
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
 
   if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
   if (!args.json_out.empty()) {
-    core::AcquisitionSetup setup{args.scene.scene, args.method, args.tolerance, noise_sigma, args.seed};
+    core::AcquisitionSetup setup{args.scene.scene, args.method, args.tolerance, args.noise_sigma,
+                                 args.noise_relative, args.seed};
     const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result);
     core::WriteFileAtomically(args.json_out, json.data(), json.size());
   }
@@ -107,11 +94,15 @@ void AddAcquireCommand(CLI::App& app) {
       "acquire", "Acquire the light transport of a scene hierarchically and report patterns, time and error");
   cmd->add_option("--scene", args->scene.scene,
                   "Scene: a .npy file (float32/float64, shape (n, n) or (n, n, 3), n = W*H, ray y*W + x) "
-                  "or a built-in scene name (see `symphoto-cli scenes`)")
+                  "or a built-in virtual-lab scene (see `symphoto-cli scenes`)")
       ->required();
   cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(CLI::PositiveNumber);
   cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(CLI::PositiveNumber);
-  cmd->add_option("--size", args->scene.size, "Ray image size WxH (instead of --width and --height)");
+  cmd->add_option("--size", args->scene.size,
+                  "Ray image size WxH (instead of --width and --height); built-in scenes default to 128x128");
+  cmd->add_option("--channels", args->scene.channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
+      ->check(CLI::IsMember({1, 3}))
+      ->capture_default_str();
   cmd->add_option("--method", args->method,
                   "symmetric (rank-1 and empty leaves), dual (dual photography: empty leaves only), "
                   "brute (one pattern per ray) or lanczos (Krylov, optical products)")
@@ -130,11 +121,11 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--rms-threshold", args->rms_threshold, "RMS test: accepted RMS misfit, in units of T")
       ->capture_default_str();
   cmd->add_option("--noise-sigma", args->noise_sigma,
-                  "Gaussian measurement noise added to every capture (standard deviation, units of T); "
-                  "the engine is told")
+                  ".npy scenes: Gaussian measurement noise added to every capture (standard deviation, "
+                  "units of T); the engine is told. Built-in scenes use the virtual camera's noise model")
       ->capture_default_str();
   cmd->add_option("--noise-relative", args->noise_relative,
-                  "Noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma)")
+                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   cmd->add_flag("--symmetrize", args->symmetrize, "Accept a non-symmetric matrix by using (T + T^T) / 2");

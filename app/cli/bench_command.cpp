@@ -23,10 +23,11 @@ namespace {
 
 struct BenchArgs {
   std::string size = "32x32";
+  int channels = 3;
   std::vector<std::string> scenes;
   std::vector<std::string> methods = {"brute", "dual", "symmetric", "lanczos"};
   double tolerance = core::Rank1TestOptions{}.tolerance;
-  std::vector<double> sweep = core::BenchOptions{}.sweep_tolerances;
+  std::string sweep = "0.4,0.2,0.1,0.05,0.02";
   int64_t lanczos_budget = 0;
   int64_t brute_measure_max_rays = core::BenchOptions{}.brute_measure_max_rays;
   double noise_relative = 1e-4;
@@ -112,7 +113,18 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
   o.hierarchical.Check();
   o.lanczos_budget = args.lanczos_budget;
   o.brute_measure_max_rays = args.brute_measure_max_rays;
-  o.sweep_tolerances = args.sweep;
+  o.sweep_tolerances.clear();
+  std::stringstream tolerances(args.sweep);
+  for (std::string item; std::getline(tolerances, item, ',');) {
+    if (item.empty()) continue;
+    try {
+      size_t used = 0;
+      o.sweep_tolerances.push_back(std::stod(item, &used));
+      if (used != item.size() || !(o.sweep_tolerances.back() >= 0)) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::runtime_error("--sweep: '" + item + "' is not a tolerance >= 0");
+    }
+  }
 
   std::vector<core::BenchScene> scenes;
   const std::vector<std::string> names = args.scenes.empty() ? BuiltInSceneNames() : args.scenes;
@@ -120,7 +132,10 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
     SceneSpec spec;
     spec.scene = name;
     spec.size = args.size;
-    scenes.push_back({name, MeasurementFactory(spec, args.noise_relative, args.seed)});
+    spec.channels = args.channels;
+    DenseNoise noise;
+    if (IsNpy(name)) noise.relative = args.noise_relative;
+    scenes.push_back({name, MeasurementFactory(spec, noise, args.seed)});
   }
   const auto start = std::chrono::steady_clock::now();
   const core::BenchReport report = core::RunBench(scenes, o, [](const std::string& line) {
@@ -169,13 +184,18 @@ void AddBenchCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a scenes x methods matrix and write tables, error-against-run-time curves and plots");
   cmd->add_option("--size", args->size, "Ray image size WxH of every scene")->capture_default_str();
-  cmd->add_option("--scenes", args->scenes, "Scenes (default: every built-in scene)")->delimiter(',');
+  cmd->add_option("--scenes", args->scenes, "Scenes: built-in names or .npy files (default: every built-in scene)")
+      ->delimiter(',');
+  cmd->add_option("--channels", args->channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
+      ->check(CLI::IsMember({1, 3}))
+      ->capture_default_str();
   cmd->add_option("--methods", args->methods, "Methods: brute, dual, symmetric, lanczos")
       ->delimiter(',')
       ->check(CLI::IsMember({"brute", "dual", "symmetric", "lanczos"}))
       ->capture_default_str();
   cmd->add_option("--tolerance", args->tolerance, "Rank-1 tolerance of symmetric and dual")->capture_default_str();
-  cmd->add_option("--sweep", args->sweep, "Tolerances of the sweep (empty: none)")->delimiter(',')->capture_default_str();
+  cmd->add_option("--sweep", args->sweep, "Comma-separated tolerances of the sweep (\"\": no sweep)")
+      ->capture_default_str();
   cmd->add_option("--lanczos-budget", args->lanczos_budget,
                   "Lanczos pattern budget (0: the symmetric run's count on the same scene)")
       ->capture_default_str();
@@ -183,7 +203,8 @@ void AddBenchCommand(CLI::App& app) {
                   "Brute force measures every column up to this many rays, and only counts above")
       ->capture_default_str();
   cmd->add_option("--noise-relative", args->noise_relative,
-                  "Dense scenes and .npy files: noise as a fraction of the brightest floodlit pixel")
+                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (built-in scenes use the "
+                  "virtual camera's noise model)")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   cmd->add_option("--out", args->out, "Directory for report.md, table.md/.csv, curves.csv, sweep.csv, plots")->required();

@@ -7,7 +7,7 @@
 #include "core/eval/relit_error.h"
 #include "core/io/image_file.h"
 #include "core/io/npy.h"
-#include "core/lab/dense_scenes.h"
+#include "core/lab/scenes.h"
 
 namespace sp::app {
 
@@ -18,18 +18,20 @@ struct ExportArgs {
   std::string size = "32x32";
   std::string out;
   int channels = 1;
-  double psf_sigma_px = core::DenseSceneOptions{}.psf_sigma_px;
+  double psf_sigma_px = core::SceneOptions{}.psf_sigma_px;
 };
 
 void RunExport(const ExportArgs& args) {
   CheckWritable(args.out, "--out");
-  core::DenseSceneOptions o;
+  core::SceneOptions o;
   ParseSize(args.size, &o.width, &o.height);
   o.channels = args.channels;
   o.psf_sigma_px = args.psf_sigma_px;
   core::DenseTransport t;
   try {
-    t = core::MakeDenseScene(args.scene, o);
+    if (int64_t(o.width) * o.height > 16384)
+      throw std::invalid_argument("--size " + args.size + ": a dense export is limited to 16384 rays (128x128)");
+    t = core::ToDense(*core::MakeScene(args.scene, o));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string(e.what()) + " (see `symphoto-cli scenes`)");
   }
@@ -64,12 +66,11 @@ void RunMakePattern(const PatternArgs& args) {
 void AddSceneCommands(CLI::App& app) {
   CLI::App* list = app.add_subcommand("scenes", "List the built-in scenes");
   list->callback([] {
-    for (const auto& name : core::DenseSceneNames())
-      std::printf("%-18s %s\n", name.c_str(), core::DenseSceneDescription(name).c_str());
+    for (const auto& s : core::SceneCatalog()) std::printf("%-16s %s\n", s.name.c_str(), s.description.c_str());
   });
 
   auto args = std::make_shared<ExportArgs>();
-  CLI::App* cmd = app.add_subcommand("export-scene", "Write a built-in scene's dense transport as .npy");
+  CLI::App* cmd = app.add_subcommand("export-scene", "Write a built-in scene's dense transport (noise-free) as .npy");
   cmd->add_option("--scene", args->scene, "Built-in scene name")->required();
   cmd->add_option("--size", args->size, "Ray image size WxH (at most 16384 rays)")->capture_default_str();
   cmd->add_option("--channels", args->channels, "1 (grey) or 3 (RGB)")->check(CLI::IsMember({1, 3}))->capture_default_str();

@@ -5,9 +5,12 @@
 #include <stdexcept>
 
 #include "core/io/npy.h"
-#include "core/lab/dense_scenes.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
 
 namespace sp::app {
+
+bool IsNpy(const std::string& s) { return s.size() >= 4 && s.compare(s.size() - 4, 4, ".npy") == 0; }
 
 void ParseSize(const std::string& text, int* width, int* height) {
   int w = 0, h = 0;
@@ -20,40 +23,71 @@ void ParseSize(const std::string& text, int* width, int* height) {
   *height = h;
 }
 
-static bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+std::vector<std::string> BuiltInSceneNames() {
+  std::vector<std::string> names;
+  for (const auto& s : core::SceneCatalog()) names.push_back(s.name);
+  return names;
 }
 
-core::DenseTransport LoadScene(const SceneSpec& spec) {
-  int w = spec.width, h = spec.height;
-  if (!spec.size.empty()) ParseSize(spec.size, &w, &h);
-  if (EndsWith(spec.scene, ".npy")) {
-    if (w < 1 || h < 1)
-      throw std::runtime_error(spec.scene + ": give the ray image size with --width W --height H (or --size WxH)");
-    return core::ReadNpyTransport(spec.scene, w, h);
-  }
-  core::DenseSceneOptions o;
-  o.width = w > 0 ? w : 32;
-  o.height = h > 0 ? h : 32;
+namespace {
+
+void Size(const SceneSpec& spec, int* w, int* h) {
+  *w = spec.width;
+  *h = spec.height;
+  if (!spec.size.empty()) ParseSize(spec.size, w, h);
+}
+
+std::shared_ptr<const core::SceneTransport> BuildScene(const SceneSpec& spec) {
+  int w = 0, h = 0;
+  Size(spec, &w, &h);
+  core::SceneOptions o;
+  if (w > 0) o.width = w;
+  if (h > 0) o.height = h;
+  o.channels = spec.channels;
   try {
-    return core::MakeDenseScene(spec.scene, o);
+    return core::MakeScene(spec.scene, o);
   } catch (const std::invalid_argument& e) {
-    std::string names;
-    for (const auto& n : core::DenseSceneNames()) names += " " + n;
-    throw std::runtime_error(std::string(e.what()) + " (a scene is a .npy file or one of:" + names + ")");
+    throw std::runtime_error(std::string(e.what()) + " (a scene is a .npy file or a built-in name: see `symphoto-cli scenes`)");
   }
 }
 
-std::vector<std::string> BuiltInSceneNames() { return core::DenseSceneNames(); }
+}  // namespace
 
-std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(const SceneSpec& spec,
-                                                                        double noise_relative,
-                                                                        uint64_t seed) {
-  auto t = std::make_shared<core::DenseTransport>(LoadScene(spec));
-  EnsureSymmetric(*t, spec.scene, 1e-5, false);
+std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
+    const SceneSpec& spec, const DenseNoise& noise, uint64_t seed,
+    const std::function<void(const std::string&)>& log) {
+  if (!IsNpy(spec.scene)) {
+    if (noise.sigma > 0 || noise.relative > 0 || noise.symmetrize)
+      throw std::runtime_error("--scene " + spec.scene + " is measured through the virtual lab's camera, whose "
+                               "model sets the noise: --noise-sigma, --noise-relative and --symmetrize apply "
+                               "to .npy files only");
+    std::shared_ptr<const core::SceneTransport> scene = BuildScene(spec);
+    return [scene, seed] { return std::make_unique<core::VirtualLab>(scene, core::CameraModelOptions{}, seed); };
+  }
+  int w = 0, h = 0;
+  Size(spec, &w, &h);
+  if (w < 1 || h < 1)
+    throw std::runtime_error(spec.scene + ": give the ray image size with --width W --height H (or --size WxH)");
+  auto t = std::make_shared<core::DenseTransport>(core::ReadNpyTransport(spec.scene, w, h));
+  EnsureSymmetric(*t, spec.scene, noise.symmetry_tolerance, noise.symmetrize);
   core::DenseMeasurementOptions mo;
   mo.seed = seed;
-  mo.noise_sigma = noise_relative * core::DenseMeasurement(*t, {}).Exact(core::Image::Ones(t->rays(), 1)).maxCoeff();
+  mo.noise_sigma = noise.sigma;
+  if (noise.relative > 0) {
+    const double flood_max = core::DenseMeasurement(*t, {}).Exact(core::Image::Ones(t->rays(), 1)).maxCoeff();
+    mo.noise_sigma = noise.relative * flood_max;
+    if (log) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "noise sigma %.6g (%.3g of the brightest floodlit pixel, %.6g)",
+                    mo.noise_sigma, noise.relative, flood_max);
+      log(buf);
+    }
+  }
+  try {
+    mo.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--noise-sigma: ") + e.what());
+  }
   return [t, mo] { return std::make_unique<core::DenseMeasurement>(*t, mo); };
 }
 

@@ -1,38 +1,52 @@
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "core/engine/dense_measurement.h"
+#include "core/engine/measurement.h"
 
 namespace sp::app {
 
 // Where a scene comes from on the command line: a .npy file (with its ray image size) or the
-// name of a built-in scene (with the size to build it at).
+// name of a built-in virtual-lab scene (with the size to build it at).
 struct SceneSpec {
   std::string scene;       // FILE.npy or a built-in name
   int width = 0;           // --width, or from --size
   int height = 0;          // --height, or from --size
   std::string size;        // --size WxH
+  int channels = 3;        // built-in scenes: 1 (grey) or 3 (RGB)
 };
+
+// How a dense .npy transport is measured: Gaussian noise, absolute or relative to the
+// brightest floodlit pixel, and whether a non-symmetric matrix is symmetrised.
+struct DenseNoise {
+  double sigma = 0;
+  double relative = 0;
+  bool symmetrize = false;
+  double symmetry_tolerance = 1e-5;
+};
+
+// True for a .npy path, false for a built-in scene name.
+bool IsNpy(const std::string& scene);
 
 // Parses "WxH" into width and height; throws a sentence naming the value when malformed.
 void ParseSize(const std::string& text, int* width, int* height);
 
-// Loads a .npy transport or builds a built-in dense scene. Throws with a clear message.
-core::DenseTransport LoadScene(const SceneSpec& spec);
-
 // Names of the built-in scenes, in catalogue order.
 std::vector<std::string> BuiltInSceneNames();
 
-// A factory of fresh measurements of a scene (each call: same seed, same noise), for running
-// several methods on one scene. Dense transports get Gaussian noise of `noise_relative` times
-// the brightest floodlit pixel.
-std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(const SceneSpec& spec,
-                                                                        double noise_relative,
-                                                                        uint64_t seed);
+// A factory of fresh measurements of a scene; every call gives the same seed and noise, so
+// several methods can run on one scene. A .npy file is read once, checked for symmetry, and
+// measured as a dense matrix with `noise`; a built-in scene is built once and measured through
+// the virtual lab's camera model (its own noise; `noise` must then be zero). `log` (optional)
+// hears what was decided (noise level, symmetrisation).
+std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
+    const SceneSpec& spec, const DenseNoise& noise, uint64_t seed,
+    const std::function<void(const std::string&)>& log = {});
 
 // Refuses a transport that is not symmetric within `tolerance` (relative to max |T|), naming
 // the worst entry, unless `symmetrize`, which replaces T by (T + T^T) / 2 and says so.

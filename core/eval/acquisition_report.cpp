@@ -31,6 +31,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["method"] = setup.method;
   j["tolerance"] = setup.tolerance;
   j["noise_sigma"] = setup.noise_sigma;
+  j["noise_relative"] = setup.noise_relative;
   j["seed"] = setup.seed;
   j["width"] = width;
   j["height"] = height;

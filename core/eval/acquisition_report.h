@@ -11,7 +11,8 @@ struct AcquisitionSetup {
   std::string scene;          // file path or built-in scene name
   std::string method = "symmetric";
   double tolerance = 0;
-  double noise_sigma = 0;
+  double noise_sigma = 0;      // absolute noise added to a dense matrix (0: none or relative)
+  double noise_relative = 0;   // noise relative to the brightest floodlit pixel (0: none)
   uint64_t seed = 0;
 };
 

@@ -38,27 +38,32 @@ uint64_t Mix(uint64_t z) {
 }  // namespace
 
 void CameraModelOptions::Check() const {
-  Require(bits >= 8 && bits <= 16, "camera bits must be between 8 and 16, got " + std::to_string(bits));
+  Require(bits >= 8 && bits <= 16,
+          "camera bits must be between 8 and 16, got " + std::to_string(bits));
   Require(Finite(full_well_e) && full_well_e > 0,
           "camera full_well_e must be a finite number of electrons > 0, got " + Num(full_well_e));
-  Require(Finite(gain_e_per_dn) && gain_e_per_dn > 0,
-          "camera gain_e_per_dn must be finite and > 0 electrons per DN, got " + Num(gain_e_per_dn));
+  Require(
+      Finite(gain_e_per_dn) && gain_e_per_dn > 0,
+      "camera gain_e_per_dn must be finite and > 0 electrons per DN, got " + Num(gain_e_per_dn));
   Require(Finite(read_noise_e) && read_noise_e >= 0,
           "camera read_noise_e must be finite and >= 0 electrons, got " + Num(read_noise_e));
   Require(Finite(dark_level_dn) && dark_level_dn >= 0 && dark_level_dn < 0.5 * max_dn(),
-          "camera dark_level_dn must be >= 0 and below half of the DN range (" + std::to_string(max_dn()) +
-              "), got " + Num(dark_level_dn));
+          "camera dark_level_dn must be >= 0 and below half of the DN range (" +
+              std::to_string(max_dn()) + "), got " + Num(dark_level_dn));
   Require(dark_level_dn >= 4 * read_noise_e / gain_e_per_dn,
-          "camera dark_level_dn (" + Num(dark_level_dn) + " DN) must be at least 4 read-noise deviations (" +
+          "camera dark_level_dn (" + Num(dark_level_dn) +
+              " DN) must be at least 4 read-noise deviations (" +
               Num(4 * read_noise_e / gain_e_per_dn) +
               " DN) above 0, otherwise the ADC clips negative noise and biases dim pixels");
   Require(saturation_dn() - dark_level_dn >= 16,
           "camera full well and gain leave fewer than 16 DN above the dark level (saturation at " +
               std::to_string(saturation_dn()) + " DN)");
   Require(Finite(sensitivity_e_per_unit_us) && sensitivity_e_per_unit_us > 0,
-          "camera sensitivity_e_per_unit_us must be finite and > 0, got " + Num(sensitivity_e_per_unit_us));
-  Require(Finite(base_exposure_us) && base_exposure_us > 0,
-          "camera base_exposure_us must be finite and > 0 microseconds, got " + Num(base_exposure_us));
+          "camera sensitivity_e_per_unit_us must be finite and > 0, got " +
+              Num(sensitivity_e_per_unit_us));
+  Require(
+      Finite(base_exposure_us) && base_exposure_us > 0,
+      "camera base_exposure_us must be finite and > 0 microseconds, got " + Num(base_exposure_us));
   Require(Finite(bracket_stops) && bracket_stops >= 0.5 && bracket_stops <= 4,
           "camera bracket_stops must be between 0.5 and 4 stops, got " + Num(bracket_stops));
   Require(max_exposures >= 1 && max_exposures <= 16,
@@ -68,15 +73,21 @@ void CameraModelOptions::Check() const {
               std::to_string(max_exposures - 1) + "), got " + std::to_string(exposures_above_base));
   Require(Finite(exposure_us(max_exposures - 1)) && exposure_us(max_exposures - 1) > 0 &&
               Finite(exposure_us(0)) && exposure_us(0) < 1e9,
-          "camera exposure bracket leaves the range (0, 1000 s): check base_exposure_us and bracket_stops");
+          "camera exposure bracket leaves the range (0, 1000 s): check base_exposure_us and "
+          "bracket_stops");
   Require(Finite(overhead_per_exposure_s) && overhead_per_exposure_s >= 0,
-          "camera overhead_per_exposure_s must be finite and >= 0 seconds, got " + Num(overhead_per_exposure_s));
-  Require(Finite(overhead_per_hdr_s) && overhead_per_hdr_s >= 0,
-          "camera overhead_per_hdr_s must be finite and >= 0 seconds, got " + Num(overhead_per_hdr_s));
-  Require(Finite(projector_black_level) && projector_black_level >= 0 && projector_black_level < 0.5,
-          "projector_black_level must be a fraction of white in [0, 0.5), got " + Num(projector_black_level));
+          "camera overhead_per_exposure_s must be finite and >= 0 seconds, got " +
+              Num(overhead_per_exposure_s));
+  Require(
+      Finite(overhead_per_hdr_s) && overhead_per_hdr_s >= 0,
+      "camera overhead_per_hdr_s must be finite and >= 0 seconds, got " + Num(overhead_per_hdr_s));
+  Require(
+      Finite(projector_black_level) && projector_black_level >= 0 && projector_black_level < 0.5,
+      "projector_black_level must be a fraction of white in [0, 0.5), got " +
+          Num(projector_black_level));
   Require(black_frame_captures >= 1 && black_frame_captures <= 1000,
-          "black_frame_captures must be between 1 and 1000, got " + std::to_string(black_frame_captures));
+          "black_frame_captures must be between 1 and 1000, got " +
+              std::to_string(black_frame_captures));
   Require(Finite(plan_headroom) && plan_headroom > 0 && plan_headroom <= 1,
           "plan_headroom must be a fraction in (0, 1], got " + Num(plan_headroom));
   Require(Finite(plan_dim_fraction) && plan_dim_fraction > 0 && plan_dim_fraction < 1,
@@ -85,8 +96,9 @@ void CameraModelOptions::Check() const {
           "plan_ignore_below must be a fraction in [0, 1), got " + Num(plan_ignore_below));
   Require(Finite(extend_above_fraction) && extend_above_fraction > 0 && extend_above_fraction <= 1,
           "extend_above_fraction must be a fraction in (0, 1], got " + Num(extend_above_fraction));
-  Require(Finite(certify_sigmas) && certify_sigmas >= 1 && certify_sigmas <= 10,
-          "certify_sigmas must be between 1 and 10 standard deviations, got " + Num(certify_sigmas));
+  Require(
+      Finite(certify_sigmas) && certify_sigmas >= 1 && certify_sigmas <= 10,
+      "certify_sigmas must be between 1 and 10 standard deviations, got " + Num(certify_sigmas));
 }
 
 int CameraModelOptions::saturation_dn() const {
@@ -95,7 +107,9 @@ int CameraModelOptions::saturation_dn() const {
   return std::max(0, int(std::floor(full_well_dn)));
 }
 
-double CameraModelOptions::usable_e() const { return (saturation_dn() - dark_level_dn) * gain_e_per_dn; }
+double CameraModelOptions::usable_e() const {
+  return (saturation_dn() - dark_level_dn) * gain_e_per_dn;
+}
 
 double CameraModelOptions::exposure_us(int k) const {
   return base_exposure_us * std::exp2(bracket_stops * double(exposures_above_base - k));
@@ -163,7 +177,8 @@ double MeanElectrons(double radiance, double exposure_us, const CameraModelOptio
 }
 
 double ElectronVariance(double mean_e, const CameraModelOptions& o) {
-  return std::max(mean_e, 0.0) + o.read_noise_e * o.read_noise_e + o.gain_e_per_dn * o.gain_e_per_dn / 12;
+  return std::max(mean_e, 0.0) + o.read_noise_e * o.read_noise_e +
+         o.gain_e_per_dn * o.gain_e_per_dn / 12;
 }
 
 double ExpectedDn(double mean_e, const CameraModelOptions& o) {
@@ -196,8 +211,8 @@ Frame SimulateExposure(const Image& radiance, double exposure_us, const CameraMo
     for (Eigen::Index r = 0; r < radiance.rows(); ++r) {
       const double l = radiance(r, c);
       if (!std::isfinite(l))
-        throw std::invalid_argument("radiance at pixel " + std::to_string(r) + ", channel " + std::to_string(c) +
-                                    " is not finite (" + Num(l) + ")");
+        throw std::invalid_argument("radiance at pixel " + std::to_string(r) + ", channel " +
+                                    std::to_string(c) + " is not finite (" + Num(l) + ")");
       const double mean = MeanElectrons(l, exposure_us, o);
       double e;
       if (mean < kExactPoissonBelowE) {
@@ -227,12 +242,12 @@ Image BayerMosaic(const Image& rgb, int width, int height) {
   return m;
 }
 
-void BayerDemosaic(const Image& mosaic, const Image& mosaic_variance, int width, int height, Image* rgb,
-                   Image* rgb_variance) {
+void BayerDemosaic(const Image& mosaic, const Image& mosaic_variance, int width, int height,
+                   Image* rgb, Image* rgb_variance) {
   const int64_t n = int64_t(width) * height;
   if (width < 2 || height < 2)
-    throw std::invalid_argument("BayerDemosaic needs at least 2 x 2 pixels, got " + std::to_string(width) + " x " +
-                                std::to_string(height));
+    throw std::invalid_argument("BayerDemosaic needs at least 2 x 2 pixels, got " +
+                                std::to_string(width) + " x " + std::to_string(height));
   if (mosaic.rows() != n || mosaic.cols() != 1)
     throw std::invalid_argument("BayerDemosaic needs a width * height x 1 mosaic");
   const bool want_var = rgb_variance != nullptr;

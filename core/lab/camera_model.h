@@ -19,28 +19,30 @@ namespace sp::core {
 //   o.Check();                       // throws std::invalid_argument with a sentence
 //
 // Simulated time of one HDR image (see HdrSeconds):
-//   overhead_per_hdr_s + sum over the exposures taken of (exposure_us * 1e-6 + overhead_per_exposure_s).
+//   overhead_per_hdr_s + sum over the exposures taken of (exposure_us * 1e-6 +
+//   overhead_per_exposure_s).
 // At the defaults the full bracket of 7 exposures costs 0.7 + 7 * 0.18 + 0.0533 = 2.013 s, the
 // paper's "an HDR image every 2 seconds"; an image that needs fewer exposures costs less.
 struct CameraModelOptions {
   // --- Sensor ---
-  int bits = 12;                       // ADC resolution, bits (DN range 0 .. 2^bits - 1)
-  double full_well_e = 10500;          // full-well capacity, electrons
-  double gain_e_per_dn = 2.5;          // conversion gain, electrons per DN (ADC clips before full well)
-  double read_noise_e = 6;             // read noise standard deviation, electrons
-  double dark_level_dn = 64;           // sensor offset (dark level) added to every pixel, DN
+  int bits = 12;               // ADC resolution, bits (DN range 0 .. 2^bits - 1)
+  double full_well_e = 10500;  // full-well capacity, electrons
+  double gain_e_per_dn = 2.5;  // conversion gain, electrons per DN (ADC clips before full well)
+  double read_noise_e = 6;     // read noise standard deviation, electrons
+  double dark_level_dn = 64;   // sensor offset (dark level) added to every pixel, DN
   // Electrons per microsecond of exposure per unit of scene radiance (units of T). 1.6 makes a
   // white diffuse plane (radiance 1/pi) reach 5093 e = 2101 DN, 51% of full scale, at 10 ms.
   double sensitivity_e_per_unit_us = 1.6;
 
   // --- Exposure bracket ---
-  double base_exposure_us = 10000;     // reference exposure at which white reaches ~50%, microseconds
-  double bracket_stops = 2;            // stops between neighbouring exposures (2: a factor of 4)
-  int max_exposures = 7;               // exposures in the full bracket
-  int exposures_above_base = 1;        // how many bracket exposures are longer than the base one
+  double base_exposure_us = 10000;  // reference exposure at which white reaches ~50%, microseconds
+  double bracket_stops = 2;         // stops between neighbouring exposures (2: a factor of 4)
+  int max_exposures = 7;            // exposures in the full bracket
+  int exposures_above_base = 1;     // how many bracket exposures are longer than the base one
   // Simulated time: see the formula above.
-  double overhead_per_exposure_s = 0.18;  // exposure change, a discarded frame, readout, transfer, s
-  double overhead_per_hdr_s = 0.7;        // pattern upload, projector settling, merge and storage, s
+  double overhead_per_exposure_s =
+      0.18;                         // exposure change, a discarded frame, readout, transfer, s
+  double overhead_per_hdr_s = 0.7;  // pattern upload, projector settling, merge and storage, s
 
   // --- Projector ---
   double projector_black_level = 0.003;  // light the projector emits for black, fraction of white
@@ -75,7 +77,8 @@ struct CameraModelOptions {
   // DN at and above which a pixel counts as saturated: the ADC clip, or (if the full well is
   // reached first) the full-well level less five read-noise deviations.
   int saturation_dn() const;
-  // Electrons above the dark level that a pixel can hold unsaturated: (saturation_dn - dark) * gain.
+  // Electrons above the dark level that a pixel can hold unsaturated: (saturation_dn - dark) *
+  // gain.
   double usable_e() const;
   // Exposure of bracket index k (0 = longest), microseconds:
   //   base_exposure_us * 2^(bracket_stops * (exposures_above_base - k)).
@@ -87,6 +90,8 @@ struct CameraModelOptions {
   // Simulated time of an HDR image taken with the full bracket, seconds.
   double FullBracketSeconds() const { return HdrSeconds(Bracket()); }
 };
+
+// The functions below are pure and may be called from any thread (a NoiseStream is not shared).
 
 // Raw sensor values of one exposure: rows = pixels, cols = channels (or 1 for a mosaic).
 using DnImage = Eigen::Array<uint16_t, Eigen::Dynamic, Eigen::Dynamic>;
@@ -145,7 +150,9 @@ Frame SimulateExposure(const Image& radiance, double exposure_us, const CameraMo
                        NoiseStream& noise);
 
 // True where a DN counts as saturated (>= saturation_dn()).
-inline bool IsSaturated(uint16_t dn, const CameraModelOptions& o) { return int(dn) >= o.saturation_dn(); }
+inline bool IsSaturated(uint16_t dn, const CameraModelOptions& o) {
+  return int(dn) >= o.saturation_dn();
+}
 
 // The colour (0 = R, 1 = G, 2 = B) an RGGB mosaic samples at pixel (x, y): R at even row and
 // even column, B at odd row and odd column, G elsewhere.

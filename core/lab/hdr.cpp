@@ -43,7 +43,8 @@ ExposurePlan FullBracket(const CameraModelOptions& o) {
   return p;
 }
 
-ExposurePlan PlanExposures(double predicted_max, double predicted_min, const CameraModelOptions& o) {
+ExposurePlan PlanExposures(double predicted_max, double predicted_min,
+                           const CameraModelOptions& o) {
   if (!std::isfinite(predicted_max) || !(predicted_max > 0)) return FullBracket(o);
   const int last = o.max_exposures - 1;
   const double usable = o.usable_e();
@@ -71,8 +72,8 @@ ExposurePlan PlanExposures(double predicted_max, double predicted_min, const Cam
 HdrImage MergeExposures(const std::vector<Frame>& frames, const CameraModelOptions& o) {
   if (frames.empty()) throw std::invalid_argument("MergeExposures needs at least one frame");
   if (frames.size() > size_t(kMaxFrames))
-    throw std::invalid_argument("MergeExposures takes at most " + std::to_string(kMaxFrames) + " frames, got " +
-                                std::to_string(frames.size()));
+    throw std::invalid_argument("MergeExposures takes at most " + std::to_string(kMaxFrames) +
+                                " frames, got " + std::to_string(frames.size()));
   const Eigen::Index rows = frames[0].dn.rows(), cols = frames[0].dn.cols();
   for (const Frame& f : frames) {
     if (f.dn.rows() != rows || f.dn.cols() != cols)
@@ -206,18 +207,21 @@ HdrImage MergeExposures(const std::vector<Frame>& frames, const CameraModelOptio
 }
 
 bool NeedsShorterExposure(const Frame& shortest, const CameraModelOptions& o) {
-  const double threshold = o.dark_level_dn + o.extend_above_fraction * (o.saturation_dn() - o.dark_level_dn);
+  const double threshold =
+      o.dark_level_dn + o.extend_above_fraction * (o.saturation_dn() - o.dark_level_dn);
   return shortest.dn.size() > 0 && double(shortest.dn.maxCoeff()) > threshold;
 }
 
 HdrCapture CaptureHdr(const Image& radiance, const ExposurePlan& plan, const CameraModelOptions& o,
                       const NoiseSource& noise) {
-  if (plan.bracket_index.empty()) throw std::invalid_argument("CaptureHdr: the exposure plan is empty");
+  if (plan.bracket_index.empty())
+    throw std::invalid_argument("CaptureHdr: the exposure plan is empty");
   for (size_t i = 0; i < plan.bracket_index.size(); ++i) {
     const int k = plan.bracket_index[i];
     if (k < 0 || k >= o.max_exposures || (i > 0 && k <= plan.bracket_index[i - 1]))
-      throw std::invalid_argument("CaptureHdr: the exposure plan must list distinct bracket indices in [0, " +
-                                  std::to_string(o.max_exposures) + "), longest first");
+      throw std::invalid_argument(
+          "CaptureHdr: the exposure plan must list distinct bracket indices in [0, " +
+          std::to_string(o.max_exposures) + "), longest first");
   }
   HdrCapture cap;
   std::vector<Frame> frames;

@@ -13,7 +13,8 @@ namespace sp::core {
 // Exposure bracketing and the HDR merge of the virtual lab's camera.
 //
 //   ExposurePlan plan = PlanExposures(max_radiance, dimmest_radiance_of_interest, options);
-//   HdrCapture hdr = CaptureHdr(radiance, plan, options, [&](int k) { return NoiseStream(seed, 0, n, k); });
+//   HdrCapture hdr = CaptureHdr(radiance, plan, options, [&](int k) { return NoiseStream(seed, 0,
+//   n, k); });
 //   // hdr.image.value: radiance in units of T; hdr.image.variance: its noise variance
 //
 // The merge (MergeExposures) is linear in the DN and unbiased: each pixel's radiance is an
@@ -47,6 +48,9 @@ namespace sp::core {
 //     only at the top of the full bracket.
 //   - A pixel saturated at the shortest exposure is reported at that exposure's clip value (a
 //     lower bound), flagged, with variance value^2 + noise.
+// All functions here are pure (CaptureHdr draws its noise from the given source) and may be
+// called from any thread.
+//
 // The predicted radiance of the engine is not used for the weights on purpose: it may be wrong
 // by large factors at coarse levels, and a pilot measured in the same HDR image is always there.
 
@@ -59,7 +63,9 @@ struct ExposurePlan {
   // The exposures, microseconds, longest first.
   std::vector<double> exposures_us(const CameraModelOptions& o) const;
   // Exposures of the full bracket this plan leaves out.
-  int skipped(const CameraModelOptions& o) const { return o.max_exposures - int(bracket_index.size()); }
+  int skipped(const CameraModelOptions& o) const {
+    return o.max_exposures - int(bracket_index.size());
+  }
 };
 
 // Every exposure of the bracket.
@@ -79,7 +85,8 @@ ExposurePlan PlanExposures(double predicted_max_radiance, double predicted_min_r
 struct HdrImage {
   Image value;     // radiance, units of T (rows = pixels, cols = channels)
   Image variance;  // noise variance estimate of value (> 0, finite)
-  Eigen::Array<uint8_t, Eigen::Dynamic, Eigen::Dynamic> saturated;  // 1: saturated at every exposure
+  Eigen::Array<uint8_t, Eigen::Dynamic, Eigen::Dynamic>
+      saturated;                 // 1: saturated at every exposure
   int64_t saturated_count = 0;   // pixels saturated at every exposure (value is a lower bound)
   int64_t pilot_only_count = 0;  // pixels measured from the shortest exposure alone
   int64_t dropped_count = 0;     // certified exposures that saturated anyway and were dropped
@@ -101,8 +108,8 @@ struct HdrCapture {
   HdrImage image;
   std::vector<int> bracket_index;  // exposures taken, longest first
   int planned = 0;                 // exposures of the plan
-  int extended = 0;                // shorter exposures added because the image was brighter than planned
-  double simulated_s = 0;          // CameraModelOptions::HdrSeconds of the exposures taken
+  int extended = 0;        // shorter exposures added because the image was brighter than planned
+  double simulated_s = 0;  // CameraModelOptions::HdrSeconds of the exposures taken
 };
 
 // Takes the planned exposures of `radiance` (rows = pixels, cols = channels, units of T), adds

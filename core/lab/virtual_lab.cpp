@@ -23,7 +23,8 @@ Image Broadcast(const Image& p, int channels) {
 
 }  // namespace
 
-VirtualLab::VirtualLab(std::shared_ptr<const SceneTransport> scene, CameraModelOptions options, uint64_t seed)
+VirtualLab::VirtualLab(std::shared_ptr<const SceneTransport> scene, CameraModelOptions options,
+                       uint64_t seed)
     : scene_(std::move(scene)), options_(options), seed_(seed) {
   if (!scene_) throw std::invalid_argument("VirtualLab needs a scene, got a null pointer");
   options_.Check();
@@ -34,15 +35,17 @@ VirtualLab::VirtualLab(std::shared_ptr<const SceneTransport> scene, CameraModelO
     throw std::invalid_argument("VirtualLab needs a scene of at least 1 x 1 rays");
   if (mosaic() && (scene_->width() < 2 || scene_->height() < 2))
     throw std::invalid_argument("a Bayer sensor needs a scene of at least 2 x 2 rays, got " +
-                                std::to_string(scene_->width()) + " x " + std::to_string(scene_->height()));
+                                std::to_string(scene_->width()) + " x " +
+                                std::to_string(scene_->height()));
 }
 
 Image VirtualLab::Exact(const Image& pattern) const {
-  if (pattern.rows() != scene_->rays() || (pattern.cols() != 1 && pattern.cols() != scene_->channels()))
+  if (pattern.rows() != scene_->rays() ||
+      (pattern.cols() != 1 && pattern.cols() != scene_->channels()))
     throw std::invalid_argument("pattern of " + std::to_string(pattern.rows()) + " x " +
                                 std::to_string(pattern.cols()) + " does not match the scene's " +
-                                std::to_string(scene_->rays()) + " rays x " + std::to_string(scene_->channels()) +
-                                " channels");
+                                std::to_string(scene_->rays()) + " rays x " +
+                                std::to_string(scene_->channels()) + " channels");
   return scene_->Apply(pattern);
 }
 
@@ -68,7 +71,8 @@ Image VirtualLab::black_frame_variance() const {
 
 Image VirtualLab::Radiance(const Image& p) {
   const double b = options_.projector_black_level;
-  // T (b 1 + (1 - b) p) = b T 1 + (1 - b) T p: T 1 is computed once, and block patterns stay sparse.
+  // T (b 1 + (1 - b) p) = b T 1 + (1 - b) T p: T 1 is computed once, and block patterns stay
+  // sparse.
   Image r = Exact(p);
   if (b > 0) {
     if (flood_.size() == 0) flood_ = Exact(Image::Ones(scene_->rays(), 1));
@@ -112,8 +116,8 @@ void VirtualLab::TakeBlackFrame() {
 ExposurePlan VirtualLab::Plan(const Pattern& pattern, const Image& p) const {
   const Image& pred = pattern.predicted;
   const int chans = scene_->channels();
-  if (pred.size() == 0 || pred.rows() != scene_->rays() || (pred.cols() != 1 && pred.cols() != chans) ||
-      !AllFinite(pred))
+  if (pred.size() == 0 || pred.rows() != scene_->rays() ||
+      (pred.cols() != 1 && pred.cols() != chans) || !AllFinite(pred))
     return FullBracket(options_);
   const double b = options_.projector_black_level;
   // Predicted signal in the sensor's domain, and the radiance the camera will see with it.
@@ -124,10 +128,12 @@ ExposurePlan VirtualLab::Plan(const Pattern& pattern, const Image& p) const {
   const Image seen = signal + black;
   double max_seen = seen.maxCoeff();
   if (b > 0) {
-    // A lit pixel sees at most about T 1 (the black frame over b): a bound on what a coarse
-    // prediction may underestimate (a rank-1 estimate spreads a lit block's direct light).
+    // A lit pixel sees about T 1 (the black frame over b): a bound on what a coarse prediction
+    // may underestimate (a rank-1 estimate spreads a lit block's direct light). The black frame
+    // less three deviations, so that its noise over b does not pass for light in a dark scene.
     const Image lit = ToSensor(Broadcast(p, chans).cwiseMax(0.0).cwiseMin(1.0));
-    const Image bound = black + ((1 - b) / b) * lit.cwiseProduct(black);
+    const Image black_lo = (black_ - 3 * black_var_.cwiseSqrt()).cwiseMax(0.0);
+    const Image bound = black + ((1 - b) / b) * lit.cwiseProduct(black_lo);
     max_seen = std::max(max_seen, bound.maxCoeff());
   }
   // The dimmest pixel of interest: where the predicted signal is not negligible.
@@ -142,11 +148,18 @@ ExposurePlan VirtualLab::Plan(const Pattern& pattern, const Image& p) const {
 Capture VirtualLab::Acquire(const Pattern& pattern) {
   const int chans = scene_->channels();
   const int64_t n = scene_->rays();
+  for (const Block& b : pattern.lit)
+    if (b.w < 0 || b.h < 0 || b.x < 0 || b.y < 0 || b.x + b.w > width() || b.y + b.h > height())
+      throw std::invalid_argument("lit block (" + std::to_string(b.x) + ", " + std::to_string(b.y) +
+                                  ", " + std::to_string(b.w) + " x " + std::to_string(b.h) +
+                                  ") leaves the " + std::to_string(width()) + " x " +
+                                  std::to_string(height()) + " ray image");
   const Image p = pattern.Rasterize(width(), height());
   if (p.rows() != n || (p.cols() != 1 && p.cols() != chans))
-    throw std::invalid_argument("pattern of " + std::to_string(p.rows()) + " x " + std::to_string(p.cols()) +
-                                " does not match the lab's " + std::to_string(n) + " rays x " +
-                                std::to_string(chans) + " channels");
+    throw std::invalid_argument("pattern of " + std::to_string(p.rows()) + " x " +
+                                std::to_string(p.cols()) + " does not match the lab's " +
+                                std::to_string(n) + " rays x " + std::to_string(chans) +
+                                " channels");
   for (Eigen::Index c = 0; c < p.cols(); ++c)
     for (Eigen::Index r = 0; r < p.rows(); ++r)
       if (!(p(r, c) >= 0 && p(r, c) <= 1))
@@ -175,8 +188,9 @@ Capture VirtualLab::Acquire(const Pattern& pattern) {
     cap.variance = std::move(variance);
   }
   if (!AllFinite(cap.value) || !AllFinite(cap.variance) || (cap.variance.array() < 0).any())
-    throw MeasurementError("virtual lab: the HDR merge produced a non-finite value or variance (capture " +
-                           std::to_string(k) + ")");
+    throw MeasurementError(
+        "virtual lab: the HDR merge produced a non-finite value or variance (capture " +
+        std::to_string(k) + ")");
 
   ++captures_;
   exposures_taken_ += int64_t(h.bracket_index.size());

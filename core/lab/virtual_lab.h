@@ -25,6 +25,10 @@ namespace sp::core {
 // images in `variance`. Capture::simulated_s = CameraModelOptions::HdrSeconds of the exposures
 // taken (the first capture also carries the black-level frames' time).
 //
+// A Bayer sensor (options.bayer, 3-channel scenes) records an RGGB mosaic that is demosaiced
+// bilinearly: as on the paper's rig, a lit block's edges and single lit pixels are smeared
+// across neighbours, an error the per-pixel noise variance does not include.
+//
 // Deterministic: the noise of pattern capture k (0, 1, ...) depends only on (seed, k), and of
 // the black frame only on the seed. Called from the engine's thread only; Exact() may be called
 // from any thread.
@@ -32,7 +36,8 @@ class VirtualLab : public Measurement {
  public:
   // Throws std::invalid_argument for a null scene, bad options, or a scene of other than 1 or
   // 3 channels, or a Bayer sensor on a scene smaller than 2 x 2.
-  VirtualLab(std::shared_ptr<const SceneTransport> scene, CameraModelOptions options, uint64_t seed);
+  VirtualLab(std::shared_ptr<const SceneTransport> scene, CameraModelOptions options,
+             uint64_t seed);
 
   int width() const override { return scene_->width(); }
   int height() const override { return scene_->height(); }
@@ -79,8 +84,8 @@ class VirtualLab : public Measurement {
   CameraModelOptions options_;
   uint64_t seed_;
   bool have_black_ = false;
-  Image flood_;            // T 1, exact (rays x channels), for the projector's black level
-  Image black_;            // sensor domain: the black-level frame and its variance
+  Image flood_;  // T 1, exact (rays x channels), for the projector's black level
+  Image black_;  // sensor domain: the black-level frame and its variance
   Image black_var_;
   int64_t captures_ = 0;
   int64_t exposures_taken_ = 0;

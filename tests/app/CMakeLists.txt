@@ -1,4 +1,4 @@
 # End-to-end tests of the executables. Names: app/<test>.
-sp_add_test(app cli SOURCES test_cli.cpp DEPS sp_core sp_core_io TIMEOUT 600)
+sp_add_test(app cli SOURCES test_cli.cpp DEPS sp_core sp_core_io sp_lab TIMEOUT 600)
 target_compile_definitions(test_app_cli PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_cli symphoto-cli)

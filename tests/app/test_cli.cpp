@@ -10,7 +10,7 @@
 #include "core/io/image_file.h"
 #include "core/io/npy.h"
 #include "core/io/tensor_file.h"
-#include "core/lab/dense_scenes.h"
+#include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
 using namespace sp::core;
@@ -65,11 +65,7 @@ QString WriteRawNpy(const QString& name, const Eigen::MatrixXf& m) {
   return path;
 }
 
-DenseTransport Groove(int size) {
-  DenseSceneOptions o;
-  o.width = o.height = size;
-  return MakeDenseScene("groove-textured", o);
-}
+DenseTransport Groove(int size) { return sp::test::LabScene("groove-textured", size, size); }
 
 }  // namespace
 
@@ -145,7 +141,7 @@ class TestCli : public QObject {
     QTest::newRow("NaN entry") << "nan" << "NaN";
     QTest::newRow("missing file") << "missing" << "missing.npy";
     QTest::newRow("bad tolerance") << "tolerance" << "tolerance";
-    QTest::newRow("unknown scene") << "scene" << "unknown dense scene";
+    QTest::newRow("unknown scene") << "scene" << "unknown scene";
     QTest::newRow("json directory missing") << "json-dir" << "does not exist";
   }
   void refusesBadInput() {

@@ -13,7 +13,7 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
-#include "core/lab/dense_scenes.h"
+#include "core/lab/scenes.h"
 
 int main(int argc, char** argv) {
   std::string scene = "groove-textured";
@@ -42,9 +42,10 @@ int main(int argc, char** argv) {
   std::printf("%9s %10s %9s %9s %7s %10s %10s %10s\n", "size", "noise", "patterns", "brute", "ratio",
               "storage_MB", "engine_s", "relit_err");
   for (int s : sizes) {
-    sp::core::DenseSceneOptions so;
+    sp::core::SceneOptions so;
     so.width = so.height = s;
-    const sp::core::DenseTransport t = sp::core::MakeDenseScene(scene, so);
+    so.channels = 1;
+    const sp::core::DenseTransport t = sp::core::ToDense(*sp::core::MakeScene(scene, so));
     const sp::core::Image flood =
         sp::core::DenseMeasurement(t, {}).Exact(sp::core::Image::Ones(t.rays(), 1));
     for (double rel_noise : {0.0, 1e-4}) {

@@ -7,9 +7,19 @@
 #include <random>
 
 #include "core/engine/dense_measurement.h"
+#include "core/lab/scenes.h"
 #include "core/tensor/ray_space.h"
 
 namespace sp::test {
+
+// The dense, noise-free transport of a virtual-lab scene (grey), for the engine tests.
+inline core::DenseTransport LabScene(const std::string& name, int w, int h) {
+  core::SceneOptions o;
+  o.width = w;
+  o.height = h;
+  o.channels = 1;
+  return core::ToDense(*core::MakeScene(name, o));
+}
 
 // T made of exactly rank-1, positive blocks on the quadrant pairs of the image (each diagonal
 // quadrant block x x^T, each off-diagonal pair x y^T and its transpose).

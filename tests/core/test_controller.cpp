@@ -6,7 +6,7 @@
 
 #include "core/engine/acquisition_controller.h"
 #include "core/engine/dense_measurement.h"
-#include "core/lab/dense_scenes.h"
+#include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
 using namespace sp::core;
@@ -14,11 +14,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-DenseTransport Groove16() {
-  DenseSceneOptions o;
-  o.width = o.height = 16;
-  return MakeDenseScene("groove-textured", o);
-}
+DenseTransport Groove16() { return sp::test::LabScene("groove-textured", 16, 16); }
 
 }  // namespace
 

@@ -6,7 +6,6 @@
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/eval/relit_error.h"
-#include "core/lab/dense_scenes.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -138,9 +137,7 @@ class TestEngine : public QObject {
     QFETCH(double, noise);
     DenseTransport t;
     if (scene == "groove") {
-      DenseSceneOptions so;
-      so.width = so.height = 16;
-      t = MakeDenseScene("groove-textured", so);
+      t = sp::test::LabScene("groove-textured", 16, 16);
     } else {
       t = sp::test::SmoothGlow(13, 11, 0.5, 3.0, sp::test::kSeed);
     }
@@ -289,9 +286,7 @@ class TestEngine : public QObject {
   }
 
   void reportsEveryLevelAndProgress() {
-    DenseSceneOptions so;
-    so.width = so.height = 16;
-    const DenseTransport t = MakeDenseScene("groove-textured", so);
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
     std::vector<LevelStats> seen;
     int64_t progress_calls = 0;
     AcquisitionCallbacks cb;
@@ -313,9 +308,7 @@ class TestEngine : public QObject {
   }
 
   void dualPhotographyHasNoRankOneLeaves() {
-    DenseSceneOptions so;
-    so.width = so.height = 16;
-    const DenseTransport t = MakeDenseScene("groove-textured", so);
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
     DenseMeasurementOptions mo;
     mo.noise_sigma = 1e-4 * FloodMax(t);
     DenseMeasurement m1(t, mo), m2(t, mo);
