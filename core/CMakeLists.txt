@@ -9,6 +9,7 @@ sp_add_library(sp_core
     engine/rank1_test.cpp
     engine/acquisition.cpp
     engine/acquisition_controller.cpp
+    engine/forwarding_measurement.cpp
     eval/relit_error.cpp
     eval/acquisition_report.cpp
     baselines/lanczos.cpp

@@ -8,7 +8,9 @@
 #include "app/cli/scene_source.h"
 #include "core/eval/acquisition_report.h"
 #include "core/eval/method_runner.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/io/atomic_file.h"
+#include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
 
 namespace sp::app {
@@ -31,6 +33,8 @@ struct AcquireArgs {
   bool count_only = false;
   std::string tensor_out;
   std::string json_out;
+  std::string session;
+  double pace = 0;
   bool quiet = false;
 };
 
@@ -62,8 +66,31 @@ void RunAcquire(const AcquireArgs& args) {
   auto factory = MeasurementFactory(args.scene, noise, args.seed, [](const std::string& line) {
     std::printf("%s\n", line.c_str());
   });
-  std::unique_ptr<core::Measurement> measurement = factory();
-  const int width = measurement->width(), height = measurement->height(), channels = measurement->channels();
+  std::unique_ptr<core::Measurement> device = factory();
+  const int width = device->width(), height = device->height(), channels = device->channels();
+  core::Measurement* measurement = device.get();
+  std::unique_ptr<core::PacedMeasurement> paced;
+  if (args.pace > 0) {
+    paced = std::make_unique<core::PacedMeasurement>(*measurement, args.pace);
+    measurement = paced.get();
+  }
+  std::unique_ptr<core::JournaledMeasurement> journal;
+  if (!args.session.empty()) {
+    char setup[512];
+    std::snprintf(setup, sizeof setup,
+                  "method=%s test=%s tolerance=%.12g rms=%.12g max_levels=%d budget=%lld count_only=%d "
+                  "noise_sigma=%.12g noise_relative=%.12g",
+                  args.method.c_str(), args.test.c_str(), args.tolerance, args.rms_threshold, args.max_levels,
+                  static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative);
+    core::JournalIdentity id{args.scene.scene, setup, width, height, channels, args.seed};
+    journal = std::make_unique<core::JournaledMeasurement>(*measurement, args.session, id);
+    measurement = journal.get();
+    if (journal->frames_on_disk() > 0)
+      std::printf("session %s: resuming; %lld captured frames on disk will be replayed\n", args.session.c_str(),
+                  static_cast<long long>(journal->frames_on_disk()));
+    else
+      std::printf("session %s: new; every capture is journaled\n", args.session.c_str());
+  }
 
   std::function<void(const core::LevelStats&)> on_step;
   if (!args.quiet) {
@@ -76,6 +103,9 @@ void RunAcquire(const AcquireArgs& args) {
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
+  if (journal)
+    std::printf("session %s: %lld frames replayed from disk, %lld captured\n", args.session.c_str(),
+                static_cast<long long>(journal->replayed()), static_cast<long long>(journal->captured()));
 
   if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
   if (!args.json_out.empty()) {
@@ -136,6 +166,12 @@ void AddAcquireCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--tensor", args->tensor_out, "Write the hierarchical tensor (HDF5) to this file");
   cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
+  cmd->add_option("--session", args->session,
+                  "Journal every capture (EXR) into this directory; if it holds an interrupted session "
+                  "with the same scene and options, replay its frames and continue");
+  cmd->add_option("--pace", args->pace,
+                  "Sleep after each capture for its simulated time times this factor (0: full speed)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", args->quiet, "Print only the summary line");
   cmd->callback([args] { RunAcquire(*args); });
 }

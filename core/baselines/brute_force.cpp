@@ -15,7 +15,11 @@ BruteForceResult AcquireBruteForce(Measurement& m, const BruteForceOptions& o,
   BruteForceResult r;
   r.patterns = n;
   r.storage_bytes = n * n * C * int64_t(sizeof(float));
-  auto pixel = [&](int64_t j) { return Pattern::Blocks({Block{int(j % W), int(j / W), 1, 1}}); };
+  auto pixel = [&](int64_t j) {
+    Pattern p = Pattern::Blocks({Block{int(j % W), int(j / W), 1, 1}});
+    p.sequence = j;
+    return p;
+  };
   if (!o.measure) {
     const Capture cap = m.Acquire(pixel(0));
     r.captured = 1;

@@ -60,7 +60,9 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
   const auto start = Clock::now();
   auto capture = [&](const Image& pattern) {
     const auto t0 = Clock::now();
-    Capture cap = m.Acquire(Pattern::Full(pattern));
+    Pattern p = Pattern::Full(pattern);
+    p.sequence = result.patterns;
+    Capture cap = m.Acquire(p);
     capture_wall += Seconds(t0, Clock::now());
     if (!AllFinite(cap.value)) throw MeasurementError("Lanczos: a capture returned non-finite values");
     result.capture_s += cap.simulated_s;

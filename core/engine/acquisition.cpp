@@ -54,7 +54,7 @@ class Engine {
   AcquisitionResult Run();
 
  private:
-  Capture CaptureChecked(const Pattern& pattern, int level);
+  Capture CaptureChecked(Pattern pattern, int level);
   bool StopRequested() const { return cb_.should_stop && cb_.should_stop(); }
   void Level0(LevelStats& st);
   bool RunLevel(int level, LevelStats& st);
@@ -78,7 +78,8 @@ class Engine {
   AcquisitionResult result_;
 };
 
-Capture Engine::CaptureChecked(const Pattern& pattern, int level) {
+Capture Engine::CaptureChecked(Pattern pattern, int level) {
+  pattern.sequence = patterns_;
   const auto t0 = Clock::now();
   Capture cap = m_.Acquire(pattern);
   capture_wall_s_ += Seconds(t0, Clock::now());
@@ -245,7 +246,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     Pattern pattern = Pattern::Blocks(blocks);
     const Image lit_image = pattern.Rasterize(W, H);
     if (m_.wants_prediction()) pattern.predicted = t_->Render(lit_image, true);
-    const Capture cap = CaptureChecked(pattern, level);
+    const Capture cap = CaptureChecked(std::move(pattern), level);
     st.capture_s += cap.simulated_s;
     ++st.patterns;
 

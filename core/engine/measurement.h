@@ -18,9 +18,12 @@ struct Pattern {
   // empty. Filled only for measurements whose wants_prediction() is true; a rig uses it to pick
   // the exposures this pattern needs.
   Image predicted;
+  // Position of this capture in the acquisition (0 = the first), set by the engine, or -1.
+  // Simulations key their noise on it, so a resumed acquisition sees the same noise.
+  int64_t sequence = -1;
 
-  static Pattern Blocks(std::vector<Block> blocks) { return Pattern{std::move(blocks), Image(), Image()}; }
-  static Pattern Full(Image image) { return Pattern{{}, std::move(image), Image()}; }
+  static Pattern Blocks(std::vector<Block> blocks) { return Pattern{std::move(blocks), Image(), Image(), -1}; }
+  static Pattern Full(Image image) { return Pattern{{}, std::move(image), Image(), -1}; }
   bool is_blocks() const { return image.size() == 0; }
   // The pattern as an image over the ray space (rays x 1 for block patterns).
   Image Rasterize(int width, int height) const;

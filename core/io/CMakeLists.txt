@@ -5,4 +5,5 @@ sp_add_library(sp_core_io
     npy.cpp
     tensor_file.cpp
     image_file.cpp
+    capture_journal.cpp
   DEPS sp_core hdf5::hdf5 OpenEXR::OpenEXR PNG::PNG)

@@ -68,6 +68,10 @@ struct CameraModelOptions {
   double extend_above_fraction = 0.2;
   // Standard deviations of margin with which a pilot certifies that an exposure is unsaturated.
   double certify_sigmas = 4;
+  // Do not trust a prediction far below what a lit pixel sees: with a black level the lab knows
+  // T 1 (the black frame over b), which bounds a coarse prediction that spreads a lit block's
+  // direct light too thin.
+  bool plan_flood_bound = true;
 
   // Throws std::invalid_argument with a sentence naming the bad field and its value.
   void Check() const;

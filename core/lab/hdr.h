@@ -13,9 +13,8 @@ namespace sp::core {
 // Exposure bracketing and the HDR merge of the virtual lab's camera.
 //
 //   ExposurePlan plan = PlanExposures(max_radiance, dimmest_radiance_of_interest, options);
-//   HdrCapture hdr = CaptureHdr(radiance, plan, options, [&](int k) { return NoiseStream(seed, 0,
-//   n, k); });
-//   // hdr.image.value: radiance in units of T; hdr.image.variance: its noise variance
+//   auto noise = [&](int k) { return NoiseStream(seed, 0, capture, k); };
+//   HdrCapture hdr = CaptureHdr(radiance, plan, options, noise);  // hdr.image.value, .variance
 //
 // The merge (MergeExposures) is linear in the DN and unbiased: each pixel's radiance is an
 // inverse-variance-weighted mean of exposures that are certified unsaturated. The naive merge
@@ -39,15 +38,21 @@ namespace sp::core {
 //   - Certification keeps a margin, so an exposure within ~10% of saturation is usually not
 //     used: near each threshold the merge rests on the next shorter exposure (up to ~4x the
 //     variance of an oracle merge there), the price of deciding without looking at it.
-//   - A certified exposure that saturates anyway (probability ~ 1e-5) is dropped.
-//   - If the pilot certifies nothing (the pixel is near saturation even at the shortest
-//     exposure taken), the pilot alone is the estimate; this is the one place where a pixel's
-//     estimate depends on its own noise (the top ~2 stops of the shortest exposure).
-//     PlanExposures adds a pilot exposure one step shorter than the brightest predicted pixel
-//     needs, and CaptureHdr adds shorter ones when the prediction was too low, so this happens
-//     only at the top of the full bracket.
+//   - A certified exposure that saturates anyway (~1e-4 of the pixels right at a threshold) is
+//     dropped.
+//   - If the pilot certifies nothing (the pixel is within ~2 stops of saturation even at the
+//     shortest exposure taken), the pilot alone is the estimate. PlanExposures adds a pilot
+//     exposure one step shorter than the brightest predicted pixel needs, and CaptureHdr adds
+//     shorter ones when the image is brighter than predicted, so this happens only at the top
+//     of the full bracket (> ~200x white at the defaults).
+//   - The one other decision that reads data is that extension: it looks at the brightest pixel
+//     of the shortest frame. In an image with many bright pixels it does not depend on any one
+//     of them; an isolated pixel right at the trigger level can be biased by ~0.2 deviations.
 //   - A pixel saturated at the shortest exposure is reported at that exposure's clip value (a
 //     lower bound), flagged, with variance value^2 + noise.
+//   Measured (400,000 pixels per level, 1e-5x white up to the shortest exposure's saturation at
+//   ~2000x white, each saturation threshold included): every mean within ~2.3 standard errors,
+//   where the naive merge is ~70 standard errors off at each threshold (100,000 pixels).
 // All functions here are pure (CaptureHdr draws its noise from the given source) and may be
 // called from any thread.
 //
@@ -83,8 +88,10 @@ ExposurePlan PlanExposures(double predicted_max_radiance, double predicted_min_r
 
 // One merged HDR image.
 struct HdrImage {
-  Image value;     // radiance, units of T (rows = pixels, cols = channels)
-  Image variance;  // noise variance estimate of value (> 0, finite)
+  Image value;  // radiance, units of T (rows = pixels, cols = channels)
+  // Noise variance estimate of value (> 0, finite). The shot-noise term is evaluated at the
+  // merged value itself, linearly (not clamped at 0), so that sums over pixels are unbiased.
+  Image variance;
   Eigen::Array<uint8_t, Eigen::Dynamic, Eigen::Dynamic>
       saturated;                 // 1: saturated at every exposure
   int64_t saturated_count = 0;   // pixels saturated at every exposure (value is a lower bound)

@@ -127,7 +127,7 @@ ExposurePlan VirtualLab::Plan(const Pattern& pattern, const Image& p) const {
   const Image black = black_.cwiseMax(0.0);
   const Image seen = signal + black;
   double max_seen = seen.maxCoeff();
-  if (b > 0) {
+  if (b > 0 && options_.plan_flood_bound) {
     // A lit pixel sees about T 1 (the black frame over b): a bound on what a coarse prediction
     // may underestimate (a rank-1 estimate spreads a lit block's direct light). The black frame
     // less three deviations, so that its noise over b does not pass for light in a dark scene.
@@ -171,7 +171,8 @@ Capture VirtualLab::Acquire(const Pattern& pattern) {
   if (first) TakeBlackFrame();
   const Image sensor = ToSensor(Radiance(p));
   const ExposurePlan plan = Plan(pattern, p);
-  const uint64_t k = uint64_t(captures_);
+  // The engine's capture index keys the noise, so a resumed acquisition sees the same noise.
+  const uint64_t k = uint64_t(pattern.sequence >= 0 ? pattern.sequence : captures_);
   const HdrCapture h = CaptureHdr(sensor, plan, options_, [&](int e) {
     return NoiseStream(seed_, kPatternStream, k, uint64_t(e));
   });

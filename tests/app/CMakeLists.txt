@@ -2,3 +2,6 @@
 sp_add_test(app cli SOURCES test_cli.cpp DEPS sp_core sp_core_io sp_lab TIMEOUT 600)
 target_compile_definitions(test_app_cli PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_cli symphoto-cli)
+sp_add_test(app journal SOURCES test_journal.cpp DEPS sp_core_io TIMEOUT 300)
+target_compile_definitions(test_app_journal PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
+add_dependencies(test_app_journal symphoto-cli)

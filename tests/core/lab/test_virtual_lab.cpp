@@ -580,8 +580,8 @@ class TestVirtualLab : public QObject {
   }
 
   void underestimatedPredictionIsExtended() {
-    // A prediction 100x too low (a coarse estimate) on a plane without a black level (so the lab
-    // has no bound of its own): the capture extends to shorter exposures and stays calibrated.
+    // A prediction 100x too low (a coarse estimate), here without a projector black level: the
+    // capture extends to shorter exposures and stays calibrated.
     CameraModelOptions o;
     o.projector_black_level = 0;
     VirtualLab lab(Flat(32, 32, 20 * kWhite), o, sp::test::kSeed);
@@ -594,14 +594,18 @@ class TestVirtualLab : public QObject {
   }
 
   void blackFrameBoundsACoarsePrediction() {
-    // With a black level, the lab knows T 1 (the black frame over b) and does not trust a
-    // prediction far below what a lit pixel can see: no extension needed.
-    VirtualLab lab(Flat(32, 32, 20 * kWhite), CameraModelOptions{}, sp::test::kSeed);
-    Pattern p = Pattern::Full(Image::Ones(1024, 1));
-    p.predicted = lab.Exact(p.image) / 100;
-    lab.Acquire(p);
-    QCOMPARE(lab.exposures_extended(), int64_t(0));
-    QCOMPARE(lab.saturated_values(), int64_t(0));
+    // With a black level the lab knows T 1 (the black frame over b); with plan_flood_bound it
+    // does not trust a prediction far below what a lit pixel sees: no extension needed.
+    for (bool bound : {false, true}) {
+      CameraModelOptions o;
+      o.plan_flood_bound = bound;
+      VirtualLab lab(Flat(32, 32, 20 * kWhite), o, sp::test::kSeed);
+      Pattern p = Pattern::Full(Image::Ones(1024, 1));
+      p.predicted = lab.Exact(p.image) / 100;
+      lab.Acquire(p);
+      QCOMPARE(lab.exposures_extended() == 0, bound);
+      QCOMPARE(lab.saturated_values(), int64_t(0));
+    }
   }
 
   void runsAreDeterministicPerSeed() {
