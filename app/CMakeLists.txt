@@ -10,3 +10,4 @@ sp_add_executable(symphoto-cli
     cli/bench_command.cpp
   DEPS sp_core sp_core_io sp_lab sp_ui CLI11::CLI11)
 target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
+add_subdirectory(gui)

@@ -70,6 +70,8 @@ class Engine {
   std::shared_ptr<HierarchicalTensor> t_;
   std::vector<std::pair<int32_t, Estimate>> pending_, next_;
   double floor_var_ = 0;
+  // Per-pixel weights of the rank-1 test: 1 / (floodlit value^2 + (1e-3 of the brightest)^2).
+  Image contrast_;
   bool have_ref_ = false;
   RelitReference ref_;
   double capture_wall_s_ = 0;  // wall time inside the measurement during the current level
@@ -171,6 +173,9 @@ void Engine::Level0(LevelStats& st) {
   st.patterns = 1;
   st.capture_s += f.simulated_s;
   const double fmax = f.value.cwiseAbs().maxCoeff();
+  const double eps2 = (1e-3 * fmax) * (1e-3 * fmax);
+  contrast_ = (f.value.array().square() + eps2).inverse().matrix();
+  if (!(fmax > 0)) contrast_.setOnes();
   floor_var_ = (o_.precision_floor * fmax) * (o_.precision_floor * fmax);
   // By symmetry the floodlit image is both the column sums and the row sums of T.
   Estimate e;
@@ -288,14 +293,14 @@ bool Engine::RunLevel(int level, LevelStats& st) {
         const Eigen::RowVectorXd frac =
             SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)).cwiseProduct(inv_s);
         ev.Add(o.value, est.c * frac.asDiagonal(),
-               o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal());
+               o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, a));
       }
       if (!n.diagonal()) {
         for (BlockId ai : ca) {
           const Observation& o = obs.at(Key(ai, n.b));
           const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ai)).cwiseProduct(inv_s);
           ev.Add(o.value, est.r * frac.asDiagonal(),
-                 o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal());
+                 o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, b));
         }
       }
       accept = Rank1Accepts(ev, o_.test);

@@ -16,7 +16,7 @@ enum class Rank1TestKind {
 struct Rank1TestOptions {
   Rank1TestKind kind = Rank1TestKind::kNoiseAware;
   // Noise-aware: accepted misfit energy relative to the measured energy (dimensionless).
-  double tolerance = 0.1;
+  double tolerance = 0.25;
   // RMS test: accepted RMS misfit per pixel and channel, in units of T.
   double rms_threshold = 0;
   // Significance, in standard deviations, of the noise allowance (chi-square bound).
@@ -27,18 +27,23 @@ struct Rank1TestOptions {
 // Evidence collected for one node: the images of its children's sums, measured and predicted
 // by the node's current rank-1 estimate.
 struct Rank1Evidence {
-  double misfit2 = 0;   // sum of squared (measured - predicted)
-  double signal2 = 0;   // sum of squared measured values
-  double variance = 0;  // sum of the noise variances of (measured - predicted)
-  int64_t count = 0;    // number of compared values
+  double misfit2 = 0;  // sum of w (measured - predicted)^2
+  double signal2 = 0;  // sum of w measured^2
+  double chi2 = 0;     // sum of (measured - predicted)^2 / variance
+  int64_t count = 0;   // number of compared values
 
-  // Adds an image with its prediction and the variance of their difference.
-  void Add(const Image& measured, const Image& predicted, const Image& variance);
+  // Adds an image with its prediction, the noise variance of their difference, and per-pixel
+  // weights w (same size, or empty for w = 1).
+  void Add(const Image& measured, const Image& predicted, const Image& variance,
+           const Image& weight = Image());
 };
 
 // True when the node is rank-1 within noise and tolerance. Noise-aware test: accepts when
-//   misfit2 <= tolerance^2 * signal2 + (1 + significance * sqrt(2 / count)) * variance,
-// i.e. the misfit is a small fraction of the signal, or indistinguishable from noise.
+//   misfit2 <= tolerance^2 * signal2                          (a small fraction of the signal)
+//   or chi2 <= count * (1 + significance * sqrt(2 / count))    (indistinguishable from noise).
+// The engine weighs each pixel by 1 / (its floodlit value)^2, so that misfit and signal are
+// compared as contrasts: a bright specular spot cannot hide the misfit of the dim pixels, and
+// the noise test weighs every pixel by its own variance for the same reason.
 bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& options);
 
 }  // namespace sp::core

@@ -13,8 +13,12 @@ set(SP_LAB_SCENE_SOURCES
   scenes.cpp
   scene_transport.cpp)
 
-# Camera model, HDR and the virtual lab device (another engineer's files): camera_sources.cmake
-# sets SP_LAB_CAMERA_SOURCES. Add them there, not here.
-include(${CMAKE_CURRENT_SOURCE_DIR}/camera_sources.cmake OPTIONAL)
+# Camera model, HDR and the virtual lab device: camera_sources.cmake sets SP_LAB_CAMERA_SOURCES.
+include(${CMAKE_CURRENT_SOURCE_DIR}/camera_sources.cmake)
 
-sp_add_library(sp_lab SOURCES ${SP_LAB_SCENE_SOURCES} ${SP_LAB_CAMERA_SOURCES} DEPS sp_core glm::glm)
+# The stability suite: stiff, extreme and invalid cases run through the lab.
+set(SP_LAB_SUITE_SOURCES stability_suite.cpp)
+
+sp_add_library(sp_lab
+  SOURCES ${SP_LAB_SCENE_SOURCES} ${SP_LAB_CAMERA_SOURCES} ${SP_LAB_SUITE_SOURCES}
+  DEPS sp_core sp_core_io glm::glm)

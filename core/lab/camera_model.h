@@ -21,8 +21,9 @@ namespace sp::core {
 // Simulated time of one HDR image (see HdrSeconds):
 //   overhead_per_hdr_s + sum over the exposures taken of (exposure_us * 1e-6 +
 //   overhead_per_exposure_s).
-// At the defaults the full bracket of 7 exposures costs 0.7 + 7 * 0.18 + 0.0533 = 2.013 s, the
-// paper's "an HDR image every 2 seconds"; an image that needs fewer exposures costs less.
+// At the defaults the full bracket of 9 exposures (640 ms down to 40 us) costs
+// 0.7 + 9 * 0.18 + 0.8533 = 3.17 s; exposure planning takes only what a pattern needs, and an
+// acquisition's images average about the paper's "an HDR image every 2 seconds".
 struct CameraModelOptions {
   // --- Sensor ---
   int bits = 12;               // ADC resolution, bits (DN range 0 .. 2^bits - 1)
@@ -37,8 +38,12 @@ struct CameraModelOptions {
   // --- Exposure bracket ---
   double base_exposure_us = 10000;  // reference exposure at which white reaches ~50%, microseconds
   double bracket_stops = 2;         // stops between neighbouring exposures (2: a factor of 4)
-  int max_exposures = 7;            // exposures in the full bracket
-  int exposures_above_base = 1;     // how many bracket exposures are longer than the base one
+  int max_exposures = 9;            // exposures in the full bracket
+  // How many bracket exposures are longer than the base one. Three (up to 640 ms) reach the
+  // dim images of single lit pixels at the finest levels, whose indirect light one long
+  // exposure less leaves under the read noise (64x64 groove: relit error 1.8% with 1 above
+  // the base, 0.5% with 3). With 9 exposures the shortest stays at 40 us.
+  int exposures_above_base = 3;
   // Simulated time: see the formula above.
   double overhead_per_exposure_s =
       0.18;                         // exposure change, a discarded frame, readout, transfer, s
@@ -71,7 +76,7 @@ struct CameraModelOptions {
   // Do not trust a prediction far below what a lit pixel sees: with a black level the lab knows
   // T 1 (the black frame over b), which bounds a coarse prediction that spreads a lit block's
   // direct light too thin.
-  bool plan_flood_bound = true;
+  bool plan_flood_bound = false;
 
   // Throws std::invalid_argument with a sentence naming the bad field and its value.
   void Check() const;

@@ -29,9 +29,10 @@ namespace sp::core {
 // bilinearly: as on the paper's rig, a lit block's edges and single lit pixels are smeared
 // across neighbours, an error the per-pixel noise variance does not include.
 //
-// Deterministic: the noise of pattern capture k (0, 1, ...) depends only on (seed, k), and of
-// the black frame only on the seed. Called from the engine's thread only; Exact() may be called
-// from any thread.
+// Deterministic: the noise of pattern capture k depends only on (seed, k), k = the pattern's
+// sequence number when the engine sets one (so a resumed acquisition sees the same noise), else
+// the lab's own count of captures (0, 1, ...); the black frame's depends only on the seed. Called
+// from the engine's thread only; Exact() may be called from any thread.
 class VirtualLab : public Measurement {
  public:
   // Throws std::invalid_argument for a null scene, bad options, or a scene of other than 1 or

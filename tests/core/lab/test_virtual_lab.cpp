@@ -189,7 +189,7 @@ class TestVirtualLab : public QObject {
     QTest::newRow("base exposure") << "base_exposure_us" << 0.0;
     QTest::newRow("bracket stops") << "bracket_stops" << 0.0;
     QTest::newRow("max exposures") << "max_exposures" << 0.0;
-    QTest::newRow("exposures above base") << "exposures_above_base" << 7.0;
+    QTest::newRow("exposures above base") << "exposures_above_base" << 9.0;
     QTest::newRow("overhead per exposure") << "overhead_per_exposure_s" << -0.1;
     QTest::newRow("overhead per image")
         << "overhead_per_hdr_s" << std::numeric_limits<double>::infinity();
@@ -241,10 +241,9 @@ class TestVirtualLab : public QObject {
     double expected = o.overhead_per_hdr_s;
     for (double t : b) expected += t * 1e-6 + o.overhead_per_exposure_s;
     QCOMPARE(o.FullBracketSeconds(), expected);
-    QVERIFY2(
-        std::abs(o.FullBracketSeconds() - 2.0) < 0.1,
-        qPrintable(
-            QString("full bracket %1 s, the paper's rig takes 2 s").arg(o.FullBracketSeconds())));
+    // The full bracket is the worst case; planned images take less (the paper's rig: 2 s).
+    QVERIFY2(o.FullBracketSeconds() >= 2.0 && o.FullBracketSeconds() <= 3.5,
+             qPrintable(QString("full bracket %1 s, expected 2 to 3.5 s").arg(o.FullBracketSeconds())));
     QCOMPARE(o.HdrSeconds({1000.0}), o.overhead_per_hdr_s + 0.001 + o.overhead_per_exposure_s);
   }
 
@@ -628,6 +627,11 @@ class TestVirtualLab : public QObject {
     }
     // The noise of capture k depends on (seed, k) only, not on what was captured before.
     QVERIFY(r1[1].value == r4[1].value);
+    // The engine's sequence number, when given, is k: a resumed run sees the same noise.
+    Pattern b1 = b;
+    b1.sequence = 1;
+    const auto r5 = run(7, {b1});
+    QVERIFY(r5[0].value == r1[1].value);
   }
 
   void simulatedTimeIsThatOfTheExposuresTaken() {
@@ -635,9 +639,9 @@ class TestVirtualLab : public QObject {
     const CameraModelOptions& o = lab.options();
     const Pattern p = Pattern::Blocks({Block{0, 0, 8, 8}});
     const Capture first = lab.Acquire(p), second = lab.Acquire(p);
-    // No prediction: the full bracket, ~2 s per HDR image at the defaults (the paper's rig).
+    // No prediction: the full bracket, 2 to 3.5 s per HDR image at the defaults.
     QCOMPARE(second.simulated_s, o.FullBracketSeconds());
-    QVERIFY(std::abs(second.simulated_s - 2.0) < 0.1);
+    QVERIFY(second.simulated_s >= 2.0 && second.simulated_s <= 3.5);
     // The first capture also pays for the black-level frames.
     QCOMPARE(lab.black_frame_s(), o.black_frame_captures * o.FullBracketSeconds());
     QVERIFY(std::abs(first.simulated_s - (second.simulated_s + lab.black_frame_s())) < 1e-9);

@@ -1,0 +1,224 @@
+#include "core/lab/stability_suite.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+
+#include "core/engine/acquisition.h"
+#include "core/engine/dense_measurement.h"
+#include "core/io/npy.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
+
+namespace sp::core {
+
+namespace {
+
+std::string Pct(double e) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f%%", 100 * e);
+  return buf;
+}
+
+bool Finite(const HierarchicalTensor& t) {
+  try {
+    t.Validate();
+  } catch (const std::exception&) {
+    return false;
+  }
+  for (float f : t.factors())
+    if (!std::isfinite(f)) return false;
+  return true;
+}
+
+double DynamicRange(const Measurement& m) {
+  const Image f = m.Exact(Image::Ones(int64_t(m.width()) * m.height(), 1));
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (int64_t i = 0; i < f.size(); ++i) {
+    const double v = f.data()[i];
+    if (v > 0) lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return hi > 0 ? hi / lo : 0.0;
+}
+
+// Acquires with the default options and fills the common fields.
+StabilityOutcome Run(const std::string& name, const std::string& input, Measurement& m) {
+  StabilityOutcome o;
+  o.name = name;
+  o.input = input;
+  try {
+    const AcquisitionResult r = Acquire(m, AcquisitionOptions{});
+    o.patterns = r.patterns;
+    o.brute_force_patterns = r.brute_force_patterns;
+    o.relit_error = r.relit_error;
+    o.tensor_finite = Finite(*r.tensor);
+    o.message = r.complete ? "acquired" : "stopped early";
+  } catch (const std::exception& e) {
+    o.refused = true;
+    o.message = e.what();
+  }
+  if (m.has_ground_truth()) o.dynamic_range = DynamicRange(m);
+  return o;
+}
+
+StabilityOutcome Lab(const std::string& name, const std::string& scene, int w, int h,
+                     CameraModelOptions camera = {}) {
+  SceneOptions so;
+  so.width = w;
+  so.height = h;
+  so.channels = 1;
+  VirtualLab lab(MakeScene(scene, so), camera, 1);
+  return Run(name, scene + " " + std::to_string(w) + "x" + std::to_string(h) + " through the virtual lab", lab);
+}
+
+void Judge(StabilityOutcome& o, bool ok, const std::string& criterion) {
+  o.passed = ok;
+  o.criterion = criterion;
+}
+
+}  // namespace
+
+std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
+  std::vector<StabilityOutcome> out;
+  auto acquired_finite = [](const StabilityOutcome& o) { return !o.refused && o.tensor_finite; };
+
+  {
+    StabilityOutcome o = Lab("dynamic range >= 10^6:1", "hdr-extreme", 32, 32);
+    Judge(o, acquired_finite(o) && o.dynamic_range >= 1e6 && o.relit_error < 0.05,
+          "finite tensor, floodlit range >= 10^6, relit error < 5%");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o = Lab("signal at the noise floor", "dark", 32, 32);
+    // The yardstick: the relative noise of one floodlit image of the same scene and camera.
+    SceneOptions so;
+    so.width = so.height = 32;
+    so.channels = 1;
+    VirtualLab lab(MakeScene("dark", so), CameraModelOptions{}, 2);
+    const Image ones = Image::Ones(32 * 32, 1);
+    const Image exact = lab.Exact(ones);
+    const double one_image = (lab.Acquire(Pattern::Full(ones)).value - exact).norm() / exact.norm();
+    char note[160];
+    std::snprintf(note, sizeof note, "; one floodlit image alone is %.1f%% off", 100 * one_image);
+    o.message += note;
+    Judge(o, acquired_finite(o) && o.relit_error <= 2 * one_image && o.patterns < o.brute_force_patterns,
+          "finite tensor, relit error within twice the noise of a single image, fewer patterns than brute force");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o = Lab("a single pixel", "plane", 1, 1);
+    Judge(o, acquired_finite(o) && o.patterns == 1 && o.relit_error < 0.05, "one pattern, finite, error < 5%");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o = Lab("1xN", "groove-textured", 1, 37);
+    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o = Lab("prime sizes", "groove-textured", 31, 37);
+    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o = Lab("asymmetric measurement", "asymmetric", 32, 32);
+    o.message += "; the rig cannot see the asymmetry, the error shows its cost";
+    Judge(o, acquired_finite(o) && o.relit_error < 0.2, "finite tensor, error bounded (< 20%)");
+    out.push_back(o);
+  }
+  {
+    DenseTransport t;
+    t.width = t.height = 16;
+    t.channel.push_back(Eigen::MatrixXf::Zero(256, 256));
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4;
+    DenseMeasurement m(t, mo);
+    StabilityOutcome o = Run("all-zero scene", "dense 16x16 zero matrix with noise 1e-4", m);
+    Judge(o, acquired_finite(o) && o.patterns == 1, "the floodlit image shows nothing: 1 pattern, finite");
+    out.push_back(o);
+  }
+  {
+    CameraModelOptions camera;
+    camera.sensitivity_e_per_unit_us *= 1e4;  // far too sensitive: bright pixels saturate at every exposure
+    SceneOptions so;
+    so.width = so.height = 24;
+    so.channels = 1;
+    VirtualLab lab(MakeScene("groove-textured", so), camera, 1);
+    StabilityOutcome o = Run("saturated sensor", "groove-textured 24x24, camera 10^4 times too sensitive", lab);
+    o.message += "; " + std::to_string(lab.saturated_values()) + " pixel values saturated at every exposure";
+    Judge(o, acquired_finite(o) && lab.saturated_values() > 0, "saturation reported, finite tensor");
+    out.push_back(o);
+  }
+  {
+    StabilityOutcome o;
+    o.name = "NaN in an input .npy";
+    const std::string path = scratch + "/stability_nan.npy";
+    o.input = path;
+    {
+      // float32 (4, 4) with a NaN at (1, 2), written by hand: the library's writer refuses NaN.
+      std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4), }";
+      while ((10 + header.size() + 1) % 64) header += ' ';
+      header += '\n';
+      std::ofstream f(path, std::ios::binary);
+      f.write("\x93NUMPY\x01\x00", 8);
+      const uint16_t len = uint16_t(header.size());
+      f.write(reinterpret_cast<const char*>(&len), 2);
+      f.write(header.data(), std::streamsize(header.size()));
+      float data[16] = {};
+      data[1 * 4 + 2] = std::numeric_limits<float>::quiet_NaN();
+      f.write(reinterpret_cast<const char*>(data), sizeof data);
+    }
+    try {
+      ReadNpyTransport(path, 2, 2);
+      o.message = "accepted (wrong)";
+    } catch (const std::exception& e) {
+      o.refused = true;
+      o.message = e.what();
+    }
+    Judge(o, o.refused && o.message.find("NaN") != std::string::npos, "refused, the message names the NaN");
+    out.push_back(o);
+  }
+  {
+    // A bright transport on the left half, nothing on the right half, under noise.
+    const int w = 16, h = 8;
+    DenseTransport t;
+    t.width = w;
+    t.height = h;
+    Eigen::MatrixXf m = Eigen::MatrixXf::Zero(w * h, w * h);
+    for (int i = 0; i < w * h; ++i)
+      for (int j = 0; j < w * h; ++j)
+        if (i % w < w / 2 && j % w < w / 2)
+          m(i, j) = float((i == j ? 0.5 : 0.0) + 0.02 * std::exp(-std::abs(i % w - j % w) / 3.0) / (w * h));
+    t.channel.push_back(m);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-3;
+    DenseMeasurement meas(t, mo);
+    StabilityOutcome o = Run("zero-energy block next to a bright one", "dense 16x16, right half dark, noise 1e-3", meas);
+    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
+    out.push_back(o);
+  }
+  return out;
+}
+
+std::string StabilityMarkdown(const std::vector<StabilityOutcome>& outcomes) {
+  std::string s = "| case | input | outcome | patterns | relit error | floodlit range | NaN/Inf-free | criterion | passed |\n";
+  s += "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& o : outcomes) {
+    char range[32] = "n/a";
+    if (o.dynamic_range > 0) std::snprintf(range, sizeof range, "%.3g:1", o.dynamic_range);
+    std::string msg = o.refused ? "refused: " + o.message : o.message;
+    for (char& c : msg)
+      if (c == '|' || c == '\n') c = ' ';
+    s += "| " + o.name + " | " + o.input + " | " + msg + " | " +
+         (o.refused ? std::string("-") : std::to_string(o.patterns) + " of " + std::to_string(o.brute_force_patterns)) +
+         " | " + (o.relit_error < 0 ? std::string("-") : Pct(o.relit_error)) + " | " + range + " | " +
+         (o.refused ? "nothing entered" : (o.tensor_finite ? "yes" : "NO")) + " | " + o.criterion + " | " +
+         (o.passed ? "yes" : "NO") + " |\n";
+  }
+  return s;
+}
+
+}  // namespace sp::core

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sp::core {
+
+// One case of the stability suite: a stiff, extreme or invalid input and what came of it.
+struct StabilityOutcome {
+  std::string name;       // short name, e.g. "dynamic range 10^6:1"
+  std::string input;      // what was measured, e.g. "hdr-extreme 32x32 through the virtual lab"
+  bool refused = false;   // the input was refused (with `message`), nothing was acquired
+  std::string message;    // the refusal's message, or a note on the outcome
+  int64_t patterns = 0;
+  int64_t brute_force_patterns = 0;
+  double relit_error = -1;
+  double dynamic_range = 0;  // floodlit max / min over non-zero pixels, where measured
+  bool tensor_finite = false;  // every stored factor finite and the structure valid
+  // The case's own criterion, evaluated: what a user would check (see StabilitySuite).
+  bool passed = false;
+  std::string criterion;
+};
+
+// Runs the stability cases (the user asked for numerical stability on stiff and extreme
+// cases): a floodlit dynamic range of at least 10^6:1 (hdr-extreme), signal at the noise floor
+// (dark), a single pixel, a 1xN image, prime sizes, an asymmetric measurement (a lens ghost),
+// an all-zero scene, a saturated sensor, NaN in an input .npy file, and a zero-energy block
+// next to a bright one. `scratch_dir` receives the .npy files of the file cases. Deterministic.
+std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch_dir);
+
+// The outcomes as a Markdown table.
+std::string StabilityMarkdown(const std::vector<StabilityOutcome>& outcomes);
+
+}  // namespace sp::core

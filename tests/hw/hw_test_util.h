@@ -1,0 +1,163 @@
+#pragma once
+
+// Helpers of the hw tests: processes they start and stop by PID (Xvfb, the fake GigE Vision
+// camera), and running device calls off the GUI thread while it keeps its event loop.
+
+#include <QCoreApplication>
+#include <QEventLoop>
+#include <QMetaObject>
+#include <QThread>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <exception>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace sp::test {
+
+// The full path of a program on PATH, or empty.
+inline std::string FindProgram(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string p = path ? path : "/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= p.size()) {
+    const size_t end = p.find(':', start);
+    const std::string dir = p.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string full = (dir.empty() ? "." : dir) + "/" + name;
+    if (::access(full.c_str(), X_OK) == 0) return full;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return "";
+}
+
+// Starts `argv` as a child that dies with the test (PR_SET_PDEATHSIG), with its output
+// discarded; `keep_fd` stays open in the child. Returns the PID, or -1.
+inline pid_t Spawn(const std::vector<std::string>& argv, int keep_fd = -1) {
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != parent) ::_exit(127);
+  const int null = ::open("/dev/null", O_RDWR);
+  ::dup2(null, 0);
+  ::dup2(null, 1);
+  ::dup2(null, 2);
+  for (int fd = 3; fd < 1024; ++fd)
+    if (fd != keep_fd) ::close(fd);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  ::execv(args[0], args.data());
+  ::_exit(127);
+}
+
+// Stops a child by its PID and reaps it.
+inline void Stop(pid_t& pid, int sig = SIGTERM) {
+  if (pid <= 0) return;
+  ::kill(pid, sig);
+  int status = 0;
+  for (int i = 0; i < 300; ++i) {  // up to 3 s, then force
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      pid = -1;
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  pid = -1;
+}
+
+// An X server with two screens (1280 x 800 and 1024 x 768, 24 bits, no Xinerama, so Qt sees
+// two QScreens), on a display number Xvfb picks itself (-displayfd), stopped by its PID.
+class XvfbServer {
+ public:
+  ~XvfbServer() { Stop(pid_); }
+  // False, with the reason, when Xvfb is not installed or does not start.
+  bool Start(std::string* why) {
+    const std::string xvfb = FindProgram("Xvfb");
+    if (xvfb.empty()) {
+      *why = "Xvfb is not installed (apt-get install xvfb)";
+      return false;
+    }
+    int fds[2];
+    if (::pipe(fds) != 0) {
+      *why = "cannot create a pipe for Xvfb";
+      return false;
+    }
+    pid_ = Spawn({xvfb, "-displayfd", std::to_string(fds[1]), "-screen", "0", "1280x800x24",
+                  "-screen", "1", "1024x768x24", "-nolisten", "tcp", "-noreset"},
+                 fds[1]);
+    ::close(fds[1]);
+    std::string number;
+    pollfd p{fds[0], POLLIN, 0};
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::poll(&p, 1, 100) > 0) {
+        char c = 0;
+        const ssize_t r = ::read(fds[0], &c, 1);
+        if (r <= 0) break;
+        if (c == '\n') break;
+        number += c;
+      }
+    }
+    ::close(fds[0]);
+    if (number.empty()) {
+      Stop(pid_);
+      *why = "Xvfb did not start";
+      return false;
+    }
+    display_ = ":" + number;
+    return true;
+  }
+  const std::string& display() const { return display_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string display_;
+};
+
+// Points Qt at an X display (overriding the offscreen default of the test environment), with a
+// private runtime directory so Qt does not complain.
+inline void UseXDisplay(const std::string& display) {
+  ::setenv("DISPLAY", display.c_str(), 1);
+  ::setenv("QT_QPA_PLATFORM", "xcb", 1);
+  if (!std::getenv("XDG_RUNTIME_DIR")) {
+    const std::string dir = "/tmp/sp-test-runtime-" + std::to_string(::getpid());
+    ::mkdir(dir.c_str(), 0700);
+    ::setenv("XDG_RUNTIME_DIR", dir.c_str(), 1);
+  }
+}
+
+// Runs `fn` on a worker thread while the calling (GUI) thread runs an event loop, as the
+// engine's thread and the GUI thread do in the application; rethrows what `fn` throws.
+inline void RunOffGuiThread(const std::function<void()>& fn) {
+  std::exception_ptr error;
+  QEventLoop loop;
+  std::thread worker([&] {
+    try {
+      fn();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
+  });
+  loop.exec();
+  worker.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace sp::test
