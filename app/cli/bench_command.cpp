@@ -15,6 +15,7 @@
 #include "app/cli/scene_source.h"
 #include "core/eval/bench.h"
 #include "core/io/atomic_file.h"
+#include "core/lab/stability_suite.h"
 #include "ui/plots/curve_plot.h"
 
 namespace sp::app {
@@ -34,6 +35,7 @@ struct BenchArgs {
   uint64_t seed = 1;
   std::string out;
   bool no_plots = false;
+  bool stability = false;
 };
 
 void Write(const std::string& path, const std::string& text) {
@@ -173,6 +175,12 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
     md << line;
   }
   md << "\n## What each scene did not need\n\n" << core::SavingsMarkdown(report);
+  if (args.stability) {
+    std::printf("running the stability suite\n");
+    const std::string table = core::StabilityMarkdown(core::RunStabilitySuite(args.out));
+    Write(args.out + "/stability.md", table);
+    md << "\n## Stability on stiff and extreme cases\n\n" << table;
+  }
   Write(args.out + "/report.md", md.str());
   std::printf("report written to %s/report.md\n", args.out.c_str());
 }
@@ -209,6 +217,8 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   cmd->add_option("--out", args->out, "Directory for report.md, table.md/.csv, curves.csv, sweep.csv, plots")->required();
   cmd->add_flag("--no-plots", args->no_plots, "Skip the PNG plots");
+  cmd->add_flag("--stability", args->stability,
+                "Also run the stability suite (stiff, extreme and invalid cases) into stability.md");
   cmd->callback([args] { RunBenchCommand(*args, CommandLine()); });
 }
 
