@@ -1,22 +1,27 @@
 #!/usr/bin/env bash
 # Generates docs/RESULTS.md from real benchmark runs: never edit RESULTS.md by hand.
 #
-#   tools/make_results.sh [BUILD_DIR]        (default build/dev, as built by ./symphoto)
+#   tools/make_results.sh [BUILD_DIR] [MATRIX_SIZE] [PAPER_SCENES]
 #
-# Runs, in order: every built-in scene at the paper's 310x350 (symmetric photography, and
-# brute force's exact count), dual photography at 310x350 on two scenes, and the full
-# 128x128 matrix (four methods, tolerance sweep, plots, stability suite).
+# BUILD_DIR defaults to build/dev (as built by ./symphoto), MATRIX_SIZE to 128x128, and
+# PAPER_SCENES (comma-separated) to every built-in scene. Runs, in order: the paper scenes at
+# 310x350 (symmetric photography, and brute force's exact count), dual photography at 310x350
+# on the textured groove, and the full matrix at MATRIX_SIZE for every scene (four methods,
+# tolerance sweep, plots, stability suite).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$root/build/dev}
+matrix_size=${2:-128x128}
+paper_scenes=${3:-}
 cli="$build/app/symphoto-cli"
 out="$build/results"
 mkdir -p "$out"
 [ -x "$cli" ] || { echo "make_results: $cli not built (run ./symphoto demo first)" >&2; exit 1; }
 
 paper_cmd=("$cli" bench --size 310x350 --methods symmetric,brute --sweep "" --no-plots --out "$out/310x350")
-dual_cmd=("$cli" bench --size 310x350 --scenes groove-textured,book --methods dual --sweep "" --no-plots --out "$out/310x350-dual")
-matrix_cmd=("$cli" bench --size 128x128 --stability --out "$out/128x128")
+[ -n "$paper_scenes" ] && paper_cmd+=(--scenes "$paper_scenes")
+dual_cmd=("$cli" bench --size 310x350 --scenes groove-textured --methods dual --sweep "" --no-plots --out "$out/310x350-dual")
+matrix_cmd=("$cli" bench --size "$matrix_size" --stability --out "$out/matrix")
 
 "${paper_cmd[@]}"
 "${dual_cmd[@]}"
@@ -51,10 +56,13 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   sed -n '/^| scene | size | patterns/,/^$/p' "$root/../shared/docs/ALGORITHM.md" 2>/dev/null ||
     echo "(the paper's table is in ../shared/docs/ALGORITHM.md)"
   echo
-  echo "## All methods at 128x128"
+  echo "## All methods at $matrix_size"
   echo
-  sed -n '/^## Patterns/,$p' "$out/128x128/report.md" | sed 's/^## /### /'
+  echo "Plots: [docs/results/](results/) (\`error_vs_patterns_<scene>.png\`, \`error_vs_time_<scene>.png\`, \`sweep.png\`)."
+  echo
+  sed -n '/^## Patterns/,$p' "$out/matrix/report.md" | sed 's/^## /### /' | strip
 } > "$root/docs/RESULTS.md"
+rm -rf "$root/docs/results"
 mkdir -p "$root/docs/results"
-cp "$out"/128x128/*.png "$root/docs/results/" 2>/dev/null || true
+cp "$out"/matrix/*.png "$root/docs/results/"
 echo "wrote $root/docs/RESULTS.md"

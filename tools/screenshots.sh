@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Writes one PNG per view of the symphoto GUI (a short acquisition on a small scene, then every
+# view) into a directory, on a private Xvfb display that is stopped afterwards.
+#
+#   tools/screenshots.sh [DIR] [-- EXTRA_ARGS...]
+#
+#   DIR         where the PNGs go (default: build/screenshots)
+#   EXTRA_ARGS  passed to `symphoto --screenshot DIR`, e.g. --no-lightfield
+#   SYMPHOTO    environment: the GUI executable (default: build/app/gui/symphoto, then the
+#               first symphoto found under build/)
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=${1:-$root/build/screenshots}
+[[ $# -gt 0 ]] && shift
+[[ ${1:-} == "--" ]] && shift
+extra=("$@")
+
+bin=${SYMPHOTO:-}
+if [[ -z $bin ]]; then
+  if [[ -x $root/build/app/gui/symphoto ]]; then
+    bin=$root/build/app/gui/symphoto
+  else
+    bin=$(find "$root/build" -path '*/app/gui/symphoto' -type f -perm -u+x 2>/dev/null | head -n 1 || true)
+  fi
+fi
+if [[ -z $bin || ! -x $bin ]]; then
+  echo "screenshots.sh: cannot find the symphoto executable; build it or set SYMPHOTO" >&2
+  exit 2
+fi
+mkdir -p "$out"
+
+# A free display from :95 up: no lock file, no socket, and Xvfb stays up on it.
+xvfb_pid=""
+stop_xvfb() {
+  if [[ -n $xvfb_pid ]]; then
+    kill "$xvfb_pid" 2>/dev/null || true
+    wait "$xvfb_pid" 2>/dev/null || true
+  fi
+}
+trap stop_xvfb EXIT
+display=""
+for n in $(seq 95 140); do
+  [[ -e /tmp/.X$n-lock || -e /tmp/.X11-unix/X$n ]] && continue
+  Xvfb ":$n" -screen 0 1920x1200x24 -nolisten tcp -noreset >"$out/.xvfb.log" 2>&1 &
+  xvfb_pid=$!
+  for _ in $(seq 1 100); do
+    [[ -e /tmp/.X11-unix/X$n ]] && break
+    kill -0 "$xvfb_pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  if kill -0 "$xvfb_pid" 2>/dev/null && [[ -e /tmp/.X11-unix/X$n ]]; then
+    display=":$n"
+    break
+  fi
+  wait "$xvfb_pid" 2>/dev/null || true
+  xvfb_pid=""
+done
+if [[ -z $display ]]; then
+  echo "screenshots.sh: no free X display between :95 and :140 (see $out/.xvfb.log)" >&2
+  exit 2
+fi
+
+echo "screenshots.sh: Xvfb on $display (pid $xvfb_pid), writing into $out"
+DISPLAY=$display QT_QPA_PLATFORM=xcb "$bin" --screenshot "$out" "${extra[@]}"
