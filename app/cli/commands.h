@@ -11,6 +11,7 @@ void AddAcquireCommand(CLI::App& app);
 void AddRelightCommand(CLI::App& app);
 void AddSceneCommands(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddLoopbackCommand(CLI::App& app);
 
 // The command line as typed (for reports), recorded by main().
 void SetCommandLine(int argc, char** argv);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   sp::app::AddRelightCommand(app);
   sp::app::AddSceneCommands(app);
   sp::app::AddBenchCommand(app);
+  sp::app::AddLoopbackCommand(app);
   sp::app::SetCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
