@@ -25,6 +25,7 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts Test)
 enable_testing()
 
 add_subdirectory(core)
+add_subdirectory(hw)
 add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(tests)

@@ -8,6 +8,7 @@ sp_add_executable(symphoto-cli
     cli/relight_command.cpp
     cli/scene_commands.cpp
     cli/bench_command.cpp
-  DEPS sp_core sp_core_io sp_lab sp_ui CLI11::CLI11)
+    cli/loopback_command.cpp
+  DEPS sp_core sp_core_io sp_lab sp_hw sp_ui CLI11::CLI11)
 target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
 add_subdirectory(gui)

@@ -7,7 +7,9 @@
 # PAPER_SCENES (comma-separated) to every built-in scene. Runs, in order: the paper scenes at
 # 310x350 (symmetric photography, and brute force's exact count), dual photography at 310x350
 # on the textured groove, and the full matrix at MATRIX_SIZE for every scene (four methods,
-# tolerance sweep, plots, stability suite).
+# tolerance sweep, plots, stability suite). DUAL_SCENES (comma-separated, default
+# groove-textured; empty to skip) chooses the dual-photography scenes at 310x350. With
+# REUSE=1, a run whose report.md already exists is not run again.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$root/build/dev}
@@ -20,12 +22,19 @@ mkdir -p "$out"
 
 paper_cmd=("$cli" bench --size 310x350 --methods symmetric,brute --sweep "" --no-plots --out "$out/310x350")
 [ -n "$paper_scenes" ] && paper_cmd+=(--scenes "$paper_scenes")
-dual_cmd=("$cli" bench --size 310x350 --scenes groove-textured --methods dual --sweep "" --no-plots --out "$out/310x350-dual")
+dual_scenes=${DUAL_SCENES-groove-textured}
+dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --sweep "" --no-plots --out "$out/310x350-dual")
 matrix_cmd=("$cli" bench --size "$matrix_size" --stability --out "$out/matrix")
 
-"${paper_cmd[@]}"
-"${dual_cmd[@]}"
-"${matrix_cmd[@]}"
+run() {  # run DIR COMMAND...: runs the command unless REUSE=1 and DIR/report.md exists
+  local dir=$1
+  shift
+  if [ "${REUSE:-0}" = 1 ] && [ -f "$dir/report.md" ]; then echo "reusing $dir/report.md"; return; fi
+  "$@"
+}
+run "$out/310x350" "${paper_cmd[@]}"
+[ -n "$dual_scenes" ] && run "$out/310x350-dual" "${dual_cmd[@]}"
+run "$out/matrix" "${matrix_cmd[@]}"
 
 strip() { sed "s|$build/app/||; s|$out|results|g"; }
 {
@@ -37,7 +46,10 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo "- machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, $(uname -sr)"
   echo "- commit: $(git -C "$root" rev-parse --short HEAD)"
   echo "- commands:"
-  for c in "${paper_cmd[*]}" "${dual_cmd[*]}" "${matrix_cmd[*]}"; do echo "  - \`$(echo "$c" | strip)\`"; done
+  cmds=("${paper_cmd[*]}")
+  [ -n "$dual_scenes" ] && cmds+=("${dual_cmd[*]}")
+  cmds+=("${matrix_cmd[*]}")
+  for c in "${cmds[@]}"; do echo "  - \`$(echo "$c" | strip)\`"; done
   echo
   echo "Every built-in scene is measured through the virtual lab (simulated 12-bit camera with shot"
   echo "and read noise, HDR bracketing, projector black level). Relit error is against the lab's"
@@ -47,10 +59,12 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo
   sed -n '/^## Patterns/,/^Patterns are captures/p' "$out/310x350/report.md" | sed '1d;$d'
   echo
-  echo "### Dual photography at 310x350"
-  echo
-  sed -n '/^| scene | method/,/^$/p' "$out/310x350-dual/table.md"
-  echo
+  if [ -n "$dual_scenes" ]; then
+    echo "### Dual photography at 310x350"
+    echo
+    sed -n '/^| scene | method/,/^$/p' "$out/310x350-dual/table.md"
+    echo
+  fi
   echo "### The paper's Table 1, for comparison"
   echo
   sed -n '/^| scene | size | patterns/,/^$/p' "$root/../shared/docs/ALGORITHM.md" 2>/dev/null ||

@@ -1,4 +1,38 @@
+# The Qt Widgets layer: the lab GUI's views and the Qt-free controllers they drive.
 sp_add_library(sp_ui
   SOURCES
     plots/curve_plot.cpp
-  DEPS sp_core_io Qt6::Widgets Qt6::Charts)
+    common/job_worker.cpp
+    common/metatypes.cpp
+    session/view_layout.cpp
+    session/acquisition_source.cpp
+    session/capture_tap.cpp
+    session/run_controller.cpp
+    image/palette.cpp
+    image/tone_map.cpp
+    image/image_view.cpp
+    acquisition/acquisition_session.cpp
+    acquisition/level_table_model.cpp
+    acquisition/error_chart.cpp
+    acquisition/levels_view.cpp
+    acquisition/acquisition_panel.cpp
+    preview/preview_controller.cpp
+    preview/histogram_widget.cpp
+    preview/preview_panel.cpp
+    hierarchy/hierarchy_analysis.cpp
+    hierarchy/level_bars.cpp
+    hierarchy/hierarchy_view.cpp
+    relight/light_pattern.cpp
+    relight/relight_renderer.cpp
+    relight/relight_view.cpp
+    validation/validation_view.cpp
+    devices/devices_panel.cpp
+    main_window.cpp
+    screenshot_tour.cpp
+  DEPS sp_core_io sp_lab Qt6::Widgets Qt6::Charts)
+set_target_properties(sp_ui PROPERTIES AUTOMOC ON)
+# The hardware layer's cameras in the devices panel, when it is part of the build.
+if(TARGET sp_hw)
+  target_link_libraries(sp_ui PUBLIC sp_hw)
+  target_compile_definitions(sp_ui PRIVATE SP_UI_HAVE_HW)
+endif()

@@ -23,17 +23,22 @@ int main(int argc, char** argv) {
   QApplication::setApplicationVersion(QStringLiteral(SP_VERSION));
 
   QCommandLineParser cli;
-  cli.setApplicationDescription(QStringLiteral("Symmetric photography: measure, inspect and relight light transport."));
+  cli.setApplicationDescription(
+      QStringLiteral("Symmetric photography: measure, inspect and relight light transport."));
   cli.addHelpOption();
   cli.addVersionOption();
-  QCommandLineOption shots(QStringLiteral("screenshot"),
-                           QStringLiteral("Run a short acquisition, open every view and write one PNG per view into <dir>."),
-                           QStringLiteral("dir"));
-  QCommandLineOption no_lightfield(QStringLiteral("no-lightfield"),
-                                   QStringLiteral("Screenshot mode: skip the 3x3 light field (faster)."));
-  QCommandLineOption settings_file(QStringLiteral("settings"),
-                                   QStringLiteral("Keep window layout and session in this INI file instead of the user's."),
-                                   QStringLiteral("file"));
+  QCommandLineOption shots(
+      QStringLiteral("screenshot"),
+      QStringLiteral(
+          "Run a short acquisition, open every view and write one PNG per view into <dir>."),
+      QStringLiteral("dir"));
+  QCommandLineOption no_lightfield(
+      QStringLiteral("no-lightfield"),
+      QStringLiteral("Screenshot mode: skip the 3x3 light field (faster)."));
+  QCommandLineOption settings_file(
+      QStringLiteral("settings"),
+      QStringLiteral("Keep window layout and session in this INI file instead of the user's."),
+      QStringLiteral("file"));
   cli.addOption(shots);
   cli.addOption(no_lightfield);
   cli.addOption(settings_file);
@@ -68,14 +73,17 @@ int main(int argc, char** argv) {
   options.dir = dir;
   options.lightfield = !cli.isSet(no_lightfield);
   sp::ui::ScreenshotTour tour(&window, options);
-  QObject::connect(&tour, &sp::ui::ScreenshotTour::progress, &app,
-                   [](const QString& m) { std::printf("%s\n", qPrintable(m)); std::fflush(stdout); });
-  int code = 1;
-  QObject::connect(&tour, &sp::ui::ScreenshotTour::finished, &app, [&](bool ok, const QString& message) {
-    std::printf("%s: %s\n", ok ? "done" : "failed", qPrintable(message));
-    code = ok ? 0 : 1;
-    app.quit();
+  QObject::connect(&tour, &sp::ui::ScreenshotTour::progress, &app, [](const QString& m) {
+    std::printf("%s\n", qPrintable(m));
+    std::fflush(stdout);
   });
+  int code = 1;
+  QObject::connect(&tour, &sp::ui::ScreenshotTour::finished, &app,
+                   [&](bool ok, const QString& message) {
+                     std::printf("%s: %s\n", ok ? "done" : "failed", qPrintable(message));
+                     code = ok ? 0 : 1;
+                     app.quit();
+                   });
   QTimer::singleShot(0, &tour, &sp::ui::ScreenshotTour::start);
   app.exec();
   return code;

@@ -1,3 +1,4 @@
 # Benchmarks: programs that print figures (not registered with CTest).
 sp_add_executable(engine_bench SOURCES engine_bench.cpp DEPS sp_lab)
 sp_add_executable(scene_bench SOURCES scene_bench.cpp DEPS sp_lab)
+sp_add_executable(relight_bench SOURCES relight_bench.cpp DEPS sp_ui)

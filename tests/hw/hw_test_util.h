@@ -3,11 +3,6 @@
 // Helpers of the hw tests: processes they start and stop by PID (Xvfb, the fake GigE Vision
 // camera), and running device calls off the GUI thread while it keeps its event loop.
 
-#include <QCoreApplication>
-#include <QEventLoop>
-#include <QMetaObject>
-#include <QThread>
-
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -17,6 +12,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <QCoreApplication>
+#include <QEventLoop>
+#include <QGuiApplication>
+#include <QMetaObject>
+#include <QThread>
+#include <QtTest/QtTest>
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -24,6 +25,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "tests/test_main.h"
 
 namespace sp::test {
 
@@ -34,7 +37,8 @@ inline std::string FindProgram(const std::string& name) {
   size_t start = 0;
   while (start <= p.size()) {
     const size_t end = p.find(':', start);
-    const std::string dir = p.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string dir =
+        p.substr(start, end == std::string::npos ? std::string::npos : end - start);
     const std::string full = (dir.empty() ? "." : dir) + "/" + name;
     if (::access(full.c_str(), X_OK) == 0) return full;
     if (end == std::string::npos) break;
@@ -136,8 +140,8 @@ inline void UseXDisplay(const std::string& display) {
   ::setenv("DISPLAY", display.c_str(), 1);
   ::setenv("QT_QPA_PLATFORM", "xcb", 1);
   if (!std::getenv("XDG_RUNTIME_DIR")) {
-    const std::string dir = "/tmp/sp-test-runtime-" + std::to_string(::getpid());
-    ::mkdir(dir.c_str(), 0700);
+    const std::string dir = ScratchDir("xdg-runtime-" + std::to_string(::getpid()));
+    ::chmod(dir.c_str(), 0700);  // Qt insists on a private runtime directory
     ::setenv("XDG_RUNTIME_DIR", dir.c_str(), 1);
   }
 }
@@ -160,4 +164,34 @@ inline void RunOffGuiThread(const std::function<void()>& fn) {
   if (error) std::rethrow_exception(error);
 }
 
+// Why the X tests skip (empty when they have an X server).
+inline std::string& X11SkipReason() {
+  static std::string reason;
+  return reason;
+}
+
 }  // namespace sp::test
+
+// The main of a test that needs a real X server: starts a two-screen Xvfb (stopped by its PID
+// when the test ends), points Qt's xcb platform at it and runs the tests under a
+// QGuiApplication. Without Xvfb the tests run on the offscreen platform and should QSKIP with
+// sp::test::X11SkipReason().
+#define SP_X11_TEST_MAIN(TestClass)            \
+  int main(int argc, char** argv) {            \
+    sp::test::XvfbServer xvfb;                 \
+    std::string why;                           \
+    if (xvfb.Start(&why)) {                    \
+      sp::test::UseXDisplay(xvfb.display());   \
+    } else {                                   \
+      qputenv("QT_QPA_PLATFORM", "offscreen"); \
+      sp::test::X11SkipReason() = why;         \
+    }                                          \
+    std::srand(sp::test::kSeed);               \
+    int rc = 0;                                \
+    {                                          \
+      QGuiApplication app(argc, argv);         \
+      TestClass tc;                            \
+      rc = QTest::qExec(&tc, argc, argv);      \
+    }                                          \
+    return rc;                                 \
+  }

@@ -100,10 +100,8 @@ class TestAravisFake : public QObject {
       const Frame f = cam->Snap(2000);
       QCOMPARE(f.exposure_us, e);
       const double mean = Mean(f);
-      QVERIFY2(mean > last + 0.02, qPrintable(QString("exposure %1 us: mean %2 after %3")
-                                                  .arg(e)
-                                                  .arg(mean)
-                                                  .arg(last)));
+      QVERIFY2(mean > last + 0.02,
+               qPrintable(QString("exposure %1 us: mean %2 after %3").arg(e).arg(mean).arg(last)));
       last = mean;
     }
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, cam->set_exposure_us(-5));

@@ -162,7 +162,8 @@ class TestAravisGige : public QObject {
       QFAIL("a frame came without a trigger");
     } catch (const DeviceError& e) {
       const std::string msg = e.what();
-      QVERIFY2(msg.find("camera '" + fake_.id() + "' delivered no frame within 300 ms of a "
+      QVERIFY2(msg.find("camera '" + fake_.id() +
+                        "' delivered no frame within 300 ms of a "
                         "software trigger, although it answers") != std::string::npos,
                msg.c_str());
     }

@@ -246,8 +246,7 @@ class TestCameraCore : public QObject {
       QFAIL("OpenCamera accepted a camera that is not there");
     } catch (const DeviceError& e) {
       const std::string msg = e.what();
-      QVERIFY2(msg.rfind("camera 'no-such-camera-42' not found; available: ", 0) == 0,
-               msg.c_str());
+      QVERIFY2(msg.rfind("camera 'no-such-camera-42' not found; available: ", 0) == 0, msg.c_str());
       QVERIFY2(msg.find("virtual") != std::string::npos, msg.c_str());
     }
     try {

@@ -106,9 +106,12 @@ class TestVirtualRig : public QObject {
     QTest::addColumn<bool>("bayer");
     QTest::addColumn<QString>("pattern");
     for (const char* pattern : {"flood", "blocks", "pixels"}) {
-      QTest::newRow(qPrintable(QString("mono ") + pattern)) << "groove-textured" << 1 << false << pattern;
-      QTest::newRow(qPrintable(QString("rgb ") + pattern)) << "groove-textured" << 3 << false << pattern;
-      QTest::newRow(qPrintable(QString("bayer ") + pattern)) << "groove-textured" << 3 << true << pattern;
+      QTest::newRow(qPrintable(QString("mono ") + pattern))
+          << "groove-textured" << 1 << false << pattern;
+      QTest::newRow(qPrintable(QString("rgb ") + pattern))
+          << "groove-textured" << 3 << false << pattern;
+      QTest::newRow(qPrintable(QString("bayer ") + pattern))
+          << "groove-textured" << 3 << true << pattern;
     }
   }
   void hdrMatchesExactTransport() {
@@ -273,7 +276,8 @@ class TestVirtualRig : public QObject {
       lab.rig->Acquire(Sparse(16, 16, 4, 2));
       QFAIL("a capture without a projector");
     } catch (const core::MeasurementError& e) {
-      QVERIFY2(std::string(e.what()).rfind("projector 'virtual' is disconnected", 0) == 0, e.what());
+      QVERIFY2(std::string(e.what()).rfind("projector 'virtual' is disconnected", 0) == 0,
+               e.what());
     }
     lab.projector->SetConnected(true);
     lab.rig->SetProjector(lab.projector);
@@ -288,7 +292,8 @@ class TestVirtualRig : public QObject {
     PixelMap big = PixelMap::Identity(32, 32);
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
                              Rig(lab.projector, lab.camera, RigOptions(), big));
-    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, lab.rig->Acquire(core::Pattern::Blocks({{10, 10, 8, 8}})));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                             lab.rig->Acquire(core::Pattern::Blocks({{10, 10, 8, 8}})));
     RigOptions bad;
     bad.frame_timeout_ms = 0;
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, bad.Check());

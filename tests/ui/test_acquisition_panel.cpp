@@ -1,0 +1,173 @@
+// A small acquisition through the acquisition panel: the table fills level by level while the
+// run goes on, the chart gets a point per level, pause holds, cancel keeps the progressive
+// tensor; the run controller's other methods; the engine's callbacks arrive on the GUI thread.
+
+#include <QAbstractItemModelTester>
+#include <QProgressBar>
+#include <QSignalSpy>
+#include <QThread>
+
+#include "tests/ui/ui_test_main.h"
+#include "ui/acquisition/acquisition_panel.h"
+#include "ui/acquisition/error_chart.h"
+#include "ui/acquisition/level_table_model.h"
+#include "ui/acquisition/levels_view.h"
+
+using namespace sp::ui;
+
+namespace {
+
+SourceSpec Groove16() {
+  SourceSpec s;
+  s.scene = "groove-textured";
+  s.width = 16;
+  s.height = 16;
+  return s;
+}
+
+}  // namespace
+
+class TestAcquisitionPanel : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void tableFillsLevelByLevelAndChartHasPoints() {
+    AcquisitionPanel panel;
+    LevelTableModel* model = panel.levels()->model();
+    QAbstractItemModelTester tester(model, QAbstractItemModelTester::FailureReportingMode::QtTest);
+    QSignalSpy ready(&panel, &AcquisitionPanel::sourceReady);
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    QSignalSpy progressed(panel.session(), &AcquisitionSession::progressed);
+    QSignalSpy frames(panel.session(), &AcquisitionSession::frameCaptured);
+    // Each level arrives on the GUI thread, as its own row, while the run is still going.
+    std::vector<int> rows_when_inserted;
+    std::vector<bool> running_when_inserted;
+    bool on_gui_thread = true;
+    connect(model, &QAbstractItemModel::rowsInserted, this,
+            [&](const QModelIndex&, int first, int last) {
+              QCOMPARE(first, last);
+              rows_when_inserted.push_back(first);
+              running_when_inserted.push_back(panel.running());
+              on_gui_thread = on_gui_thread && QThread::currentThread() == qApp->thread();
+            });
+    panel.setSourceSpec(Groove16());
+    panel.setMethod(sp::core::Method::kSymmetric);
+    panel.start();  // waits for the scene, then starts
+    QVERIFY(finished.wait(120000));
+    QCOMPARE(ready.count(), 1);
+    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    QVERIFY(outcome->error.empty());
+    QVERIFY(outcome->run.result.complete);
+    QVERIFY(outcome->run.result.tensor != nullptr);
+    const auto& levels = outcome->run.result.levels;
+    QVERIFY(levels.size() >= 3);
+    QCOMPARE(model->rowCount(), int(levels.size()));
+    QCOMPARE(int(rows_when_inserted.size()), int(levels.size()));
+    for (size_t k = 0; k < levels.size(); ++k) {
+      QCOMPARE(rows_when_inserted[k], int(k));
+      QVERIFY(running_when_inserted[k]);  // live, not filled in at the end
+      QCOMPARE(model->levels()[k].level, levels[k].level);
+      QCOMPARE(model->levels()[k].patterns, levels[k].patterns);
+      QCOMPARE(model->levels()[k].rank1, levels[k].rank1);
+    }
+    QVERIFY(on_gui_thread);
+    QCOMPARE(model->totalPatterns(), outcome->run.result.patterns);
+    // The virtual lab has ground truth: one point per level with an error.
+    int with_error = 0;
+    for (const auto& l : levels) with_error += l.relit_error > 0 ? 1 : 0;
+    QVERIFY(with_error >= 3);
+    QCOMPARE(panel.levels()->chart()->pointCount(), with_error);
+    QVERIFY(progressed.count() > 0);
+    QVERIFY(frames.count() > 0);
+    const auto frame = frames.last().at(0).value<std::shared_ptr<const CaptureFrame>>();
+    QCOMPARE(frame->value.rows(), int64_t(256));
+    QCOMPARE(frame->pattern.rows(), int64_t(256));
+    QVERIFY(!panel.running());
+
+    // A second run adds a second curve beside the first.
+    panel.setMethod(sp::core::Method::kDual);
+    panel.start();
+    QVERIFY(finished.wait(120000));
+    QCOMPARE(panel.levels()->chart()->runCount(), 2);
+    QVERIFY(panel.levels()->chart()->pointCount() > 0);
+  }
+
+  void pauseHoldsAndCancelKeepsTheProgressiveTensor() {
+    AcquisitionPanel panel;
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    QSignalSpy levels(panel.session(), &AcquisitionSession::levelFinished);
+    panel.setSourceSpec(Groove16());
+    panel.setPace(0.01);  // 1% of the rig's pace: ~20 ms per capture
+    panel.start();
+    QTRY_VERIFY_WITH_TIMEOUT(levels.count() >= 2, 60000);
+    panel.togglePause();
+    QVERIFY(panel.session()->paused());
+    QTest::qWait(300);  // queued levels still arrive; then nothing while paused
+    const int held = levels.count();
+    QTest::qWait(500);
+    QCOMPARE(levels.count(), held);
+    panel.togglePause();
+    QVERIFY(!panel.session()->paused());
+    QTRY_VERIFY_WITH_TIMEOUT(levels.count() > held, 60000);
+    panel.cancel();
+    QVERIFY(finished.wait(60000));
+    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    QVERIFY(outcome->cancelled);
+    QVERIFY(outcome->run.result.tensor != nullptr);
+    QVERIFY(!outcome->run.result.complete);
+    outcome->run.result.tensor->Validate();
+    QCOMPARE(int(outcome->run.result.levels.size()), panel.levels()->model()->rowCount());
+  }
+
+  void runControllerRunsTheBaselinesAndCancelsThem() {
+    const auto source = AcquisitionSource::Build(Groove16());
+    for (sp::core::Method m : {sp::core::Method::kBrute, sp::core::Method::kLanczos}) {
+      AcquisitionSession session;
+      QSignalSpy finished(&session, &AcquisitionSession::finished);
+      QSignalSpy levels(&session, &AcquisitionSession::levelFinished);
+      QSignalSpy progressed(&session, &AcquisitionSession::progressed);
+      RunOptions o;
+      o.method.method = m;
+      o.method.lanczos.pattern_budget = 40;
+      QVERIFY(session.start(source, o));
+      QVERIFY(finished.wait(120000));
+      const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+      QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+      QVERIFY(!outcome->cancelled);
+      QVERIFY(levels.count() >= 1);
+      QVERIFY(outcome->run.result.relit_error >= 0);
+      QVERIFY(progressed.count() > 0);
+      const auto last = progressed.last().at(0).value<RunProgress>();
+      QCOMPARE(last.patterns_so_far, outcome->run.result.patterns);
+    }
+    // Brute force cancelled through the capture tap: it stops and keeps nothing.
+    AcquisitionSession session;
+    QSignalSpy finished(&session, &AcquisitionSession::finished);
+    QSignalSpy progressed(&session, &AcquisitionSession::progressed);
+    RunOptions o;
+    o.method.method = sp::core::Method::kBrute;
+    o.pace = 0.005;
+    QVERIFY(session.start(source, o));
+    QTRY_VERIFY_WITH_TIMEOUT(progressed.count() > 0, 30000);
+    session.cancel();
+    QVERIFY(finished.wait(30000));
+    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    QVERIFY(outcome->cancelled);
+    QVERIFY(outcome->run.result.patterns < 256);
+  }
+
+  void badSceneSaysWhatIsWrong() {
+    AcquisitionPanel panel;
+    QSignalSpy failed(&panel, &AcquisitionPanel::sourceFailed);
+    SourceSpec s = Groove16();
+    s.kind = SourceKind::kNpy;
+    s.npy_path = "/nonexistent/transport.npy";
+    panel.setSourceSpec(s);
+    panel.rebuildSource();
+    QVERIFY(failed.wait(10000));
+    QVERIFY(failed.first().at(0).toString().contains(QStringLiteral("transport.npy")));
+  }
+};
+
+SP_UI_TEST_MAIN(TestAcquisitionPanel)
+#include "test_acquisition_panel.moc"

@@ -1,0 +1,36 @@
+#pragma once
+
+// The main of the ui layer's widget tests: like SP_TEST_MAIN (fixed seeds, offscreen by
+// default) but with a QApplication, which widgets need. Also small helpers shared by the tests.
+
+#include <QApplication>
+#include <memory>
+#include <string>
+
+#include "core/engine/acquisition.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
+#include "tests/test_main.h"
+
+namespace sp::test {
+
+// A complete acquisition of a small virtual-lab scene (16x16 groove-textured by default).
+inline std::shared_ptr<const sp::core::HierarchicalTensor> SmallTensor(
+    const std::string& scene = "groove-textured", int width = 16, int height = 16) {
+  sp::core::SceneOptions o;
+  o.width = width;
+  o.height = height;
+  sp::core::VirtualLab lab(sp::core::MakeScene(scene, o), sp::core::CameraModelOptions{}, 1);
+  return sp::core::Acquire(lab, sp::core::AcquisitionOptions{}).tensor;
+}
+
+}  // namespace sp::test
+
+#define SP_UI_TEST_MAIN(TestClass)                                                              \
+  int main(int argc, char** argv) {                                                             \
+    if (!qEnvironmentVariableIsSet("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen"); \
+    std::srand(sp::test::kSeed);                                                                \
+    QApplication app(argc, argv);                                                               \
+    TestClass tc;                                                                               \
+    return QTest::qExec(&tc, argc, argv);                                                       \
+  }

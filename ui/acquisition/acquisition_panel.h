@@ -1,0 +1,134 @@
+#pragma once
+
+#include <QWidget>
+#include <memory>
+
+#include "ui/acquisition/acquisition_session.h"
+#include "ui/common/job_worker.h"
+#include "ui/common/metatypes.h"
+#include "ui/session/acquisition_source.h"
+
+QT_BEGIN_NAMESPACE
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QFormLayout;
+class QHBoxLayout;
+class QLabel;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+class QSettings;
+class QSpinBox;
+class QTimer;
+class QToolButton;
+QT_END_NAMESPACE
+
+namespace sp::ui {
+
+class LevelsView;
+
+// The acquisition panel: what to measure (a built-in virtual-lab scene or a .npy transport, its
+// size and channels, the noise seed), how (method, rank-1 test and tolerance, level limit,
+// Lanczos budget, rig pace), and the run's controls (start, pause/resume, cancel) with a progress
+// bar (level, pattern i of the level's count, ETA). Its LevelsView (placed by the main window)
+// holds the per-level table and the error-against-time chart, filled live. The scene is built
+// on a worker thread whenever the form changes; start waits for it.
+//
+//   AcquisitionPanel p;
+//   p.setSourceSpec({.scene = "groove-textured", .width = 16, .height = 16});
+//   p.start();                     // -> runFinished(outcome)
+//
+// GUI thread only.
+class AcquisitionPanel : public QWidget {
+  Q_OBJECT
+
+ public:
+  explicit AcquisitionPanel(QWidget* parent = nullptr);
+  ~AcquisitionPanel() override;
+
+  SourceSpec sourceSpec() const;
+  void setSourceSpec(const SourceSpec& spec);
+  RunOptions runOptions() const;
+  void setMethod(core::Method method);
+  void setTolerance(double tolerance);
+  void setPace(double pace);
+  // Levels below level 0 to acquire (-1: until resolved).
+  void setMaxLevels(int levels);
+  // The scene ready to measure (null while it builds or when it failed).
+  std::shared_ptr<const AcquisitionSource> source() const { return source_; }
+  AcquisitionSession* session() const { return session_; }
+  LevelsView* levels() const { return levels_; }
+  bool running() const { return session_->running(); }
+  void loadSettings(QSettings& settings);
+  void saveSettings(QSettings& settings) const;
+
+ public slots:
+  void start();
+  void togglePause();
+  void cancel();
+  // Builds the scene of the form now (instead of after the typing pause).
+  void rebuildSource();
+
+ signals:
+  void sourceReady(std::shared_ptr<const sp::ui::AcquisitionSource> source);
+  void sourceFailed(const QString& message);
+  void runStarted();
+  // The run ended (complete, cancelled or failed); the tensor is in outcome->run.result.
+  void runFinished(std::shared_ptr<const sp::ui::RunOutcome> outcome);
+  void statusMessage(const QString& message);
+  // The user asked to open a saved session (a tensor file and its sidecar).
+  void openSessionRequested();
+
+ private:
+  void buildUi();
+  void formChanged();
+  void updateEnabled();
+  void onStarted(const QString& description);
+  void onLevel(const core::LevelStats& stats);
+  void onProgress(const RunProgress& p);
+  void onFinished(std::shared_ptr<const RunOutcome> outcome);
+  void browseNpy();
+
+  std::shared_ptr<const AcquisitionSource> source_;
+  bool building_ = false;
+  bool start_when_ready_ = false;
+  double run_time_s_ = 0;  // cumulative rig time of the current run's levels
+  bool loading_settings_ = false;
+
+  QFormLayout* source_form_ = nullptr;
+  QFormLayout* method_form_ = nullptr;
+  QHBoxLayout* npy_row_ = nullptr;
+  QComboBox* kind_combo_ = nullptr;
+  QComboBox* scene_combo_ = nullptr;
+  QLineEdit* npy_edit_ = nullptr;
+  QToolButton* npy_browse_ = nullptr;
+  QDoubleSpinBox* npy_noise_ = nullptr;
+  QCheckBox* npy_symmetrize_ = nullptr;
+  QSpinBox* width_spin_ = nullptr;
+  QSpinBox* height_spin_ = nullptr;
+  QComboBox* size_presets_ = nullptr;
+  QComboBox* channels_combo_ = nullptr;
+  QSpinBox* seed_spin_ = nullptr;
+  QComboBox* method_combo_ = nullptr;
+  QComboBox* test_combo_ = nullptr;
+  QDoubleSpinBox* tolerance_spin_ = nullptr;
+  QDoubleSpinBox* rms_spin_ = nullptr;
+  QSpinBox* max_levels_spin_ = nullptr;
+  QSpinBox* budget_spin_ = nullptr;
+  QComboBox* pace_combo_ = nullptr;
+  QPushButton* start_button_ = nullptr;
+  QPushButton* pause_button_ = nullptr;
+  QPushButton* cancel_button_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QLabel* progress_label_ = nullptr;
+  QLabel* source_label_ = nullptr;
+  QLabel* summary_label_ = nullptr;
+  QTimer* rebuild_timer_ = nullptr;
+
+  AcquisitionSession* session_ = nullptr;
+  LevelsView* levels_ = nullptr;  // our child until the main window docks it
+  JobWorker builder_;             // last: joined first
+};
+
+}  // namespace sp::ui

@@ -1,0 +1,164 @@
+#include "ui/acquisition/level_table_model.h"
+
+#include <QLocale>
+
+#include "ui/common/metatypes.h"
+
+namespace sp::ui {
+
+namespace {
+
+struct ColumnInfo {
+  const char* title;
+  const char* tip;
+};
+
+const ColumnInfo kColumns[LevelTableModel::kColumnCount] = {
+    {"Level", "Hierarchy level (0: the floodlit image); Lanczos: iteration"},
+    {"Patterns", "HDR images captured at this level (colours of the conflict graph's square)"},
+    {"Lit blocks", "Projector blocks lit at this level: the vertices of the conflict graph G"},
+    {"G edges", "Edges of G: pairs of blocks whose transport is still unknown"},
+    {"G\u00b2 edges", "Edges of G\u00b2: pairs of blocks that may not share a pattern"},
+    {"Tested", "Unresolved nodes tested at this level"},
+    {"Rank-1", "Nodes that became rank-1 leaves"},
+    {"Empty", "New nodes found below the noise floor (empty leaves)"},
+    {"Pixel", "New single-entry leaves"},
+    {"Subdivided", "Tested nodes that failed the rank-1 test and were split"},
+    {"Coarse", "Dual photography: nodes kept at their coarse estimate"},
+    {"Left", "Nodes left unresolved for the next level"},
+    {"Engine", "Engine time of the level: scheduling, subtraction, tests (no capture)"},
+    {"Capture", "Capture time of the level's images on the (simulated) rig"},
+    {"Relit error", "Relative RMS error of relit test images against ground truth after the level"},
+    {"Storage", "Leaf storage after the level (float32 factors)"},
+};
+
+QString Seconds(double s) {
+  if (s < 1e-3) return QString::number(s * 1e6, 'f', 0) + QStringLiteral(" \u00b5s");
+  if (s < 1) return QString::number(s * 1e3, 'f', 1) + QStringLiteral(" ms");
+  if (s < 120) return QString::number(s, 'f', 2) + QStringLiteral(" s");
+  return QString::number(s / 60, 'f', 1) + QStringLiteral(" min");
+}
+
+QString Bytes(int64_t b) {
+  const double v = double(b);
+  if (v < 1024) return QString::number(b) + QStringLiteral(" B");
+  if (v < 1024.0 * 1024) return QString::number(v / 1024, 'f', 1) + QStringLiteral(" KB");
+  if (v < 1024.0 * 1024 * 1024)
+    return QString::number(v / (1024.0 * 1024), 'f', 2) + QStringLiteral(" MB");
+  return QString::number(v / (1024.0 * 1024 * 1024), 'f', 2) + QStringLiteral(" GB");
+}
+
+}  // namespace
+
+LevelTableModel::LevelTableModel(QObject* parent) : QAbstractTableModel(parent) {
+  RegisterMetaTypes();
+}
+
+int LevelTableModel::rowCount(const QModelIndex& parent) const {
+  return parent.isValid() ? 0 : static_cast<int>(levels_.size());
+}
+
+int LevelTableModel::columnCount(const QModelIndex& parent) const {
+  return parent.isValid() ? 0 : kColumnCount;
+}
+
+double LevelTableModel::Raw(const core::LevelStats& s, int column) {
+  switch (column) {
+    case kLevel:
+      return s.level;
+    case kPatterns:
+      return double(s.patterns);
+    case kLitBlocks:
+      return double(s.lit_blocks);
+    case kConflictEdges:
+      return double(s.conflict_edges);
+    case kSquareEdges:
+      return double(s.square_edges);
+    case kTested:
+      return double(s.tested);
+    case kRank1:
+      return double(s.rank1);
+    case kEmpty:
+      return double(s.empty);
+    case kPixel:
+      return double(s.pixel);
+    case kSubdivided:
+      return double(s.subdivided);
+    case kCoarse:
+      return double(s.coarse);
+    case kUnresolved:
+      return double(s.unresolved);
+    case kEngineSeconds:
+      return s.engine_s;
+    case kCaptureSeconds:
+      return s.capture_s;
+    case kRelitError:
+      return s.relit_error;
+    case kStorage:
+      return double(s.storage_bytes);
+    default:
+      return 0;
+  }
+}
+
+QVariant LevelTableModel::data(const QModelIndex& index, int role) const {
+  if (!index.isValid() || index.parent().isValid() || index.row() < 0 ||
+      index.row() >= rowCount() || index.column() < 0 || index.column() >= kColumnCount)
+    return {};
+  const core::LevelStats& s = levels_[size_t(index.row())];
+  const int c = index.column();
+  switch (role) {
+    case Qt::DisplayRole: {
+      switch (c) {
+        case kEngineSeconds:
+        case kCaptureSeconds:
+          return Seconds(Raw(s, c));
+        case kRelitError:
+          return s.relit_error < 0
+                     ? QStringLiteral("\u2013")
+                     : QString::number(100 * s.relit_error, 'f', 2) + QStringLiteral(" %");
+        case kStorage:
+          return Bytes(s.storage_bytes);
+        default:
+          return QLocale().toString(static_cast<qlonglong>(Raw(s, c)));
+      }
+    }
+    case Qt::UserRole:
+      return Raw(s, c);
+    case Qt::TextAlignmentRole:
+      return QVariant::fromValue(Qt::Alignment(Qt::AlignRight | Qt::AlignVCenter));
+    case Qt::ToolTipRole:
+      return tr(kColumns[c].tip);
+    default:
+      return {};
+  }
+}
+
+QVariant LevelTableModel::headerData(int section, Qt::Orientation orientation, int role) const {
+  if (orientation != Qt::Horizontal || section < 0 || section >= kColumnCount) return {};
+  if (role == Qt::DisplayRole) return tr(kColumns[section].title);
+  if (role == Qt::ToolTipRole) return tr(kColumns[section].tip);
+  return {};
+}
+
+int64_t LevelTableModel::totalPatterns() const {
+  int64_t n = 0;
+  for (const auto& s : levels_) n += s.patterns;
+  return n;
+}
+
+void LevelTableModel::appendLevel(const sp::core::LevelStats& stats) {
+  const int row = rowCount();
+  beginInsertRows(QModelIndex(), row, row);
+  levels_.push_back(stats);
+  endInsertRows();
+}
+
+void LevelTableModel::clear() {
+  if (levels_.empty()) return;
+  beginResetModel();
+  levels_.clear();
+  endResetModel();
+}
+
+}  // namespace sp::ui

@@ -1,0 +1,376 @@
+#include "ui/main_window.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QFile>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <exception>
+
+#include "core/io/atomic_file.h"
+#include "core/io/tensor_file.h"
+#include "ui/acquisition/acquisition_panel.h"
+#include "ui/acquisition/levels_view.h"
+#include "ui/devices/devices_panel.h"
+#include "ui/hierarchy/hierarchy_view.h"
+#include "ui/preview/preview_panel.h"
+#include "ui/relight/relight_view.h"
+#include "ui/validation/validation_view.h"
+
+namespace sp::ui {
+
+namespace {
+
+QString SidecarPath(const QString& tensor_path) {
+  return tensor_path + QStringLiteral(".session.json");
+}
+
+QByteArray SidecarJson(const TensorSession& s) {
+  QJsonObject o;
+  o[QStringLiteral("format")] = QStringLiteral("symphoto-session");
+  o[QStringLiteral("version")] = 1;
+  o[QStringLiteral("source")] =
+      s.spec.kind == SourceKind::kNpy ? QStringLiteral("npy") : QStringLiteral("scene");
+  o[QStringLiteral("scene")] = QString::fromStdString(s.spec.scene);
+  o[QStringLiteral("npy")] = QString::fromStdString(s.spec.npy_path);
+  o[QStringLiteral("width")] = s.spec.width;
+  o[QStringLiteral("height")] = s.spec.height;
+  o[QStringLiteral("channels")] = s.spec.channels;
+  o[QStringLiteral("seed")] = static_cast<qint64>(s.spec.seed);
+  o[QStringLiteral("method")] = QString::fromStdString(s.method);
+  return QJsonDocument(o).toJson();
+}
+
+// Reads a sidecar; false when there is none or it is not ours.
+bool ReadSidecar(const QString& path, TensorSession* s) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return false;
+  const QJsonObject o = QJsonDocument::fromJson(f.readAll()).object();
+  if (o.value(QStringLiteral("format")).toString() != QLatin1String("symphoto-session"))
+    return false;
+  s->spec.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
+                     ? SourceKind::kNpy
+                     : SourceKind::kScene;
+  s->spec.scene = o.value(QStringLiteral("scene")).toString().toStdString();
+  s->spec.npy_path = o.value(QStringLiteral("npy")).toString().toStdString();
+  s->spec.width = o.value(QStringLiteral("width")).toInt();
+  s->spec.height = o.value(QStringLiteral("height")).toInt();
+  s->spec.channels = o.value(QStringLiteral("channels")).toInt(3);
+  s->spec.seed = uint64_t(o.value(QStringLiteral("seed")).toInteger(1));
+  s->method = o.value(QStringLiteral("method")).toString().toStdString();
+  s->spec_known = true;
+  return true;
+}
+
+}  // namespace
+
+MainWindow::MainWindow(QSettings* settings, QWidget* parent)
+    : QMainWindow(parent), settings_(settings) {
+  RegisterMetaTypes();
+  setObjectName(QStringLiteral("MainWindow"));
+  setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks |
+                 QMainWindow::AllowNestedDocks);
+  resize(1600, 1000);
+
+  tabs_ = new QTabWidget(this);
+  tabs_->setDocumentMode(true);
+  relight_ = new RelightView(tabs_);
+  hierarchy_ = new HierarchyView(tabs_);
+  validation_ = new ValidationView(tabs_);
+  tabs_->addTab(relight_, tr("Relighting"));
+  tabs_->addTab(hierarchy_, tr("Hierarchy"));
+  tabs_->addTab(validation_, tr("Validation"));
+  setCentralWidget(tabs_);
+
+  acquisition_ = new AcquisitionPanel(this);
+  acquisition_dock_ = new QDockWidget(tr("Acquisition"), this);
+  acquisition_dock_->setObjectName(QStringLiteral("AcquisitionDock"));
+  acquisition_dock_->setWidget(acquisition_);
+  addDockWidget(Qt::LeftDockWidgetArea, acquisition_dock_);
+
+  levels_dock_ = new QDockWidget(tr("Levels"), this);
+  levels_dock_->setObjectName(QStringLiteral("LevelsDock"));
+  levels_dock_->setWidget(acquisition_->levels());
+  addDockWidget(Qt::BottomDockWidgetArea, levels_dock_);
+
+  preview_ = new PreviewPanel(this);
+  preview_dock_ = new QDockWidget(tr("Live preview"), this);
+  preview_dock_->setObjectName(QStringLiteral("PreviewDock"));
+  preview_dock_->setWidget(preview_);
+  addDockWidget(Qt::RightDockWidgetArea, preview_dock_);
+
+  devices_ = new DevicesPanel(this);
+  devices_dock_ = new QDockWidget(tr("Devices"), this);
+  devices_dock_->setObjectName(QStringLiteral("DevicesDock"));
+  devices_dock_->setWidget(devices_);
+  addDockWidget(Qt::RightDockWidgetArea, devices_dock_);
+  tabifyDockWidget(preview_dock_, devices_dock_);
+  preview_dock_->raise();
+  resizeDocks({acquisition_dock_, preview_dock_}, {330, 380}, Qt::Horizontal);
+  resizeDocks({levels_dock_}, {260}, Qt::Vertical);
+
+  tensor_label_ = new QLabel(tr("no tensor"), this);
+  statusBar()->addPermanentWidget(tensor_label_);
+
+  connect(acquisition_, &AcquisitionPanel::sourceReady, this, &MainWindow::onSourceReady);
+  connect(acquisition_, &AcquisitionPanel::statusMessage, this, &MainWindow::showStatus);
+  connect(acquisition_, &AcquisitionPanel::sourceFailed, this, &MainWindow::showStatus);
+  connect(acquisition_, &AcquisitionPanel::runStarted, this,
+          [this] { preview_->setEngineMode(true); });
+  connect(acquisition_->session(), &AcquisitionSession::frameCaptured, preview_,
+          &PreviewPanel::showCapture);
+  connect(acquisition_, &AcquisitionPanel::runFinished, this, &MainWindow::onRunFinished);
+  connect(acquisition_, &AcquisitionPanel::openSessionRequested, this,
+          [this] { open_action_->trigger(); });
+  connect(relight_, &RelightView::patternChanged, preview_, &PreviewPanel::setPaintedPattern);
+  connect(relight_, &RelightView::patternChanged, validation_, &ValidationView::setPaintedPattern);
+
+  buildMenus();
+  default_state_ = saveState();
+  restoreSettings();
+  updateTitle();
+}
+
+MainWindow::~MainWindow() = default;
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = open_action_ = file->addAction(tr("&Open tensor\u2026"), this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open a tensor"),
+                                                      QString::fromStdString(session_.file),
+                                                      tr("Hierarchical tensor (*.h5)"));
+    if (!path.isEmpty()) openTensor(path);
+  });
+  open->setShortcut(QKeySequence::Open);
+  QAction* save = file->addAction(tr("&Save tensor\u2026"), this, [this] {
+    if (!session_.tensor) {
+      showStatus(tr("There is no tensor to save: run an acquisition first."));
+      return;
+    }
+    const QString suggestion =
+        session_.file.empty() ? QString::fromStdString(session_.spec.scene + "-" +
+                                                       std::to_string(session_.spec.width) + "x" +
+                                                       std::to_string(session_.spec.height) + ".h5")
+                              : QString::fromStdString(session_.file);
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save the tensor"), suggestion,
+                                                      tr("Hierarchical tensor (*.h5)"));
+    if (!path.isEmpty()) saveTensor(path);
+  });
+  save->setShortcut(QKeySequence::Save);
+  file->addSeparator();
+  file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
+
+  QMenu* run = menuBar()->addMenu(tr("&Acquisition"));
+  run->addAction(tr("&Start"), QKeySequence(Qt::Key_F5), acquisition_, &AcquisitionPanel::start);
+  run->addAction(tr("&Pause / resume"), QKeySequence(Qt::Key_F6), acquisition_,
+                 &AcquisitionPanel::togglePause);
+  run->addAction(tr("&Cancel"), QKeySequence(Qt::Key_Escape), acquisition_,
+                 &AcquisitionPanel::cancel);
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  for (QDockWidget* d : {acquisition_dock_, levels_dock_, preview_dock_, devices_dock_})
+    view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  tiles_action_ = view->addAction(tr("Ray image is &3 \u00d7 3 views"));
+  tiles_action_->setCheckable(true);
+  tiles_action_->setToolTip(
+      tr("Split the ray image into the nine tiles of a 3 x 3 light field (for tensors without a "
+         "session file)"));
+  connect(tiles_action_, &QAction::toggled, this, [this] {
+    if (session_.tensor) setTensorSession(session_);
+  });
+  view->addSeparator();
+  view->addAction(tr("&Reset layout"), this, [this] { restoreState(default_state_); });
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->addAction(tr("&About symphoto"), this, [this] {
+    QMessageBox::about(
+        this, tr("About symphoto"),
+        tr("<b>symphoto</b><br>Measures the light transport matrix of a scene by symmetric "
+           "photography "
+           "(Garg, Talvala, Levoy and Lensch, EGSR 2006): a hierarchical tensor of rank-1 blocks, "
+           "acquired level by level with patterns scheduled by colouring the conflict graph's "
+           "square."));
+  });
+}
+
+void MainWindow::restoreSettings() {
+  if (!settings_) {
+    acquisition_->rebuildSource();
+    return;
+  }
+  restoreGeometry(settings_->value(QStringLiteral("window/geometry")).toByteArray());
+  restoreState(settings_->value(QStringLiteral("window/state")).toByteArray());
+  preview_->loadSettings(*settings_);
+  devices_->loadSettings(*settings_);
+  acquisition_->loadSettings(*settings_);
+  tabs_->setCurrentIndex(settings_->value(QStringLiteral("window/tab"), 0).toInt());
+  const QString tensor = settings_->value(QStringLiteral("session/tensor")).toString();
+  if (!tensor.isEmpty() && QFileInfo::exists(tensor)) openTensor(tensor);
+}
+
+void MainWindow::saveSettings() {
+  if (!settings_) return;
+  settings_->setValue(QStringLiteral("window/geometry"), saveGeometry());
+  settings_->setValue(QStringLiteral("window/state"), saveState());
+  settings_->setValue(QStringLiteral("window/tab"), tabs_->currentIndex());
+  acquisition_->saveSettings(*settings_);
+  preview_->saveSettings(*settings_);
+  devices_->saveSettings(*settings_);
+  settings_->setValue(QStringLiteral("session/tensor"), QString::fromStdString(session_.file));
+  settings_->sync();
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  saveSettings();
+  acquisition_->cancel();
+  event->accept();
+}
+
+void MainWindow::onSourceReady(std::shared_ptr<const AcquisitionSource> source) {
+  source_ = std::move(source);
+  preview_->setSource(source_);
+  validation_->setSource(source_);
+  devices_->setCameraModel(source_->camera());
+  showStatus(tr("Ready: %1 \u2014 %2")
+                 .arg(QString::fromStdString(source_->spec().Label()),
+                      QString::fromStdString(source_->description())));
+}
+
+void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
+  preview_->setEngineMode(false);
+  if (!outcome->run.result.tensor) return;
+  TensorSession s;
+  s.tensor = outcome->run.result.tensor;
+  if (auto src = acquisition_->session()->source()) {
+    s.spec = src->spec();
+    s.spec_known = true;
+  }
+  s.method = core::MethodName(outcome->run.method);
+  setTensorSession(s);
+}
+
+ViewLayout MainWindow::layoutFor(const TensorSession& s) const {
+  if (!s.tensor) return ViewLayout{};
+  const int w = s.tensor->width(), h = s.tensor->height();
+  if (tiles_action_ && tiles_action_->isChecked() && w >= 3 && h >= 3)
+    return ViewLayout::Grid3x3(w, h);
+  if (s.spec_known && s.spec.kind == SourceKind::kScene)
+    return ViewLayout::ForScene(s.spec.scene, w, h);
+  return ViewLayout::Single(w, h);
+}
+
+void MainWindow::setTensorSession(const TensorSession& s) {
+  const bool lightfield =
+      s.spec_known && s.spec.kind == SourceKind::kScene && s.spec.scene == "lightfield-3x3";
+  if (lightfield && tiles_action_ && !tiles_action_->isChecked()) {
+    const QSignalBlocker block(tiles_action_);
+    tiles_action_->setChecked(true);
+  }
+  session_ = s;
+  const ViewLayout layout = layoutFor(s);
+  relight_->setTensor(s.tensor, layout);
+  hierarchy_->setTensor(s.tensor);
+  validation_->setTensor(s.tensor, layout);
+  updateTitle();
+}
+
+void MainWindow::updateTitle() {
+  QString what = tr("no tensor");
+  if (session_.tensor) {
+    const core::TensorCounts c = session_.tensor->counts();
+    what = tr("%1x%2 tensor \u00b7 %3 rank-1, %4 empty, %5 pixel leaves \u00b7 %6 MB")
+               .arg(session_.tensor->width())
+               .arg(session_.tensor->height())
+               .arg(c.rank1)
+               .arg(c.empty)
+               .arg(c.pixel)
+               .arg(double(session_.tensor->storage_bytes()) / (1024.0 * 1024.0), 0, 'f', 2);
+    if (!session_.file.empty())
+      what +=
+          QStringLiteral(" \u00b7 ") + QFileInfo(QString::fromStdString(session_.file)).fileName();
+  }
+  tensor_label_->setText(what);
+  const QString scene =
+      session_.spec_known ? QString::fromStdString(session_.spec.Label()) : QString();
+  setWindowTitle(
+      scene.isEmpty()
+          ? tr("symphoto")
+          : tr("symphoto \u2014 %1 \u00b7 %2").arg(scene, QString::fromStdString(session_.method)));
+}
+
+void MainWindow::openTensor(const QString& path) {
+  showStatus(tr("Reading %1\u2026").arg(path));
+  io_worker_.Submit([this, path](uint64_t) {
+    auto s = std::make_shared<TensorSession>();
+    QString error;
+    try {
+      s->tensor = std::make_shared<const core::HierarchicalTensor>(
+          core::ReadTensorFile(path.toStdString()));
+      s->file = path.toStdString();
+      ReadSidecar(SidecarPath(path), s.get());
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+    }
+    PostTo(this, [this, s, error, path] {
+      if (!error.isEmpty()) {
+        showStatus(tr("Cannot open the tensor: %1").arg(error));
+        emit tensorFailed(error);
+        return;
+      }
+      // Measure against the scene the tensor came from, so validation compares like with like.
+      if (s->spec_known && !acquisition_->running() && s->spec.width == s->tensor->width() &&
+          s->spec.height == s->tensor->height())
+        acquisition_->setSourceSpec(s->spec);
+      setTensorSession(*s);
+      if (settings_) settings_->setValue(QStringLiteral("session/tensor"), path);
+      showStatus(tr("Opened %1").arg(path));
+      emit tensorLoaded(path);
+    });
+  });
+}
+
+void MainWindow::saveTensor(const QString& path) {
+  if (!session_.tensor) return;
+  TensorSession s = session_;
+  showStatus(tr("Writing %1\u2026").arg(path));
+  io_worker_.Submit([this, s, path](uint64_t) {
+    QString error;
+    try {
+      core::WriteTensorFile(path.toStdString(), *s.tensor);
+      if (s.spec_known) {
+        const QByteArray json = SidecarJson(s);
+        core::WriteFileAtomically(SidecarPath(path).toStdString(), json.constData(),
+                                  size_t(json.size()));
+      }
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+    }
+    PostTo(this, [this, error, path, s] {
+      if (!error.isEmpty()) {
+        showStatus(tr("Cannot save the tensor: %1").arg(error));
+        emit tensorFailed(error);
+        return;
+      }
+      if (session_.tensor == s.tensor) session_.file = path.toStdString();
+      if (settings_) settings_->setValue(QStringLiteral("session/tensor"), path);
+      updateTitle();
+      showStatus(tr("Saved %1").arg(path));
+      emit tensorSaved(path);
+    });
+  });
+}
+
+void MainWindow::showStatus(const QString& message) { statusBar()->showMessage(message, 15000); }
+
+}  // namespace sp::ui

@@ -1,0 +1,118 @@
+#pragma once
+
+#include <QMainWindow>
+#include <QString>
+#include <memory>
+
+#include "ui/common/job_worker.h"
+#include "ui/common/metatypes.h"
+#include "ui/session/acquisition_source.h"
+#include "ui/session/view_layout.h"
+
+QT_BEGIN_NAMESPACE
+class QAction;
+class QDockWidget;
+class QLabel;
+class QSettings;
+class QTabWidget;
+QT_END_NAMESPACE
+
+namespace sp::ui {
+
+class AcquisitionPanel;
+class DevicesPanel;
+class HierarchyView;
+class PreviewPanel;
+class RelightView;
+class ValidationView;
+
+// The tensor the views are showing, and where it came from.
+struct TensorSession {
+  std::shared_ptr<const core::HierarchicalTensor> tensor;
+  SourceSpec spec;  // the scene it was measured from (as far as known)
+  bool spec_known = false;
+  std::string method;  // "symmetric", "dual", or empty
+  std::string file;    // the tensor file it was read from or saved to, or empty
+};
+
+// The lab GUI's main window: the relighting, hierarchy and validation views as tabs; docks
+// for the acquisition panel, its per-level table and error chart, the live preview and the
+// devices. Runs on the virtual lab by default. Window layout and the last session (scene,
+// size, method, tolerance, last tensor file) are kept in the QSettings given.
+//
+//   QSettings settings("symphoto", "symphoto");
+//   MainWindow w(&settings);
+//   w.show();
+//
+// GUI thread only.
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  explicit MainWindow(QSettings* settings, QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  AcquisitionPanel* acquisitionPanel() const { return acquisition_; }
+  PreviewPanel* previewPanel() const { return preview_; }
+  DevicesPanel* devicesPanel() const { return devices_; }
+  RelightView* relightView() const { return relight_; }
+  HierarchyView* hierarchyView() const { return hierarchy_; }
+  ValidationView* validationView() const { return validation_; }
+  QTabWidget* tabs() const { return tabs_; }
+  QDockWidget* acquisitionDock() const { return acquisition_dock_; }
+  QDockWidget* levelsDock() const { return levels_dock_; }
+  QDockWidget* previewDock() const { return preview_dock_; }
+  QDockWidget* devicesDock() const { return devices_dock_; }
+  const TensorSession& session() const { return session_; }
+
+  // Shows a tensor in every view.
+  void setTensorSession(const TensorSession& session);
+  // Reads a tensor file (and its session sidecar) on a worker thread; tensorLoaded() or
+  // statusMessage() tells the outcome.
+  void openTensor(const QString& path);
+  // Writes the current tensor and its sidecar on a worker thread.
+  void saveTensor(const QString& path);
+  // Writes the window layout and the session to the settings.
+  void saveSettings();
+
+ signals:
+  void tensorLoaded(const QString& path);
+  void tensorSaved(const QString& path);
+  void tensorFailed(const QString& message);
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildMenus();
+  void restoreSettings();
+  void onSourceReady(std::shared_ptr<const AcquisitionSource> source);
+  void onRunFinished(std::shared_ptr<const RunOutcome> outcome);
+  void showStatus(const QString& message);
+  ViewLayout layoutFor(const TensorSession& s) const;
+  void updateTitle();
+
+  QSettings* settings_;
+  TensorSession session_;
+  std::shared_ptr<const AcquisitionSource> source_;
+
+  QTabWidget* tabs_ = nullptr;
+  AcquisitionPanel* acquisition_ = nullptr;
+  PreviewPanel* preview_ = nullptr;
+  DevicesPanel* devices_ = nullptr;
+  RelightView* relight_ = nullptr;
+  HierarchyView* hierarchy_ = nullptr;
+  ValidationView* validation_ = nullptr;
+  QDockWidget* acquisition_dock_ = nullptr;
+  QDockWidget* levels_dock_ = nullptr;
+  QDockWidget* preview_dock_ = nullptr;
+  QDockWidget* devices_dock_ = nullptr;
+  QLabel* tensor_label_ = nullptr;
+  QAction* tiles_action_ = nullptr;
+  QAction* open_action_ = nullptr;  // treat the ray image as 3 x 3 views
+  QByteArray default_state_;
+
+  JobWorker io_worker_;  // last: joined first
+};
+
+}  // namespace sp::ui

@@ -1,0 +1,123 @@
+#include "ui/session/acquisition_source.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/io/npy.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
+
+namespace sp::ui {
+
+void SourceSpec::Check() const {
+  if (width < 1 || height < 1)
+    throw std::invalid_argument("the ray image size must be at least 1x1, not " +
+                                std::to_string(width) + "x" + std::to_string(height));
+  if (channels != 1 && channels != 3)
+    throw std::invalid_argument("channels must be 1 or 3, not " + std::to_string(channels));
+  if (kind == SourceKind::kScene && scene.empty())
+    throw std::invalid_argument("no scene is chosen");
+  if (kind == SourceKind::kNpy && npy_path.empty())
+    throw std::invalid_argument("no .npy file is chosen");
+  if (!(npy_noise_relative >= 0) || !std::isfinite(npy_noise_relative))
+    throw std::invalid_argument("the .npy noise must be a finite fraction >= 0");
+}
+
+std::string SourceSpec::Label() const {
+  const std::string name =
+      kind == SourceKind::kScene ? scene : std::filesystem::path(npy_path).filename().string();
+  return name + " " + std::to_string(width) + "x" + std::to_string(height);
+}
+
+bool SourceSpec::operator==(const SourceSpec& o) const {
+  return kind == o.kind && scene == o.scene && npy_path == o.npy_path && width == o.width &&
+         height == o.height && channels == o.channels && seed == o.seed &&
+         npy_noise_relative == o.npy_noise_relative && npy_symmetrize == o.npy_symmetrize;
+}
+
+std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSpec& spec) {
+  try {
+    spec.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("The acquisition settings are incomplete: ") + e.what() +
+                             ".");
+  }
+  std::shared_ptr<AcquisitionSource> s(new AcquisitionSource);
+  s->spec_ = spec;
+  s->width_ = spec.width;
+  s->height_ = spec.height;
+  if (spec.kind == SourceKind::kScene) {
+    core::SceneOptions o;
+    o.width = spec.width;
+    o.height = spec.height;
+    o.channels = spec.channels;
+    try {
+      s->scene_ = core::MakeScene(spec.scene, o);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("Cannot build the scene: ") + e.what() + ".");
+    }
+    s->channels_ = s->scene_->channels();
+    s->description_ = s->scene_->description();
+    s->layout_ = ViewLayout::ForScene(spec.scene, spec.width, spec.height);
+    return s;
+  }
+  core::DenseTransport t;
+  try {
+    t = core::ReadNpyTransport(spec.npy_path, spec.width, spec.height);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string(e.what()) +
+                             ". Check the file and the ray image size (W x H must be "
+                             "the matrix's side).");
+  }
+  const auto a = t.MeasureAsymmetry();
+  if (a.worst > 1e-5 * a.max_abs) {
+    if (!spec.npy_symmetrize) {
+      char buf[256];
+      std::snprintf(
+          buf, sizeof buf,
+          "%s is not symmetric (|T_ij - T_ji| up to %.3g of max |T|); symmetric photography "
+          "needs reciprocity. Tick \"Symmetrize\" to measure (T + T^T) / 2 instead.",
+          spec.npy_path.c_str(), a.max_abs > 0 ? a.worst / a.max_abs : 0.0);
+      throw std::runtime_error(buf);
+    }
+    t.Symmetrize();
+  }
+  s->channels_ = t.channels();
+  s->dense_ = std::make_shared<const core::DenseTransport>(std::move(t));
+  s->dense_exact_ =
+      std::make_shared<const core::DenseMeasurement>(*s->dense_, core::DenseMeasurementOptions{});
+  const double flood_max = s->dense_exact_->Exact(core::Image::Ones(s->rays(), 1)).maxCoeff();
+  s->dense_sigma_ = spec.npy_noise_relative * std::max(0.0, flood_max);
+  char buf[160];
+  std::snprintf(
+      buf, sizeof buf,
+      "dense transport from a .npy file, noise sigma %.3g (%.2g of the brightest floodlit pixel)",
+      s->dense_sigma_, spec.npy_noise_relative);
+  s->description_ = buf;
+  s->layout_ = ViewLayout::Single(spec.width, spec.height);
+  return s;
+}
+
+std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t seed) const {
+  if (scene_) return std::make_unique<core::VirtualLab>(scene_, camera_, seed);
+  core::DenseMeasurementOptions o;
+  o.noise_sigma = dense_sigma_;
+  o.seed = seed;
+  o.seconds_per_capture = 0;
+  return std::make_unique<core::DenseMeasurement>(*dense_, o);
+}
+
+core::Image AcquisitionSource::Exact(const core::Image& pattern) const {
+  if (scene_) return scene_->Apply(pattern);
+  return dense_exact_->Exact(pattern);
+}
+
+core::Image AcquisitionSource::Radiance(const core::Image& pattern) const {
+  if (!scene_) return Exact(pattern);
+  const double b = camera_.projector_black_level;
+  return scene_->Apply((pattern.array() * (1 - b) + b).matrix());
+}
+
+}  // namespace sp::ui

@@ -1,0 +1,152 @@
+#include "ui/session/run_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <utility>
+
+namespace sp::ui {
+
+void RunOptions::Check() const {
+  method.hierarchical.Check();
+  method.lanczos.Check();
+  if (!(pace >= 0) || !std::isfinite(pace))
+    throw std::invalid_argument("the rig pace must be a finite factor >= 0");
+}
+
+RunController::RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
+                             RunCallbacks callbacks)
+    : measurement_(std::move(measurement)),
+      options_(std::move(options)),
+      callbacks_(std::move(callbacks)) {
+  if (!measurement_) throw std::invalid_argument("RunController: no measurement");
+  options_.Check();
+  core::Measurement* inner = measurement_.get();
+  if (options_.pace > 0) {
+    paced_ = std::make_unique<core::PacedMeasurement>(*inner, options_.pace);
+    inner = paced_.get();
+  }
+  tap_ = std::make_unique<CaptureTap>(
+      *inner, [this](std::shared_ptr<const CaptureFrame> f) { OnCapture(std::move(f)); },
+      !hierarchical());
+  if (hierarchical()) {
+    core::AcquisitionOptions ao = options_.method.hierarchical;
+    ao.method = options_.method.method == core::Method::kDual ? core::AcquisitionMethod::kDual
+                                                              : core::AcquisitionMethod::kSymmetric;
+    core::AcquisitionCallbacks cb;
+    cb.on_level = [this](const core::LevelStats& s) { OnLevel(s); };
+    cb.on_progress = [this](const core::AcquisitionProgress& p) { OnEngineProgress(p); };
+    controller_ = std::make_unique<core::AcquisitionController>(*tap_, ao, cb);
+  }
+  const int64_t rays = int64_t(measurement_->width()) * measurement_->height();
+  baseline_patterns_ = options_.method.method == core::Method::kBrute
+                           ? (options_.method.brute.measure ? rays : 1)
+                           : options_.method.lanczos.pattern_budget;
+}
+
+RunController::~RunController() {
+  Cancel();
+  Join();
+}
+
+bool RunController::hierarchical() const {
+  return options_.method.method == core::Method::kSymmetric ||
+         options_.method.method == core::Method::kDual;
+}
+
+void RunController::Start() {
+  if (thread_.joinable() || running_)
+    throw std::logic_error("RunController::Start: already started");
+  running_ = true;
+  start_ = level_start_ = Clock::now();
+  thread_ = std::thread([this] { Run(); });
+}
+
+void RunController::Pause() {
+  paused_ = true;
+  if (controller_) controller_->Pause();
+  tap_->Pause();
+}
+
+void RunController::Resume() {
+  paused_ = false;
+  if (controller_) controller_->Resume();
+  tap_->Resume();
+}
+
+void RunController::Cancel() {
+  cancelled_ = true;
+  if (controller_) controller_->Cancel();
+  tap_->Cancel();
+}
+
+void RunController::Join() {
+  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+double RunController::Since(Clock::time_point t) const {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+void RunController::Run() {
+  auto outcome = std::make_shared<RunOutcome>();
+  outcome->run.method = options_.method.method;
+  try {
+    if (controller_) {
+      controller_->Start();
+      outcome->run.result = controller_->Wait();
+      outcome->cancelled = cancelled_ && !outcome->run.result.complete;
+    } else {
+      lanczos_step_ = 0;
+      outcome->run = core::RunMethod(*tap_, options_.method,
+                                     [this](const core::LevelStats& s) { OnLevel(s); });
+    }
+  } catch (const RunCancelled&) {
+    outcome->cancelled = true;
+  } catch (const std::exception& e) {
+    outcome->error = e.what();
+  }
+  outcome->wall_s = Since(start_);
+  running_ = false;
+  if (callbacks_.on_finished) callbacks_.on_finished(std::move(outcome));
+}
+
+void RunController::OnLevel(const core::LevelStats& stats) {
+  level_start_ = Clock::now();
+  ++lanczos_step_;
+  if (callbacks_.on_level) callbacks_.on_level(stats);
+}
+
+void RunController::OnEngineProgress(const core::AcquisitionProgress& p) {
+  if (!callbacks_.on_progress) return;
+  RunProgress r;
+  r.level = p.level;
+  r.pattern = p.pattern;
+  r.level_patterns = p.level_patterns;
+  r.patterns_so_far = p.patterns_so_far;
+  r.elapsed_s = Since(start_);
+  const double in_level = Since(level_start_);
+  if (p.pattern > 0) r.eta_s = in_level / double(p.pattern) * double(p.level_patterns - p.pattern);
+  r.simulated_s = tap_->simulated_s();
+  callbacks_.on_progress(r);
+}
+
+void RunController::OnCapture(std::shared_ptr<const CaptureFrame> frame) {
+  const int64_t done = frame->index + 1;
+  if (callbacks_.on_capture) callbacks_.on_capture(std::move(frame));
+  if (hierarchical() || !callbacks_.on_progress) return;
+  // Brute force and Lanczos report no per-pattern progress of their own: count captures
+  // against the run's known pattern count.
+  RunProgress r;
+  r.level = options_.method.method == core::Method::kLanczos ? lanczos_step_ : 0;
+  r.pattern = done;
+  r.level_patterns = baseline_patterns_;
+  r.patterns_so_far = done;
+  r.elapsed_s = Since(start_);
+  r.eta_s = r.elapsed_s / double(done) * double(std::max<int64_t>(0, baseline_patterns_ - done));
+  r.simulated_s = tap_->simulated_s();
+  callbacks_.on_progress(r);
+}
+
+}  // namespace sp::ui

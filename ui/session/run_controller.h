@@ -1,0 +1,113 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "core/engine/acquisition_controller.h"
+#include "core/engine/forwarding_measurement.h"
+#include "core/eval/method_runner.h"
+#include "ui/session/capture_tap.h"
+
+namespace sp::ui {
+
+// Options of one run: the method and its settings, and the pace of the (simulated) rig.
+struct RunOptions {
+  core::MethodOptions method;  // which method, and each method's own options
+  // After every capture, sleep its simulated time times this factor (0: as fast as the
+  // simulation goes; 1: the pace of the real rig). For demonstrations.
+  double pace = 0;
+  // Throws std::invalid_argument naming the bad option.
+  void Check() const;
+};
+
+// Where a run is, after every captured pattern.
+struct RunProgress {
+  int level = 0;                // hierarchy level (Lanczos: iteration; brute force: 0)
+  int64_t pattern = 0;          // 1-based pattern within the level
+  int64_t level_patterns = 0;   // patterns of this level (0: not known yet)
+  int64_t patterns_so_far = 0;  // over the whole run
+  double elapsed_s = 0;         // wall-clock seconds since the start
+  double eta_s = -1;            // wall-clock seconds left in this level, -1 while unknown
+  double simulated_s = 0;       // rig seconds of the captures so far
+};
+
+// How a run ended. `run.result.tensor` is set for the hierarchical methods (also when
+// cancelled: the progressive approximation of the last completed level).
+struct RunOutcome {
+  core::MethodRun run;
+  bool cancelled = false;
+  std::string error;  // a sentence when the run failed, else empty
+  double wall_s = 0;  // wall-clock seconds of the run
+};
+
+// What a run reports; every callback runs on a thread of the run (the engine's, or the
+// controller's own), never on the caller's. Any may be empty.
+struct RunCallbacks {
+  std::function<void(const core::LevelStats&)> on_level;
+  std::function<void(const RunProgress&)> on_progress;
+  std::function<void(std::shared_ptr<const CaptureFrame>)> on_capture;
+  std::function<void(std::shared_ptr<const RunOutcome>)> on_finished;  // last call of a run
+};
+
+// Runs any acquisition method on its own thread with pause, resume and cancel. The
+// hierarchical methods (symmetric, dual) go through core::AcquisitionController, which pauses
+// and cancels between patterns and keeps the progressive result; brute force and Lanczos are
+// paused and cancelled through the capture tap (a cancelled one keeps nothing).
+//
+//   RunController run(source->NewMeasurement(1), options, callbacks);
+//   run.Start();  ...  run.Pause(); run.Resume(); run.Cancel();
+//   // callbacks.on_finished receives the outcome
+//
+// Qt-free. Start/Pause/Resume/Cancel/Join may be called from any thread but the run's own;
+// the destructor cancels and joins.
+class RunController {
+ public:
+  RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
+                RunCallbacks callbacks);
+  ~RunController();
+  RunController(const RunController&) = delete;
+  RunController& operator=(const RunController&) = delete;
+
+  void Start();
+  void Pause();
+  void Resume();
+  void Cancel();
+  bool paused() const { return paused_; }
+  // True from Start() until just before on_finished returns.
+  bool running() const { return running_; }
+  // Waits for the run's thread to end.
+  void Join();
+
+  const RunOptions& options() const { return options_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool hierarchical() const;
+  void Run();
+  void OnLevel(const core::LevelStats& stats);
+  void OnEngineProgress(const core::AcquisitionProgress& p);
+  void OnCapture(std::shared_ptr<const CaptureFrame> frame);
+  double Since(Clock::time_point t) const;
+
+  std::unique_ptr<core::Measurement> measurement_;
+  RunOptions options_;
+  RunCallbacks callbacks_;
+  std::unique_ptr<core::PacedMeasurement> paced_;
+  std::unique_ptr<CaptureTap> tap_;
+  std::unique_ptr<core::AcquisitionController> controller_;
+  std::thread thread_;
+  std::atomic<bool> paused_{false};
+  std::atomic<bool> running_{false};
+  std::atomic<bool> cancelled_{false};
+  // Bookkeeping of the run's thread.
+  Clock::time_point start_;
+  Clock::time_point level_start_;
+  int64_t baseline_patterns_ = 0;  // brute force / Lanczos: the pattern count of the run
+  int lanczos_step_ = 0;
+};
+
+}  // namespace sp::ui

@@ -1,0 +1,97 @@
+#pragma once
+
+#include <QWidget>
+#include <memory>
+
+#include "ui/common/job_worker.h"
+#include "ui/common/metatypes.h"
+#include "ui/session/acquisition_source.h"
+
+QT_BEGIN_NAMESPACE
+class QComboBox;
+class QLabel;
+class QPushButton;
+QT_END_NAMESPACE
+
+namespace sp::ui {
+
+class ImageView;
+
+// What a validation computed for one pattern.
+struct ValidationResult {
+  int width = 0;
+  int height = 0;
+  core::Image pattern;      // the pattern (rays x 1 or rays x 3)
+  core::Image truth;        // the lab's noise-free T p
+  core::Image capture;      // a noisy HDR capture of the same pattern through the virtual lab
+  core::Image prediction;   // the tensor's relit image
+  double relative_rms = 0;  // ||prediction - truth|| / ||truth||
+  double capture_relative_rms = 0;  // ||capture - truth|| / ||truth||: the camera's own noise
+  double rms = 0;                   // RMS of prediction - truth per pixel and channel, units of T
+  double capture_s = 0;             // simulated time of the capture
+};
+
+// The validation view (the paper's Fig. 1 b against c): one pattern through the virtual lab —
+// its exact ground truth and a noisy capture — beside the tensor's relit prediction, with the
+// difference image and the RMS error. The pattern is the one painted in the relighting view or
+// a test pattern. Computation runs on a worker thread with its own virtual lab (never the one
+// an acquisition uses); the newest request wins.
+//
+//   ValidationView v;
+//   v.setSource(source); v.setTensor(tensor, layout);
+//   v.validate();                       // -> validated(relative_rms)
+//
+// GUI thread only.
+class ValidationView : public QWidget {
+  Q_OBJECT
+
+ public:
+  enum PatternChoice { kPainted, kFloodlit, kBar, kBlocks, kRandom };
+
+  explicit ValidationView(QWidget* parent = nullptr);
+  ~ValidationView() override;
+
+  void setSource(std::shared_ptr<const AcquisitionSource> source);
+  void setTensor(std::shared_ptr<const core::HierarchicalTensor> tensor, const ViewLayout& layout);
+  void setPaintedPattern(std::shared_ptr<const core::Image> pattern);
+  void setPatternChoice(PatternChoice choice);
+  void setViewTile(int tile);
+  // The latest result (null before the first) and whether it answers the latest request.
+  const ValidationResult* result() const { return result_.get(); }
+  bool upToDate() const { return !worker_.busy() && result_ != nullptr; }
+
+ public slots:
+  void validate();
+
+ signals:
+  void validated(double relative_rms);
+  void validationFailed(const QString& message);
+
+ private:
+  void buildUi();
+  void showResult(std::shared_ptr<const ValidationResult> r);
+  void redraw();
+  core::Image currentPattern() const;
+
+  std::shared_ptr<const AcquisitionSource> source_;
+  std::shared_ptr<core::Measurement> lab_;  // used on the worker thread only
+  std::shared_ptr<const core::HierarchicalTensor> tensor_;
+  std::shared_ptr<const core::Image> painted_;
+  std::shared_ptr<const ValidationResult> result_;
+  ViewLayout layout_;
+  PatternChoice choice_ = kPainted;
+  int view_tile_ = -1;
+
+  QComboBox* pattern_combo_ = nullptr;
+  QComboBox* view_combo_ = nullptr;
+  QPushButton* run_button_ = nullptr;
+  QLabel* metrics_ = nullptr;
+  ImageView* truth_view_ = nullptr;
+  ImageView* capture_view_ = nullptr;
+  ImageView* prediction_view_ = nullptr;
+  ImageView* difference_view_ = nullptr;
+
+  JobWorker worker_;  // last: joined first
+};
+
+}  // namespace sp::ui
