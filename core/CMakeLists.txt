@@ -12,6 +12,7 @@ sp_add_library(sp_core
     engine/forwarding_measurement.cpp
     eval/relit_error.cpp
     eval/acquisition_report.cpp
+    eval/format.cpp
     baselines/lanczos.cpp
     baselines/brute_force.cpp
     eval/method_runner.cpp

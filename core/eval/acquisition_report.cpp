@@ -1,5 +1,7 @@
 #include "core/eval/acquisition_report.h"
 
+#include "core/eval/format.h"
+
 #include <cstdarg>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -9,16 +11,6 @@ namespace sp::core {
 namespace {
 
 nlohmann::json ErrorValue(double e) { return e < 0 ? nlohmann::json(nullptr) : nlohmann::json(e); }
-
-std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 std::string ErrorText(double e) { return e < 0 ? std::string("n/a") : Format("%.3f%%", 100 * e); }
 

@@ -1,5 +1,7 @@
 #include "core/eval/bench.h"
 
+#include "core/eval/format.h"
+
 #include <cstdarg>
 #include <cstdio>
 #include <map>
@@ -7,16 +9,6 @@
 namespace sp::core {
 
 namespace {
-
-std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* fmt, ...) {
-  char buf[1024];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 std::string Error(double e) { return e < 0 ? "n/a" : Format("%.3f%%", 100 * e); }
 std::string ErrorCsv(double e) { return e < 0 ? "" : Format("%.6g", e); }
