@@ -29,3 +29,8 @@ add_subdirectory(hw)
 add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(tests)
+
+# Installing and the Debian package: resources, man pages and docs (the executables' rules are
+# in app/), then CPack.
+add_subdirectory(packaging)
+include(packaging/deb.cmake)

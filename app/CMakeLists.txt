@@ -9,6 +9,10 @@ sp_add_executable(symphoto-cli
     cli/scene_commands.cpp
     cli/bench_command.cpp
     cli/loopback_command.cpp
-  DEPS sp_core sp_core_io sp_lab sp_hw sp_ui CLI11::CLI11)
+    cli/calibrate_command.cpp
+  DEPS sp_core sp_core_io sp_lab sp_hw sp_ui sp_calib sp_lab_mirror CLI11::CLI11)
 target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
 add_subdirectory(gui)
+
+include(GNUInstallDirs)
+install(TARGETS symphoto-cli symphoto RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

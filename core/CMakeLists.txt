@@ -20,3 +20,4 @@ sp_add_library(sp_core
   DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 add_subdirectory(io)
 add_subdirectory(lab)
+add_subdirectory(calib)

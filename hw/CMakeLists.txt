@@ -25,6 +25,8 @@ sp_add_library(sp_hw
     screen/screens.cpp
     rig/pixel_map.cpp
     rig/rig.cpp
+    rig/rig_reconnector.cpp
+    rig/rig_setup.cpp
     rig/loopback.cpp
   DEPS sp_lab sp_core_io Qt6::Gui PkgConfig::ARAVIS ${OpenCV_LIBS})
 target_include_directories(sp_hw SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -6,10 +6,11 @@
 # BUILD_DIR defaults to build/dev (as built by ./symphoto), MATRIX_SIZE to 128x128, and
 # PAPER_SCENES (comma-separated) to every built-in scene. Runs, in order: the paper scenes at
 # 310x350 (symmetric photography, and brute force's exact count), dual photography at 310x350
-# on the textured groove, and the full matrix at MATRIX_SIZE for every scene (four methods,
-# tolerance sweep, plots, stability suite). DUAL_SCENES (comma-separated, default
-# groove-textured; empty to skip) chooses the dual-photography scenes at 310x350. With
-# REUSE=1, a run whose report.md already exists is not run again.
+# on the book (the paper's Fig. 8) with a pattern budget, and the full matrix at MATRIX_SIZE for
+# every scene (four methods, tolerance sweep, plots, stability suite). DUAL_SCENES
+# (comma-separated, default book; empty to skip) chooses the dual-photography scenes at 310x350
+# and DUAL_BUDGET (default 8000) their pattern budget. With REUSE=1, a run whose report.md
+# already exists is not run again.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$root/build/dev}
@@ -22,9 +23,18 @@ mkdir -p "$out"
 
 paper_cmd=("$cli" bench --size 310x350 --methods symmetric,brute --sweep "" --no-plots --out "$out/310x350")
 [ -n "$paper_scenes" ] && paper_cmd+=(--scenes "$paper_scenes")
-dual_scenes=${DUAL_SCENES-groove-textured}
-dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --sweep "" --no-plots --out "$out/310x350-dual")
-matrix_cmd=("$cli" bench --size "$matrix_size" --stability --out "$out/matrix")
+dual_scenes=${DUAL_SCENES-book}
+dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --max-patterns "${DUAL_BUDGET:-8000}"
+  --sweep "" --no-plots --out "$out/310x350-dual")
+# The matrix runs as two processes (one per core), each on half of the scenes; the hierarchical
+# methods get a budget of a quarter of brute force's patterns (MATRIX_BUDGET overrides it).
+rays=$(( ${matrix_size%x*} * ${matrix_size#*x} ))
+matrix_budget=${MATRIX_BUDGET:-$(( rays / 4 ))}
+matrix_scenes_1=white,plane,groove-white,groove-mixed,groove-textured,book,blocker
+matrix_scenes_2=subsurface,mirror,lightfield-3x3,hdr-extreme,dark,asymmetric
+matrix_common=(bench --size "$matrix_size" --max-patterns "$matrix_budget" --sweep 0.4,0.1,0.02)
+matrix_cmd_1=("$cli" "${matrix_common[@]}" --scenes "$matrix_scenes_1" --out "$out/matrix-1")
+matrix_cmd_2=("$cli" "${matrix_common[@]}" --scenes "$matrix_scenes_2" --stability --out "$out/matrix-2")
 
 run() {  # run DIR COMMAND...: runs the command unless REUSE=1 and DIR/report.md exists
   local dir=$1
@@ -34,7 +44,10 @@ run() {  # run DIR COMMAND...: runs the command unless REUSE=1 and DIR/report.md
 }
 run "$out/310x350" "${paper_cmd[@]}"
 [ -n "$dual_scenes" ] && run "$out/310x350-dual" "${dual_cmd[@]}"
-run "$out/matrix" "${matrix_cmd[@]}"
+run "$out/matrix-1" "${matrix_cmd_1[@]}" &
+first=$!
+run "$out/matrix-2" "${matrix_cmd_2[@]}"
+wait "$first"
 
 strip() { sed "s|$build/app/||; s|$out|results|g"; }
 {
@@ -48,7 +61,7 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo "- commands:"
   cmds=("${paper_cmd[*]}")
   [ -n "$dual_scenes" ] && cmds+=("${dual_cmd[*]}")
-  cmds+=("${matrix_cmd[*]}")
+  cmds+=("${matrix_cmd_1[*]}" "${matrix_cmd_2[*]}")
   for c in "${cmds[@]}"; do echo "  - \`$(echo "$c" | strip)\`"; done
   echo
   echo "Every built-in scene is measured through the virtual lab (simulated 12-bit camera with shot"
@@ -62,6 +75,10 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   if [ -n "$dual_scenes" ]; then
     echo "### Dual photography at 310x350"
     echo
+    echo "Dual photography (no rank-1 leaves) with a budget of ${DUAL_BUDGET:-8000} patterns (\`--max-patterns\`):"
+    echo "it stops before the first level that would exceed it, and its unresolved blocks keep their"
+    echo "coarse estimates. The paper's dual-photography book took 7,382 patterns."
+    echo
     sed -n '/^| scene | method/,/^$/p' "$out/310x350-dual/table.md"
     echo
   fi
@@ -72,11 +89,24 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo
   echo "## All methods at $matrix_size"
   echo
-  echo "Plots: [docs/results/](results/) (\`error_vs_patterns_<scene>.png\`, \`error_vs_time_<scene>.png\`, \`sweep.png\`)."
-  echo
-  sed -n '/^## Patterns/,$p' "$out/matrix/report.md" | sed 's/^## /### /' | strip
+  echo "Plots: [docs/results/](results/) (\`error_vs_patterns_<scene>.png\`, \`error_vs_time_<scene>.png\`,"
+  echo "\`sweep-1.png\` and \`sweep-2.png\` for the two halves of the scenes). Symmetric and dual photography"
+  echo "have a budget of $matrix_budget patterns here, a quarter of brute force's (\`--max-patterns\`); a row"
+  echo "that reached it is marked \`(budget reached)\`."
+  for part in 1 2; do
+    echo
+    echo "### Scenes $(eval echo "\$matrix_scenes_$part" | sed 's/,/, /g')"
+    echo
+    sed -n '/^## Patterns/,$p' "$out/matrix-$part/report.md" | sed 's/^### /#### /; s/^## /#### /' | strip
+  done
 } > "$root/docs/RESULTS.md"
 rm -rf "$root/docs/results"
 mkdir -p "$root/docs/results"
-cp "$out"/matrix/*.png "$root/docs/results/"
+for part in 1 2; do
+  for f in "$out/matrix-$part"/*.png; do
+    name=$(basename "$f")
+    [ "$name" = sweep.png ] && name=sweep-$part.png
+    cp "$f" "$root/docs/results/$name"
+  done
+done
 echo "wrote $root/docs/RESULTS.md"

@@ -8,6 +8,9 @@
 #   EXTRA_ARGS  passed to `symphoto --screenshot DIR`, e.g. --no-lightfield
 #   SYMPHOTO    environment: the GUI executable (default: build/app/gui/symphoto, then the
 #               first symphoto found under build/)
+#   SHRINK      environment: a width in pixels; every PNG wider is scaled down to it and all are
+#               reduced to 256 colours (ImageMagick), as for the README's copies:
+#               SHRINK=1100 tools/screenshots.sh docs/screenshots
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -63,3 +66,12 @@ fi
 
 echo "screenshots.sh: Xvfb on $display (pid $xvfb_pid), writing into $out"
 DISPLAY=$display QT_QPA_PLATFORM=xcb "$bin" --screenshot "$out" "${extra[@]}"
+rm -f "$out/.screenshot-settings.ini" "$out/.xvfb.log"
+
+if [[ -n ${SHRINK:-} ]]; then
+  for png in "$out"/*.png; do
+    convert "$png" -resize "${SHRINK}x>" -dither None -colors 256 "PNG8:$png.tmp"
+    mv "$png.tmp" "$png"
+  done
+  echo "screenshots.sh: scaled to at most $SHRINK pixels wide, 256 colours"
+fi

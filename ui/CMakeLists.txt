@@ -7,6 +7,7 @@ sp_add_library(sp_ui
     session/view_layout.cpp
     session/acquisition_source.cpp
     session/capture_tap.cpp
+    session/level_snapshots.cpp
     session/run_controller.cpp
     image/palette.cpp
     image/tone_map.cpp
@@ -27,9 +28,11 @@ sp_add_library(sp_ui
     relight/relight_view.cpp
     validation/validation_view.cpp
     devices/devices_panel.cpp
+    devices/rig_measurement.cpp
+    calibration/calibration_wizard.cpp
     main_window.cpp
     screenshot_tour.cpp
-  DEPS sp_core_io sp_lab Qt6::Widgets Qt6::Charts)
+  DEPS sp_core_io sp_lab sp_calib sp_lab_mirror Qt6::Widgets Qt6::Charts)
 set_target_properties(sp_ui PROPERTIES AUTOMOC ON)
 # The hardware layer's cameras in the devices panel, when it is part of the build.
 if(TARGET sp_hw)

@@ -21,6 +21,7 @@
 #include "core/io/tensor_file.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/calibration/calibration_wizard.h"
 #include "ui/devices/devices_panel.h"
 #include "ui/hierarchy/hierarchy_view.h"
 #include "ui/preview/preview_panel.h"
@@ -130,6 +131,14 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   connect(acquisition_->session(), &AcquisitionSession::frameCaptured, preview_,
           &PreviewPanel::showCapture);
   connect(acquisition_, &AcquisitionPanel::runFinished, this, &MainWindow::onRunFinished);
+  connect(acquisition_->session(), &AcquisitionSession::levelSnapshot, this,
+          &MainWindow::onLevelSnapshot);
+  connect(devices_, &DevicesPanel::choiceChanged, acquisition_, &AcquisitionPanel::setDevices);
+  connect(devices_, &DevicesPanel::choiceChanged, validation_, &ValidationView::setDevices);
+  connect(acquisition_, &AcquisitionPanel::runStarted, validation_,
+          [this] { validation_->setDevicesInUse(true); });
+  connect(acquisition_, &AcquisitionPanel::runFinished, validation_,
+          [this] { validation_->setDevicesInUse(false); });
   connect(acquisition_, &AcquisitionPanel::openSessionRequested, this,
           [this] { open_action_->trigger(); });
   connect(relight_, &RelightView::patternChanged, preview_, &PreviewPanel::setPaintedPattern);
@@ -172,9 +181,10 @@ void MainWindow::buildMenus() {
 
   QMenu* run = menuBar()->addMenu(tr("&Acquisition"));
   run->addAction(tr("&Start"), QKeySequence(Qt::Key_F5), acquisition_, &AcquisitionPanel::start);
+  run->addAction(tr("Calibration &wizard\u2026"), this, [this] { OpenCalibrationWizard(this); });
   run->addAction(tr("&Pause / resume"), QKeySequence(Qt::Key_F6), acquisition_,
                  &AcquisitionPanel::togglePause);
-  run->addAction(tr("&Cancel"), QKeySequence(Qt::Key_Escape), acquisition_,
+  run->addAction(tr("&Cancel"), QKeySequence(Qt::SHIFT | Qt::Key_F5), acquisition_,
                  &AcquisitionPanel::cancel);
 
   QMenu* view = menuBar()->addMenu(tr("&View"));
@@ -249,7 +259,11 @@ void MainWindow::onSourceReady(std::shared_ptr<const AcquisitionSource> source) 
 
 void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
   preview_->setEngineMode(false);
-  if (!outcome->run.result.tensor) return;
+  if (!outcome->run.result.tensor) {
+    // A failed run: the views go back from its last level to the session's tensor.
+    if (showing_snapshot_) setTensorSession(session_);
+    return;
+  }
   TensorSession s;
   s.tensor = outcome->run.result.tensor;
   if (auto src = acquisition_->session()->source()) {
@@ -258,6 +272,29 @@ void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
   }
   s.method = core::MethodName(outcome->run.method);
   setTensorSession(s);
+}
+
+void MainWindow::onLevelSnapshot(int level,
+                                 std::shared_ptr<const core::HierarchicalTensor> tensor) {
+  if (!tensor || !acquisition_->running()) return;
+  TensorSession s;
+  s.tensor = tensor;
+  if (auto src = acquisition_->session()->source()) {
+    s.spec = src->spec();
+    s.spec_known = true;
+  }
+  const ViewLayout layout = layoutFor(s);
+  relight_->setTensor(tensor, layout);
+  hierarchy_->setTensor(tensor);
+  showing_snapshot_ = true;
+  const core::TensorCounts c = tensor->counts();
+  tensor_label_->setText(
+      tr("acquiring · after level %1: %2 rank-1, %3 empty, %4 pixel leaves, %5 unresolved")
+          .arg(level)
+          .arg(c.rank1)
+          .arg(c.empty)
+          .arg(c.pixel)
+          .arg(c.unresolved));
 }
 
 ViewLayout MainWindow::layoutFor(const TensorSession& s) const {
@@ -278,6 +315,7 @@ void MainWindow::setTensorSession(const TensorSession& s) {
     tiles_action_->setChecked(true);
   }
   session_ = s;
+  showing_snapshot_ = false;
   const ViewLayout layout = layoutFor(s);
   relight_->setTensor(s.tensor, layout);
   hierarchy_->setTensor(s.tensor);

@@ -88,6 +88,8 @@ class MainWindow : public QMainWindow {
   void restoreSettings();
   void onSourceReady(std::shared_ptr<const AcquisitionSource> source);
   void onRunFinished(std::shared_ptr<const RunOutcome> outcome);
+  // The running acquisition's tensor after a level: the relighting and hierarchy views follow.
+  void onLevelSnapshot(int level, std::shared_ptr<const core::HierarchicalTensor> tensor);
   void showStatus(const QString& message);
   ViewLayout layoutFor(const TensorSession& s) const;
   void updateTitle();
@@ -111,6 +113,7 @@ class MainWindow : public QMainWindow {
   QAction* tiles_action_ = nullptr;
   QAction* open_action_ = nullptr;  // treat the ray image as 3 x 3 views
   QByteArray default_state_;
+  bool showing_snapshot_ = false;  // the views show a running acquisition's level
 
   JobWorker io_worker_;  // last: joined first
 };

@@ -10,6 +10,7 @@
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/calibration/calibration_wizard.h"
 #include "ui/devices/devices_panel.h"
 #include "ui/hierarchy/hierarchy_view.h"
 #include "ui/image/image_view.h"
@@ -34,11 +35,31 @@ void ScreenshotTour::start() {
   // Engine captures in the preview while the run goes on: one shot, mid-run.
   connect(window_->acquisitionPanel()->session(), &AcquisitionSession::levelFinished, this,
           [this](const core::LevelStats& s) {
-            if (engine_shot_ || s.level < 3 ||
-                window_->acquisitionPanel()->session()->source()->spec().scene != options_.scene)
+            const auto source = window_->acquisitionPanel()->session()->source();
+            if (engine_shot_ || s.level < 3 || !source || source->spec().scene != options_.scene)
               return;
             engine_shot_ = true;
             grab(window_->previewDock(), QStringLiteral("preview-acquiring"));
+            grab(window_->acquisitionDock(), QStringLiteral("acquisition-running"));
+          });
+  // The hierarchy following the run: one shot of a partial tensor, mid-run.
+  connect(window_->acquisitionPanel()->session(), &AcquisitionSession::levelSnapshot, this,
+          [this](int level, std::shared_ptr<const core::HierarchicalTensor>) {
+            const auto source = window_->acquisitionPanel()->session()->source();
+            if (live_shot_ != LiveShot::kWanted || level < 3 || !source ||
+                source->spec().scene != options_.scene)
+              return;
+            live_shot_ = LiveShot::kPending;
+            HierarchyView* h = window_->hierarchyView();
+            window_->tabs()->setCurrentWidget(h);
+            waitFor(
+                tr("the hierarchy mid-run"),
+                [h] { return h->countsUpToDate() && h->sliceUpToDate(); },
+                [this, h] {
+                  grab(h, QStringLiteral("hierarchy-acquiring"));
+                  window_->tabs()->setCurrentWidget(window_->relightView());
+                  live_shot_ = LiveShot::kDone;
+                });
           });
   acquireMain();
 }
@@ -90,7 +111,8 @@ void ScreenshotTour::acquireMain() {
   spec.height = options_.height;
   p->setSourceSpec(spec);
   p->setMethod(core::Method::kSymmetric);
-  p->setPace(0);
+  // 1% of the real rig's pace (about 20 ms a capture): slow enough to watch the levels go by.
+  p->setPace(0.01);
   run_done_ = false;
   auto connection = std::make_shared<QMetaObject::Connection>();
   *connection =
@@ -103,7 +125,13 @@ void ScreenshotTour::acquireMain() {
                 }
                 run_done_ = true;
                 frames_at_run_end_ = window_->previewPanel()->framesShown();
-                afterMainRun();
+                if (live_shot_ == LiveShot::kWanted) {
+                  fail(tr("the run ended before the hierarchy could be shown mid-run"));
+                  return;
+                }
+                waitFor(
+                    tr("the hierarchy's mid-run picture"),
+                    [this] { return live_shot_ == LiveShot::kDone; }, [this] { afterMainRun(); });
               });
   p->start();
 }
@@ -118,7 +146,9 @@ void ScreenshotTour::afterMainRun() {
   b.rgb[1] = 0.85;
   b.rgb[2] = 0.55;
   r->setBrush(b);
-  // A warm vertical stroke on the left plane, a cool dab on the right one.
+  // On a black pattern: a warm vertical bar on the left plane (its glow on the right plane is
+  // the inter-reflection, as in the paper's Fig. 2 e), a cool dab on the right plane.
+  r->clearPattern();
   r->beginStroke({w * 0.28, h * 0.2});
   for (int k = 1; k <= 12; ++k) r->continueStroke({w * 0.28, h * (0.2 + 0.6 * k / 12.0)});
   r->endStroke();
@@ -130,7 +160,7 @@ void ScreenshotTour::afterMainRun() {
   r->beginStroke({w * 0.72, h * 0.45});
   r->continueStroke({w * 0.76, h * 0.55});
   r->endStroke();
-  r->setExposure(1.0);
+  r->setExposure(2.0);
   waitFor(
       tr("the relit image"), [r] { return r->upToDate() && r->relitImage() != nullptr; },
       [this] { shootRelight(); });
@@ -279,6 +309,13 @@ void ScreenshotTour::afterLightfieldRun() {
 
 void ScreenshotTour::done() {
   if (finished_) return;
+  // The calibration wizard's pages, run on the virtual lab's mirror-array rig.
+  QString calibration_error;
+  written_ << WriteCalibrationScreenshots(options_.dir, &calibration_error);
+  if (!calibration_error.isEmpty()) {
+    fail(tr("the calibration wizard: %1").arg(calibration_error));
+    return;
+  }
   finished_ = true;
   deadline_->stop();
   emit finished(true, tr("wrote %1 screenshots to %2").arg(written_.size()).arg(options_.dir));

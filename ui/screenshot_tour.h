@@ -27,11 +27,11 @@ struct TourOptions {
 };
 
 // Drives the main window through every view and writes one PNG per view: a short acquisition
-// on a small scene (its live preview, table and chart), the hierarchy view on a scanline with a
-// node picked, a painted relighting, the validation against the virtual lab, the devices, and
-// (optionally) the 3 x 3 light field relit in one projector tile. Event-driven: each step
-// starts when the previous one's result is shown (checked on a timer), never by spinning an
-// event loop. Emits finished() once.
+// on a small scene (its live preview and the hierarchy mid-run, table and chart), the hierarchy
+// view on a scanline with a node picked, a painted relighting, the validation against the
+// virtual lab, the devices, and (optionally) the 3 x 3 light field relit in one projector tile.
+// Event-driven: each step starts when the previous one's result is shown (checked on a timer),
+// never by spinning an event loop. Emits finished() once.
 //
 //   ScreenshotTour tour(&window, {.dir = "build/screenshots"});
 //   QObject::connect(&tour, &ScreenshotTour::finished, &app, [&](bool ok) { app.exit(ok ? 0 : 1);
@@ -71,6 +71,8 @@ class ScreenshotTour : public QObject {
   bool run_done_ = false;
   bool engine_shot_ = false;
   int frames_at_run_end_ = 0;
+  enum class LiveShot { kWanted, kPending, kDone };
+  LiveShot live_shot_ = LiveShot::kWanted;  // the hierarchy's picture during the main run
   QTimer* deadline_ = nullptr;
 };
 

@@ -1,5 +1,11 @@
+#include <QEventLoop>
+#include <QGuiApplication>
+#include <QMetaObject>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <functional>
+#include <thread>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -12,6 +18,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
+#include "hw/rig/rig_setup.h"
 
 namespace sp::app {
 
@@ -29,14 +36,71 @@ struct AcquireArgs {
   bool symmetrize = false;
   double symmetry_tolerance = 1e-5;
   int max_levels = -1;
+  int64_t max_patterns = -1;
   int64_t budget = core::LanczosOptions{}.pattern_budget;
   bool count_only = false;
   std::string tensor_out;
   std::string json_out;
   std::string session;
+  std::string calibration;
   double pace = 0;
   bool quiet = false;
+  hw::RigSetup rig;             // --camera and its settings: acquire on a rig instead of a scene
+  double device_wait_s = 300;   // --device-wait: longest wait for a device that went away, s
 };
+
+// Prints what happens while a device is away: the fault (what and where), that the
+// acquisition waits and how to stop it, changes of the reason while waiting, and the return.
+core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& reconnect,
+                                 const core::FaultToleranceOptions& fo) {
+  auto last = std::make_shared<std::string>();
+  core::FaultCallbacks cb;
+  cb.reconnect = [&reconnect](const core::DeviceFault& f) { reconnect(f); };
+  const bool journal = !args.session.empty();
+  cb.on_status = [last, journal, fo](core::FaultEvent e, const core::FaultStatus& s) {
+    if (e == core::FaultEvent::kPaused) {
+      if (s.capture >= 0)
+        std::printf("acquire: paused at capture %lld: %s\n", static_cast<long long>(s.capture + 1), s.message.c_str());
+      else
+        std::printf("acquire: paused: %s\n", s.message.c_str());
+      char limit[64] = "until it is back";
+      if (fo.give_up_after_s >= 0) std::snprintf(limit, sizeof limit, "for up to %g s", fo.give_up_after_s);
+      std::printf("acquire: waiting for the %s to come back, retrying every %g s %s (Ctrl-C to stop; %s)\n",
+                  s.device.c_str(), fo.retry_interval_ms / 1000.0, limit,
+                  journal ? "the session journal keeps every captured frame"
+                          : "without --session the frames captured so far are lost");
+      *last = s.message;
+    } else if (e == core::FaultEvent::kStillWaiting && s.message != *last) {
+      std::printf("acquire: still waiting (%.0f s): %s\n", s.waited_s, s.message.c_str());
+      *last = s.message;
+    } else if (e == core::FaultEvent::kResumed) {
+      std::printf("acquire: the %s is back after %.1f s; continuing\n", s.device.c_str(), s.waited_s);
+    }
+    std::fflush(stdout);
+  };
+  return cb;
+}
+
+// Runs `fn` on a worker thread while this (the GUI) thread runs its event loop, for a
+// projector window, which lives on the GUI thread; rethrows what `fn` throws.
+template <typename Fn>
+auto RunWithEventLoop(Fn fn) -> decltype(fn()) {
+  std::exception_ptr error;
+  decltype(fn()) result;
+  QEventLoop loop;
+  std::thread worker([&] {
+    try {
+      result = fn();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
+  });
+  loop.exec();
+  worker.join();
+  if (error) std::rethrow_exception(error);
+  return result;
+}
 
 void RunAcquire(const AcquireArgs& args) {
   CheckWritable(args.tensor_out, "--tensor");
@@ -53,6 +117,7 @@ void RunAcquire(const AcquireArgs& args) {
   options.hierarchical.test.tolerance = args.tolerance;
   options.hierarchical.test.rms_threshold = args.rms_threshold;
   options.hierarchical.max_levels = args.max_levels;
+  options.hierarchical.max_patterns = args.max_patterns;
   options.lanczos.pattern_budget = args.budget;
   options.brute.measure = !args.count_only;
   try {
@@ -62,13 +127,52 @@ void RunAcquire(const AcquireArgs& args) {
     throw std::runtime_error(std::string("bad option: ") + e.what());
   }
 
-  DenseNoise noise{args.noise_sigma, args.noise_relative, args.symmetrize, args.symmetry_tolerance};
-  auto factory = MeasurementFactory(args.scene, noise, args.seed, [](const std::string& line) {
-    std::printf("%s\n", line.c_str());
-  });
-  std::unique_ptr<core::Measurement> device = factory();
-  const int width = device->width(), height = device->height(), channels = device->channels();
-  core::Measurement* measurement = device.get();
+  std::unique_ptr<core::Measurement> device;
+  std::unique_ptr<QGuiApplication> gui;  // for a projector window; outlives the rig
+  hw::OpenedRig rig;
+  std::unique_ptr<core::FaultTolerantMeasurement> faults;
+  std::string source = args.scene.scene;
+  if (!args.calibration.empty() && !args.rig.camera.empty())
+    throw std::runtime_error("--calibration applies to the virtual lab's mirror-array rig (--scene lightfield-3x3)");
+  if (!args.rig.camera.empty()) {
+    if (!args.scene.scene.empty())
+      throw std::runtime_error("--scene and --camera: give one (a scene to simulate, or the camera of a rig)");
+    if (args.noise_sigma != 0 || args.noise_relative != 0)
+      throw std::runtime_error("--noise-sigma and --noise-relative apply to .npy scenes; a rig's noise is its camera's");
+    hw::RigSetup setup = args.rig;
+    if (!args.scene.size.empty()) ParseSize(args.scene.size, &setup.width, &setup.height);
+    if (!setup.projector_screen.empty()) {
+      if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
+        throw std::runtime_error("--projector-screen " + setup.projector_screen +
+                                 ": no display. The projector is a screen of this computer's desktop");
+      static int argc = 1;
+      static char name[] = "symphoto-cli";
+      static char* argv[] = {name, nullptr};
+      gui = std::make_unique<QGuiApplication>(argc, argv);
+    }
+    try {
+      rig = hw::OpenRig(setup);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("cannot set up the rig: ") + e.what());
+    }
+    std::printf("rig: %s\n", rig.label.c_str());
+    core::FaultToleranceOptions fo;
+    fo.give_up_after_s = args.device_wait_s;
+    fo.retry_configuration_faults = true;  // nobody presses Resume on a command line
+    faults = std::make_unique<core::FaultTolerantMeasurement>(*rig.rig, fo, PrintFaults(args, *rig.reconnect, fo));
+    source = "rig:" + setup.camera + (setup.projector_screen.empty() ? "" : "@screen:" + setup.projector_screen);
+  } else {
+    if (args.scene.scene.empty())
+      throw std::runtime_error("give --scene (a .npy file or a built-in scene) or --camera (the camera of a rig)");
+    DenseNoise noise{args.noise_sigma, args.noise_relative, args.symmetrize, args.symmetry_tolerance};
+    auto factory = args.calibration.empty()
+                       ? MeasurementFactory(args.scene, noise, args.seed,
+                                            [](const std::string& line) { std::printf("%s\n", line.c_str()); })
+                       : CalibratedMeasurementFactory(args.scene, args.calibration, args.seed);
+    device = factory();
+  }
+  core::Measurement* measurement = faults ? static_cast<core::Measurement*>(faults.get()) : device.get();
+  const int width = measurement->width(), height = measurement->height(), channels = measurement->channels();
   std::unique_ptr<core::PacedMeasurement> paced;
   if (args.pace > 0) {
     paced = std::make_unique<core::PacedMeasurement>(*measurement, args.pace);
@@ -78,11 +182,12 @@ void RunAcquire(const AcquireArgs& args) {
   if (!args.session.empty()) {
     char setup[512];
     std::snprintf(setup, sizeof setup,
-                  "method=%s test=%s tolerance=%.12g rms=%.12g max_levels=%d budget=%lld count_only=%d "
+                  "method=%s test=%s tolerance=%.12g rms=%.12g max_levels=%d max_patterns=%lld budget=%lld count_only=%d "
                   "noise_sigma=%.12g noise_relative=%.12g",
                   args.method.c_str(), args.test.c_str(), args.tolerance, args.rms_threshold, args.max_levels,
+                  static_cast<long long>(args.max_patterns),
                   static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative);
-    core::JournalIdentity id{args.scene.scene, setup, width, height, channels, args.seed};
+    core::JournalIdentity id{source, setup, width, height, channels, args.seed};
     journal = std::make_unique<core::JournaledMeasurement>(*measurement, args.session, id);
     measurement = journal.get();
     if (journal->frames_on_disk() > 0)
@@ -99,7 +204,8 @@ void RunAcquire(const AcquireArgs& args) {
       std::fflush(stdout);
     };
   }
-  const core::MethodRun run = core::RunMethod(*measurement, options, on_step);
+  auto acquire = [&] { return core::RunMethod(*measurement, options, on_step); };
+  const core::MethodRun run = rig.window_projector ? RunWithEventLoop(acquire) : acquire();
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
@@ -109,7 +215,7 @@ void RunAcquire(const AcquireArgs& args) {
 
   if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
   if (!args.json_out.empty()) {
-    core::AcquisitionSetup setup{args.scene.scene, args.method, args.tolerance, args.noise_sigma,
+    core::AcquisitionSetup setup{source, args.method, args.tolerance, args.noise_sigma,
                                  args.noise_relative, args.seed};
     const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result);
     core::WriteFileAtomically(args.json_out, json.data(), json.size());
@@ -124,8 +230,7 @@ void AddAcquireCommand(CLI::App& app) {
       "acquire", "Acquire the light transport of a scene hierarchically and report patterns, time and error");
   cmd->add_option("--scene", args->scene.scene,
                   "Scene: a .npy file (float32/float64, shape (n, n) or (n, n, 3), n = W*H, ray y*W + x) "
-                  "or a built-in virtual-lab scene (see `symphoto-cli scenes`)")
-      ->required();
+                  "or a built-in virtual-lab scene (see `symphoto-cli scenes`); or --camera");
   cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(CLI::PositiveNumber);
   cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(CLI::PositiveNumber);
   cmd->add_option("--size", args->scene.size,
@@ -164,6 +269,10 @@ void AddAcquireCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-levels", args->max_levels, "Stop after this many levels (-1: until resolved)")
       ->capture_default_str();
+  cmd->add_option("--max-patterns", args->max_patterns,
+                  "Symmetric and dual: pattern budget; a level that would exceed it is not captured and "
+                  "the unresolved blocks keep their coarse estimates (-1: no budget)")
+      ->capture_default_str();
   cmd->add_option("--tensor", args->tensor_out, "Write the hierarchical tensor (HDF5) to this file");
   cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
   cmd->add_option("--session", args->session,
@@ -172,7 +281,29 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--pace", args->pace,
                   "Sleep after each capture for its simulated time times this factor (0: full speed)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--calibration", args->calibration,
+                  "Measure through the virtual lab's mirror-array rig (raw projector and camera) and this "
+                  "calibration file (symphoto-cli calibrate); refused when made for another rig or resolution");
   cmd->add_flag("--quiet", args->quiet, "Print only the summary line");
+  cmd->add_option("--camera", args->rig.camera,
+                  "Acquire on a rig instead of --scene: the camera's id (a GenICam device id as `arv-tool-0.8` "
+                  "lists it, an IP address, or virtual:<scene>); --size WxH sets the rays (default: the "
+                  "projector's size)");
+  cmd->add_option("--projector-screen", args->rig.projector_screen,
+                  "The projector's screen, by index (1) or name (HDMI-1); a wrong one lists the screens");
+  cmd->add_option("--pixel-format", args->rig.pixel_format,
+                  "Rig: pixel format to set on the camera (Mono8, Mono12, BayerRG12, ...; default: as set)");
+  cmd->add_option("--exposure-us", args->rig.base_exposure_us,
+                  "Rig: reference exposure of the HDR bracket, microseconds (default 10000)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--exposures", args->rig.exposures, "Rig: exposures in the HDR bracket, 2 stops apart (default 9)")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--settle-ms", args->rig.settle_ms, "Rig: projector settle delay after each pattern, ms")
+      ->capture_default_str();
+  cmd->add_option("--device-wait", args->device_wait_s,
+                  "Rig: when a device goes away (camera unplugged, frame timeout, screen gone, wrong pixel "
+                  "format), wait this long for it, seconds, retrying every second, then stop (-1: wait forever)")
+      ->capture_default_str();
   cmd->callback([args] { RunAcquire(*args); });
 }
 

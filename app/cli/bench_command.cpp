@@ -31,6 +31,7 @@ struct BenchArgs {
   std::string sweep = "0.4,0.2,0.1,0.05,0.02";
   int64_t lanczos_budget = 0;
   int64_t brute_measure_max_rays = core::BenchOptions{}.brute_measure_max_rays;
+  int64_t max_patterns = -1;
   double noise_relative = 1e-4;
   uint64_t seed = 1;
   std::string out;
@@ -112,6 +113,7 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
   o.methods.clear();
   for (const auto& m : args.methods) o.methods.push_back(core::ParseMethod(m));
   o.hierarchical.test.tolerance = args.tolerance;
+  o.hierarchical.max_patterns = args.max_patterns;
   o.hierarchical.Check();
   o.lanczos_budget = args.lanczos_budget;
   o.brute_measure_max_rays = args.brute_measure_max_rays;
@@ -161,7 +163,9 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
      << core::TableMarkdown(report)
      << "\nPatterns are captures; `capture min` is the simulated capture time; `engine s` the engine's own time "
         "(scheduling, subtraction, tests), capture excluded. A brute-force row marked `(counted)` was not "
-        "measured at this size: its count and capture time are exact, its error is not known.\n\n"
+        "measured at this size: its count and capture time are exact, its error is not known. A row marked "
+        "`(budget reached)` stopped before the level that would have exceeded `--max-patterns`; its "
+        "unresolved blocks kept their coarse estimates.\n\n"
      << "## Error against run time\n\n"
      << "Per step (hierarchy level, Lanczos iteration): `curves.csv`"
      << (args.no_plots ? ".\n\n" : "; plots `error_vs_patterns_<scene>.png` and `error_vs_time_<scene>.png`.\n\n")
@@ -206,6 +210,10 @@ void AddBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--lanczos-budget", args->lanczos_budget,
                   "Lanczos pattern budget (0: the symmetric run's count on the same scene)")
+      ->capture_default_str();
+  cmd->add_option("--max-patterns", args->max_patterns,
+                  "Symmetric and dual: pattern budget per acquisition; a level that would exceed it is "
+                  "not captured and the unresolved blocks keep their coarse estimates (-1: no budget)")
       ->capture_default_str();
   cmd->add_option("--brute-measure-max-rays", args->brute_measure_max_rays,
                   "Brute force measures every column up to this many rays, and only counts above")

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   sp::app::AddSceneCommands(app);
   sp::app::AddBenchCommand(app);
   sp::app::AddLoopbackCommand(app);
+  sp::app::AddCalibrateCommand(app);
   sp::app::SetCommandLine(argc, argv);
   try {
     app.parse(argc, argv);

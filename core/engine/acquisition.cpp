@@ -17,6 +17,7 @@ void AcquisitionOptions::Check() const {
   if (!(precision_floor >= 0) || !(precision_floor < 1))
     throw std::invalid_argument("precision floor must be in [0, 1)");
   if (max_levels < -1) throw std::invalid_argument("max_levels must be -1 (no limit) or >= 0");
+  if (max_patterns < -1) throw std::invalid_argument("max_patterns must be -1 (no limit) or >= 0");
 }
 
 namespace {
@@ -227,6 +228,16 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   const Schedule schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
   st.conflict_edges = schedule.conflict_edges;
   st.square_edges = schedule.square_edges;
+  if (o_.max_patterns >= 0 && patterns_ + int64_t(schedule.patterns.size()) > o_.max_patterns) {
+    // Over budget: keep what the parents' sums already say about every unresolved node.
+    for (const auto& [node, est] : pending_) {
+      t_->Resolve(node);
+      ++st.coarse;
+    }
+    pending_.clear();
+    result_.budget_reached = true;
+    return true;
+  }
   if (cb_.on_plan) {
     LevelPlan plan;
     plan.level = level;
@@ -388,7 +399,7 @@ AcquisitionResult Engine::Run() {
     Finish(st, start);
   }
   result_.tensor = t_;
-  result_.complete = complete && pending_.empty();
+  result_.complete = complete && pending_.empty() && !result_.budget_reached;
   result_.patterns = patterns_;  // every image taken, including those of an abandoned level
   result_.storage_bytes = t_->storage_bytes();
   result_.relit_error = result_.levels.empty() ? -1 : result_.levels.back().relit_error;

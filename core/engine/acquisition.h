@@ -32,6 +32,9 @@ struct AcquisitionOptions {
   // assumed on every pixel, so noise-free data still has a defined floor (float rounding).
   double precision_floor = 1e-9;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
+  // Pattern budget (-1: none): a level whose schedule would take the total above it is not
+  // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
+  int64_t max_patterns = -1;
   bool evaluate_error = true;  // relit error after each level, when ground truth exists
   void Check() const;
 };
@@ -48,7 +51,8 @@ struct LevelStats {
   int64_t empty = 0;             // new nodes found below the noise floor
   int64_t pixel = 0;             // new single-entry leaves
   int64_t subdivided = 0;        // tested nodes that were split
-  int64_t coarse = 0;            // dual: nodes kept at their coarse estimate (children below noise)
+  int64_t coarse = 0;            // nodes kept at their coarse estimate (dual: children below
+                                 // noise; any method: the pattern budget was reached)
   int64_t unresolved = 0;        // nodes left for the next level
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
   double capture_s = 0;          // simulated or real capture time of this level's images
@@ -93,6 +97,7 @@ struct AcquisitionResult {
   double engine_s = 0;
   double capture_s = 0;
   bool complete = false;
+  bool budget_reached = false;       // stopped by AcquisitionOptions::max_patterns
 };
 
 // Measures the transport behind `measurement` hierarchically (ALGORITHM.md section 3): level 0

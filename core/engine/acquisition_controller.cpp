@@ -41,6 +41,7 @@ void AcquisitionController::Resume() {
     paused_ = false;
   }
   wake_.notify_all();
+  if (faults_) faults_->RetryNow();
 }
 
 void AcquisitionController::Cancel() {
@@ -49,6 +50,7 @@ void AcquisitionController::Cancel() {
     cancelled_ = true;
   }
   wake_.notify_all();
+  if (faults_) faults_->Cancel();
 }
 
 const AcquisitionResult& AcquisitionController::Wait() {

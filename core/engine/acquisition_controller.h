@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/engine/acquisition.h"
+#include "core/engine/forwarding_measurement.h"
 
 namespace sp::core {
 
@@ -35,6 +36,15 @@ class AcquisitionController {
   void Cancel();
   bool paused() const { return paused_; }
   bool running() const { return running_; }
+
+  // Device faults: `faults` (the measurement, or one it wraps; it must outlive the controller)
+  // then pauses the acquisition itself while a device is gone. Cancel() also ends such a wait
+  // (Wait() then throws AcquisitionCancelled; the session journal keeps the captures taken),
+  // and Resume() retries at once (after the user fixed a setting). Call before Start().
+  void AttachFaults(FaultTolerantMeasurement* faults) { faults_ = faults; }
+  // True while a capture waits for a device; fault() says which and why.
+  bool paused_by_fault() const { return faults_ && faults_->status().waiting; }
+  FaultStatus fault() const { return faults_ ? faults_->status() : FaultStatus(); }
   // Blocks until the acquisition ends; returns its result or rethrows its error.
   const AcquisitionResult& Wait();
 
@@ -52,6 +62,7 @@ class AcquisitionController {
   std::atomic<bool> running_{false};
   std::optional<AcquisitionResult> result_;
   std::exception_ptr error_;
+  FaultTolerantMeasurement* faults_ = nullptr;
 };
 
 }  // namespace sp::core

@@ -37,6 +37,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["engine_s"] = r.engine_s;
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
+  j["budget_reached"] = r.budget_reached;
   nlohmann::json levels = nlohmann::json::array();
   int64_t cumulative_patterns = 0;
   double cumulative_s = 0;
@@ -79,7 +80,7 @@ std::string SummaryLine(const AcquisitionResult& r) {
   const double ratio = r.patterns > 0 ? double(r.brute_force_patterns) / double(r.patterns) : 0.0;
   return Format("%s: %lld patterns (brute force %lld, %.1fx fewer), storage %.2f MB, relit error %s, "
                 "engine %.2f s, capture %.1f min",
-                r.complete ? "complete" : "stopped", static_cast<long long>(r.patterns),
+                r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped", static_cast<long long>(r.patterns),
                 static_cast<long long>(r.brute_force_patterns), ratio, double(r.storage_bytes) / 1e6,
                 ErrorText(r.relit_error).c_str(), r.engine_s, r.capture_s / 60.0);
 }

@@ -60,7 +60,9 @@ BenchReport RunBench(const std::vector<BenchScene>& scenes, const BenchOptions& 
         log(Format("%-16s %-9s %8lld patterns  relit error %-9s engine %8.2f s  capture %8.1f min%s",
                    scene.name.c_str(), MethodName(m), static_cast<long long>(row.run.result.patterns),
                    Error(row.run.result.relit_error).c_str(), row.run.result.engine_s,
-                   row.run.result.capture_s / 60, row.run.measured ? "" : "  (counted, not measured)"));
+                   row.run.result.capture_s / 60, !row.run.measured            ? "  (counted, not measured)"
+                   : row.run.result.budget_reached ? "  (pattern budget reached)"
+                                                   : ""));
       }
       report.rows.push_back(std::move(row));
     }
@@ -110,7 +112,8 @@ std::string TableMarkdown(const BenchReport& r) {
   for (const BenchRow& row : r.rows) {
     const AcquisitionResult& a = row.run.result;
     s += Format("| %s | %s%s | %lld | %.1fx | %.2f | %s | %.2f | %.1f | %s |\n", row.scene.c_str(),
-                MethodName(row.run.method), row.run.measured ? "" : " (counted)",
+                MethodName(row.run.method),
+                !row.run.measured ? " (counted)" : a.budget_reached ? " (budget reached)" : "",
                 static_cast<long long>(a.patterns), double(a.brute_force_patterns) / double(std::max<int64_t>(a.patterns, 1)),
                 double(a.storage_bytes) / 1e6, Error(a.relit_error).c_str(), a.engine_s, a.capture_s / 60,
                 row.exposures_skipped < 0 ? "n/a"

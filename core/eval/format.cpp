@@ -14,4 +14,6 @@ std::string Format(const char* fmt, ...) {
   return buf;
 }
 
+std::string ShortNumber(double v) { return Format("%g", v); }
+
 }  // namespace sp::core

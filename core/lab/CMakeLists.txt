@@ -22,3 +22,7 @@ set(SP_LAB_SUITE_SOURCES stability_suite.cpp)
 sp_add_library(sp_lab
   SOURCES ${SP_LAB_SCENE_SOURCES} ${SP_LAB_CAMERA_SOURCES} ${SP_LAB_SUITE_SOURCES}
   DEPS sp_core sp_core_io glm::glm)
+
+# The mirror-array rig model (raw projector and camera over a ray-space scene), on which the
+# calibration (core/calib) is tested against known ground truth.
+sp_add_library(sp_lab_mirror SOURCES mirror_rig.cpp DEPS sp_lab sp_calib)

@@ -1,9 +1,9 @@
 #include "core/lab/camera_model.h"
+#include "core/eval/format.h"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -14,12 +14,6 @@ namespace {
 // Below this mean the shot noise is drawn from the exact Poisson law; above it from a Gaussian
 // of the same mean and variance (the sensor's DN quantisation hides the difference).
 constexpr double kExactPoissonBelowE = 30;
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 void Require(bool ok, const std::string& sentence) {
   if (!ok) throw std::invalid_argument(sentence);
@@ -41,31 +35,31 @@ void CameraModelOptions::Check() const {
   Require(bits >= 8 && bits <= 16,
           "camera bits must be between 8 and 16, got " + std::to_string(bits));
   Require(Finite(full_well_e) && full_well_e > 0,
-          "camera full_well_e must be a finite number of electrons > 0, got " + Num(full_well_e));
+          "camera full_well_e must be a finite number of electrons > 0, got " + ShortNumber(full_well_e));
   Require(
       Finite(gain_e_per_dn) && gain_e_per_dn > 0,
-      "camera gain_e_per_dn must be finite and > 0 electrons per DN, got " + Num(gain_e_per_dn));
+      "camera gain_e_per_dn must be finite and > 0 electrons per DN, got " + ShortNumber(gain_e_per_dn));
   Require(Finite(read_noise_e) && read_noise_e >= 0,
-          "camera read_noise_e must be finite and >= 0 electrons, got " + Num(read_noise_e));
+          "camera read_noise_e must be finite and >= 0 electrons, got " + ShortNumber(read_noise_e));
   Require(Finite(dark_level_dn) && dark_level_dn >= 0 && dark_level_dn < 0.5 * max_dn(),
           "camera dark_level_dn must be >= 0 and below half of the DN range (" +
-              std::to_string(max_dn()) + "), got " + Num(dark_level_dn));
+              std::to_string(max_dn()) + "), got " + ShortNumber(dark_level_dn));
   Require(dark_level_dn >= 4 * read_noise_e / gain_e_per_dn,
-          "camera dark_level_dn (" + Num(dark_level_dn) +
+          "camera dark_level_dn (" + ShortNumber(dark_level_dn) +
               " DN) must be at least 4 read-noise deviations (" +
-              Num(4 * read_noise_e / gain_e_per_dn) +
+              ShortNumber(4 * read_noise_e / gain_e_per_dn) +
               " DN) above 0, otherwise the ADC clips negative noise and biases dim pixels");
   Require(saturation_dn() - dark_level_dn >= 16,
           "camera full well and gain leave fewer than 16 DN above the dark level (saturation at " +
               std::to_string(saturation_dn()) + " DN)");
   Require(Finite(sensitivity_e_per_unit_us) && sensitivity_e_per_unit_us > 0,
           "camera sensitivity_e_per_unit_us must be finite and > 0, got " +
-              Num(sensitivity_e_per_unit_us));
+              ShortNumber(sensitivity_e_per_unit_us));
   Require(
       Finite(base_exposure_us) && base_exposure_us > 0,
-      "camera base_exposure_us must be finite and > 0 microseconds, got " + Num(base_exposure_us));
+      "camera base_exposure_us must be finite and > 0 microseconds, got " + ShortNumber(base_exposure_us));
   Require(Finite(bracket_stops) && bracket_stops >= 0.5 && bracket_stops <= 4,
-          "camera bracket_stops must be between 0.5 and 4 stops, got " + Num(bracket_stops));
+          "camera bracket_stops must be between 0.5 and 4 stops, got " + ShortNumber(bracket_stops));
   Require(max_exposures >= 1 && max_exposures <= 16,
           "camera max_exposures must be between 1 and 16, got " + std::to_string(max_exposures));
   Require(exposures_above_base >= 0 && exposures_above_base < max_exposures,
@@ -77,28 +71,28 @@ void CameraModelOptions::Check() const {
           "bracket_stops");
   Require(Finite(overhead_per_exposure_s) && overhead_per_exposure_s >= 0,
           "camera overhead_per_exposure_s must be finite and >= 0 seconds, got " +
-              Num(overhead_per_exposure_s));
+              ShortNumber(overhead_per_exposure_s));
   Require(
       Finite(overhead_per_hdr_s) && overhead_per_hdr_s >= 0,
-      "camera overhead_per_hdr_s must be finite and >= 0 seconds, got " + Num(overhead_per_hdr_s));
+      "camera overhead_per_hdr_s must be finite and >= 0 seconds, got " + ShortNumber(overhead_per_hdr_s));
   Require(
       Finite(projector_black_level) && projector_black_level >= 0 && projector_black_level < 0.5,
       "projector_black_level must be a fraction of white in [0, 0.5), got " +
-          Num(projector_black_level));
+          ShortNumber(projector_black_level));
   Require(black_frame_captures >= 1 && black_frame_captures <= 1000,
           "black_frame_captures must be between 1 and 1000, got " +
               std::to_string(black_frame_captures));
   Require(Finite(plan_headroom) && plan_headroom > 0 && plan_headroom <= 1,
-          "plan_headroom must be a fraction in (0, 1], got " + Num(plan_headroom));
+          "plan_headroom must be a fraction in (0, 1], got " + ShortNumber(plan_headroom));
   Require(Finite(plan_dim_fraction) && plan_dim_fraction > 0 && plan_dim_fraction < 1,
-          "plan_dim_fraction must be a fraction in (0, 1), got " + Num(plan_dim_fraction));
+          "plan_dim_fraction must be a fraction in (0, 1), got " + ShortNumber(plan_dim_fraction));
   Require(Finite(plan_ignore_below) && plan_ignore_below >= 0 && plan_ignore_below < 1,
-          "plan_ignore_below must be a fraction in [0, 1), got " + Num(plan_ignore_below));
+          "plan_ignore_below must be a fraction in [0, 1), got " + ShortNumber(plan_ignore_below));
   Require(Finite(extend_above_fraction) && extend_above_fraction > 0 && extend_above_fraction <= 1,
-          "extend_above_fraction must be a fraction in (0, 1], got " + Num(extend_above_fraction));
+          "extend_above_fraction must be a fraction in (0, 1], got " + ShortNumber(extend_above_fraction));
   Require(
       Finite(certify_sigmas) && certify_sigmas >= 1 && certify_sigmas <= 10,
-      "certify_sigmas must be between 1 and 10 standard deviations, got " + Num(certify_sigmas));
+      "certify_sigmas must be between 1 and 10 standard deviations, got " + ShortNumber(certify_sigmas));
 }
 
 int CameraModelOptions::saturation_dn() const {
@@ -201,7 +195,7 @@ double RadianceVariance(double radiance, double exposure_us, const CameraModelOp
 Frame SimulateExposure(const Image& radiance, double exposure_us, const CameraModelOptions& o,
                        NoiseStream& noise) {
   if (!(exposure_us > 0) || !std::isfinite(exposure_us))
-    throw std::invalid_argument("exposure_us must be finite and > 0, got " + Num(exposure_us));
+    throw std::invalid_argument("exposure_us must be finite and > 0, got " + ShortNumber(exposure_us));
   Frame f;
   f.exposure_us = exposure_us;
   f.dn.resize(radiance.rows(), radiance.cols());
@@ -212,7 +206,7 @@ Frame SimulateExposure(const Image& radiance, double exposure_us, const CameraMo
       const double l = radiance(r, c);
       if (!std::isfinite(l))
         throw std::invalid_argument("radiance at pixel " + std::to_string(r) + ", channel " +
-                                    std::to_string(c) + " is not finite (" + Num(l) + ")");
+                                    std::to_string(c) + " is not finite (" + ShortNumber(l) + ")");
       const double mean = MeanElectrons(l, exposure_us, o);
       double e;
       if (mean < kExactPoissonBelowE) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hw/camera/raw_conversion.h"
+#include "core/eval/format.h"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wold-style-cast"
@@ -29,13 +30,6 @@
 namespace sp::hw {
 
 namespace {
-
-// A number as a person writes it: 5000, 0.25, 1e+07.
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // PFNC codes of the formats hw converts (the numbers Aravis reports for a buffer).
 struct PfncCode {
@@ -149,19 +143,23 @@ struct AravisCamera::Impl {
   [[noreturn]] void Fail(const std::string& what, const Error& error) {
     if (error.unresponsive()) {
       unresponsive = true;
-      throw DeviceError(Name() + " stopped responding (" + what + ": " + error.message() +
-                        "). Check its cable, network and power, then reopen it and hand the new "
-                        "camera to the rig.");
+      throw DeviceError(
+          core::FaultKind::kDisconnected, Name(),
+          Name() + " stopped responding (" + what + ": " + error.message() +
+              "). Check its cable, network and power, then reopen it and hand the new "
+              "camera to the rig.");
     }
-    throw DeviceError(Name() + ": " + what + " failed: " + error.message() +
-                      ". Check the camera's settings (arv-tool-0.8 shows its features).");
+    throw DeviceError(core::FaultKind::kConfiguration, Name(),
+                      Name() + ": " + what + " failed: " + error.message() +
+                          ". Check the camera's settings (arv-tool-0.8 shows its features).");
   }
 
   void CheckAlive() const {
     if (lost)
-      throw DeviceError(Name() +
-                        " was disconnected (Aravis lost control of it). Check its cable and "
-                        "power, reopen it and hand the new camera to the rig.");
+      throw DeviceError(core::FaultKind::kDisconnected, Name(),
+                        Name() +
+                            " was disconnected (Aravis lost control of it). Check its cable and "
+                            "power, reopen it and hand the new camera to the rig.");
   }
 
   void Open() {
@@ -169,8 +167,9 @@ struct AravisCamera::Impl {
     Error e;
     camera = arv_camera_new(id.c_str(), e.out());
     if (!camera)
-      throw DeviceError(Name() + " could not be opened through Aravis: " + e.message() +
-                        ". Check that it is connected and not controlled by another program.");
+      throw DeviceError(core::FaultKind::kDisconnected, Name(),
+                        Name() + " could not be opened through Aravis: " + e.message() +
+                            ". Check that it is connected and not controlled by another program.");
     ArvDevice* device = arv_camera_get_device(camera);
     lost_handler = g_signal_connect_data(device, "control-lost",
                                          reinterpret_cast<GCallback>(&Impl::OnControlLost), this,
@@ -298,9 +297,10 @@ struct AravisCamera::Impl {
     if (raw.format == PixelFormat::kUnknown) {
       char hex[16];
       std::snprintf(hex, sizeof hex, "0x%08x", code);
-      throw DeviceError(Name() + " delivered a frame in pixel format " + hex +
-                        ", which hw does not convert. Set one of: " + SupportedPixelFormatNames() +
-                        ".");
+      throw DeviceError(
+          core::FaultKind::kConfiguration, Name(),
+          Name() + " delivered a frame in pixel format " + hex +
+              ", which hw does not convert. Set one of: " + SupportedPixelFormatNames() + ".");
     }
     gint xpad = 0, ypad = 0;
     arv_buffer_get_image_padding(b, &xpad, &ypad);
@@ -309,7 +309,8 @@ struct AravisCamera::Impl {
     try {
       f = ConvertRaw(raw, demosaic ? demosaic->load() : true);
     } catch (const std::invalid_argument& error) {
-      throw DeviceError(Name() + " delivered a malformed frame: " + error.what() + ".");
+      throw DeviceError(core::FaultKind::kTimeout, Name(),
+                        Name() + " delivered a malformed frame: " + error.what() + ".");
     }
     f.exposure_us = exposure_us;
     f.gain = gain;
@@ -325,11 +326,13 @@ struct AravisCamera::Impl {
     arv_camera_get_exposure_time(camera, e.out());
     if (e && e.unresponsive())
       Fail("no frame within " + std::to_string(timeout_ms) + " ms, and reading a register", e);
-    throw DeviceError(Name() + " delivered no frame within " + std::to_string(timeout_ms) + " ms" +
-                      (triggered ? " of a software trigger" : "") + ", although it answers. " +
-                      (triggered ? "Check that TriggerSource is Software and nothing else holds "
-                                   "the trigger, or raise the frame timeout."
-                                 : "Check its frame rate, or raise the frame timeout."));
+    throw DeviceError(
+        core::FaultKind::kTimeout, Name(),
+        Name() + " delivered no frame within " + std::to_string(timeout_ms) + " ms" +
+            (triggered ? " of a software trigger" : "") + ", although it answers. " +
+            (triggered ? "Check that TriggerSource is Software and nothing else holds "
+                         "the trigger, or raise the frame timeout."
+                       : "Check its frame rate, or raise the frame timeout."));
   }
 
   Frame Snap(int timeout_ms) {
@@ -371,10 +374,11 @@ struct AravisCamera::Impl {
       arv_stream_push_buffer(stream, b);
       CheckAlive();
       if (attempt >= kMaxIncompleteFrames)
-        throw DeviceError(Name() + " delivered " + std::to_string(attempt) +
-                          " incomplete frames in a row (buffer status " +
-                          std::to_string(int(status)) +
-                          "). Check the network (packet size, jumbo frames, bandwidth).");
+        throw DeviceError(core::FaultKind::kTimeout, Name(),
+                          Name() + " delivered " + std::to_string(attempt) +
+                              " incomplete frames in a row (buffer status " +
+                              std::to_string(int(status)) +
+                              "). Check the network (packet size, jumbo frames, bandwidth).");
     }
   }
 
@@ -448,9 +452,9 @@ double AravisCamera::set_exposure_us(double exposure_us) {
   if (!c.has_exposure) throw std::invalid_argument(impl_->Name() + " has no exposure control");
   if (!std::isfinite(exposure_us) || exposure_us < c.exposure_min_us ||
       exposure_us > c.exposure_max_us)
-    throw std::invalid_argument("exposure_us " + Num(exposure_us) + " is outside " + impl_->Name() +
-                                "'s range " + Num(c.exposure_min_us) + " .. " +
-                                Num(c.exposure_max_us) + " us");
+    throw std::invalid_argument("exposure_us " + core::ShortNumber(exposure_us) + " is outside " + impl_->Name() +
+                                "'s range " + core::ShortNumber(c.exposure_min_us) + " .. " +
+                                core::ShortNumber(c.exposure_max_us) + " us");
   impl_->CheckAlive();
   Error e;
   arv_camera_set_exposure_time(impl_->camera, exposure_us, e.out());
@@ -474,8 +478,8 @@ double AravisCamera::set_gain(double gain) {
   const CameraCapabilities& c = impl_->caps;
   if (!c.has_gain) throw std::invalid_argument(impl_->Name() + " has no gain control");
   if (!std::isfinite(gain) || gain < c.gain_min || gain > c.gain_max)
-    throw std::invalid_argument("gain " + Num(gain) + " is outside " + impl_->Name() + "'s range " +
-                                Num(c.gain_min) + " .. " + Num(c.gain_max));
+    throw std::invalid_argument("gain " + core::ShortNumber(gain) + " is outside " + impl_->Name() + "'s range " +
+                                core::ShortNumber(c.gain_min) + " .. " + core::ShortNumber(c.gain_max));
   impl_->CheckAlive();
   Error e;
   arv_camera_set_gain(impl_->camera, gain, e.out());

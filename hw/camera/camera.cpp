@@ -61,8 +61,9 @@ std::unique_ptr<Camera> OpenCamera(const std::string& id) {
     std::string names;
     for (const core::SceneInfo& s : core::SceneCatalog())
       names += (names.empty() ? "" : ", ") + s.name;
-    throw DeviceError("camera '" + id + "' not found: there is no scene '" + scene +
-                      "'; scenes: " + names);
+    throw DeviceError(
+        core::FaultKind::kConfiguration, "camera '" + id + "'",
+        "camera '" + id + "' not found: there is no scene '" + scene + "'; scenes: " + names);
   }
   if (id.rfind("screen:", 0) == 0) {
     ScreenGrabOptions o;
@@ -78,7 +79,8 @@ std::unique_ptr<Camera> OpenCamera(const std::string& id) {
     if (listed) throw;  // it is there but failed: that message says why
     std::vector<CameraInfo> all = cameras;
     all.push_back({"virtual", "", "", "", "virtual"});
-    throw DeviceError("camera '" + id + "' not found; available: " + Available(all));
+    throw DeviceError(core::FaultKind::kDisconnected, "camera '" + id + "'",
+                      "camera '" + id + "' not found; available: " + Available(all));
   }
 }
 

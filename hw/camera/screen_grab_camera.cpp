@@ -16,17 +16,11 @@
 #include "hw/camera/raw_conversion.h"
 #include "hw/screen/gui_thread.h"
 #include "hw/screen/screens.h"
+#include "core/eval/format.h"
 
 namespace sp::hw {
 
 namespace {
-
-// A number as a person writes it: 5000, 0.25, 1e+07.
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -126,7 +120,7 @@ CameraCapabilities ScreenGrabCamera::capabilities() const {
 
 double ScreenGrabCamera::set_exposure_us(double exposure_us) {
   if (!std::isfinite(exposure_us) || exposure_us < 1 || exposure_us > 1e7)
-    throw std::invalid_argument("exposure_us " + Num(exposure_us) + " is outside 1 .. 1e7 us");
+    throw std::invalid_argument("exposure_us " + core::ShortNumber(exposure_us) + " is outside 1 .. 1e7 us");
   exposure_us_ = exposure_us;  // nominal: a grab has no exposure
   return exposure_us;
 }
@@ -149,12 +143,12 @@ Frame ScreenGrabCamera::Snap(int timeout_ms) {
   std::shared_ptr<State> state = state_;
   const std::string gone = state->who + " lost its screen '" + state->name +
                            "' (unplugged?). Reconnect it and open the camera again.";
-  if (!state->connected) throw DeviceError(gone);
+  if (!state->connected) throw DeviceError(core::FaultKind::kDisconnected, state->who, gone);
   auto image = std::make_shared<QImage>();
   const double t0 = NowSeconds();
   RunOnGuiThread(
       [state, image, gone] {
-        if (!state->screen) throw DeviceError(gone);
+        if (!state->screen) throw DeviceError(core::FaultKind::kDisconnected, state->who, gone);
         const double d = state->dpr;
         const QPixmap pixmap = state->screen->grabWindow(
             0, int(std::lround(state->x / d)), int(std::lround(state->y / d)),
@@ -165,10 +159,11 @@ Frame ScreenGrabCamera::Snap(int timeout_ms) {
   const double t1 = NowSeconds();
   last_grab_ms_ = (t1 - t0) * 1e3;
   if (image->isNull() || image->width() != state->width || image->height() != state->height)
-    throw DeviceError(state->who + " grabbed a " + std::to_string(image->width()) + " x " +
-                      std::to_string(image->height()) + " image instead of " +
-                      std::to_string(state->width) + " x " + std::to_string(state->height) +
-                      "; the screen's resolution or scaling changed. Open the camera again.");
+    throw DeviceError(core::FaultKind::kConfiguration, state->who,
+                      state->who + " grabbed a " + std::to_string(image->width()) + " x " +
+                          std::to_string(image->height()) + " image instead of " +
+                          std::to_string(state->width) + " x " + std::to_string(state->height) +
+                          "; the screen's resolution or scaling changed. Open the camera again.");
   RawImage raw;
   raw.data = image->constBits();
   raw.size = size_t(image->sizeInBytes());

@@ -11,17 +11,11 @@
 #include <vector>
 
 #include "hw/camera/raw_conversion.h"
+#include "core/eval/format.h"
 
 namespace sp::hw {
 
 namespace {
-
-// A number as a person writes it: 5000, 0.25, 1e+07.
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // Noise stream kind of the virtual camera's frames (core's VirtualLab uses 0 and 1).
 constexpr uint64_t kCameraStream = 7;
@@ -153,7 +147,7 @@ CameraCapabilities VirtualCamera::capabilities() const {
 double VirtualCamera::set_exposure_us(double exposure_us) {
   CheckFault();
   if (!std::isfinite(exposure_us) || exposure_us < 1 || exposure_us > 1e7)
-    throw std::invalid_argument("exposure_us " + Num(exposure_us) +
+    throw std::invalid_argument("exposure_us " + core::ShortNumber(exposure_us) +
                                 " is outside the virtual camera's range 1 .. 1e7 us");
   exposure_us_ = exposure_us;
   return exposure_us;
@@ -162,7 +156,7 @@ double VirtualCamera::set_exposure_us(double exposure_us) {
 double VirtualCamera::set_gain(double gain) {
   CheckFault();
   if (!std::isfinite(gain) || gain < 1 || gain > 16)
-    throw std::invalid_argument("gain " + Num(gain) +
+    throw std::invalid_argument("gain " + core::ShortNumber(gain) +
                                 " is outside the virtual camera's range 1 .. 16");
   gain_ = gain;
   return gain;
@@ -183,6 +177,7 @@ void VirtualCamera::set_pixel_format(PixelFormat format) {
 void VirtualCamera::CheckFault() const {
   if (fault_ == Fault::kDisconnected)
     throw DeviceError(
+        core::FaultKind::kDisconnected, "camera 'virtual'",
         "camera 'virtual' was disconnected. Check its cable and power, reopen it and hand the "
         "new camera to the rig.");
 }
@@ -202,8 +197,9 @@ Frame VirtualCamera::Render() {
   }
   radiance = radiance.cwiseMax(0.0);  // light is never negative (round-off of a scene)
   if (!core::AllFinite(radiance))
-    throw DeviceError("camera 'virtual': scene '" + scene_->name() +
-                      "' returned non-finite radiance; the scene is broken");
+    throw DeviceError(core::FaultKind::kConfiguration, "camera 'virtual'",
+                      "camera 'virtual': scene '" + scene_->name() +
+                          "' returned non-finite radiance; the scene is broken");
   const bool mosaic = options_.sensor.bayer && chans == 3;
   if (mosaic) radiance = core::BayerMosaic(radiance, w, h);
 
@@ -256,9 +252,10 @@ Frame VirtualCamera::Snap(int timeout_ms) {
     throw std::logic_error("camera 'virtual' is streaming; call StopStream() before Snap()");
   CheckFault();
   if (fault_ == Fault::kTimeout)
-    throw DeviceError("camera 'virtual' delivered no frame within " + std::to_string(timeout_ms) +
-                      " ms of a software trigger, although it answers. Check the trigger "
-                      "settings, or raise the frame timeout.");
+    throw DeviceError(core::FaultKind::kTimeout, "camera 'virtual'",
+                      "camera 'virtual' delivered no frame within " + std::to_string(timeout_ms) +
+                          " ms of a software trigger, although it answers. Check the trigger "
+                          "settings, or raise the frame timeout.");
   return Render();
 }
 

@@ -198,7 +198,8 @@ uint64_t ScreenProjector::Post(const core::Image& pattern) {
   uint64_t id = 0;
   {
     std::lock_guard<std::mutex> lock(state_->mutex);
-    if (!state_->connected) throw DeviceError(state_->error);
+    if (!state_->connected)
+      throw DeviceError(core::FaultKind::kDisconnected, state_->who, state_->error);
     state_->pending = std::move(image);
     id = ++state_->posted;
   }
@@ -217,12 +218,14 @@ double ScreenProjector::WaitPresented(uint64_t id, int timeout_ms) {
   const bool done = state_->changed.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] {
     return !state_->connected || state_->presented >= id;
   });
-  if (!state_->connected) throw DeviceError(state_->error);
+  if (!state_->connected)
+    throw DeviceError(core::FaultKind::kDisconnected, state_->who, state_->error);
   if (!done)
-    throw DeviceError(state_->who + " did not present the pattern within " +
-                      std::to_string(timeout_ms) +
-                      " ms. Check that the screen is on and the window visible (not minimised "
-                      "or covered), and that the GUI thread's event loop is running.");
+    throw DeviceError(core::FaultKind::kTimeout, state_->who,
+                      state_->who + " did not present the pattern within " +
+                          std::to_string(timeout_ms) +
+                          " ms. Check that the screen is on and the window visible (not minimised "
+                          "or covered), and that the GUI thread's event loop is running.");
   return state_->presented_s;
 }
 
@@ -233,7 +236,8 @@ void ScreenProjector::Show(const core::Image& pattern, int timeout_ms) {
   const double wait_s = presented_s + settle * 1e-3 - NowSeconds();
   if (wait_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
   std::lock_guard<std::mutex> lock(state_->mutex);
-  if (!state_->connected) throw DeviceError(state_->error);
+  if (!state_->connected)
+    throw DeviceError(core::FaultKind::kDisconnected, state_->who, state_->error);
   ++state_->shown;
 }
 
@@ -263,6 +267,28 @@ uint64_t ScreenProjector::patterns_shown() const {
 void ScreenProjector::set_on_disconnected(std::function<void(const std::string&)> callback) {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->on_disconnected = std::move(callback);
+}
+
+std::shared_ptr<ScreenProjector> OpenScreenProjector(const ScreenProjectorOptions& options,
+                                                     int timeout_ms) {
+  options.Check();
+  RequireGuiApplication("projector on screen '" + options.screen + "'");
+  // Deleted on the GUI thread, whichever thread drops the last reference.
+  auto destroy = [](ScreenProjector* p) {
+    if (OnGuiThread())
+      delete p;
+    else
+      QMetaObject::invokeMethod(
+          qGuiApp, [p] { delete p; }, Qt::QueuedConnection);
+  };
+  // Shared with the GUI thread, which may still open the window after a timeout here.
+  auto slot = std::make_shared<std::shared_ptr<ScreenProjector>>();
+  RunOnGuiThread(
+      [slot, options, destroy] {
+        *slot = std::shared_ptr<ScreenProjector>(new ScreenProjector(options), destroy);
+      },
+      timeout_ms, "projector on screen '" + options.screen + "'");
+  return *slot;
 }
 
 }  // namespace sp::hw

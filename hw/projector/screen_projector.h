@@ -87,4 +87,11 @@ class ScreenProjector : public Projector {
   double device_pixel_ratio_ = 1;
 };
 
+// Opens a ScreenProjector from any thread: it is constructed on the GUI thread (directly when
+// called there) and destroyed there when its last owner lets go. Throws what the constructor
+// throws (DeviceError "screen 'HDMI-1' not found; screens: ..." while the screen is not back),
+// and DeviceError when the GUI thread does not answer within timeout_ms.
+std::shared_ptr<ScreenProjector> OpenScreenProjector(const ScreenProjectorOptions& options,
+                                                     int timeout_ms = 3000);
+
 }  // namespace sp::hw

@@ -24,7 +24,9 @@ ProjectorInfo VirtualProjector::info() const {
 }
 
 void VirtualProjector::Show(const core::Image& pattern, int) {
-  if (!connected_) throw DeviceError("projector 'virtual' is disconnected; reconnect it and retry");
+  if (!connected_)
+    throw DeviceError(core::FaultKind::kDisconnected, "projector 'virtual'",
+                      "projector 'virtual' is disconnected; reconnect it and retry");
   CheckPattern(pattern, width_, height_, "projector 'virtual'");
   {
     std::lock_guard<std::mutex> lock(mutex_);

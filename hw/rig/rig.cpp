@@ -11,17 +11,11 @@
 
 #include "core/lab/hdr.h"
 #include "hw/camera/demosaic.h"
+#include "core/eval/format.h"
 
 namespace sp::hw {
 
 namespace {
-
-// A number as a person writes it: 5000, 0.25, 1e+07.
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -66,7 +60,7 @@ void RigOptions::Check() const {
         "RigOptions::pixel_format '" + pixel_format +
         "' is not a format hw converts; supported: " + SupportedPixelFormatNames());
   if (!std::isfinite(gain))
-    throw std::invalid_argument("RigOptions::gain must be finite, got " + Num(gain));
+    throw std::invalid_argument("RigOptions::gain must be finite, got " + core::ShortNumber(gain));
   if (frame_timeout_ms < 1)
     throw std::invalid_argument("RigOptions::frame_timeout_ms must be >= 1, got " +
                                 std::to_string(frame_timeout_ms));
@@ -122,9 +116,9 @@ void Rig::SetUpCamera(Camera& camera) {
     for (double e : o.Bracket())
       if (e < caps.exposure_min_us || e > caps.exposure_max_us)
         throw std::invalid_argument(
-            "the HDR bracket (" + Num(o.exposure_us(o.max_exposures - 1)) + " .. " +
-            Num(o.exposure_us(0)) + " us) leaves " + name + "'s exposure range " +
-            Num(caps.exposure_min_us) + " .. " + Num(caps.exposure_max_us) +
+            "the HDR bracket (" + core::ShortNumber(o.exposure_us(o.max_exposures - 1)) + " .. " +
+            core::ShortNumber(o.exposure_us(0)) + " us) leaves " + name + "'s exposure range " +
+            core::ShortNumber(caps.exposure_min_us) + " .. " + core::ShortNumber(caps.exposure_max_us) +
             " us; change RigOptions::camera.base_exposure_us, bracket_stops or max_exposures");
   const Cfa cfa = PixelFormatCfa(format);
   if (cfa != Cfa::kNone && (caps.width < 2 || caps.height < 2))
@@ -173,7 +167,7 @@ void Rig::ShowRays(const core::Image& pattern) {
 
 core::Frame Rig::TakeFrame(double exposure_us) {
   const std::string name = "camera '" + camera_->info().id + "'";
-  step_ = "frame at " + Num(exposure_us) + " us";
+  step_ = "frame at " + core::ShortNumber(exposure_us) + " us";
   const double applied = camera_->set_exposure_us(exposure_us);
   for (int i = 0; i < options_.discard_frames_after_exposure_change; ++i) {
     camera_->Snap(options_.frame_timeout_ms);
@@ -183,17 +177,19 @@ core::Frame Rig::TakeFrame(double exposure_us) {
   ++stats_.frames;
   const int cols = cfa_ != Cfa::kNone ? 1 : channels_;
   if (f.format != format_)
-    throw DeviceError(name + " delivered a " + PixelFormatName(f.format) +
-                      " frame, but the rig is set up for " + PixelFormatName(format_) +
-                      " (its noise model is for " + std::to_string(options_.camera.bits) +
-                      "-bit data). Set the camera back to " + PixelFormatName(format_) +
-                      ", or change RigOptions::pixel_format and camera.bits, and retry.");
+    throw DeviceError(core::FaultKind::kConfiguration, name,
+                      name + " delivered a " + PixelFormatName(f.format) +
+                          " frame, but the rig is set up for " + PixelFormatName(format_) +
+                          " (its noise model is for " + std::to_string(options_.camera.bits) +
+                          "-bit data). Set the camera back to " + PixelFormatName(format_) +
+                          ", or change RigOptions::pixel_format and camera.bits, and retry.");
   if (f.width != camera_width_ || f.height != camera_height_ || f.channels != cols)
-    throw DeviceError(name + " delivered a " + std::to_string(f.width) + " x " +
-                      std::to_string(f.height) + " frame of " + std::to_string(f.channels) +
-                      " channel(s) instead of " + std::to_string(camera_width_) + " x " +
-                      std::to_string(camera_height_) + " x " + std::to_string(cols) +
-                      ". Restore its region of interest, or reopen it, and retry.");
+    throw DeviceError(core::FaultKind::kConfiguration, name,
+                      name + " delivered a " + std::to_string(f.width) + " x " +
+                          std::to_string(f.height) + " frame of " + std::to_string(f.channels) +
+                          " channel(s) instead of " + std::to_string(camera_width_) + " x " +
+                          std::to_string(camera_height_) + " x " + std::to_string(cols) +
+                          ". Restore its region of interest, or reopen it, and retry.");
   core::Frame out;
   out.exposure_us = f.exposure_us > 0 ? f.exposure_us : applied;
   const int64_t n = int64_t(f.width) * f.height;
@@ -227,8 +223,9 @@ Rig::Hdr Rig::TakeHdr(const core::ExposurePlan& plan) {
   try {
     h.image = core::MergeExposures(frames, o);
   } catch (const std::invalid_argument& e) {
-    throw DeviceError("camera '" + camera_->info().id + "': its frames could not be merged (" +
-                      e.what() + "); check that it applies the exposure times it is given");
+    throw DeviceError(core::FaultKind::kConfiguration, "camera '" + camera_->info().id + "'",
+                      "camera '" + camera_->info().id + "': its frames could not be merged (" +
+                          e.what() + "); check that it applies the exposure times it is given");
   }
   if (simulated_) stats_.device_s += o.HdrSeconds(h.exposures_us);
   return h;
@@ -382,7 +379,7 @@ core::Capture Rig::Acquire(const core::Pattern& pattern) {
     extended = h.extended;
     saturated = h.image.saturated_count;
   } catch (const DeviceError& e) {
-    throw DeviceError(std::string(e.what()) + " [" + Where() + "]");
+    throw DeviceError(e.kind(), e.device(), std::string(e.what()) + " [" + Where() + "]");
   }
   int64_t row = 0;
   int ch = 0;

@@ -82,9 +82,11 @@ struct RigStats {
 // renormalised to the floodlit image.
 //
 // Failures: a device that fails (camera unplugged, frame timeout, wrong pixel format, screen
-// gone) throws DeviceError, a core::MeasurementError whose message names the device and what
-// to do, and the capture counts as not taken. Reopen the device, hand it over with SetCamera /
-// SetProjector, and call Acquire again; the engine's journal replays what is missing.
+// gone) throws DeviceError, a core::DeviceFault whose message names the device, what to do and
+// (in brackets) the capture and step, and the capture counts as not taken. Reopen the device,
+// hand it over with SetCamera / SetProjector, and call Acquire again: wrapped in a
+// core::FaultTolerantMeasurement with a RigReconnector, that happens by itself while the
+// acquisition waits.
 //
 // Called from one thread (the engine's); never from the GUI thread when the projector is a
 // window (Show would wait for the thread it blocks).

@@ -58,9 +58,10 @@ void RunOnGuiThread(const std::function<void()>& fn, int timeout_ms, const std::
   std::unique_lock<std::mutex> lock(state->mutex);
   if (!state->done_cv.wait_for(lock, std::chrono::milliseconds(timeout_ms),
                                [&] { return state->done; }))
-    throw DeviceError(who + ": the GUI thread did not respond within " +
-                      std::to_string(timeout_ms) +
-                      " ms; its event loop must keep running while devices are used");
+    throw DeviceError(core::FaultKind::kTimeout, who,
+                      who + ": the GUI thread did not respond within " +
+                          std::to_string(timeout_ms) +
+                          " ms; its event loop must keep running while devices are used");
   if (state->error) std::rethrow_exception(state->error);
 }
 

@@ -66,7 +66,8 @@ QScreen* FindScreen(const std::string& spec) {
   int index = -1;
   if (IsIndex(spec, &index)) {
     if (index >= 0 && index < screens.size()) return screens[index];
-    throw DeviceError("screen '" + spec + "' not found; screens: " + DescribeScreens());
+    throw DeviceError(core::FaultKind::kDisconnected, "screen '" + spec + "'",
+                      "screen '" + spec + "' not found; screens: " + DescribeScreens());
   }
   std::vector<QScreen*> matches;
   for (QScreen* s : screens) {
@@ -78,9 +79,11 @@ QScreen* FindScreen(const std::string& spec) {
   }
   if (matches.size() == 1) return matches[0];
   if (matches.empty())
-    throw DeviceError("screen '" + spec + "' not found; screens: " + DescribeScreens());
-  throw DeviceError("screen name '" + spec + "' matches " + std::to_string(matches.size()) +
-                    " screens; give its index instead. Screens: " + DescribeScreens());
+    throw DeviceError(core::FaultKind::kDisconnected, "screen '" + spec + "'",
+                      "screen '" + spec + "' not found; screens: " + DescribeScreens());
+  throw DeviceError(core::FaultKind::kConfiguration, "screen '" + spec + "'",
+                    "screen name '" + spec + "' matches " + std::to_string(matches.size()) +
+                        " screens; give its index instead. Screens: " + DescribeScreens());
 }
 
 int ScreenIndex(const QScreen* screen) {

@@ -5,3 +5,7 @@ add_dependencies(test_app_cli symphoto-cli)
 sp_add_test(app journal SOURCES test_journal.cpp DEPS sp_core_io TIMEOUT 300)
 target_compile_definitions(test_app_journal PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_journal symphoto-cli)
+# The report at a small size in CI: every scene, every method, the sweep, plots, stability.
+sp_add_test(app bench SOURCES test_bench.cpp DEPS Qt6::Gui LABELS bench TIMEOUT 1200)
+target_compile_definitions(test_app_bench PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
+add_dependencies(test_app_bench symphoto-cli)

@@ -327,6 +327,48 @@ class TestEngine : public QObject {
     QVERIFY(d.patterns > s.patterns);
     QVERIFY(d.relit_error < 0.01);
   }
+
+  // A pattern budget stops before the level that would exceed it; the unresolved blocks keep
+  // their coarse estimates, so the result is a finite approximation between the levels'.
+  void patternBudgetKeepsCoarseEstimates_data() {
+    QTest::addColumn<bool>("dual");
+    QTest::newRow("symmetric") << false;
+    QTest::newRow("dual") << true;
+  }
+  void patternBudgetKeepsCoarseEstimates() {
+    QFETCH(bool, dual);
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4 * FloodMax(t);
+    mo.seed = sp::test::kSeed;
+    AcquisitionOptions o;
+    o.method = dual ? AcquisitionMethod::kDual : AcquisitionMethod::kSymmetric;
+    DenseMeasurement full_m(t, mo);
+    const AcquisitionResult full = Acquire(full_m, o);
+    QVERIFY(full.complete && !full.budget_reached);
+    QVERIFY(full.levels.size() >= 4);
+    // A budget that admits the first three levels and falls inside the fourth.
+    int64_t three = 0;
+    for (size_t l = 0; l < 3; ++l) three += full.levels[l].patterns;
+    o.max_patterns = three + full.levels[3].patterns / 2;
+    DenseMeasurement m(t, mo);
+    const AcquisitionResult r = Acquire(m, o);
+    QVERIFY(r.budget_reached);
+    QVERIFY(!r.complete);
+    QCOMPARE(r.patterns, three);
+    QVERIFY(r.patterns <= o.max_patterns);
+    QCOMPARE(r.levels.size(), size_t(4));  // the stopped level is reported, with no patterns
+    QCOMPARE(r.levels.back().patterns, int64_t(0));
+    QCOMPARE(r.levels.back().coarse, full.levels[2].unresolved);
+    QCOMPARE(r.tensor->counts().unresolved, int64_t(0));
+    QVERIFY(TensorFinite(*r.tensor));
+    // The coarse estimates are worth keeping: better than the floodlit image alone, not as good
+    // as the complete run.
+    QVERIFY2(r.relit_error < full.levels.front().relit_error, qPrintable(QString::number(r.relit_error)));
+    QVERIFY(r.relit_error > full.relit_error);
+    o.max_patterns = -2;
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, o.Check());
+  }
 };
 
 SP_TEST_MAIN(TestEngine)

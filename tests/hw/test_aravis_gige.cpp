@@ -2,18 +2,29 @@
 // (arv-fake-gv-camera-0.8) on the loopback interface, started and stopped by its PID. Software
 // trigger gives exactly one frame per trigger; a frame that never comes and a camera that is
 // killed mid-acquisition raise clear DeviceErrors through the rig; after a restart the camera
-// is reopened, handed to the rig, and the acquisition continues.
+// is reopened, handed to the rig, and the acquisition continues; under FaultTolerantMeasurement
+// a whole acquisition pauses when the camera is killed, resumes by itself when it is started
+// again, and ends exactly as an uninterrupted run.
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "core/engine/acquisition_controller.h"
+#include "core/engine/dense_measurement.h"
+#include "core/engine/forwarding_measurement.h"
+#include "core/lab/scene_transport.h"
+#include "core/lab/scenes.h"
 #include "hw/camera/aravis_camera.h"
 #include "hw/camera/camera.h"
 #include "hw/projector/virtual_projector.h"
 #include "hw/rig/rig.h"
+#include "hw/rig/rig_reconnector.h"
 #include "tests/hw/hw_test_util.h"
 #include "tests/test_main.h"
 
@@ -58,6 +69,16 @@ class FakeGvCamera {
   }
   // Kills it abruptly, like pulling its cable.
   void Kill() { sp::test::Stop(pid_, SIGKILL); }
+  // Powers it up again without looking for it (whoever reconnects does; two threads running
+  // Aravis' discovery at once is asking for trouble). False if it exits at once.
+  bool Restart() {
+    pid_ = sp::test::Spawn(
+        {sp::test::FindProgram("arv-fake-gv-camera-0.8"), "-i", "127.0.0.1", "-s", serial_});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;
+    return pid_ > 0;
+  }
 
  private:
   pid_t pid_ = -1;
@@ -81,6 +102,54 @@ RigOptions GigeRigOptions() {
   o.frame_timeout_ms = 1000;
   return o;
 }
+
+double Since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The fake camera's frames are a diagonal ramp of its own (x + y + frame id), blind to what
+// the projector shows, so no two runs see the same values. Each capture of the rig is checked
+// (its size, one channel, finite: the rig refuses anything else), and the engine then gets the
+// virtual lab's T p for the same pattern: which patterns are shown, in which order, and the
+// resulting tensor can be compared exactly with an uninterrupted run, while every fault and
+// delay comes from the real Aravis path.
+class RigThenLab : public core::ForwardingMeasurement {
+ public:
+  RigThenLab(core::Measurement& rig, int w, int h)
+      : ForwardingMeasurement(rig), lab_(LabTransport(w, h), LabNoise()) {}
+  core::Capture Acquire(const core::Pattern& pattern) override {
+    const core::Capture c = inner().Acquire(pattern);
+    if (c.value.rows() != int64_t(width()) * height() || c.value.cols() != 1)
+      throw core::MeasurementError("the rig delivered a capture of the wrong shape");
+    core::Capture l = lab_.Acquire(pattern);
+    l.simulated_s = c.simulated_s;
+    std::lock_guard<std::mutex> lock(mutex_);
+    sequences_.push_back(pattern.sequence);
+    return l;
+  }
+  std::vector<int64_t> sequences() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return sequences_;
+  }
+
+ private:
+  static core::DenseTransport LabTransport(int w, int h) {
+    core::SceneOptions so;
+    so.width = w;
+    so.height = h;
+    so.channels = 1;
+    return core::ToDense(*core::MakeScene("groove-textured", so));
+  }
+  static core::DenseMeasurementOptions LabNoise() {
+    core::DenseMeasurementOptions o;
+    o.noise_sigma = 1e-4;
+    o.seed = 11;
+    return o;
+  }
+  core::DenseMeasurement lab_;
+  mutable std::mutex mutex_;
+  std::vector<int64_t> sequences_;
+};
 
 }  // namespace
 
@@ -240,6 +309,133 @@ class TestAravisGige : public QObject {
     QCOMPARE(c.value.rows(), int64_t(64 * 48));
     QCOMPARE(rig.stats().black_frames_taken, int64_t(2));  // retaken for the new camera
     cam.reset();  // the dead camera's object goes away quietly
+  }
+
+  // A whole acquisition (8 x 8 rays) under FaultTolerantMeasurement: the camera is killed
+  // mid-acquisition, the acquisition pauses with a message naming the camera and the capture,
+  // the camera is started again, and the acquisition resumes by itself, reopening the camera
+  // by its id; it ends with exactly the tensor of an uninterrupted run, every pattern taken
+  // once and in order.
+  void killedMidAcquisitionPausesAndResumes() {
+    // The uninterrupted run.
+    const auto t_ref = std::chrono::steady_clock::now();
+    core::AcquisitionResult reference;
+    std::vector<int64_t> reference_sequences;
+    {
+      auto projector = std::make_shared<VirtualProjector>(8, 8, 0);
+      Rig rig(projector, Open(), GigeRigOptions());
+      RigThenLab m(rig, 8, 8);
+      reference = core::Acquire(m, core::AcquisitionOptions{});
+      reference_sequences = m.sequences();
+    }
+    const double ref_s = Since(t_ref);
+    QVERIFY(reference.complete);
+    QVERIFY(reference.patterns >= 12);
+    qInfo("uninterrupted: %lld patterns in %.1f s", static_cast<long long>(reference.patterns),
+          ref_s);
+
+    auto projector = std::make_shared<VirtualProjector>(8, 8, 0);
+    Rig rig(projector, Open(), GigeRigOptions());
+    RigThenLab m(rig, 8, 8);
+    RigReconnectOptions ro;
+    ro.open_camera = [this] { return std::shared_ptr<Camera>(Open()); };
+    RigReconnector reconnect(rig, ro);
+    std::mutex mutex;
+    std::vector<std::pair<core::FaultEvent, core::FaultStatus>> events;
+    std::vector<double> event_s;
+    std::chrono::steady_clock::time_point killed = std::chrono::steady_clock::now();
+    core::FaultToleranceOptions fo;
+    fo.retry_interval_ms = 500;
+    fo.give_up_after_s = 40;
+    core::FaultCallbacks fc;
+    fc.on_status = [&](core::FaultEvent e, const core::FaultStatus& s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      events.emplace_back(e, s);
+      event_s.push_back(Since(killed));
+    };
+    fc.reconnect = [&](const core::DeviceFault& f) {
+      const double t0 = Since(killed);
+      try {
+        reconnect(f);
+      } catch (...) {
+        qInfo("reconnection attempt %.1f .. %.1f s after the kill: not back", t0, Since(killed));
+        throw;
+      }
+      qInfo("reconnection attempt %.1f .. %.1f s after the kill: reopened", t0, Since(killed));
+    };
+    core::FaultTolerantMeasurement ft(m, fo, fc);
+    core::AcquisitionController c(ft, core::AcquisitionOptions{});
+    c.AttachFaults(&ft);
+    c.Start();
+    const int64_t kill_at = reference.patterns / 3;
+    while (int64_t(m.sequences().size()) < kill_at && c.running())
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    QVERIFY(c.running());
+    killed = std::chrono::steady_clock::now();
+    fake_.Kill();
+    while (!c.paused_by_fault() && c.running() && Since(killed) < 20)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const double paused_after_s = Since(killed);
+    QVERIFY2(c.paused_by_fault(), "the acquisition did not pause when the camera was killed");
+    const core::FaultStatus paused = c.fault();
+    const std::string& msg = paused.message;
+    qInfo("paused %.1f s after the kill at capture %lld: %s", paused_after_s,
+          static_cast<long long>(paused.capture), msg.c_str());
+    QCOMPARE(paused.device, "camera '" + fake_.id() + "'");
+    QVERIFY2(msg.find("camera '" + fake_.id() + "'") == 0, msg.c_str());
+    QVERIFY2(msg.find("stopped responding") != std::string::npos ||
+                 msg.find("was disconnected") != std::string::npos,
+             msg.c_str());
+    QVERIFY2(msg.find("[rig: capture") != std::string::npos, msg.c_str());
+    QCOMPARE(paused.kind, core::FaultKind::kDisconnected);
+    QVERIFY(paused.capture >= kill_at);
+    QVERIFY(paused_after_s < 15);
+
+    // Still waiting while the camera is off; nothing is lost meanwhile.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    QVERIFY(c.paused_by_fault());
+    QVERIFY(c.running());
+    const size_t taken_before = m.sequences().size();
+    QCOMPARE(int64_t(taken_before), paused.capture);
+
+    const auto restarted = std::chrono::steady_clock::now();
+    const double restarted_s = Since(killed);
+    QVERIFY(fake_.Restart());
+    const core::AcquisitionResult& r = c.Wait();
+    const double finished_s = Since(killed);
+    double resumed_s = -1;
+    std::string waiting_message;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (size_t i = 0; i < events.size(); ++i) {
+        if (events[i].first == core::FaultEvent::kResumed) resumed_s = event_s[i];
+        if (events[i].first == core::FaultEvent::kStillWaiting)
+          waiting_message = events[i].second.message;
+      }
+    }
+    qInfo(
+        "restarted %.1f s after the kill; resumed %.1f s after the kill (%.1f s after the "
+        "restart), "
+        "%d reconnection attempts; finished %.1f s after the kill",
+        restarted_s, resumed_s, resumed_s - restarted_s, c.fault().attempts, finished_s);
+    qInfo("while it was off: %s", waiting_message.c_str());
+    (void)restarted;
+    QVERIFY(resumed_s > restarted_s);
+    QVERIFY(r.complete);
+    QCOMPARE(c.fault().recovered, int64_t(1));
+    QVERIFY(reconnect.cameras_reopened() >= 1);
+    QVERIFY(!waiting_message.empty());
+    QVERIFY2(waiting_message.find("camera '" + fake_.id() + "'") != std::string::npos,
+             waiting_message.c_str());
+    // Nothing lost, nothing taken twice: the same patterns, in the same order, and the same
+    // tensor bit for bit.
+    QCOMPARE(r.patterns, reference.patterns);
+    QCOMPARE(m.sequences(), reference_sequences);
+    QCOMPARE(r.tensor->nodes().size(), reference.tensor->nodes().size());
+    for (size_t i = 0; i < r.tensor->nodes().size(); ++i)
+      QCOMPARE(int(r.tensor->nodes()[i].kind), int(reference.tensor->nodes()[i].kind));
+    QVERIFY(r.tensor->factors() == reference.tensor->factors());
+    QVERIFY(rig.stats().black_frames_taken >= 2);  // retaken for the reopened camera
   }
 };
 

@@ -2,21 +2,29 @@
 // fullscreen on the second screen and a screenshot (xwd + convert, as a user would take one)
 // shows the pattern pixel for pixel; a missing screen is refused with the list of screens; the
 // screen grab sees the same pixels; and when the screen disappears mid-acquisition the rig
-// stops with a clear error, then continues on a reopened projector.
+// stops with a clear error, then continues on a reopened projector; under
+// FaultTolerantMeasurement a whole acquisition pauses while the screen is gone and continues by
+// itself on the screen, reopened by its index, once it is back, ending as an uninterrupted run.
 
 #include <QGuiApplication>
 #include <QImage>
+#include <QMetaObject>
 #include <QScreen>
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
+#include "core/engine/acquisition.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/engine/measurement.h"
 #include "hw/camera/screen_grab_camera.h"
 #include "hw/projector/screen_projector.h"
 #include "hw/rig/rig.h"
+#include "hw/rig/rig_reconnector.h"
 #include "tests/hw/hw_test_util.h"
 #include "tests/test_main.h"
 
@@ -232,6 +240,94 @@ class TestScreenProjector : public QObject {
     sp::test::RunOffGuiThread([&] { c = rig.Acquire(lit); });
     QVERIFY((c.value - expected.replicate(1, 3)).cwiseAbs().maxCoeff() < 1e-9);
     QCOMPARE(rig.stats().captures, int64_t(2));
+  }
+
+  // The projector's screen is unplugged in the middle of an acquisition of 16 x 16 rays (the
+  // screen grab loses it too): the acquisition pauses with the projector's message and waits;
+  // when the screen is back, projector and grab are reopened on it, by index, on the GUI
+  // thread, and the acquisition continues: the same tensor as without the fault.
+  void screenUnpluggedMidAcquisition() {
+    if (!sp::test::X11SkipReason().empty()) QSKIP(sp::test::X11SkipReason().c_str());
+    const PixelMap map = PixelMap::Identity(16, 16);
+    // White saturates the 8-bit grab (a lower bound with a wide variance), so the RMS test
+    // decides: T is the identity, resolved down to its pixels.
+    core::AcquisitionOptions ao;
+    ao.test.kind = core::Rank1TestKind::kRms;
+    ao.test.rms_threshold = 0.02;
+    core::AcquisitionResult reference;
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+      Rig rig(OpenProjector("1"), OpenGrab("1"), LoopbackRigOptions(), map);
+      sp::test::RunOffGuiThread([&] { reference = core::Acquire(rig, ao); });
+    }
+    QVERIFY(reference.complete);
+    qInfo("uninterrupted: %lld patterns, %d levels, %.1f s",
+          static_cast<long long>(reference.patterns), int(reference.levels.size()),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    QVERIFY(reference.patterns > 8);
+
+    Rig rig(OpenProjector("1"), OpenGrab("1"), LoopbackRigOptions(), map);
+    class UnplugAt : public core::ForwardingMeasurement {
+     public:
+      using ForwardingMeasurement::ForwardingMeasurement;
+      core::Capture Acquire(const core::Pattern& p) override {
+        if (p.sequence == 6 && !done) {
+          done = true;
+          QMetaObject::invokeMethod(
+              qGuiApp, [] { emit qGuiApp->screenRemoved(QGuiApplication::screens().at(1)); },
+              Qt::BlockingQueuedConnection);
+        }
+        return ForwardingMeasurement::Acquire(p);
+      }
+      bool done = false;
+    } unplug(rig);
+    std::atomic<bool> back{false};
+    RigReconnectOptions ro;
+    ro.camera_id = "screen:1";
+    ro.projector.screen = "1";
+    ro.projector.settle_ms = 10;
+    ro.open_projector = [&]() -> std::shared_ptr<Projector> {
+      if (!back)
+        throw DeviceError(core::FaultKind::kDisconnected, "screen '1'",
+                          "screen '1' not found; screens: 0: 'screen' 1280 x 800 at (0, 0)");
+      return OpenScreenProjector(ro.projector);
+    };
+    auto reconnect = std::make_unique<RigReconnector>(rig, ro);
+    std::string paused_message, waiting_message;
+    std::atomic<int> resumed{0};
+    core::FaultToleranceOptions fo;
+    fo.retry_interval_ms = 50;
+    fo.give_up_after_s = 15;
+    core::FaultCallbacks fc;
+    fc.on_status = [&](core::FaultEvent e, const core::FaultStatus& s) {
+      if (e == core::FaultEvent::kPaused) paused_message = s.message;
+      if (e == core::FaultEvent::kStillWaiting) waiting_message = s.message;
+      if (e == core::FaultEvent::kResumed) ++resumed;
+      // The screen comes back after a few attempts.
+      if (e == core::FaultEvent::kStillWaiting && s.attempts >= 3) back = true;
+    };
+    fc.reconnect = [&](const core::DeviceFault& f) { (*reconnect)(f); };
+    core::FaultTolerantMeasurement ft(unplug, fo, fc);
+    core::AcquisitionResult r;
+    sp::test::RunOffGuiThread([&] { r = core::Acquire(ft, ao); });
+    qInfo("%lld patterns in %.1f s in all; paused: %s", static_cast<long long>(r.patterns),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+          paused_message.c_str());
+    QVERIFY2(paused_message.rfind(
+                 "projector 'screen:1' ('screen') was disconnected: its screen is gone", 0) == 0,
+             paused_message.c_str());
+    QVERIFY2(paused_message.find("[rig: capture 6, showing the pattern") != std::string::npos,
+             paused_message.c_str());
+    QVERIFY2(waiting_message.rfind("screen '1' not found", 0) == 0, waiting_message.c_str());
+    QCOMPARE(resumed.load(), 1);
+    QCOMPARE(reconnect->projectors_reopened(), 1);
+    QCOMPARE(reconnect->cameras_reopened(), 1);
+    QVERIFY(rig.projector()->connected());
+    QVERIFY(rig.camera()->connected());
+    QVERIFY(r.complete);
+    QCOMPARE(r.patterns, reference.patterns);
+    QVERIFY(r.tensor->factors() == reference.tensor->factors());
+    reconnect.reset();  // here, on the GUI thread: the replaced window goes with it
   }
 };
 

@@ -3,21 +3,30 @@
 // exposure planning leaves out what a pattern does not need, the floodlit renormalisation
 // makes captures sum to the floodlit image, and device faults (camera unplugged, frame timeout,
 // wrong pixel format, projector gone) become clear MeasurementErrors after which a reopened
-// device continues.
+// device continues; under FaultTolerantMeasurement each of them pauses a whole acquisition,
+// which continues by itself once the device is back (or, for a wrong pixel format, once the
+// user resumes), with no capture lost or taken twice.
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "core/engine/acquisition_controller.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/lab/camera_model.h"
 #include "core/lab/scenes.h"
 #include "hw/camera/demosaic.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/virtual_projector.h"
 #include "hw/rig/rig.h"
+#include "hw/rig/rig_reconnector.h"
 #include "tests/test_main.h"
 
 using namespace sp;
@@ -90,6 +99,44 @@ core::Pattern Sparse(int w, int h, int step, int size, int start = 1, int margin
   for (int y = start; y + size + margin <= h; y += step)
     for (int x = start; x + size + margin <= w; x += step) blocks.push_back({x, y, size, size});
   return core::Pattern::Blocks(blocks);
+}
+
+// Runs `fault` once on the engine's thread just before capture `at` (Pattern::sequence), and
+// records the sequence of every capture that succeeded.
+class FaultAt : public core::ForwardingMeasurement {
+ public:
+  FaultAt(core::Measurement& inner, int64_t at, std::function<void()> fault)
+      : ForwardingMeasurement(inner), at_(at), fault_(std::move(fault)) {}
+  core::Capture Acquire(const core::Pattern& pattern) override {
+    if (pattern.sequence == at_ && fault_) {
+      fault_();
+      fault_ = nullptr;
+    }
+    core::Capture c = ForwardingMeasurement::Acquire(pattern);
+    std::lock_guard<std::mutex> lock(mutex_);
+    taken_.push_back(pattern.sequence);
+    return c;
+  }
+  std::vector<int64_t> taken() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return taken_;
+  }
+
+ private:
+  int64_t at_;
+  std::function<void()> fault_;
+  mutable std::mutex mutex_;
+  std::vector<int64_t> taken_;
+};
+
+template <typename F>
+bool WaitUntil(F done, double seconds = 20) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
 }
 
 }  // namespace
@@ -326,6 +373,113 @@ class TestVirtualRig : public QObject {
     QThread::msleep(300);
     cam.StopStream();
     QVERIFY(frames > 3);
+  }
+
+  // Each fault pauses a whole acquisition with its message; while the device is away the
+  // acquisition waits (and retries); once it is back the acquisition continues by itself (a
+  // wrong pixel format: once the user resumes, after which the rig sets the format again), and
+  // it completes with every capture taken exactly once, in order.
+  void acquisitionPausesAndResumes_data() {
+    QTest::addColumn<QString>("fault");
+    QTest::addColumn<QString>("message");
+    QTest::addColumn<int>("kind");
+    QTest::newRow("camera unplugged")
+        << "camera"
+        << "camera 'virtual' was disconnected. Check its cable and power"
+        << int(core::FaultKind::kDisconnected);
+    QTest::newRow("frame timeout")
+        << "timeout"
+        << "camera 'virtual' delivered no frame within 3000 ms" << int(core::FaultKind::kTimeout);
+    QTest::newRow("projector screen gone")
+        << "projector"
+        << "projector 'virtual' is disconnected" << int(core::FaultKind::kDisconnected);
+    QTest::newRow("wrong pixel format")
+        << "format"
+        << "camera 'virtual' delivered a Mono16 frame, but the rig is set up for Mono12 (its noise "
+           "model is for 12-bit data). Set the camera back to Mono12"
+        << int(core::FaultKind::kConfiguration);
+  }
+
+  void acquisitionPausesAndResumes() {
+    QFETCH(QString, fault);
+    QFETCH(QString, message);
+    QFETCH(int, kind);
+    RigOptions ro;
+    ro.pixel_format = "Mono12";
+    Lab lab = MakeLab("groove-textured", 8, 8, 1, false, 3, ro);
+    std::atomic<bool> back{false};
+    FaultAt faulty(*lab.rig, 9, [&] {
+      if (fault == "camera") lab.camera->InjectFault(VirtualCamera::Fault::kDisconnected);
+      if (fault == "timeout") lab.camera->InjectFault(VirtualCamera::Fault::kTimeout);
+      if (fault == "projector") lab.projector->SetConnected(false);
+      if (fault == "format") lab.camera->set_pixel_format(PixelFormat::kMono16);
+    });
+    RigReconnectOptions reopen;
+    int opened = 0;
+    reopen.open_camera = [&]() -> std::shared_ptr<Camera> {
+      if (!back)
+        throw DeviceError(core::FaultKind::kDisconnected, "camera 'virtual'",
+                          "camera 'virtual' not found; available: none");
+      ++opened;
+      auto replacement =
+          std::make_shared<VirtualCamera>(lab.scene, lab.projector, lab.camera->options());
+      return replacement;
+    };
+    reopen.open_projector = [&]() -> std::shared_ptr<Projector> {
+      if (!back)
+        throw DeviceError(core::FaultKind::kDisconnected, "screen '1'",
+                          "screen '1' not found; screens: 0: 'eDP-1'");
+      ++opened;
+      lab.projector->SetConnected(true);
+      return lab.projector;
+    };
+    RigReconnector reconnect(*lab.rig, reopen);
+    core::FaultToleranceOptions fo;
+    fo.retry_interval_ms = 20;
+    fo.give_up_after_s = 15;  // a failing test ends instead of waiting forever
+    std::atomic<int> paused_events{0}, resumed_events{0};
+    core::FaultCallbacks fc;
+    fc.on_status = [&](core::FaultEvent e, const core::FaultStatus&) {
+      if (e == core::FaultEvent::kPaused) ++paused_events;
+      if (e == core::FaultEvent::kResumed) ++resumed_events;
+    };
+    fc.reconnect = [&](const core::DeviceFault& f) { reconnect(f); };
+    core::FaultTolerantMeasurement ft(faulty, fo, fc);
+    core::AcquisitionController c(ft, core::AcquisitionOptions{});
+    c.AttachFaults(&ft);
+    c.Start();
+    QVERIFY(WaitUntil([&] { return c.paused_by_fault() || !c.running(); }));
+    QVERIFY(c.paused_by_fault());
+    const core::FaultStatus s = c.fault();
+    QVERIFY2(s.message.rfind(message.toStdString(), 0) == 0, s.message.c_str());
+    QVERIFY2(s.message.find("[rig: capture 9, ") != std::string::npos, s.message.c_str());
+    QCOMPARE(int(s.kind), kind);
+    QCOMPARE(s.capture, int64_t(9));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // ten retry intervals
+    QVERIFY(c.paused_by_fault());
+    QVERIFY(c.running());
+    QCOMPARE(faulty.taken().size(), size_t(9));
+    if (fault == "format") {
+      QCOMPARE(c.fault().attempts, 0);  // waits for the user
+      c.Resume();                       // the rig sets Mono12 again
+    } else if (fault == "timeout") {
+      QVERIFY(c.fault().attempts >= 3);  // retried meanwhile
+      lab.camera->InjectFault(VirtualCamera::Fault::kNone);
+    } else {
+      QVERIFY(c.fault().attempts >= 3);
+      QVERIFY2(c.fault().message.find("not found") != std::string::npos, c.fault().message.c_str());
+      back = true;
+    }
+    const core::AcquisitionResult& r = c.Wait();
+    QVERIFY(r.complete);
+    QVERIFY(!c.paused_by_fault());
+    QCOMPARE(paused_events.load(), 1);
+    QCOMPARE(resumed_events.load(), 1);
+    const std::vector<int64_t> taken = faulty.taken();
+    QCOMPARE(int64_t(taken.size()), r.patterns);
+    for (size_t i = 0; i < taken.size(); ++i) QCOMPARE(taken[i], int64_t(i));
+    QCOMPARE(opened, (fault == "camera" || fault == "projector") ? 1 : 0);
+    if (fault == "format") QCOMPARE(lab.camera->pixel_format(), PixelFormat::kMono12);
   }
 };
 

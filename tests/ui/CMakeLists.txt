@@ -4,6 +4,10 @@ sp_add_test(ui acquisition_panel SOURCES test_acquisition_panel.cpp DEPS sp_ui)
 sp_add_test(ui relight SOURCES test_relight.cpp DEPS sp_ui)
 sp_add_test(ui hierarchy SOURCES test_hierarchy.cpp DEPS sp_ui)
 sp_add_test(ui views SOURCES test_views.cpp DEPS sp_ui)
+sp_add_test(ui calibration_wizard SOURCES test_calibration_wizard.cpp DEPS sp_ui TIMEOUT 300)
+if(TARGET sp_hw)
+  sp_add_test(ui rig_faults SOURCES test_rig_faults.cpp DEPS sp_ui sp_hw TIMEOUT 60)
+endif()
 
 # The screenshot script under Xvfb: every view's PNG is written and none is blank.
 add_test(NAME ui/screenshots

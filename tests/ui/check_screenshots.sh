@@ -10,8 +10,8 @@ rm -rf "$dir"
 mkdir -p "$dir"
 "$script" "$dir"
 
-expected=(main-window relight hierarchy validation acquisition levels preview preview-acquiring devices
-          relight-3x3 relight-3x3-view5)
+expected=(main-window relight hierarchy hierarchy-acquiring validation acquisition acquisition-running
+          levels preview preview-acquiring devices relight-3x3 relight-3x3-view5)
 status=0
 for name in "${expected[@]}"; do
   png=$dir/$name.png

@@ -4,14 +4,20 @@
 
 #include <QAbstractItemModelTester>
 #include <QProgressBar>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QThread>
+#include <condition_variable>
+#include <map>
+#include <mutex>
 
 #include "tests/ui/ui_test_main.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/hierarchy/hierarchy_analysis.h"
+#include "ui/session/level_snapshots.h"
 
 using namespace sp::ui;
 
@@ -50,10 +56,22 @@ class TestAcquisitionPanel : public QObject {
               running_when_inserted.push_back(panel.running());
               on_gui_thread = on_gui_thread && QThread::currentThread() == qApp->thread();
             });
+    // The progress bar names the level, the pattern of the level's count, and the level's ETA.
+    auto* bar = panel.findChild<QProgressBar*>();
+    QVERIFY(bar != nullptr);
+    QStringList formats;
+    connect(panel.session(), &AcquisitionSession::progressed, this,
+            [&] { formats << bar->format(); });
     panel.setSourceSpec(Groove16());
     panel.setMethod(sp::core::Method::kSymmetric);
     panel.start();  // waits for the scene, then starts
     QVERIFY(finished.wait(120000));
+    QVERIFY(!formats.isEmpty());
+    const QRegularExpression shape(
+        QStringLiteral("^level \\d+ \u00b7 pattern \\d+ / \\d+ \u00b7 ETA \\d+:\\d\\d$"));
+    int matching = 0;
+    for (const QString& f : formats) matching += shape.match(f).hasMatch() ? 1 : 0;
+    QVERIFY2(matching > 0, qPrintable(formats.join(QStringLiteral(" | "))));
     QCOMPARE(ready.count(), 1);
     const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
     QVERIFY(outcome->error.empty());
@@ -117,6 +135,66 @@ class TestAcquisitionPanel : public QObject {
     QVERIFY(!outcome->run.result.complete);
     outcome->run.result.tensor->Validate();
     QCOMPARE(int(outcome->run.result.levels.size()), panel.levels()->model()->rowCount());
+  }
+
+  void snapshotsRebuildEachLevelExactly() {
+    // The engine's captures go through LevelSnapshots; after each level the engine waits for
+    // that level's rebuilt tensor, so every level gets one.
+    sp::core::SceneOptions so;
+    so.width = 16;
+    so.height = 16;
+    sp::core::VirtualLab lab(sp::core::MakeScene("groove-textured", so),
+                             sp::core::CameraModelOptions{}, 1);
+    std::mutex m;
+    std::condition_variable cv;
+    std::map<int, std::shared_ptr<const sp::core::HierarchicalTensor>> snaps;
+    const sp::core::AcquisitionOptions options;
+    LevelSnapshots snapshots(lab, options, [&](int level, auto tensor) {
+      std::lock_guard<std::mutex> lock(m);
+      snaps[level] = std::move(tensor);
+      cv.notify_all();
+    });
+    sp::core::AcquisitionCallbacks cb;
+    cb.on_level = [&](const sp::core::LevelStats& s) {
+      snapshots.LevelDone(s.level);
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait_for(lock, std::chrono::seconds(60), [&] { return snaps.count(s.level) > 0; });
+    };
+    const sp::core::AcquisitionResult r = sp::core::Acquire(snapshots.measurement(), options, cb);
+    QVERIFY(r.complete);
+    QVERIFY(snapshots.recording());
+    QVERIFY(snapshots.recorded_bytes() > 0);
+    QCOMPARE(int(snaps.size()), int(r.levels.size()));
+    int64_t previous_nodes = 0;
+    for (const auto& [level, t] : snaps) {
+      QVERIFY(t != nullptr);
+      t->Validate();
+      // The tensor after level l has nodes down to level l + 1 (the unresolved children).
+      const auto counts = CountNodesByLevel(*t);
+      QVERIFY(int(counts.size()) <= level + 2);
+      QVERIFY(int64_t(t->nodes().size()) >= previous_nodes);
+      previous_nodes = int64_t(t->nodes().size());
+      if (level + 1 < int(r.levels.size())) QVERIFY(t->counts().unresolved > 0);
+    }
+    // The last level's rebuild is the engine's own tensor, bit for bit.
+    const auto& last = *snaps.rbegin()->second;
+    QCOMPARE(last.nodes().size(), r.tensor->nodes().size());
+    QCOMPARE(last.counts().rank1, r.tensor->counts().rank1);
+    QCOMPARE(last.counts().empty, r.tensor->counts().empty);
+    QCOMPARE(last.counts().unresolved, int64_t(0));
+    const sp::core::Image ones = sp::core::Image::Ones(r.tensor->rays(), 1);
+    QCOMPARE((last.Render(ones) - r.tensor->Render(ones)).cwiseAbs().maxCoeff(), 0.0);
+    // A one-capture budget stops recording at once: no snapshots, the run unaffected.
+    bool called = false;
+    LevelSnapshots tiny(
+        lab, options, [&](int, auto) { called = true; }, 1);
+    sp::core::AcquisitionCallbacks cb2;
+    cb2.on_level = [&](const sp::core::LevelStats& s) { tiny.LevelDone(s.level); };
+    const auto r2 = sp::core::Acquire(tiny.measurement(), options, cb2);
+    QVERIFY(r2.complete);
+    QVERIFY(!tiny.recording());
+    tiny.Stop();
+    QVERIFY(!called);
   }
 
   void runControllerRunsTheBaselinesAndCancelsThem() {

@@ -1,6 +1,6 @@
 // Relighting: a brush stroke changes the relit image exactly as a full Render of the painted
 // pattern would; undo restores it; deltas merge; stale frames are dropped; the dual image;
-// 3 x 3 tiles; export.
+// 3 x 3 tiles; the eraser, a loaded image, the display exposure; export.
 
 #include <QFileInfo>
 #include <QSignalSpy>
@@ -173,6 +173,80 @@ class TestRelight : public QObject {
     QVERIFY(RelativeMaxDiff(exr.pixels, *view.relitImage()) < 1e-6);
     QVERIFY(QFileInfo(QString::fromStdString(dir + "/relit.png")).size() > 0);
     QVERIFY(updated.count() > 0);
+  }
+
+  void eraserLoadedImageAndExposure() {
+    RelightView view;
+    view.resize(900, 500);
+    view.show();
+    view.setTensor(tensor_, ViewLayout::Single(16, 16));
+    QTRY_VERIFY(view.upToDate() && view.relitImage());
+    view.clearPattern();
+    Brush b = view.brush();
+    b.radius_px = 3;
+    b.hardness = 1;
+    b.rgb[0] = b.rgb[1] = b.rgb[2] = 1;
+    b.eraser = false;
+    view.setBrush(b);
+    view.beginStroke({8, 8});
+    view.endStroke();
+    QTRY_VERIFY(view.upToDate());
+    const int64_t centre = 8 * 16 + 8;
+    QVERIFY(view.lightPattern().image().row(centre).minCoeff() > 0.9);
+    // The eraser paints black over the same spot; the relit image follows.
+    b.eraser = true;
+    view.setBrush(b);
+    view.beginStroke({8, 8});
+    view.endStroke();
+    QTRY_VERIFY(view.upToDate());
+    QCOMPARE(view.lightPattern().image().cwiseAbs().maxCoeff(), 0.0);
+    QCOMPARE(view.relitImage()->cwiseAbs().maxCoeff(), 0.0);
+    view.undo();  // the eraser stroke
+    QTRY_VERIFY(view.upToDate());
+    QVERIFY(view.lightPattern().image().row(centre).minCoeff() > 0.9);
+
+    // An image loaded as the pattern: left half white, right half black, resampled to 16x16.
+    const std::string dir = sp::test::ScratchDir("ui_relight_load");
+    QImage half(8, 4, QImage::Format_RGB32);
+    half.fill(Qt::black);
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x) half.setPixel(x, y, qRgb(255, 255, 255));
+    const QString png = QString::fromStdString(dir + "/half.png");
+    QVERIFY(half.save(png));
+    QString error;
+    QVERIFY2(view.loadPattern(png, &error), qPrintable(error));
+    QTRY_VERIFY(view.upToDate());
+    const Image& p = view.lightPattern().image();
+    QVERIFY(p.row(5 * 16 + 1).minCoeff() > 0.95);
+    QVERIFY(p.row(5 * 16 + 14).maxCoeff() < 0.05);
+    QVERIFY(RelativeMaxDiff(*view.relitImage(), tensor_->Render(p)) < 1e-9);
+    view.undo();  // loading is one undoable step
+    QTRY_VERIFY(view.upToDate());
+    QVERIFY(view.lightPattern().image().row(5 * 16 + 1).maxCoeff() < 0.05);
+    view.redo();
+    QTRY_VERIFY(view.upToDate());
+    // A file that is not there is refused with a sentence naming it.
+    const QString missing = QString::fromStdString(dir + "/missing.png");
+    QVERIFY(!view.loadPattern(missing, &error));
+    QVERIFY(error.contains(QStringLiteral("missing.png")));
+
+    // The display exposure brightens the PNG (as shown) but not the EXR (linear values).
+    auto mean_png = [&](double stops) {
+      view.setExposure(stops);
+      const QString path = QString::fromStdString(dir + "/shown.png");
+      QString e;
+      if (!view.exportPng(path, &e)) return -1.0;
+      const QImage img(path);
+      double sum = 0;
+      for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) sum += qGray(img.pixel(x, y));
+      return sum / (double(img.width()) * img.height());
+    };
+    const double dark = mean_png(-2), bright = mean_png(2);
+    QVERIFY(dark >= 0 && bright > dark + 10);
+    QVERIFY(view.exportExr(QString::fromStdString(dir + "/relit.exr"), &error));
+    const sp::core::ImageFile exr = sp::core::ReadImageFile(dir + "/relit.exr");
+    QVERIFY(RelativeMaxDiff(exr.pixels, *view.relitImage()) < 1e-6);
   }
 
   void tilesOfTheLightField() {

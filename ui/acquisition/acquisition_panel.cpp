@@ -24,6 +24,7 @@
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/devices/rig_measurement.h"
 
 namespace sp::ui {
 
@@ -49,6 +50,7 @@ QString RigTime(double s) {
 
 AcquisitionPanel::AcquisitionPanel(QWidget* parent) : QWidget(parent) {
   RegisterMetaTypes();
+  rig_opener_ = OpenRigForAcquisition;
   session_ = new AcquisitionSession(this);
   levels_ = new LevelsView(this);
   levels_->hide();
@@ -61,6 +63,7 @@ AcquisitionPanel::AcquisitionPanel(QWidget* parent) : QWidget(parent) {
   connect(session_, &AcquisitionSession::levelFinished, this, &AcquisitionPanel::onLevel);
   connect(session_, &AcquisitionSession::progressed, this, &AcquisitionPanel::onProgress);
   connect(session_, &AcquisitionSession::finished, this, &AcquisitionPanel::onFinished);
+  connect(session_, &AcquisitionSession::deviceFault, this, &AcquisitionPanel::onDeviceFault);
   connect(session_, &AcquisitionSession::pausedChanged, this, [this](bool paused) {
     pause_button_->setText(paused ? tr("Resume") : tr("Pause"));
     progress_label_->setText(paused ? tr("Paused between patterns") : progress_label_->text());
@@ -216,6 +219,13 @@ void AcquisitionPanel::buildUi() {
   progress_label_ = new QLabel(run_box);
   progress_label_->setWordWrap(true);
   rl->addWidget(progress_label_);
+  fault_label_ = new QLabel(run_box);
+  fault_label_->setObjectName(QStringLiteral("faultLabel"));
+  fault_label_->setWordWrap(true);
+  fault_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  fault_label_->setStyleSheet(QStringLiteral("color: #b35c00; font-weight: bold;"));
+  fault_label_->hide();
+  rl->addWidget(fault_label_);
   summary_label_ = new QLabel(run_box);
   summary_label_->setWordWrap(true);
   summary_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
@@ -395,8 +405,50 @@ void AcquisitionPanel::updateEnabled() {
     w->setEnabled(!run);
 }
 
+void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
+  devices_ = devices;
+  if (devices_.virtual_lab())
+    source_label_->setText(source_ ? QString::fromStdString(source_->description()) : QString());
+  else
+    source_label_->setText(
+        tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "
+           "the camera sees.")
+            .arg(devices_.camera));
+}
+
+void AcquisitionPanel::startOnRig(const RunOptions& o) {
+  RigMeasurement rig;
+  try {
+    rig = rig_opener_(devices_, width_spin_->value(), height_spin_->value());
+  } catch (const std::exception& e) {
+    const QString m = tr("Cannot start on the devices: %1").arg(QString::fromStdString(e.what()));
+    summary_label_->setText(m);
+    emit statusMessage(m);
+    return;
+  }
+  levels_->model()->clear();
+  run_time_s_ = 0;
+  const std::string label = rig.label;
+  if (session_->start(std::move(rig), o, fault_options_))
+    levels_->chart()->beginRun(QStringLiteral("%1 · %2")
+                                   .arg(QString::fromLatin1(core::MethodName(o.method.method)))
+                                   .arg(QString::fromStdString(label)));
+  updateEnabled();
+}
+
 void AcquisitionPanel::start() {
   if (session_->running()) return;
+  if (!devices_.virtual_lab()) {
+    RunOptions o = runOptions();
+    try {
+      o.Check();
+    } catch (const std::invalid_argument& e) {
+      summary_label_->setText(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
+      return;
+    }
+    startOnRig(o);
+    return;
+  }
   if (!source_ || source_->spec() != sourceSpec()) {
     start_when_ready_ = true;
     if (!building_ || rebuild_timer_->isActive()) rebuildSource();
@@ -420,8 +472,18 @@ void AcquisitionPanel::start() {
   updateEnabled();
 }
 
+void AcquisitionPanel::setRigOpener(RigOpener opener) {
+  rig_opener_ = opener ? std::move(opener) : RigOpener(OpenRigForAcquisition);
+}
+
+QString AcquisitionPanel::faultMessage() const {
+  return session_->pausedByFault() ? fault_label_->text() : QString();
+}
+
 void AcquisitionPanel::togglePause() {
-  if (session_->paused())
+  if (session_->pausedByFault())
+    session_->resume();  // tries the capture again now
+  else if (session_->paused())
     session_->resume();
   else
     session_->pause();
@@ -434,6 +496,8 @@ void AcquisitionPanel::onStarted(const QString& description) {
   progress_->setFormat(tr("level 0 \u00b7 floodlit image"));
   progress_label_->setText(tr("Running %1").arg(description));
   summary_label_->clear();
+  fault_label_->clear();
+  fault_label_->hide();
   pause_button_->setText(tr("Pause"));
   updateEnabled();
   emit runStarted();
@@ -450,10 +514,13 @@ void AcquisitionPanel::onProgress(const RunProgress& p) {
   if (p.level_patterns > 0) {
     progress_->setRange(0, static_cast<int>(std::min<int64_t>(p.level_patterns, 1 << 30)));
     progress_->setValue(static_cast<int>(std::min<int64_t>(p.pattern, 1 << 30)));
-    progress_->setFormat(
-        tr("level %1 \u00b7 pattern %2 / %3").arg(p.level).arg(p.pattern).arg(p.level_patterns));
+    progress_->setFormat(tr("level %1 \u00b7 pattern %2 / %3 \u00b7 ETA %4")
+                             .arg(p.level)
+                             .arg(p.pattern)
+                             .arg(p.level_patterns)
+                             .arg(Clock(p.eta_s)));
   }
-  if (!session_->paused())
+  if (!session_->paused() && !session_->pausedByFault())
     progress_label_->setText(
         tr("ETA of the level %1 \u00b7 elapsed %2 \u00b7 %3 patterns \u00b7 rig time %4")
             .arg(Clock(p.eta_s))
@@ -472,21 +539,74 @@ void AcquisitionPanel::onFinished(std::shared_ptr<const RunOutcome> o) {
   if (!o->error.empty()) {
     text = tr("The acquisition failed: %1").arg(QString::fromStdString(o->error));
   } else {
-    const bool kept = o->run.result.tensor != nullptr || o->run.method == core::Method::kLanczos;
     text = QString::fromStdString(core::SummaryLine(o->run.result));
-    if (o->cancelled)
-      text = kept && o->run.result.tensor
+    if (o->cancelled && !o->cancelled_waiting.empty())
+      text = tr("Cancelled while waiting for a device: %1. The captures of this run are not kept.")
+                 .arg(QString::fromStdString(o->cancelled_waiting));
+    else if (o->cancelled)
+      text = o->run.result.tensor
                  ? tr("Cancelled; kept the progressive result of the last level: %1").arg(text)
                  : tr("Cancelled; this method keeps no partial result.");
     text += tr(" \u00b7 wall %1").arg(Clock(o->wall_s));
   }
   summary_label_->setText(text);
+  fault_label_->clear();
+  fault_label_->hide();
+  pause_button_->setText(tr("Pause"));
   progress_label_->setText(tr("%1 patterns in %2 levels")
                                .arg(levels_->model()->totalPatterns())
                                .arg(levels_->model()->rowCount()));
   updateEnabled();
   emit runFinished(o);
   emit statusMessage(text);
+}
+
+void AcquisitionPanel::onDeviceFault(core::FaultEvent event, const core::FaultStatus& s) {
+  const QString device = QString::fromStdString(s.device);
+  const QString what = QString::fromStdString(s.message);
+  switch (event) {
+    case core::FaultEvent::kPaused:
+    case core::FaultEvent::kStillWaiting: {
+      const QString where =
+          s.capture >= 0 ? tr("Paused at capture %1: ").arg(s.capture + 1) : tr("Paused: ");
+      const QString limit =
+          fault_options_.give_up_after_s >= 0
+              ? tr(" for up to %1 s").arg(fault_options_.give_up_after_s)
+              : QString();
+      QString text = where + what + QLatin1Char('\n') +
+                     tr("Waiting for the %1 to come back, retrying every %2 s%3. Resume tries "
+                        "again now; Cancel ends the run.")
+                         .arg(device)
+                         .arg(fault_options_.retry_interval_ms / 1000.0)
+                         .arg(limit);
+      if (event == core::FaultEvent::kStillWaiting)
+        text += QLatin1Char(' ') + tr("Waited %1 s, %2 attempt(s).")
+                                       .arg(s.waited_s, 0, 'f', 0)
+                                       .arg(s.attempts);
+      fault_label_->setText(text);
+      fault_label_->show();
+      pause_button_->setText(tr("Resume"));
+      progress_->setFormat(tr("paused: waiting for the %1").arg(device));
+      progress_label_->setText(tr("Paused by a device fault"));
+      if (event == core::FaultEvent::kPaused) emit statusMessage(where + what);
+      break;
+    }
+    case core::FaultEvent::kResumed: {
+      const QString text =
+          tr("The %1 is back after %2 s; continuing.").arg(device).arg(s.waited_s, 0, 'f', 1);
+      fault_label_->clear();
+      fault_label_->hide();
+      pause_button_->setText(session_->paused() ? tr("Resume") : tr("Pause"));
+      progress_label_->setText(text);
+      emit statusMessage(text);
+      break;
+    }
+    case core::FaultEvent::kGaveUp:
+    case core::FaultEvent::kCancelled:
+      fault_label_->clear();
+      fault_label_->hide();
+      break;
+  }
 }
 
 void AcquisitionPanel::browseNpy() {

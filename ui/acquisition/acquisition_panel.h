@@ -6,6 +6,8 @@
 #include "ui/acquisition/acquisition_session.h"
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
+#include "ui/devices/device_choice.h"
+#include "ui/devices/rig_measurement.h"
 #include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
@@ -31,9 +33,13 @@ class LevelsView;
 // The acquisition panel: what to measure (a built-in virtual-lab scene or a .npy transport, its
 // size and channels, the noise seed), how (method, rank-1 test and tolerance, level limit,
 // Lanczos budget, rig pace), and the run's controls (start, pause/resume, cancel) with a progress
-// bar (level, pattern i of the level's count, ETA). Its LevelsView (placed by the main window)
-// holds the per-level table and the error-against-time chart, filled live. The scene is built
-// on a worker thread whenever the form changes; start waits for it.
+// bar (level, pattern i of the level's count, ETA of the level). Its LevelsView (placed by the
+// main window) holds the per-level table and the error-against-time chart, filled live. The
+// scene is built on a worker thread whenever the form changes; start waits for it. With devices
+// other than the virtual lab's chosen (setDevices), start runs a hw::Rig over them instead; a
+// device fault there pauses the run, the panel says which device failed, what happened and
+// that the run waits for it to come back, and the run continues by itself once it is back
+// (Resume tries again at once, Cancel ends the wait).
 //
 //   AcquisitionPanel p;
 //   p.setSourceSpec({.scene = "groove-textured", .width = 16, .height = 16});
@@ -55,6 +61,15 @@ class AcquisitionPanel : public QWidget {
   void setPace(double pace);
   // Levels below level 0 to acquire (-1: until resolved).
   void setMaxLevels(int levels);
+  // The devices to acquire with: the virtual lab (the scene of the form), or a hw::Rig over
+  // the chosen camera and projector screen, at the form's size.
+  void setDevices(const DeviceChoice& devices);
+  const DeviceChoice& devices() const { return devices_; }
+  // How start opens the devices (default: OpenRigForAcquisition), e.g. devices of a test.
+  void setRigOpener(RigOpener opener);
+  // While a capture waits for a device that failed: what happened and that the run waits for
+  // it (as the panel shows it); else empty.
+  QString faultMessage() const;
   // The scene ready to measure (null while it builds or when it failed).
   std::shared_ptr<const AcquisitionSource> source() const { return source_; }
   AcquisitionSession* session() const { return session_; }
@@ -88,13 +103,18 @@ class AcquisitionPanel : public QWidget {
   void onLevel(const core::LevelStats& stats);
   void onProgress(const RunProgress& p);
   void onFinished(std::shared_ptr<const RunOutcome> outcome);
+  void onDeviceFault(core::FaultEvent event, const core::FaultStatus& status);
   void browseNpy();
+  void startOnRig(const RunOptions& options);
 
   std::shared_ptr<const AcquisitionSource> source_;
   bool building_ = false;
   bool start_when_ready_ = false;
   double run_time_s_ = 0;  // cumulative rig time of the current run's levels
   bool loading_settings_ = false;
+  DeviceChoice devices_;
+  RigOpener rig_opener_;
+  core::FaultToleranceOptions fault_options_;  // the GUI waits for a device until it is back
 
   QFormLayout* source_form_ = nullptr;
   QFormLayout* method_form_ = nullptr;
@@ -122,6 +142,7 @@ class AcquisitionPanel : public QWidget {
   QPushButton* cancel_button_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* progress_label_ = nullptr;
+  QLabel* fault_label_ = nullptr;  // shown while a capture waits for a device
   QLabel* source_label_ = nullptr;
   QLabel* summary_label_ = nullptr;
   QTimer* rebuild_timer_ = nullptr;

@@ -22,6 +22,51 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
     emit failed(tr("The scene is not ready yet."));
     return false;
   }
+  std::unique_ptr<core::Measurement> m;
+  try {
+    m = source->NewMeasurement(source->spec().seed);
+  } catch (const std::exception& e) {
+    emit failed(tr("Cannot start the acquisition: %1").arg(QString::fromStdString(e.what())));
+    return false;
+  }
+  const QString label = QString::fromStdString(source->spec().Label());
+  return startRun(std::move(m), std::move(source), label, options, std::nullopt);
+}
+
+bool AcquisitionSession::start(std::unique_ptr<core::Measurement> measurement, const QString& label,
+                               const RunOptions& options) {
+  if (controller_) {
+    emit failed(tr("An acquisition is already running; cancel it first."));
+    return false;
+  }
+  if (!measurement) {
+    emit failed(tr("There is no measurement to run."));
+    return false;
+  }
+  return startRun(std::move(measurement), nullptr, label, options, std::nullopt);
+}
+
+bool AcquisitionSession::start(RigMeasurement rig, const RunOptions& options,
+                               const core::FaultToleranceOptions& faults) {
+  if (controller_) {
+    emit failed(tr("An acquisition is already running; cancel it first."));
+    return false;
+  }
+  if (!rig.measurement) {
+    emit failed(tr("There is no measurement to run."));
+    return false;
+  }
+  DeviceFaultHandling handling;
+  handling.options = faults;
+  handling.reconnect = std::move(rig.reconnect);
+  return startRun(std::move(rig.measurement), nullptr, QString::fromStdString(rig.label), options,
+                  std::move(handling));
+}
+
+bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement,
+                                  std::shared_ptr<const AcquisitionSource> source,
+                                  const QString& label, const RunOptions& options,
+                                  std::optional<DeviceFaultHandling> faults) {
   const uint64_t run = ++run_id_;
   RunCallbacks cb;
   cb.on_level = [this, run](const core::LevelStats& s) {
@@ -41,6 +86,20 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
         if (run == run_id_) deliverFrame();
       });
   };
+  cb.on_snapshot = [this, run](int level, std::shared_ptr<const core::HierarchicalTensor> t) {
+    if (snapshot_slot_.Put({level, std::move(t)}))
+      PostTo(this, [this, run] {
+        if (run == run_id_ && controller_) deliverSnapshot();
+      });
+  };
+  cb.on_fault = [this, run](core::FaultEvent e, const core::FaultStatus& st) {
+    PostTo(this, [this, run, e, st] {
+      if (run != run_id_) return;
+      fault_ = st;
+      if (e == core::FaultEvent::kCancelled || e == core::FaultEvent::kGaveUp) fault_.waiting = false;
+      emit deviceFault(e, fault_);
+    });
+  };
   cb.on_finished = [this, run](std::shared_ptr<const RunOutcome> o) {
     PostTo(this, [this, run, o] {
       if (run == run_id_) finish(o);
@@ -49,8 +108,9 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
   try {
     progress_slot_.Clear();
     frame_slot_.Clear();
+    snapshot_slot_.Clear();
     controller_ =
-        std::make_unique<RunController>(source->NewMeasurement(source->spec().seed), options, cb);
+        std::make_unique<RunController>(std::move(measurement), options, cb, std::move(faults));
   } catch (const std::exception& e) {
     controller_.reset();
     emit failed(tr("Cannot start the acquisition: %1").arg(QString::fromStdString(e.what())));
@@ -58,9 +118,9 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
   }
   source_ = std::move(source);
   paused_ = false;
+  fault_ = core::FaultStatus();
   controller_->Start();
-  emit started(QString::fromStdString(source_->spec().Label()) + " · " +
-               QString::fromLatin1(core::MethodName(options.method.method)));
+  emit started(label + " · " + QString::fromLatin1(core::MethodName(options.method.method)));
   return true;
 }
 
@@ -72,6 +132,10 @@ void AcquisitionSession::pause() {
 }
 
 void AcquisitionSession::resume() {
+  if (controller_ && !paused_ && fault_.waiting) {
+    controller_->Resume();  // the capture waiting for its device is tried again now
+    return;
+  }
   if (!controller_ || !paused_) return;
   controller_->Resume();
   paused_ = false;
@@ -95,11 +159,17 @@ void AcquisitionSession::deliverFrame() {
   if (auto f = frame_slot_.Take()) emit frameCaptured(*f);
 }
 
+void AcquisitionSession::deliverSnapshot() {
+  if (auto s = snapshot_slot_.Take()) emit levelSnapshot(s->first, s->second);
+}
+
 void AcquisitionSession::finish(std::shared_ptr<const RunOutcome> outcome) {
   // on_finished is the run thread's last act: joining here waits only for its return.
   controller_->Join();
   controller_.reset();
+  snapshot_slot_.Clear();  // the outcome's tensor supersedes it
   paused_ = false;
+  fault_.waiting = false;
   deliverProgress();
   deliverFrame();
   emit finished(outcome);

@@ -6,6 +6,7 @@
 
 #include "ui/common/latest_slot.h"
 #include "ui/common/metatypes.h"
+#include "ui/devices/rig_measurement.h"
 #include "ui/session/acquisition_source.h"
 #include "ui/session/run_controller.h"
 
@@ -13,8 +14,10 @@ namespace sp::ui {
 
 // The Qt face of one acquisition: owns a RunController and turns its callbacks (on the engine's
 // thread) into signals emitted on this object's (the GUI) thread, through queued calls carrying
-// immutable copies. Level statistics are all delivered, in order; progress and captured frames
-// are "latest wins" (a slow GUI sees the newest, never a backlog); finished() comes last.
+// immutable copies. Level statistics are all delivered, in order; progress, captured frames
+// and the tensor after each level (symmetric and dual runs: levelSnapshot, rebuilt by
+// LevelSnapshots) are "latest wins" (a slow GUI sees the newest, never a backlog); finished()
+// comes last.
 //
 //   AcquisitionSession s;
 //   connect(&s, &AcquisitionSession::levelFinished, model, &LevelTableModel::appendLevel);
@@ -31,12 +34,27 @@ class AcquisitionSession : public QObject {
   // Starts a run on a fresh measurement of `source` (seeded with its spec's seed). Returns
   // false and emits failed() when a run is going on or the options are bad.
   bool start(std::shared_ptr<const AcquisitionSource> source, const RunOptions& options);
+  // Starts a run on `measurement` (a rig over hardware devices; no source, no ground truth),
+  // described by `label`. Returns false and emits failed() as above.
+  bool start(std::unique_ptr<core::Measurement> measurement, const QString& label,
+             const RunOptions& options);
+  // Starts a run on a rig that lives through device faults: a capture failing with a
+  // core::DeviceFault pauses the run (deviceFault(), pausedByFault()) and is tried again every
+  // `faults.retry_interval_ms` after rig.reconnect, until the device is back (by default
+  // without end); resume() tries at once, cancel() ends the wait. Returns false and emits
+  // failed() as above.
+  bool start(RigMeasurement rig, const RunOptions& options,
+             const core::FaultToleranceOptions& faults = {});
   void pause();
   void resume();
   void cancel();
   bool running() const { return controller_ != nullptr; }
   bool paused() const { return paused_; }
-  // The source of the current (or last) run.
+  // True while a capture waits for a device that failed (as last reported by deviceFault()).
+  bool pausedByFault() const { return fault_.waiting; }
+  // The newest device fault of the current (or last) run; waiting is false when none.
+  const core::FaultStatus& fault() const { return fault_; }
+  // The source of the current (or last) run; null for a run on a rig.
   std::shared_ptr<const AcquisitionSource> source() const { return source_; }
 
  signals:
@@ -44,19 +62,29 @@ class AcquisitionSession : public QObject {
   void levelFinished(const sp::core::LevelStats& stats);
   void progressed(const sp::ui::RunProgress& progress);
   void frameCaptured(std::shared_ptr<const sp::ui::CaptureFrame> frame);
+  // The run's tensor after level `level` (the progressive approximation), while it runs.
+  void levelSnapshot(int level, std::shared_ptr<const sp::core::HierarchicalTensor> tensor);
   void pausedChanged(bool paused);
+  // A device fault of a run on a rig, in the order it happened: the status after `event`.
+  void deviceFault(sp::core::FaultEvent event, const sp::core::FaultStatus& status);
   void finished(std::shared_ptr<const sp::ui::RunOutcome> outcome);
   void failed(const QString& message);
 
  private:
+  bool startRun(std::unique_ptr<core::Measurement> measurement,
+                std::shared_ptr<const AcquisitionSource> source, const QString& label,
+                const RunOptions& options, std::optional<DeviceFaultHandling> faults);
   void deliverProgress();
   void deliverFrame();
+  void deliverSnapshot();
   void finish(std::shared_ptr<const RunOutcome> outcome);
 
   std::shared_ptr<const AcquisitionSource> source_;
   LatestSlot<RunProgress> progress_slot_;
   LatestSlot<std::shared_ptr<const CaptureFrame>> frame_slot_;
+  LatestSlot<std::pair<int, std::shared_ptr<const core::HierarchicalTensor>>> snapshot_slot_;
   bool paused_ = false;
+  core::FaultStatus fault_;
   uint64_t run_id_ = 0;                        // drops queued calls of an earlier run
   std::unique_ptr<RunController> controller_;  // last: destroyed (joined) first
 };

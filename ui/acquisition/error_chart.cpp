@@ -85,11 +85,6 @@ void ErrorChart::addPoint(double time_s, double relative_error) {
   updateRanges();
 }
 
-void ErrorChart::setNoGroundTruth(bool none) {
-  chart()->setTitle(none ? tr("Relit error: no ground truth for this source")
-                         : tr("Relit error against acquisition time"));
-}
-
 void ErrorChart::clearRuns() {
   for (Run& r : runs_) {
     chart()->removeSeries(r.line);

@@ -31,8 +31,6 @@ class ErrorChart : public QChartView {
   void beginRun(const QString& name);
   // Adds a point to the current curve; errors <= 0 or non-finite are left out (log axis).
   void addPoint(double time_s, double relative_error);
-  // Says that the current run has no ground truth (no points will come).
-  void setNoGroundTruth(bool none);
   void clearRuns();
   // Points on the current curve, and on all curves.
   int pointCount() const;

@@ -6,7 +6,8 @@
 #include <QPushButton>
 #include <QScreen>
 #include <QSettings>
-#include <QTreeWidget>
+#include <QStandardItemModel>
+#include <QTreeView>
 #include <QVBoxLayout>
 #include <exception>
 
@@ -18,23 +19,49 @@
 
 namespace sp::ui {
 
+namespace {
+
+constexpr int kIdRole = Qt::UserRole;
+constexpr int kKindRole = Qt::UserRole + 1;  // what a checkable row chooses
+enum RowKind { kCameraRow = 1, kProjectorRow = 2 };
+
+// A row of two read-only cells under `parent`; returns the first.
+QStandardItem* AddRow(QStandardItem* parent, const QString& name, const QString& detail = {}) {
+  auto* a = new QStandardItem(name);
+  auto* b = new QStandardItem(detail);
+  a->setEditable(false);
+  b->setEditable(false);
+  b->setToolTip(detail);
+  parent->appendRow({a, b});
+  return a;
+}
+
+void MakeChoice(QStandardItem* item, RowKind kind, const QString& id, bool checked) {
+  item->setData(id, kIdRole);
+  item->setData(int(kind), kKindRole);
+  item->setCheckable(true);
+  item->setCheckState(checked ? Qt::Checked : Qt::Unchecked);
+}
+
+}  // namespace
+
 DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent) {
+  qRegisterMetaType<DeviceChoice>();
   auto* root = new QVBoxLayout(this);
   root->setContentsMargins(6, 6, 6, 6);
-  tree_ = new QTreeWidget(this);
-  tree_->setColumnCount(2);
-  tree_->setHeaderLabels({tr("Device"), tr("Details")});
+  model_ = new QStandardItemModel(this);
+  model_->setHorizontalHeaderLabels({tr("Device"), tr("Details")});
+  tree_ = new QTreeView(this);
+  tree_->setModel(model_);
   tree_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
   tree_->setRootIsDecorated(true);
   tree_->setAlternatingRowColors(true);
+  tree_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   root->addWidget(tree_, 1);
   note_ = new QLabel(this);
   note_->setWordWrap(true);
   root->addWidget(note_);
-  connect(tree_, &QTreeWidget::itemChanged, this, [this](QTreeWidgetItem* item, int column) {
-    if (column != 0 || item->parent() != projectors_ || item->checkState(0) != Qt::Checked) return;
-    setProjectorScreen(item->data(0, Qt::UserRole).toString());
-  });
+  connect(model_, &QStandardItemModel::itemChanged, this, &DevicesPanel::onItemChanged);
   connect(qApp, &QGuiApplication::screenAdded, this, &DevicesPanel::refresh);
   connect(qApp, &QGuiApplication::screenRemoved, this, &DevicesPanel::refresh);
   auto* rescan_button = new QPushButton(tr("Rescan cameras"), this);
@@ -43,6 +70,24 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent) {
   root->addWidget(rescan_button, 0, Qt::AlignLeft);
   refresh();
   rescan();
+}
+
+void DevicesPanel::onItemChanged(QStandardItem* item) {
+  if (refreshing_ || item->column() != 0 || item->checkState() != Qt::Checked) return;
+  const QString id = item->data(kIdRole).toString();
+  switch (item->data(kKindRole).toInt()) {
+    case kCameraRow:
+      // Deferred: the model is being changed right now, and refresh() rebuilds it.
+      QMetaObject::invokeMethod(
+          this, [this, id] { setCameraId(id); }, Qt::QueuedConnection);
+      break;
+    case kProjectorRow:
+      QMetaObject::invokeMethod(
+          this, [this, id] { setProjectorScreen(id); }, Qt::QueuedConnection);
+      break;
+    default:
+      break;
+  }
 }
 
 void DevicesPanel::rescan() {
@@ -57,16 +102,23 @@ void DevicesPanel::rescan() {
     std::vector<FoundCamera> found;
     QString note;
     try {
+      int hardware = 0;
       for (const hw::CameraInfo& c : hw::ListCameras()) {
-        if (c.backend == "virtual") continue;  // the virtual lab camera is listed already
         FoundCamera f;
-        f.name = QString::fromStdString(c.vendor + " " + c.model);
-        f.detail = QString::fromStdString(
-            c.backend + (c.serial.empty() ? std::string() : ", serial " + c.serial));
         f.id = QString::fromStdString(c.id);
+        if (c.backend == "virtual") {
+          f.name = tr("Virtual camera (rig)");
+          f.detail = tr("hardware layer's simulated camera and projector (%1)")
+                         .arg(QString::fromStdString(c.model));
+        } else {
+          f.name = QString::fromStdString(c.vendor + " " + c.model);
+          f.detail = QString::fromStdString(
+              c.backend + (c.serial.empty() ? std::string() : ", serial " + c.serial));
+          ++hardware;
+        }
         found.push_back(f);
       }
-      if (found.empty()) note = tr("No hardware camera found (Aravis: GigE Vision, USB3 Vision).");
+      if (hardware == 0) note = tr("No hardware camera found (Aravis: GigE Vision, USB3 Vision).");
     } catch (const std::exception& e) {
       note = tr("Camera discovery failed: %1").arg(QString::fromStdString(e.what()));
     }
@@ -75,11 +127,13 @@ void DevicesPanel::rescan() {
       found_ = found;
       scan_note_ = note;
       refresh();
+      emit scanFinished();
     });
   });
 #else
   scan_note_ = tr("Hardware cameras: the hardware layer is not part of this build.");
   refresh();
+  emit scanFinished();
 #endif
 }
 
@@ -89,87 +143,115 @@ void DevicesPanel::setCameraModel(const core::CameraModelOptions& camera) {
 }
 
 int DevicesPanel::cameraCount() const { return 1 + int(found_.size()); }
-int DevicesPanel::screenCount() const { return projectors_ ? projectors_->childCount() - 1 : 0; }
+int DevicesPanel::screenCount() const { return projectors_ ? projectors_->rowCount() - 1 : 0; }
 
 void DevicesPanel::setProjectorScreen(const QString& name) {
-  if (name == projector_) return;
-  projector_ = name;
+  if (name == choice_.screen) return;
+  choice_.screen = name;
   refresh();
   emit projectorScreenChanged(name);
+  emit choiceChanged(choice_);
+}
+
+void DevicesPanel::setCameraId(const QString& id) {
+  if (id.isEmpty() || id == choice_.camera) return;
+  choice_.camera = id;
+  refresh();
+  emit choiceChanged(choice_);
 }
 
 void DevicesPanel::refresh() {
-  const QSignalBlocker block(tree_);
-  tree_->clear();
-  cameras_ = new QTreeWidgetItem(tree_, {tr("Cameras")});
-  auto* lab = new QTreeWidgetItem(cameras_, {tr("Virtual lab camera"), tr("simulated, coaxial")});
-  lab->setToolTip(0, tr("The simulated camera of the virtual lab, coaxial with its projector"));
+  refreshing_ = true;
+  model_->removeRows(0, model_->rowCount());
+  QStandardItem* root = model_->invisibleRootItem();
+  cameras_ = AddRow(root, tr("Cameras"));
+  QStandardItem* lab = AddRow(cameras_, tr("Virtual lab camera"), tr("simulated, coaxial"));
+  lab->setToolTip(tr("The simulated camera of the virtual lab, coaxial with its projector"));
+  MakeChoice(lab, kCameraRow, QString::fromLatin1(DeviceChoice::kLabCamera), choice_.virtual_lab());
   const core::CameraModelOptions& c = camera_;
-  auto row = [lab](const QString& key, const QString& value) {
-    auto* item = new QTreeWidgetItem(lab, {key, value});
-    item->setToolTip(1, value);
-  };
-  row(tr("ADC"), tr("%1 bit, %2 e\u207b/DN").arg(c.bits).arg(c.gain_e_per_dn));
-  row(tr("Full well"), tr("%1 e\u207b").arg(c.full_well_e));
-  row(tr("Read noise"), tr("%1 e\u207b").arg(c.read_noise_e));
-  row(tr("Bracket"), tr("%1 exposures, %2 stops apart").arg(c.max_exposures).arg(c.bracket_stops));
-  row(tr("Base exposure"), tr("%1 ms").arg(c.base_exposure_us / 1000));
-  row(tr("HDR image"), tr("%1 s, full bracket").arg(c.FullBracketSeconds(), 0, 'f', 2));
-  row(tr("Colour"), c.bayer ? tr("RGGB mosaic") : tr("three-channel"));
+  AddRow(lab, tr("ADC"), tr("%1 bit, %2 e\u207b/DN").arg(c.bits).arg(c.gain_e_per_dn));
+  AddRow(lab, tr("Full well"), tr("%1 e\u207b").arg(c.full_well_e));
+  AddRow(lab, tr("Read noise"), tr("%1 e\u207b").arg(c.read_noise_e));
+  AddRow(lab, tr("Bracket"),
+         tr("%1 exposures, %2 stops apart").arg(c.max_exposures).arg(c.bracket_stops));
+  AddRow(lab, tr("Base exposure"), tr("%1 ms").arg(c.base_exposure_us / 1000));
+  AddRow(lab, tr("HDR image"), tr("%1 s, full bracket").arg(c.FullBracketSeconds(), 0, 'f', 2));
+  AddRow(lab, tr("Colour"), c.bayer ? tr("RGGB mosaic") : tr("three-channel"));
+  bool chosen_listed = choice_.virtual_lab();
   for (const FoundCamera& f : found_) {
-    auto* item = new QTreeWidgetItem(cameras_, {f.name, f.detail});
-    item->setToolTip(0, f.id);
-    item->setToolTip(1, f.detail);
+    QStandardItem* item = AddRow(cameras_, f.name, f.detail);
+    item->setToolTip(f.id);
+    MakeChoice(item, kCameraRow, f.id, f.id == choice_.camera);
+    chosen_listed = chosen_listed || f.id == choice_.camera;
   }
-  if (!scan_note_.isEmpty()) {
-    auto* note = new QTreeWidgetItem(cameras_, {scan_note_});
-    note->setForeground(0, palette().brush(QPalette::PlaceholderText));
-    note->setFirstColumnSpanned(true);
+  if (!chosen_listed) {
+    QStandardItem* item =
+        AddRow(cameras_, choice_.camera, scanning_ ? tr("looking for it\u2026") : tr("not found"));
+    MakeChoice(item, kCameraRow, choice_.camera, true);
   }
 
-  projectors_ = new QTreeWidgetItem(tree_, {tr("Projector output")});
-  auto* vp = new QTreeWidgetItem(
-      projectors_,
-      {tr("Virtual lab projector"), tr("black level %1 %").arg(100 * c.projector_black_level)});
-  vp->setToolTip(0, tr("The simulated projector, coaxial with the camera"));
-  vp->setData(0, Qt::UserRole, QStringLiteral("virtual"));
-  vp->setFlags(vp->flags() | Qt::ItemIsUserCheckable);
-  vp->setCheckState(0, projector_ == QLatin1String("virtual") ? Qt::Checked : Qt::Unchecked);
+  projectors_ = AddRow(root, tr("Projector output"));
+  QStandardItem* vp = AddRow(projectors_, tr("Virtual lab projector"),
+                             tr("black level %1 %").arg(100 * c.projector_black_level));
+  vp->setToolTip(tr("The simulated projector, coaxial with the camera"));
+  MakeChoice(vp, kProjectorRow, QStringLiteral("virtual"),
+             choice_.screen == QLatin1String("virtual"));
   const QList<QScreen*> screens = QGuiApplication::screens();
   for (int k = 0; k < screens.size(); ++k) {
     QScreen* s = screens[k];
     const QRect g = s->geometry();
-    const QString name =
-        s->name().isEmpty() ? tr("Screen %1").arg(k + 1) : tr("Screen %1 \u00b7 %2").arg(k + 1).arg(s->name());
-    auto* item = new QTreeWidgetItem(projectors_, {name, tr("%1 \u00d7 %2, %3 Hz")
-                                                             .arg(g.width())
-                                                             .arg(g.height())
-                                                             .arg(s->refreshRate(), 0, 'f', 0)});
-    item->setToolTip(1, tr("%1 \u00d7 %2 at (%3, %4), %5 Hz %6 %7")
-                            .arg(g.width())
-                            .arg(g.height())
-                            .arg(g.x())
-                            .arg(g.y())
-                            .arg(s->refreshRate(), 0, 'f', 1)
-                            .arg(s->manufacturer(), s->model()));
-    item->setData(0, Qt::UserRole, s->name());
-    item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
-    item->setCheckState(0, projector_ == s->name() ? Qt::Checked : Qt::Unchecked);
+    const QString name = s->name().isEmpty() ? tr("Screen %1").arg(k + 1)
+                                             : tr("Screen %1 \u00b7 %2").arg(k + 1).arg(s->name());
+    QStandardItem* item = AddRow(
+        projectors_, name,
+        tr("%1 \u00d7 %2, %3 Hz").arg(g.width()).arg(g.height()).arg(s->refreshRate(), 0, 'f', 0));
+    item->setToolTip(tr("%1 \u00d7 %2 at (%3, %4), %5 Hz %6 %7")
+                         .arg(g.width())
+                         .arg(g.height())
+                         .arg(g.x())
+                         .arg(g.y())
+                         .arg(s->refreshRate(), 0, 'f', 1)
+                         .arg(s->manufacturer(), s->model()));
+    MakeChoice(item, kProjectorRow, s->name(), choice_.screen == s->name());
   }
   tree_->expandAll();
-  note_->setText(
-      tr("Acquisitions run on the virtual lab: its camera and projector simulate the coaxial rig. "
-         "The checked screen is where a hardware projector's patterns will be shown."));
+  refreshing_ = false;
+  QString text;
+  if (choice_.virtual_lab())
+    text =
+        tr("Acquisitions run on the virtual lab: its camera and projector simulate the "
+           "coaxial rig. Check another camera to acquire through the hardware rig.");
+  else if (choice_.camera == QLatin1String("virtual"))
+    text =
+        tr("Acquisitions run through the hardware rig on its virtual camera, which "
+           "brings its own simulated projector.");
+  else if (choice_.screen == QLatin1String("virtual"))
+    text =
+        tr("Check the screen the projector is connected to: a hardware camera cannot "
+           "see the virtual lab's projector.");
+  else
+    text = tr("Acquisitions run through the hardware rig: camera %1, patterns shown "
+              "full-screen on %2 (uncalibrated: ray (x, y) is projector pixel (x, y) "
+              "and camera pixel (x, y)).")
+               .arg(choice_.camera, choice_.screen);
+  // The scan's outcome first: what was (not) found, or that it is still looking.
+  note_->setText(scan_note_.isEmpty() ? text : scan_note_ + QStringLiteral("\n") + text);
 }
 
 void DevicesPanel::loadSettings(QSettings& s) {
-  projector_ =
+  choice_.screen =
       s.value(QStringLiteral("devices/projector_screen"), QStringLiteral("virtual")).toString();
+  choice_.camera =
+      s.value(QStringLiteral("devices/camera"), QString::fromLatin1(DeviceChoice::kLabCamera))
+          .toString();
+  if (choice_.camera.isEmpty()) choice_.camera = QString::fromLatin1(DeviceChoice::kLabCamera);
   refresh();
+  emit choiceChanged(choice_);
 }
 
 void DevicesPanel::saveSettings(QSettings& s) const {
-  s.setValue(QStringLiteral("devices/projector_screen"), projector_);
+  s.setValue(QStringLiteral("devices/projector_screen"), choice_.screen);
+  s.setValue(QStringLiteral("devices/camera"), choice_.camera);
 }
 
 }  // namespace sp::ui

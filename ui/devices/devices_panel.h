@@ -6,21 +6,26 @@
 
 #include "core/lab/camera_model.h"
 #include "ui/common/job_worker.h"
+#include "ui/devices/device_choice.h"
 
 QT_BEGIN_NAMESPACE
 class QLabel;
 class QSettings;
-class QTreeWidget;
-class QTreeWidgetItem;
+class QStandardItem;
+class QStandardItemModel;
+class QTreeView;
 QT_END_NAMESPACE
 
 namespace sp::ui {
 
 // The devices panel: the cameras (the virtual lab's simulated camera, with its sensor and HDR
-// bracket, and the cameras the hardware layer finds: Aravis GigE Vision and USB3 devices,
-// discovered on a worker thread) and the projector: the virtual lab's, or a screen of this
-// computer chosen as the projector's output (QGuiApplication::screens(), refreshed when screens
-// come and go). The chosen screen is kept in QSettings.
+// bracket, and the cameras the hardware layer finds: Aravis GigE Vision and USB3 devices, and
+// its own virtual camera, which goes through the rig as a hardware camera does; discovered on a
+// worker thread) and the projector: the virtual lab's, or a screen of this computer chosen as
+// the projector's output (QGuiApplication::screens(), refreshed when screens come and go). One
+// camera and one projector are checked; acquisitions use them (DeviceChoice): the virtual lab
+// when its camera is checked, else a hw::Rig over the chosen camera and screen. The choice is
+// kept in QSettings.
 //
 // GUI thread only.
 class DevicesPanel : public QWidget {
@@ -31,18 +36,30 @@ class DevicesPanel : public QWidget {
 
   void setCameraModel(const core::CameraModelOptions& camera);
   // The chosen projector output: "virtual" or a screen name.
-  QString projectorScreen() const { return projector_; }
+  QString projectorScreen() const { return choice_.screen; }
   void setProjectorScreen(const QString& name);
+  // The chosen camera: DeviceChoice::kLabCamera or a hardware layer id ("virtual", an Aravis
+  // id). An id not found by the last scan is kept (and listed as not found).
+  QString cameraId() const { return choice_.camera; }
+  void setCameraId(const QString& id);
+  const DeviceChoice& choice() const { return choice_; }
   // Cameras listed: the virtual lab's and those found by the last scan.
   int cameraCount() const;
   // True while the hardware scan runs.
   bool scanning() const { return scanning_; }
   int screenCount() const;
+  // The tree's model and view (for tests: QAbstractItemModelTester).
+  QStandardItemModel* model() const { return model_; }
+  QTreeView* tree() const { return tree_; }
   void loadSettings(QSettings& settings);
   void saveSettings(QSettings& settings) const;
 
  signals:
   void projectorScreenChanged(const QString& name);
+  // The camera or the projector changed.
+  void choiceChanged(const sp::ui::DeviceChoice& choice);
+  // A hardware scan finished (cameraCount() is up to date).
+  void scanFinished();
 
  public slots:
   void refresh();
@@ -55,15 +72,19 @@ class DevicesPanel : public QWidget {
     QString detail;
     QString id;
   };
-  QTreeWidget* tree_ = nullptr;
+  void onItemChanged(QStandardItem* item);
+
+  QTreeView* tree_ = nullptr;
+  QStandardItemModel* model_ = nullptr;
   QLabel* note_ = nullptr;
-  QTreeWidgetItem* cameras_ = nullptr;
-  QTreeWidgetItem* projectors_ = nullptr;
+  QStandardItem* cameras_ = nullptr;
+  QStandardItem* projectors_ = nullptr;
   core::CameraModelOptions camera_;
-  QString projector_ = QStringLiteral("virtual");
+  DeviceChoice choice_;
   std::vector<FoundCamera> found_;
   QString scan_note_;
   bool scanning_ = false;
+  bool refreshing_ = false;
   JobWorker scanner_;  // last: joined first
 };
 

@@ -148,6 +148,12 @@ void HierarchyView::buildUi() {
 }
 
 void HierarchyView::setTensor(std::shared_ptr<const core::HierarchicalTensor> tensor) {
+  // A later tensor of the same run (a live level snapshot) numbers the nodes it shares with
+  // the earlier one alike: keep the inspected node.
+  const int32_t keep = tensor && tensor_ && tensor->width() == tensor_->width() &&
+                               tensor->height() == tensor_->height()
+                           ? selected_
+                           : -1;
   tensor_ = std::move(tensor);
   selected_ = -1;
   counts_ready_ = false;
@@ -169,6 +175,7 @@ void HierarchyView::setTensor(std::shared_ptr<const core::HierarchicalTensor> te
         std::clamp(scanline_ > 0 ? scanline_ : tensor_->height() / 2, 0, tensor_->height() - 1);
     line_spin_->setValue(scanline_);
   }
+  if (keep >= 0) selectNode(keep);
   auto t = tensor_;
   summary_worker_.Submit([this, t](uint64_t gen) {
     auto s = std::make_shared<TensorSummary>();
@@ -185,7 +192,11 @@ void HierarchyView::setTensor(std::shared_ptr<const core::HierarchicalTensor> te
 
 void HierarchyView::showSummary(std::shared_ptr<const TensorSummary> s) {
   bars_->setCounts(s->counts);
-  max_level_ = std::max(0, int(s->counts.size()) - 1);
+  // Leaf colours span the levels that hold leaves: the deepest level of a running
+  // acquisition's tensor holds only unresolved nodes, which have a colour of their own.
+  max_level_ = 0;
+  for (const LevelCounts& c : s->counts)
+    if (c.rank1 + c.empty + c.pixel > 0) max_level_ = std::max(max_level_, c.level);
   ToneMapping tm;
   tm.white = s->white;
   tm.curve = ToneCurve::kReinhard;
@@ -233,10 +244,11 @@ void HierarchyView::showSlice(std::shared_ptr<const ScanlineSlice> s) {
   tm.white = std::max(1e-300, slice_->value.maxCoeff());
   tm.curve = ToneCurve::kLog;
   value_map_->setImage(ToQImage(slice_->value, W, W, tm));
-  // Row (d): the level of each entry's leaf; empty leaves greyed, unresolved amber.
+  // Row (d): the level of each entry's leaf; empty leaves greyed, unresolved rose.
   int max_level = max_level_;
   for (const SliceRect& r : slice_->rects)
-    max_level = std::max(max_level, tensor_->node(r.node).level);
+    if (tensor_->node(r.node).kind != core::NodeKind::kUnresolved)
+      max_level = std::max(max_level, tensor_->node(r.node).level);
   QImage levels(W, W, QImage::Format_RGB32);
   levels.fill(ViewBackground());
   QPainter p(&levels);
@@ -321,13 +333,18 @@ void HierarchyView::selectNode(int32_t node) {
     u_view_->setImage(QImage());
     v_view_->setImage(QImage());
   }
-  const QString none = n.kind == core::NodeKind::kEmpty ? tr("empty leaf: no factors")
+  const QString none = n.kind == core::NodeKind::kEmpty   ? tr("empty leaf: no factors")
                        : n.kind == core::NodeKind::kPixel ? tr("pixel leaf: one value")
                                                           : tr("no factors");
   u_view_->setPlaceholder(none);
   v_view_->setPlaceholder(none);
-  u_view_->setCaption(tr("c = u over camera block a: %1\u00d7%2 at (%3, %4)").arg(a.w).arg(a.h).arg(a.x).arg(a.y));
-  v_view_->setCaption(tr("r = v over projector block b: %1\u00d7%2 at (%3, %4)").arg(b.w).arg(b.h).arg(b.x).arg(b.y));
+  u_view_->setCaption(
+      tr("c = u over camera block a: %1\u00d7%2 at (%3, %4)").arg(a.w).arg(a.h).arg(a.x).arg(a.y));
+  v_view_->setCaption(tr("r = v over projector block b: %1\u00d7%2 at (%3, %4)")
+                          .arg(b.w)
+                          .arg(b.h)
+                          .arg(b.x)
+                          .arg(b.y));
   value_map_->update();
   level_map_->update();
   emit nodeSelected(node);

@@ -24,7 +24,9 @@ QColor NodeKindColour(core::NodeKind kind) {
     case core::NodeKind::kSubdivided:
       return QColor(0xee, 0xef, 0xf2);
     case core::NodeKind::kUnresolved:
-      return QColor(0xe8, 0xc5, 0x47);
+      // Rose: outside the level ramp (violet to yellow), so a running acquisition's unresolved
+      // blocks never pass for leaves of the deepest level.
+      return QColor(0xd9, 0x4f, 0x8c);
   }
   return Qt::black;
 }

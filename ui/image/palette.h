@@ -11,7 +11,7 @@ namespace sp::ui {
 // A qualitative colour for the k-th curve of a chart (cycles after 8).
 QColor SeriesColour(int k);
 // The colour of a node kind in the hierarchy views (rank-1 blue, empty grey, pixel orange,
-// subdivided near-white, unresolved amber).
+// subdivided near-white, unresolved rose).
 QColor NodeKindColour(core::NodeKind kind);
 // A perceptually ordered colour for t in [0, 1] (dark violet -> blue -> green -> yellow).
 QColor SequentialColour(double t);

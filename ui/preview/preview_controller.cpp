@@ -1,9 +1,12 @@
 #include "ui/preview/preview_controller.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <stdexcept>
+
+#include "core/lab/hdr.h"
 
 namespace sp::ui {
 
@@ -84,8 +87,9 @@ void PreviewController::Loop() {
         scene_changed_ = false;
       }
     }
-    next = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                              std::chrono::duration<double>(1 / settings.max_fps));
+    const double fps = settings.hdr ? std::min(settings.max_fps, 4.0) : settings.max_fps;
+    next = Clock::now() +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1 / fps));
     try {
       if (changed || radiance.rows() != source->rays()) {
         if (pattern.rows() != source->rays()) pattern = core::Image::Ones(source->rays(), 1);
@@ -93,8 +97,6 @@ void PreviewController::Loop() {
       }
       core::CameraModelOptions o = source->camera();
       o.gain_e_per_dn /= settings.gain;
-      core::NoiseStream noise(source->spec().seed, 0x7072657669657765ull, index, 0);
-      core::Frame raw = core::SimulateExposure(radiance, settings.exposure_us, o, noise);
       auto frame = std::make_shared<PreviewFrame>();
       frame->index = index++;
       frame->width = source->width();
@@ -105,9 +107,23 @@ void PreviewController::Loop() {
       frame->max_dn = o.max_dn();
       frame->dark_dn = static_cast<int>(o.dark_level_dn);
       frame->saturation_dn = o.saturation_dn();
-      for (int64_t i = 0; i < raw.dn.size(); ++i)
-        if (int(raw.dn.data()[i]) >= frame->saturation_dn) ++frame->saturated;
-      frame->dn = std::move(raw.dn);
+      if (settings.hdr) {
+        // The lab camera's HDR capture (full bracket, certified merge) of the radiance computed
+        // once per pattern: the scene is not traced again for every frame.
+        const uint64_t seed = source->spec().seed;
+        const core::HdrCapture hdr =
+            core::CaptureHdr(radiance, core::FullBracket(o), o, [seed, index](int k) {
+              return core::NoiseStream(seed, 0x6864727072657669ull, index, uint64_t(k));
+            });
+        frame->hdr = hdr.image.value;
+        frame->saturated = hdr.image.saturated_count;
+      } else {
+        core::NoiseStream noise(source->spec().seed, 0x7072657669657765ull, index, 0);
+        core::Frame raw = core::SimulateExposure(radiance, settings.exposure_us, o, noise);
+        for (int64_t i = 0; i < raw.dn.size(); ++i)
+          if (int(raw.dn.data()[i]) >= frame->saturation_dn) ++frame->saturated;
+        frame->dn = std::move(raw.dn);
+      }
       if (on_frame_) on_frame_(std::move(frame));
     } catch (const std::exception&) {
       // A pattern or scene that does not fit is replaced on the next change; drop the frame.

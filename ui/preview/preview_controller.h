@@ -17,15 +17,18 @@ struct PreviewSettings {
   double exposure_us = 10000;  // exposure time, microseconds (> 0)
   double gain = 1;             // analog gain, linear (>= 1): the sensor's e-/DN divided by it
   double max_fps = 12;         // frames per second at most (> 0)
+  bool hdr = false;            // true: HDR captures (full bracket) instead of single exposures
   void Check() const;          // throws std::invalid_argument naming the bad field
 };
 
-// One live camera frame: raw sensor values of a single exposure of the pattern being shown.
+// One live camera frame: raw sensor values of a single exposure of the pattern being shown, or
+// (HDR mode) the virtual lab's HDR capture of it.
 struct PreviewFrame {
   uint64_t index = 0;  // frames since the controller started
   int width = 0;
   int height = 0;
-  core::DnImage dn;     // rays x channels, DN
+  core::DnImage dn;     // rays x channels, DN (empty in HDR mode)
+  core::Image hdr;      // HDR mode: the capture, rays x channels, units of T (else empty)
   core::Image pattern;  // what the projector showed (rays x 1 or rays x channels)
   double exposure_us = 0;
   double gain = 1;
@@ -38,7 +41,9 @@ struct PreviewFrame {
 // Simulates the virtual lab's camera in free-running mode on its own thread: the projector
 // shows a pattern, the camera takes single exposures at the chosen exposure time and gain
 // (with the sensor's shot, read and quantisation noise and its saturation), a dozen frames a
-// second. Only the newest frame matters; the viewer keeps the latest.
+// second; or, in HDR mode, the lab camera's HDR capture (the full exposure bracket and its
+// certified merge, core::CaptureHdr), a few frames a second. T p is computed once per pattern.
+// Only the newest frame matters; the viewer keeps the latest.
 //
 //   PreviewController live([](std::shared_ptr<const PreviewFrame> f) { PostToGui(f); });
 //   live.SetSource(source);  live.SetPattern(Image::Ones(rays, 1));  live.SetLive(true);

@@ -59,6 +59,7 @@ PreviewPanel::PreviewPanel(QWidget* parent) : QWidget(parent) {
 PreviewPanel::~PreviewPanel() { controller_.reset(); }
 
 void PreviewPanel::buildUi() {
+  setMinimumWidth(340);
   auto* root = new QVBoxLayout(this);
   root->setContentsMargins(6, 6, 6, 6);
   root->setSpacing(6);
@@ -111,10 +112,11 @@ void PreviewPanel::buildUi() {
   saturation_check_ = new QCheckBox(tr("Saturation"), this);
   saturation_check_->setChecked(true);
   saturation_check_->setToolTip(tr("Mark saturated pixels in red"));
-  hdr_check_ = new QCheckBox(tr("HDR tone map"), this);
+  hdr_check_ = new QCheckBox(tr("HDR"), this);
   hdr_check_->setChecked(true);
   hdr_check_->setToolTip(
-      tr("Engine captures: tone-map the HDR image (off: show it at the preview exposure)"));
+      tr("HDR captures of the virtual lab, tone-mapped (off: single exposures at the chosen "
+         "exposure and gain, as the sensor records them)"));
   auto_button_ = new QPushButton(tr("Auto"), this);
   auto_button_->setToolTip(
       tr("Set the exposure so the brightest pixels reach about 70% of the range"));
@@ -131,6 +133,7 @@ void PreviewPanel::buildUi() {
   connect(gain_slider_, &QSlider::valueChanged, this, [this] { applySettings(); });
   connect(pattern_combo_, &QComboBox::activated, this, [this] { choosePattern(); });
   connect(live_check_, &QCheckBox::toggled, this, [this](bool on) { setLive(on); });
+  connect(hdr_check_, &QCheckBox::toggled, this, [this] { applySettings(); });
   connect(auto_button_, &QPushButton::clicked, this, &PreviewPanel::autoExposure);
   updateLabels();
 }
@@ -196,6 +199,8 @@ void PreviewPanel::setLive(bool live) {
   controller_->SetLive(live && !engine_mode_);
 }
 
+void PreviewPanel::setHdr(bool hdr) { hdr_check_->setChecked(hdr); }
+
 void PreviewPanel::setExposure(double exposure_us) {
   exposure_slider_->setValue(ExposureToSlider(exposure_us));
 }
@@ -209,6 +214,7 @@ void PreviewPanel::applySettings() {
   PreviewSettings s;
   s.exposure_us = exposure();
   s.gain = gain();
+  s.hdr = hdr_check_->isChecked();
   controller_->SetSettings(s);
   updateLabels();
 }
@@ -232,23 +238,32 @@ void PreviewPanel::deliverLive() {
   std::optional<std::shared_ptr<const PreviewFrame>> f = live_slot_.Take();
   if (!f || engine_mode_) return;
   const PreviewFrame& frame = **f;
+  if (frame.hdr.size() > 0) {
+    // Tone-mapped so that what would fill the sensor at this exposure and gain is white.
+    const core::CameraModelOptions o = source_ ? source_->camera() : core::CameraModelOptions{};
+    const double white =
+        o.usable_e() / (o.sensitivity_e_per_unit_us * frame.exposure_us * frame.gain);
+    showHdr(frame.hdr, frame.width, frame.height, white, tr("HDR radiance, linear"));
+    camera_view_->setCaption(tr("Camera \u00b7 live HDR \u00b7 frame %1").arg(frame.index));
+    ++frames_shown_;
+    emit frameShown();
+    return;
+  }
   const core::Image dn = frame.dn.cast<double>().matrix();
-  showDn(dn, frame.width, frame.height, int(dn.cols()), frame.dark_dn, frame.max_dn,
-         frame.saturation_dn);
   const double pct = dn.size() ? 100.0 * double(frame.saturated) / double(dn.size()) : 0;
-  camera_view_->setCaption(tr("Camera \u00b7 live \u00b7 %1 \u00b7 %2 dB \u00b7 frame %3")
+  showDn(dn, frame.width, frame.height, int(dn.cols()), frame.dark_dn, frame.max_dn,
+         frame.saturation_dn,
+         frame.saturated > 0 ? tr("%1 % saturated").arg(pct, 0, 'f', 2) : tr("no saturation"));
+  camera_view_->setCaption(tr("Camera \u00b7 %1 \u00b7 %2 dB \u00b7 frame %3")
                                .arg(FormatExposure(frame.exposure_us))
                                .arg(gain_slider_->value())
                                .arg(frame.index));
-  histogram_->setHistogram(
-      histogram_->bins(), frame.max_dn, frame.saturation_dn,
-      frame.saturated > 0 ? tr("%1 % saturated").arg(pct, 0, 'f', 2) : tr("no saturation"));
   ++frames_shown_;
   emit frameShown();
 }
 
 void PreviewPanel::showDn(const core::Image& dn, int width, int height, int channels, double dark,
-                          double max_dn, double saturation_dn) {
+                          double max_dn, double saturation_dn, const QString& note) {
   // Sensor values above the dark level, as a fraction of the range, gamma-encoded for display.
   const core::Image level = ((dn.array() - dark) / (max_dn - dark)).max(0.0).matrix();
   ToneMapping tm;
@@ -266,7 +281,7 @@ void PreviewPanel::showDn(const core::Image& dn, int width, int height, int chan
   std::vector<std::vector<int>> bins;
   for (int c = 0; c < channels; ++c)
     bins.push_back(Histogram(dn.data() + int64_t(c) * dn.rows(), dn.rows(), 1, max_dn, 128));
-  histogram_->setHistogram(std::move(bins), max_dn, saturation_dn, QString());
+  histogram_->setHistogram(std::move(bins), max_dn, saturation_dn, note);
   // The 99.5% quantile of the brightest channel, for auto exposure.
   std::vector<double> peak(size_t(dn.rows()));
   for (int64_t r = 0; r < dn.rows(); ++r) peak[size_t(r)] = dn.row(r).maxCoeff();
@@ -284,22 +299,39 @@ void PreviewPanel::showPattern(const core::Image& pattern, int width, int height
   pattern_view_->setImage(ToQImage(pattern, width, height, drive));
 }
 
+void PreviewPanel::showHdr(const core::Image& value, int width, int height, double white,
+                           const QString& note) {
+  ToneMapping tm;
+  tm.curve = ToneCurve::kReinhard;
+  tm.white = white;
+  QImage img = ToQImage(value, width, height, tm);
+  // Over the white level: what a single exposure at this setting would clip.
+  if (saturation_check_->isChecked()) {
+    const QRgb red = SaturationColour().rgb();
+    for (int y = 0; y < height; ++y) {
+      auto* line = reinterpret_cast<QRgb*>(img.scanLine(y));
+      for (int x = 0; x < width; ++x)
+        if (value.row(int64_t(y) * width + x).maxCoeff() >= white) line[x] = red;
+    }
+  }
+  camera_view_->setImage(img);
+  std::vector<std::vector<int>> bins;
+  const double top = std::max(white, value.maxCoeff() > 0 ? value.maxCoeff() : 1e-300);
+  for (int c = 0; c < value.cols(); ++c)
+    bins.push_back(Histogram(value.data() + int64_t(c) * value.rows(), value.rows(), 1, top, 128));
+  histogram_->setHistogram(std::move(bins), top, white, note);
+  // For auto exposure: the 99.5% quantile against the white level.
+  last_high_fraction_ = WhiteReference(value) / white;
+}
+
 void PreviewPanel::showCapture(std::shared_ptr<const CaptureFrame> frame) {
   if (!frame || !engine_mode_) return;
   const int w = frame->width, h = frame->height;
   showPattern(frame->pattern, w, h);
   const core::CameraModelOptions o = source_ ? source_->camera() : core::CameraModelOptions{};
   if (hdr_check_->isChecked()) {
-    ToneMapping tm;
-    tm.curve = ToneCurve::kReinhard;
-    tm.white = WhiteReference(frame->value);
-    camera_view_->setImage(ToQImage(frame->value, w, h, tm));
-    std::vector<std::vector<int>> bins;
-    const double top = frame->value.maxCoeff() > 0 ? frame->value.maxCoeff() : 1;
-    for (int c = 0; c < frame->value.cols(); ++c)
-      bins.push_back(Histogram(frame->value.data() + int64_t(c) * frame->value.rows(),
-                               frame->value.rows(), 1, top, 128));
-    histogram_->setHistogram(std::move(bins), top, top, tr("HDR radiance, linear"));
+    // Engine patterns range from floodlight to single rays: each is shown at its own white.
+    showHdr(frame->value, w, h, WhiteReference(frame->value), tr("HDR radiance, linear"));
   } else {
     // What the camera would record at the preview exposure and gain (noise-free).
     const double e_per_dn = o.gain_e_per_dn / gain();
@@ -308,7 +340,8 @@ void PreviewPanel::showCapture(std::shared_ptr<const CaptureFrame> frame) {
          o.dark_level_dn)
             .min(double(o.max_dn()))
             .matrix();
-    showDn(dn, w, h, int(dn.cols()), o.dark_level_dn, o.max_dn(), o.saturation_dn());
+    showDn(dn, w, h, int(dn.cols()), o.dark_level_dn, o.max_dn(), o.saturation_dn(),
+           tr("as recorded at the preview exposure"));
   }
   camera_view_->setCaption(tr("Camera \u00b7 engine capture %1 \u00b7 HDR").arg(frame->index + 1));
   ++frames_shown_;

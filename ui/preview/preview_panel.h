@@ -52,6 +52,8 @@ class PreviewPanel : public QWidget {
   void setGain(double gain);
   double gain() const;
   void setLive(bool live);
+  // HDR captures, tone-mapped (true), or single exposures at the chosen exposure and gain.
+  void setHdr(bool hdr);
   void loadSettings(QSettings& settings);
   void saveSettings(QSettings& settings) const;
   // Frames shown so far (live and engine), for tests.
@@ -66,7 +68,8 @@ class PreviewPanel : public QWidget {
   void buildUi();
   void deliverLive();
   void showDn(const core::Image& dn, int width, int height, int channels, double dark,
-              double max_dn, double saturation_dn);
+              double max_dn, double saturation_dn, const QString& note);
+  void showHdr(const core::Image& value, int width, int height, double white, const QString& note);
   void showPattern(const core::Image& pattern, int width, int height);
   void applySettings();
   void choosePattern();

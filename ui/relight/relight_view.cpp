@@ -293,7 +293,9 @@ void RelightView::setTensor(std::shared_ptr<const core::HierarchicalTensor> tens
     layout_ = ViewLayout::Single(tensor_->width(), tensor_->height());
   else
     layout_ = layout;
-  if (tensor_ && (pattern_.width() != tensor_->width() || pattern_.height() != tensor_->height())) {
+  const bool new_pattern =
+      tensor_ && (pattern_.width() != tensor_->width() || pattern_.height() != tensor_->height());
+  if (new_pattern) {
     const Brush b = pattern_.width() > 0 ? pattern_.brush() : Brush{};
     pattern_ = LightPattern(tensor_->width(), tensor_->height());
     const core::Block all{0, 0, pattern_.width(), pattern_.height()};
@@ -313,7 +315,9 @@ void RelightView::setTensor(std::shared_ptr<const core::HierarchicalTensor> tens
   refreshCanvas(core::Block{0, 0, pattern_.width(), pattern_.height()});
   refreshRelit();
   updateControls();
-  if (tensor_) emit patternChanged(std::make_shared<const core::Image>(pattern_.image()));
+  // Only a new pattern is news: a later tensor of the same size (a running acquisition's next
+  // level) relights the pattern already announced.
+  if (new_pattern) emit patternChanged(std::make_shared<const core::Image>(pattern_.image()));
 }
 
 core::Block RelightView::paintRegion() const {

@@ -86,7 +86,8 @@ class RelightView : public QWidget {
   ImageView* relitDisplay() const { return relit_view_; }
 
  signals:
-  // The pattern after a finished edit (stroke end, undo, redo, load, clear).
+  // The pattern after a finished edit (stroke end, undo, redo, load, clear), and the pattern a
+  // tensor of a new size starts with.
   void patternChanged(std::shared_ptr<const sp::core::Image> pattern);
   // A new relit image is shown.
   void relitUpdated(quint64 generation, double update_ms, bool incremental);

@@ -16,13 +16,24 @@ void RunOptions::Check() const {
 }
 
 RunController::RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
-                             RunCallbacks callbacks)
+                             RunCallbacks callbacks,
+                             std::optional<DeviceFaultHandling> faults)
     : measurement_(std::move(measurement)),
       options_(std::move(options)),
       callbacks_(std::move(callbacks)) {
   if (!measurement_) throw std::invalid_argument("RunController: no measurement");
   options_.Check();
   core::Measurement* inner = measurement_.get();
+  if (faults) {
+    faults->options.Check();
+    core::FaultCallbacks fc;
+    fc.reconnect = std::move(faults->reconnect);
+    fc.on_status = [this](core::FaultEvent e, const core::FaultStatus& s) {
+      if (callbacks_.on_fault) callbacks_.on_fault(e, s);
+    };
+    faults_ = std::make_unique<core::FaultTolerantMeasurement>(*inner, faults->options, std::move(fc));
+    inner = faults_.get();
+  }
   if (options_.pace > 0) {
     paced_ = std::make_unique<core::PacedMeasurement>(*inner, options_.pace);
     inner = paced_.get();
@@ -37,7 +48,13 @@ RunController::RunController(std::unique_ptr<core::Measurement> measurement, Run
     core::AcquisitionCallbacks cb;
     cb.on_level = [this](const core::LevelStats& s) { OnLevel(s); };
     cb.on_progress = [this](const core::AcquisitionProgress& p) { OnEngineProgress(p); };
-    controller_ = std::make_unique<core::AcquisitionController>(*tap_, ao, cb);
+    core::Measurement* engine_side = tap_.get();
+    if (callbacks_.on_snapshot) {
+      snapshots_ = std::make_unique<LevelSnapshots>(*tap_, ao, callbacks_.on_snapshot);
+      engine_side = &snapshots_->measurement();
+    }
+    controller_ = std::make_unique<core::AcquisitionController>(*engine_side, ao, cb);
+    controller_->AttachFaults(faults_.get());
   }
   const int64_t rays = int64_t(measurement_->width()) * measurement_->height();
   baseline_patterns_ = options_.method.method == core::Method::kBrute
@@ -71,13 +88,18 @@ void RunController::Pause() {
 
 void RunController::Resume() {
   paused_ = false;
-  if (controller_) controller_->Resume();
+  if (controller_)
+    controller_->Resume();  // with faults attached: also tries a waiting capture again now
+  else if (faults_)
+    faults_->RetryNow();
   tap_->Resume();
 }
 
 void RunController::Cancel() {
   cancelled_ = true;
+  if (snapshots_) snapshots_->Stop();
   if (controller_) controller_->Cancel();
+  if (faults_) faults_->Cancel();
   tap_->Cancel();
 }
 
@@ -104,9 +126,13 @@ void RunController::Run() {
     }
   } catch (const RunCancelled&) {
     outcome->cancelled = true;
+  } catch (const core::AcquisitionCancelled& e) {
+    outcome->cancelled = true;
+    outcome->cancelled_waiting = e.what();
   } catch (const std::exception& e) {
     outcome->error = e.what();
   }
+  if (snapshots_) snapshots_->Stop();  // the outcome carries the final tensor
   outcome->wall_s = Since(start_);
   running_ = false;
   if (callbacks_.on_finished) callbacks_.on_finished(std::move(outcome));
@@ -116,6 +142,7 @@ void RunController::OnLevel(const core::LevelStats& stats) {
   level_start_ = Clock::now();
   ++lanczos_step_;
   if (callbacks_.on_level) callbacks_.on_level(stats);
+  if (snapshots_) snapshots_->LevelDone(stats.level);
 }
 
 void RunController::OnEngineProgress(const core::AcquisitionProgress& p) {

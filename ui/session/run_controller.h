@@ -4,6 +4,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -11,6 +12,7 @@
 #include "core/engine/forwarding_measurement.h"
 #include "core/eval/method_runner.h"
 #include "ui/session/capture_tap.h"
+#include "ui/session/level_snapshots.h"
 
 namespace sp::ui {
 
@@ -42,6 +44,17 @@ struct RunOutcome {
   bool cancelled = false;
   std::string error;  // a sentence when the run failed, else empty
   double wall_s = 0;  // wall-clock seconds of the run
+  // Cancelled while a capture waited for a device: why (the engine was inside that capture,
+  // so a hierarchical run keeps no progressive result); else empty.
+  std::string cancelled_waiting;
+};
+
+// How a run on a rig lives through device faults: a capture failing with a core::DeviceFault
+// pauses the run inside the capture (core::FaultTolerantMeasurement) until the device is back.
+struct DeviceFaultHandling {
+  core::FaultToleranceOptions options;  // retry interval; waits until the device is back
+  // Gets the device back before each attempt (hw::RigReconnector); empty: just try again.
+  std::function<void(const core::DeviceFault&)> reconnect;
 };
 
 // What a run reports; every callback runs on a thread of the run (the engine's, or the
@@ -50,6 +63,13 @@ struct RunCallbacks {
   std::function<void(const core::LevelStats&)> on_level;
   std::function<void(const RunProgress&)> on_progress;
   std::function<void(std::shared_ptr<const CaptureFrame>)> on_capture;
+  // Symmetric and dual runs: the tensor after a completed level (LevelSnapshots; runs on the
+  // snapshot thread, before on_finished; levels may be skipped when they finish faster than
+  // they are rebuilt).
+  std::function<void(int level, std::shared_ptr<const core::HierarchicalTensor>)> on_snapshot;
+  // Runs with DeviceFaultHandling: a capture waits for a device (kPaused, then kStillWaiting
+  // after each failed attempt), got it back (kResumed), or the wait ended.
+  std::function<void(core::FaultEvent, const core::FaultStatus&)> on_fault;
   std::function<void(std::shared_ptr<const RunOutcome>)> on_finished;  // last call of a run
 };
 
@@ -62,12 +82,17 @@ struct RunCallbacks {
 //   run.Start();  ...  run.Pause(); run.Resume(); run.Cancel();
 //   // callbacks.on_finished receives the outcome
 //
+// With DeviceFaultHandling (a rig) the measurement is wrapped in a FaultTolerantMeasurement:
+// paused_by_fault() is true while a capture waits for its device, Resume() tries again at
+// once, Cancel() ends the wait (the outcome is cancelled, with cancelled_waiting set).
+//
 // Qt-free. Start/Pause/Resume/Cancel/Join may be called from any thread but the run's own;
 // the destructor cancels and joins.
 class RunController {
  public:
   RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
-                RunCallbacks callbacks);
+                RunCallbacks callbacks,
+                std::optional<DeviceFaultHandling> faults = std::nullopt);
   ~RunController();
   RunController(const RunController&) = delete;
   RunController& operator=(const RunController&) = delete;
@@ -77,6 +102,9 @@ class RunController {
   void Resume();
   void Cancel();
   bool paused() const { return paused_; }
+  // True while a capture waits for a device that failed; fault() says which and why.
+  bool paused_by_fault() const { return faults_ && faults_->status().waiting; }
+  core::FaultStatus fault() const { return faults_ ? faults_->status() : core::FaultStatus(); }
   // True from Start() until just before on_finished returns.
   bool running() const { return running_; }
   // Waits for the run's thread to end.
@@ -96,8 +124,10 @@ class RunController {
   std::unique_ptr<core::Measurement> measurement_;
   RunOptions options_;
   RunCallbacks callbacks_;
+  std::unique_ptr<core::FaultTolerantMeasurement> faults_;  // runs with DeviceFaultHandling
   std::unique_ptr<core::PacedMeasurement> paced_;
   std::unique_ptr<CaptureTap> tap_;
+  std::unique_ptr<LevelSnapshots> snapshots_;  // hierarchical runs with on_snapshot only
   std::unique_ptr<core::AcquisitionController> controller_;
   std::thread thread_;
   std::atomic<bool> paused_{false};

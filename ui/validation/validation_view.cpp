@@ -11,6 +11,7 @@
 #include <exception>
 
 #include "core/eval/relit_error.h"
+#include "ui/devices/rig_measurement.h"
 #include "ui/image/image_view.h"
 #include "ui/image/tone_map.h"
 
@@ -41,7 +42,8 @@ void ValidationView::buildUi() {
   bar->addWidget(view_combo_);
   run_button_ = new QPushButton(tr("Validate"), this);
   run_button_->setToolTip(
-      tr("Capture the pattern through the virtual lab and compare with the relit prediction"));
+      tr("Capture the pattern through the virtual lab (or the chosen devices) and compare with the "
+         "relit prediction"));
   bar->addWidget(run_button_);
   bar->addStretch(1);
   root->addLayout(bar);
@@ -140,17 +142,23 @@ void ValidationView::validate() {
     metrics_->setText(tr("No tensor yet: run an acquisition or open a tensor file."));
     return;
   }
+  if (!devices_.virtual_lab()) {
+    validateOnRig();
+    return;
+  }
   if (!source_ || !source_->virtual_lab() || source_->width() != tensor_->width() ||
-      source_->height() != tensor_->height()) {
+      source_->height() != tensor_->height() || source_->channels() != tensor_->channels()) {
     const QString msg =
-        source_ ? tr("The tensor (%1x%2) was not measured from the current scene (%3, %4x%5): "
-                     "choose that scene and size "
+        source_ ? tr("The tensor (%1x%2, %3 channel(s)) was not measured from the current scene "
+                     "(%4, %5x%6, %7 channel(s)): choose that scene, size and channels "
                      "in the acquisition panel to validate against it.")
                       .arg(tensor_->width())
                       .arg(tensor_->height())
+                      .arg(tensor_->channels())
                       .arg(QString::fromStdString(source_->spec().scene))
                       .arg(source_->width())
                       .arg(source_->height())
+                      .arg(source_->channels())
                 : tr("Validation needs the virtual-lab scene the tensor was measured from.");
     metrics_->setText(msg);
     emit validationFailed(msg);
@@ -186,16 +194,83 @@ void ValidationView::validate() {
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
-    PostTo(this, [this, gen, r, error, tensor] {
-      if (worker_.IsStale(gen) || tensor != tensor_) return;
-      if (!error.isEmpty()) {
-        metrics_->setText(tr("Validation failed: %1").arg(error));
-        emit validationFailed(error);
-        return;
-      }
-      showResult(r);
+    PostTo(this, [this, gen, r, error, tensor] { finish(gen, r, error, tensor); });
+  });
+}
+
+void ValidationView::validateOnRig() {
+  // The devices are opened here, on the GUI thread (a projector's window lives on it), used on
+  // the worker and handed back to this thread to be closed.
+  if (devices_in_use_) {
+    const QString msg = tr("The devices are acquiring: validate when the run has ended.");
+    metrics_->setText(msg);
+    emit validationFailed(msg);
+    return;
+  }
+  std::shared_ptr<core::Measurement> rig;
+  try {
+    std::string label;
+    rig = std::shared_ptr<core::Measurement>(
+        OpenRigMeasurement(devices_, tensor_->width(), tensor_->height(), &label));
+  } catch (const std::exception& e) {
+    const QString msg =
+        tr("Cannot validate on the devices: %1").arg(QString::fromStdString(e.what()));
+    metrics_->setText(msg);
+    emit validationFailed(msg);
+    return;
+  }
+  if (rig->channels() != tensor_->channels()) {
+    const QString msg = tr("The tensor has %1 channel(s), the rig's camera %2: validate the tensor "
+                           "on the devices it was measured with.")
+                            .arg(tensor_->channels())
+                            .arg(rig->channels());
+    metrics_->setText(msg);
+    emit validationFailed(msg);
+    return;
+  }
+  metrics_->setText(tr("Capturing the pattern through the rig\u2026"));
+  auto tensor = tensor_;
+  core::Image pattern = currentPattern();
+  if (tensor->channels() == 1 && pattern.cols() == 3) pattern = pattern.rowwise().mean();
+  worker_.Submit([this, rig, tensor, pattern](uint64_t gen) mutable {
+    auto r = std::make_shared<ValidationResult>();
+    QString error;
+    try {
+      r->width = tensor->width();
+      r->height = tensor->height();
+      r->pattern = pattern;
+      r->through_rig = true;
+      r->prediction = tensor->Render(pattern);
+      core::Pattern p = core::Pattern::Full(pattern);
+      if (rig->wants_prediction()) p.predicted = r->prediction;
+      const core::Capture c = rig->Acquire(p);
+      r->truth = c.value;
+      r->capture = c.value;
+      r->capture_s = c.simulated_s;
+      const double truth2 = r->truth.squaredNorm();
+      r->relative_rms =
+          truth2 > 0 ? std::sqrt((r->prediction - r->truth).squaredNorm() / truth2) : 0;
+      r->rms = std::sqrt((r->prediction - r->truth).squaredNorm() /
+                         double(std::max<int64_t>(1, r->truth.size())));
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+    }
+    PostTo(this, [this, gen, r, error, tensor, devices = std::move(rig)]() mutable {
+      devices.reset();  // closed on the GUI thread
+      finish(gen, r, error, tensor);
     });
   });
+}
+
+void ValidationView::finish(uint64_t gen, std::shared_ptr<ValidationResult> r, const QString& error,
+                            std::shared_ptr<const core::HierarchicalTensor> tensor) {
+  if (worker_.IsStale(gen) || tensor != tensor_) return;
+  if (!error.isEmpty()) {
+    metrics_->setText(tr("Validation failed: %1").arg(error));
+    emit validationFailed(error);
+    return;
+  }
+  showResult(r);
 }
 
 void ValidationView::showResult(std::shared_ptr<const ValidationResult> r) {
@@ -225,9 +300,22 @@ void ValidationView::redraw() {
   const double scale = diff_rms > 0 ? 4 * diff_rms : std::max(1e-12, 0.01 * tm.white);
   difference_view_->setImage(SignedToQImage(diff, view.w, view.h, scale));
   difference_view_->setCaption(
-      tr("Difference: prediction \u2212 truth (\u00b1%1 = %2 % of white; red above, blue below)")
+      tr("Difference: prediction \u2212 %1 (\u00b1%2 = %3 % of white; red above, blue below)")
+          .arg(r.through_rig ? tr("capture") : tr("truth"))
           .arg(scale, 0, 'g', 3)
           .arg(100 * scale / tm.white, 0, 'g', 2));
+  truth_view_->setCaption(r.through_rig ? tr("Through the rig: the camera's HDR capture")
+                                        : tr("Ground truth T p (virtual lab, exact)"));
+  capture_view_->setCaption(r.through_rig ? tr("Through the rig (no exact image of a real scene)")
+                                          : tr("Capture (virtual lab camera, HDR, noisy)"));
+  if (r.through_rig) {
+    metrics_->setText(tr("<b>RMS error of the prediction: %1 %</b> of the rig's capture (%2 in "
+                         "units of T per pixel) \u00b7 capture %3 s on the devices")
+                          .arg(100 * r.relative_rms, 0, 'f', 2)
+                          .arg(r.rms, 0, 'g', 3)
+                          .arg(r.capture_s, 0, 'f', 1));
+    return;
+  }
   metrics_->setText(
       tr("<b>RMS error of the prediction: %1 %</b> of the true image (%2 in units of T per pixel) "
          "\u00b7 the camera's own noise on this capture: %3 % \u00b7 capture %4 s on the simulated "

@@ -5,6 +5,7 @@
 
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
+#include "ui/devices/device_choice.h"
 #include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
@@ -29,13 +30,17 @@ struct ValidationResult {
   double capture_relative_rms = 0;  // ||capture - truth|| / ||truth||: the camera's own noise
   double rms = 0;                   // RMS of prediction - truth per pixel and channel, units of T
   double capture_s = 0;             // simulated time of the capture
+  // True when the pattern went through the rig: `truth` is then the rig's capture (there is no
+  // exact image), `capture` the same, and the errors are against it.
+  bool through_rig = false;
 };
 
 // The validation view (the paper's Fig. 1 b against c): one pattern through the virtual lab —
-// its exact ground truth and a noisy capture — beside the tensor's relit prediction, with the
-// difference image and the RMS error. The pattern is the one painted in the relighting view or
-// a test pattern. Computation runs on a worker thread with its own virtual lab (never the one
-// an acquisition uses); the newest request wins.
+// its exact ground truth and a noisy capture — or, with hardware devices chosen (setDevices),
+// through a hw::Rig over them, beside the tensor's relit prediction, with the difference image
+// and the RMS error. The pattern is the one painted in the relighting view or a test pattern.
+// Computation runs on a worker thread with its own virtual lab or rig (never the measurement an
+// acquisition uses; do not validate on a rig while it acquires); the newest request wins.
 //
 //   ValidationView v;
 //   v.setSource(source); v.setTensor(tensor, layout);
@@ -52,6 +57,10 @@ class ValidationView : public QWidget {
   ~ValidationView() override;
 
   void setSource(std::shared_ptr<const AcquisitionSource> source);
+  // The devices to validate with: the virtual lab (the source) or a rig over the chosen ones.
+  void setDevices(const DeviceChoice& devices) { devices_ = devices; }
+  // True while an acquisition uses the devices: validating on a rig is refused meanwhile.
+  void setDevicesInUse(bool in_use) { devices_in_use_ = in_use; }
   void setTensor(std::shared_ptr<const core::HierarchicalTensor> tensor, const ViewLayout& layout);
   void setPaintedPattern(std::shared_ptr<const core::Image> pattern);
   void setPatternChoice(PatternChoice choice);
@@ -72,6 +81,9 @@ class ValidationView : public QWidget {
   void showResult(std::shared_ptr<const ValidationResult> r);
   void redraw();
   core::Image currentPattern() const;
+  void validateOnRig();
+  void finish(uint64_t gen, std::shared_ptr<ValidationResult> r, const QString& error,
+              std::shared_ptr<const core::HierarchicalTensor> tensor);
 
   std::shared_ptr<const AcquisitionSource> source_;
   std::shared_ptr<core::Measurement> lab_;  // used on the worker thread only
@@ -81,6 +93,8 @@ class ValidationView : public QWidget {
   ViewLayout layout_;
   PatternChoice choice_ = kPainted;
   int view_tile_ = -1;
+  DeviceChoice devices_;
+  bool devices_in_use_ = false;
 
   QComboBox* pattern_combo_ = nullptr;
   QComboBox* view_combo_ = nullptr;

@@ -1,0 +1,21 @@
+# Calibration of the coaxial rig and the mirror array: Gray-code correspondence, view
+# segmentation, the ray space, the symmetry check, the projector response, the calibration
+# file and the calibrated measurement. Qt-free (Eigen; nlohmann_json for the file).
+sp_add_library(sp_calib
+  SOURCES
+    homography.cpp
+    raw_rig.cpp
+    view_regions.cpp
+    gray_code.cpp
+    calibration.cpp
+    calibration_file.cpp
+    exposure_step.cpp
+    alignment_step.cpp
+    correspondence_step.cpp
+    segmentation_step.cpp
+    ray_space_step.cpp
+    symmetry_step.cpp
+    response_step.cpp
+    calibration_session.cpp
+    calibrated_measurement.cpp
+  DEPS sp_core sp_core_io sp_lab nlohmann_json::nlohmann_json)

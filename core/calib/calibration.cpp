@@ -1,0 +1,132 @@
+#include "core/calib/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/eval/format.h"
+
+namespace sp::core {
+
+namespace {
+
+std::string Describe(const std::string& name, int w, int h, int channels = 0) {
+  std::string s = "'" + name + "' (" + std::to_string(w) + "x" + std::to_string(h);
+  if (channels > 0)
+    s += ", " + std::to_string(channels) + (channels == 1 ? " channel" : " channels");
+  return s + ")";
+}
+
+}  // namespace
+
+double ProjectorResponse::Linearise(double linear) const {
+  const double l = std::clamp(linear, 0.0, 1.0);
+  if (l <= 0) return 0;
+  return std::clamp(std::pow(l, 1 / gamma), 0.0, 1.0);
+}
+
+void Calibration::CheckFits(const RigIdentity& r, const std::string& source) const {
+  const std::string redo =
+      "; calibrate this rig again (symphoto-cli calibrate, or the calibration wizard)";
+  if (version != kVersion)
+    throw CalibrationError(source + " is a calibration of format version " +
+                           std::to_string(version) + "; this build reads version " +
+                           std::to_string(kVersion) + redo);
+  if (r.camera != rig.camera || r.camera_width != rig.camera_width ||
+      r.camera_height != rig.camera_height || r.camera_channels != rig.camera_channels)
+    throw CalibrationError(
+        source + " was made for the camera " +
+        Describe(rig.camera, rig.camera_width, rig.camera_height, rig.camera_channels) +
+        ", but this rig's camera is " +
+        Describe(r.camera, r.camera_width, r.camera_height, r.camera_channels) + redo);
+  if (r.projector != rig.projector || r.projector_width != rig.projector_width ||
+      r.projector_height != rig.projector_height)
+    throw CalibrationError(source + " was made for the projector " +
+                           Describe(rig.projector, rig.projector_width, rig.projector_height) +
+                           ", but this rig's projector is " +
+                           Describe(r.projector, r.projector_width, r.projector_height) + redo);
+}
+
+int Calibration::ViewOf(int x, int y) const {
+  for (size_t v = 0; v < views.size(); ++v)
+    if (views[v].tile.contains(x, y)) return int(v);
+  return -1;
+}
+
+void Calibration::CheckConsistent(const std::string& source) const {
+  if (ray_width < 1 || ray_height < 1)
+    throw CalibrationError(source + ": the ray space is " + std::to_string(ray_width) + " x " +
+                           std::to_string(ray_height) + "; it must be at least 1 x 1");
+  if (views.empty()) throw CalibrationError(source + ": the calibration has no views");
+  if (!(black_level >= 0 && black_level < 0.5))
+    throw CalibrationError(source + ": projector black level " + Format("%g", black_level) +
+                           " is outside [0, 0.5)");
+  if (!(response.gamma >= 0.2 && response.gamma <= 5))
+    throw CalibrationError(source + ": projector gamma " + Format("%g", response.gamma) +
+                           " is outside [0.2, 5]");
+  if (!(exposure_us > 0) || !std::isfinite(exposure_us))
+    throw CalibrationError(source + ": exposure " + Format("%g", exposure_us) +
+                           " us is not positive");
+  for (size_t v = 0; v < views.size(); ++v) {
+    const ViewCalibration& vc = views[v];
+    const Block& t = vc.tile;
+    const std::string where = source + ": view " + std::to_string(v + 1);
+    if (t.w < 1 || t.h < 1 || t.x < 0 || t.y < 0 || t.x + t.w > ray_width || t.y + t.h > ray_height)
+      throw CalibrationError(where + ": tile (" + std::to_string(t.x) + ", " + std::to_string(t.y) +
+                             ", " + std::to_string(t.w) + " x " + std::to_string(t.h) +
+                             ") leaves the " + std::to_string(ray_width) + " x " +
+                             std::to_string(ray_height) + " ray space");
+    for (size_t u = 0; u < v; ++u)
+      if (views[u].tile.intersects(t))
+        throw CalibrationError(where + ": its tile overlaps the tile of view " +
+                               std::to_string(u + 1));
+    if (!vc.projector.Valid() || !vc.camera.Valid())
+      throw CalibrationError(where + ": a homography is singular or not finite");
+    const std::array<Eigen::Vector2d, 4> corners = {Eigen::Vector2d(0, 0), Eigen::Vector2d(t.w, 0),
+                                                    Eigen::Vector2d(t.w, t.h),
+                                                    Eigen::Vector2d(0, t.h)};
+    for (const Eigen::Vector2d& c : corners) {
+      bool ok1 = false, ok2 = false;
+      const Eigen::Vector2d p = vc.projector.Apply(c, &ok1), q = vc.camera.Apply(c, &ok2);
+      const double slack = 1.0;  // a corner may touch the frame's edge
+      if (!ok1 || p.x() < -slack || p.y() < -slack || p.x() > rig.projector_width + slack ||
+          p.y() > rig.projector_height + slack)
+        throw CalibrationError(where + ": the tile's corner (" + Format("%g", c.x()) + ", " +
+                               Format("%g", c.y()) + ") falls outside the projector at (" +
+                               Format("%.1f", p.x()) + ", " + Format("%.1f", p.y()) + ")");
+      if (!ok2 || q.x() < -slack || q.y() < -slack || q.x() > rig.camera_width + slack ||
+          q.y() > rig.camera_height + slack)
+        throw CalibrationError(where + ": the tile's corner (" + Format("%g", c.x()) + ", " +
+                               Format("%g", c.y()) + ") falls outside the camera at (" +
+                               Format("%.1f", q.x()) + ", " + Format("%.1f", q.y()) + ")");
+    }
+  }
+}
+
+RayMaps BuildRayMaps(const Calibration& c) {
+  RayMaps m;
+  m.width = c.ray_width;
+  m.height = c.ray_height;
+  const size_t n = size_t(c.rays());
+  m.projector_x.assign(n, -1.f);
+  m.projector_y.assign(n, -1.f);
+  m.camera_x.assign(n, -1.f);
+  m.camera_y.assign(n, -1.f);
+  m.view.assign(n, -1);
+  for (size_t v = 0; v < c.views.size(); ++v) {
+    const ViewCalibration& vc = c.views[v];
+    for (int j = 0; j < vc.tile.h; ++j)
+      for (int i = 0; i < vc.tile.w; ++i) {
+        const size_t r = size_t(int64_t(vc.tile.y + j) * c.ray_width + vc.tile.x + i);
+        const Eigen::Vector2d p = vc.projector.Apply({i + 0.5, j + 0.5});
+        const Eigen::Vector2d q = vc.camera.Apply({i + 0.5, j + 0.5});
+        m.projector_x[r] = float(p.x());
+        m.projector_y[r] = float(p.y());
+        m.camera_x[r] = float(q.x());
+        m.camera_y[r] = float(q.y());
+        m.view[r] = int(v);
+      }
+  }
+  return m;
+}
+
+}  // namespace sp::core

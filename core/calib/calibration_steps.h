@@ -1,0 +1,231 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/calib/calibration.h"
+#include "core/calib/gray_code.h"
+#include "core/calib/homography.h"
+#include "core/calib/raw_rig.h"
+
+namespace sp::core {
+
+// The steps of calibrating a coaxial projector-camera rig (with or without a mirror array),
+// each a plain function over a RawRig that returns an immutable result with its verdict and its
+// numbers. They run in order (calibration_session.h holds them together); each may be redone.
+// Where the rig knows its ground truth (the virtual lab), results also carry the true figures
+// for comparison; the verdicts never use them.
+
+// What every step reports: pass or fail, one line of figures, and an image for the preview.
+struct StepReport {
+  bool passed = false;
+  std::string summary;  // the figures and, on failure, why
+  Image preview;  // camera pixels x 1 or 3 channels (radiance, or a false-colour map in [0, 1])
+  int preview_width = 0;
+  int preview_height = 0;
+  bool preview_is_radiance = true;  // false: values already in [0, 1] (a map), show as is
+};
+
+// ---- 1. Exposure and black level ------------------------------------------------------------
+
+struct ExposureOptions {
+  double target_fraction = 0.6;   // white image's 99th percentile as a share of the usable range
+  double max_black_level = 0.05;  // largest acceptable projector black level (share of white)
+  int max_iterations = 8;         // auto-exposure rounds
+  double lit_fraction =
+      0.01;  // a camera pixel is lit when white - black exceeds this share of the p99
+  int black_exposure_factor = 16;  // the black image is taken this many times longer (it is dim)
+  int views_x = 3;                 // the mirror array's columns and rows (1 x 1: a plain rig)
+  int views_y = 3;
+  double min_area_share = 0.25;  // a lit region under this share of the median view is noise
+};
+
+struct ExposureResult {
+  StepReport report;
+  double exposure_us = 0;      // chosen exposure, microseconds
+  double dark_level_dn = 0;    // mean DN with the projector off
+  double black_level = 0;      // projector black level, share of white (over the lit pixels)
+  double white_fraction = 0;   // white's 99th percentile, share of the usable range
+  double saturated_share = 0;  // share of saturated values in the white image
+  double contrast = 0;         // white / black over the lit pixels
+  Image off, black, white;     // radiance (camera pixels x channels) at exposure_us
+  std::vector<uint8_t> lit;    // per camera pixel: lit by the projector
+  int64_t lit_pixels = 0;
+  std::vector<int> view;         // per camera pixel: the view (lit region, row by row) or -1
+  int views_found = 0;           // lit regions of view size
+  int regions = 0;               // lit regions in all
+  double true_black_level = -1;  // ground truth, when the rig has one
+};
+ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& options);
+
+// ---- 2. Coaxial alignment -------------------------------------------------------------------
+
+// Dots are shown on a grid of projector pixels and located (centroids of the dot image divided
+// by the white image, so that the scene's texture does not pull them) in the camera image; their
+// displacement from where the nominal coaxial alignment puts them (the projector frame mapped
+// onto the camera frame) is the misalignment. With a mirror array every surface point is seen by
+// several views, so the dots are shown one view at a time (those whose nominal position lies
+// well inside that view's camera region) and looked for in that view's region only.
+struct AlignmentOptions {
+  int spacing_px =
+      0;           // dot spacing, projector pixels (0: a twelfth of the projector's width, >= 8)
+  int dot_px = 3;  // dot side, projector pixels
+  double tolerance_px = 2.0;  // largest accepted misalignment, camera pixels
+};
+
+struct AlignmentResult {
+  StepReport report;
+  int dots = 0;                     // dots shown
+  int found = 0;                    // dots located wholly inside a view
+  Eigen::Vector2d offset_px{0, 0};  // median displacement (the misalignment), camera pixels
+  double misalignment_px = 0;       // |offset|
+  double spread_px = 0;             // RMS of the displacements about the median
+  std::vector<Eigen::Vector2d> expected, measured;  // per found dot, camera pixels
+  Eigen::Vector2d true_offset_px{0, 0};
+  bool has_truth = false;
+};
+AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
+                                 const AlignmentOptions& options);
+
+// ---- 3. Projector-to-camera correspondence (Gray code) ---------------------------------------
+
+// One view at a time: the patterns are shown only on the projector pixels whose (aligned)
+// nominal camera position falls in that view's camera region, grown by margin_px, and decoded
+// only over that region; other views see the same surface and would otherwise add their
+// projector pixels' light to every camera pixel.
+struct CorrespondenceOptions {
+  int stripe_px = 2;       // finest stripe, projector pixels (a code names stripe x stripe pixels)
+  double margin_px = 1.5;  // growth of a view's camera region for its projector mask, camera pixels
+  double min_direct_fraction =
+      0.03;                 // direct light needed to decode, share of the view's own white p99
+  int separation_bits = 2;  // finest bits per axis used for the direct/global separation
+  double min_decoded_share = 0.9;  // share of the lit pixels that must decode
+  bool keep_images = false;        // keep the captured images in the result (tests, inspection)
+};
+
+struct CorrespondenceResult {
+  StepReport report;
+  // Per camera pixel, each from its own view's pass; `dark` counts the views' pixels with too
+  // little direct light (undecided_bits is left at 0: the passes overlap outside their views).
+  GrayCode::Decoded decoded;
+  int patterns = 0;
+  int stripe_px = 0;
+  double decoded_share = 0;     // decoded / lit pixels
+  double global_to_direct = 0;  // median L_g / L_d over the decoded pixels
+  std::vector<Image> images;    // the pattern images (if kept; the pass of each pixel's view)
+  Eigen::VectorXd own_white;  // per camera pixel: its own view's white (pattern + inverse - black)
+  // Against ground truth: share of decoded pixels within one code cell of the true position.
+  double true_within_cell = -1;
+};
+// `alignment` (may be null) corrects the nominal coaxial map by the misalignment it found.
+CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& exposure,
+                                           const AlignmentResult* alignment,
+                                           const CorrespondenceOptions& options);
+
+// ---- 4. Segmentation of the views -----------------------------------------------------------
+
+struct SegmentationOptions {
+  double edge_trim = 0.15;  // share of each edge left out of its line fit at both ends
+};
+
+// One view found on the camera: its region (from the exposure step), its outline (four edges,
+// each a line fitted to the sub-pixel edge positions along the region's boundary, where a
+// pixel's share of its view's white level is the share of it inside the view; intersected) and
+// the camera-to-projector homography fitted to its decoded pixels.
+struct ViewRegion {
+  int64_t pixels = 0;
+  Block bbox;                                  // camera pixels
+  std::array<Eigen::Vector2d, 4> camera_quad;  // TL, TR, BR, BL, camera pixel coordinates
+  Homography camera_to_projector;
+  double fit_rms_px = 0;  // RMS residual of the fit, projector pixels
+  int64_t points = 0;     // decoded pixels in the fit
+  bool adjusted = false;  // the outline was corrected by the user
+};
+
+struct SegmentationResult {
+  StepReport report;
+  std::vector<ViewRegion> views;  // row by row, left to right
+  std::vector<int> label;         // per camera pixel: its view, or -1
+  int camera_width = 0;
+  int camera_height = 0;
+};
+SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
+                                       const CorrespondenceResult& correspondence, int camera_width,
+                                       int camera_height, int views,
+                                       const SegmentationOptions& options);
+// Replaces view `view`'s outline by `quad` (the user's correction, camera pixels). Throws
+// std::invalid_argument for a view out of range or a degenerate quad.
+void AdjustViewOutline(SegmentationResult& segmentation, int view,
+                       const std::array<Eigen::Vector2d, 4>& quad);
+
+// ---- 5. The ray space -----------------------------------------------------------------------
+
+struct RaySpaceOptions {
+  int ray_width = 0;  // the ray space, rays; its tiles are laid out as the views (3 x 3)
+  int ray_height = 0;
+  int views_x = 3;
+  int views_y = 3;
+  double min_coverage = 0.95;  // share of rays that must own at least one projector pixel
+};
+
+struct RaySpaceResult {
+  StepReport report;
+  std::vector<ViewCalibration> views;
+  double coverage = 0;              // share of rays owning at least one projector pixel
+  int64_t contested_pixels = 0;     // projector pixels claimed by two views
+  double projector_px_per_ray = 0;  // mean
+  // Against ground truth (RMS over the ray centres of the calibrated minus the true position).
+  double projector_error_px = -1;
+  double camera_error_px = -1;
+  double worst_view_error_px = -1;
+};
+RaySpaceResult RunRaySpaceStep(const SegmentationResult& segmentation, const RigIdentity& rig,
+                               const RaySpaceOptions& options, const RigTruth* truth);
+// The tile of view (tx, ty) of a views_x x views_y layout of a width x height ray space (as
+// the scenes lay them out: x from tx * width / views_x).
+Block ViewTile(int width, int height, int views_x, int views_y, int tx, int ty);
+
+// ---- 6. Symmetry check ----------------------------------------------------------------------
+
+// Square blocks of rays are lit one at a time through the calibrated measurement; for every
+// pair (i, j) of blocks, a_ij = light seen over block i while block j is lit. By reciprocity
+// a_ij = a_ji; the residual is sqrt(sum (a_ij - a_ji)^2 / sum ((a_ij + a_ji) / 2)^2) over the
+// pairs (i != j) whose mean transfer is at least min_snr times its noise.
+struct SymmetryOptions {
+  int block_rays = 0;           // block side, rays (0: a third of the tile side, at least 1)
+  int blocks_per_view = 2;      // blocks sampled in each view (a diagonal of the tile)
+  double max_asymmetry = 0.05;  // largest accepted residual
+  double min_snr = 10;          // pairs weaker than this many noise deviations are left out
+};
+
+struct SymmetryResult {
+  StepReport report;
+  std::vector<Block> blocks;
+  Eigen::MatrixXd transfer;        // a_ij (channel sum)
+  Eigen::MatrixXd transfer_sigma;  // its noise deviation
+  int pairs = 0;                   // pairs used
+  double asymmetry = 0;
+  double true_asymmetry = -1;  // the same residual on the exact transport (same pairs)
+};
+SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
+                               const SymmetryOptions& options);
+
+// ---- 7. Projector response ------------------------------------------------------------------
+
+struct ResponseOptions {
+  int levels = 11;            // uniform grey levels shown, 0 to 1
+  double max_fit_rms = 0.02;  // largest accepted RMS misfit of the power law
+};
+
+struct ResponseResult {
+  StepReport report;
+  ProjectorResponse response;
+  double true_gamma = -1;
+};
+ResponseResult RunResponseStep(RawRig& rig, const ExposureResult& exposure,
+                               const ResponseOptions& options);
+
+}  // namespace sp::core

@@ -1,0 +1,108 @@
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/calib/calibrated_measurement.h"
+#include "core/calib/calibration_steps.h"
+#include "core/eval/format.h"
+
+namespace sp::core {
+
+namespace {
+
+double BlockSum(const Image& rays, int width, const Block& b) {
+  double s = 0;
+  for (int y = b.y; y < b.y + b.h; ++y)
+    for (int x = b.x; x < b.x + b.w; ++x) s += rays.row(int64_t(y) * width + x).sum();
+  return s;
+}
+
+// The residual sqrt(sum (a_ij - a_ji)^2 / sum ((a_ij + a_ji) / 2)^2) over the pairs.
+double Residual(const Eigen::MatrixXd& a, const std::vector<std::pair<int, int>>& pairs) {
+  double num = 0, den = 0;
+  for (const auto& [i, j] : pairs) {
+    const double d = a(i, j) - a(j, i), m = 0.5 * (a(i, j) + a(j, i));
+    num += d * d;
+    den += m * m;
+  }
+  // A pair enters only when its mean is significantly positive, so den > 0 with any pair.
+  return den > 0 ? std::sqrt(num / den) : 0.0;
+}
+
+}  // namespace
+
+SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
+                               const SymmetryOptions& o) {
+  SymmetryResult r;
+  CalibratedMeasurement m(rig, calibration);
+  const int w = calibration.ray_width, h = calibration.ray_height;
+  // Blocks on each tile's diagonal, and their point reflections through the ray space's centre
+  // (a camera ghost couples a ray to its reflection, so both members of such pairs are sampled).
+  std::set<std::tuple<int, int, int, int>> unique;
+  for (const ViewCalibration& v : calibration.views) {
+    const int side =
+        o.block_rays > 0 ? o.block_rays : std::max(1, std::min(v.tile.w, v.tile.h) / 3);
+    const int bw = std::min(side, v.tile.w), bh = std::min(side, v.tile.h);
+    for (int k = 0; k < o.blocks_per_view; ++k) {
+      const double f = (k + 1.0) / (o.blocks_per_view + 1.0);
+      const int x =
+          v.tile.x + std::clamp(int(std::lround(f * v.tile.w - bw / 2.0)), 0, v.tile.w - bw);
+      const int y =
+          v.tile.y + std::clamp(int(std::lround(f * v.tile.h - bh / 2.0)), 0, v.tile.h - bh);
+      unique.insert({x, y, bw, bh});
+      const Block flip{w - x - bw, h - y - bh, bw, bh};
+      if (calibration.ViewOf(flip.x, flip.y) ==
+              calibration.ViewOf(flip.x + bw - 1, flip.y + bh - 1) &&
+          calibration.ViewOf(flip.x, flip.y) >= 0)
+        unique.insert({flip.x, flip.y, bw, bh});
+    }
+  }
+  for (const auto& [x, y, bw, bh] : unique) r.blocks.push_back(Block{x, y, bw, bh});
+  const int n = int(r.blocks.size());
+  r.transfer = Eigen::MatrixXd::Zero(n, n);
+  r.transfer_sigma = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd exact = Eigen::MatrixXd::Zero(n, n);
+  Image all_lit;
+  for (int j = 0; j < n; ++j) {
+    Pattern p = Pattern::Blocks({r.blocks[size_t(j)]});
+    const Capture c = m.Acquire(p);
+    all_lit = j == 0 ? c.value : Image(all_lit + c.value);
+    Image e;
+    if (m.has_ground_truth()) e = m.Exact(p.Rasterize(w, h));
+    for (int i = 0; i < n; ++i) {
+      r.transfer(i, j) = BlockSum(c.value, w, r.blocks[size_t(i)]);
+      r.transfer_sigma(i, j) =
+          std::sqrt(std::max(0.0, BlockSum(c.variance, w, r.blocks[size_t(i)])));
+      if (e.size()) exact(i, j) = BlockSum(e, w, r.blocks[size_t(i)]);
+    }
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double mean = 0.5 * (r.transfer(i, j) + r.transfer(j, i));
+      const double sigma = 0.5 * std::hypot(r.transfer_sigma(i, j), r.transfer_sigma(j, i));
+      if (mean > o.min_snr * sigma && mean > 0) pairs.emplace_back(i, j);
+    }
+  r.pairs = int(pairs.size());
+  r.asymmetry = Residual(r.transfer, pairs);
+  if (m.has_ground_truth()) r.true_asymmetry = Residual(exact, pairs);
+
+  std::string why;
+  if (r.pairs < 3)
+    why = "fewer than 3 block pairs carry light above the noise: the scene couples too little";
+  else if (r.asymmetry > o.max_asymmetry)
+    why = Format("T is not symmetric within %.0f%%: realign the rig, cover lens flare, and redo",
+                 100 * o.max_asymmetry);
+  r.report.passed = why.empty();
+  r.report.summary =
+      Format("%d blocks, %d pairs above %.0f sigma; asymmetry residual %.2f%%", n, r.pairs,
+             o.min_snr, 100 * r.asymmetry) +
+      (r.true_asymmetry >= 0 ? Format(" (the truth: %.2f%%)", 100 * r.true_asymmetry) : "") +
+      (why.empty() ? "" : ": " + why);
+  r.report.preview = all_lit;
+  r.report.preview_width = w;
+  r.report.preview_height = h;
+  return r;
+}
+
+}  // namespace sp::core

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <QMetaType>
+#include <QString>
+
+namespace sp::ui {
+
+// The devices an acquisition runs on, as chosen in the devices panel. A plain value.
+struct DeviceChoice {
+  // The virtual lab's own camera (and its projector): the scene of the acquisition form,
+  // simulated without going through the hardware layer.
+  static constexpr const char* kLabCamera = "lab";
+
+  QString camera = QString::fromLatin1(kLabCamera);  // kLabCamera, or a hw::OpenCamera id
+  QString screen = QStringLiteral("virtual");        // "virtual" or the projector's screen name
+
+  // True when acquisitions run on the virtual lab (no hardware layer involved).
+  bool virtual_lab() const { return camera == QLatin1String(kLabCamera); }
+  bool operator==(const DeviceChoice& o) const { return camera == o.camera && screen == o.screen; }
+  bool operator!=(const DeviceChoice& o) const { return !(*this == o); }
+};
+
+}  // namespace sp::ui
+
+Q_DECLARE_METATYPE(sp::ui::DeviceChoice)

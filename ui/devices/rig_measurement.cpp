@@ -1,0 +1,116 @@
+#include "ui/devices/rig_measurement.h"
+
+#include <exception>
+#include <stdexcept>
+#include <utility>
+
+#if defined(SP_UI_HAVE_HW)
+#include "core/engine/forwarding_measurement.h"
+#include "hw/camera/virtual_camera.h"
+#include "hw/rig/rig_setup.h"
+#endif
+
+namespace sp::ui {
+
+#if defined(SP_UI_HAVE_HW)
+namespace {
+
+// The rig, owning its devices (and what reopens them).
+class OwnedRig : public core::ForwardingMeasurement {
+ public:
+  explicit OwnedRig(hw::OpenedRig opened)
+      : core::ForwardingMeasurement(*opened.rig), opened_(std::move(opened)) {}
+  hw::RigReconnector& reconnector() { return *opened_.reconnect; }
+
+ private:
+  hw::OpenedRig opened_;
+};
+
+// A virtual camera renders its own simulated projector, the one the rig drives: opened again
+// by its id it would come with a new projector the rig knows nothing of. Its replacement is a
+// camera over the same scene and projector.
+void ReopenVirtualCameraInPlace(hw::OpenedRig& opened) {
+  std::shared_ptr<hw::Camera> camera = opened.rig->camera();
+  auto* simulated = dynamic_cast<hw::VirtualCamera*>(camera.get());
+  if (!simulated) return;
+  // The scene, kept alive by the first camera (which owns it) for as long as replacements run.
+  std::shared_ptr<const core::SceneTransport> scene(camera, &simulated->scene());
+  std::shared_ptr<hw::VirtualProjector> projector = simulated->projector();
+  const hw::VirtualCameraOptions options = simulated->options();
+  hw::RigReconnectOptions reopen;
+  reopen.camera_id = camera->info().id;
+  reopen.open_camera = [scene, projector, options]() -> std::shared_ptr<hw::Camera> {
+    return std::make_shared<hw::VirtualCamera>(scene, projector, options);
+  };
+  opened.reconnect.reset();
+  opened.reconnect = std::make_unique<hw::RigReconnector>(*opened.rig, std::move(reopen));
+}
+
+hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
+  hw::RigSetup setup;
+  setup.camera = choice.camera.toStdString();
+  setup.width = width;
+  setup.height = height;
+  // The hardware layer's virtual camera renders its own simulated projector, which no screen
+  // can replace; any other camera needs the screen its projector is connected to.
+  const bool simulated = setup.camera == "virtual" || setup.camera.rfind("virtual:", 0) == 0;
+  if (!simulated) {
+    if (choice.screen == QLatin1String("virtual"))
+      throw std::runtime_error("camera '" + setup.camera +
+                               "' cannot see the virtual lab's projector: check the screen the "
+                               "projector is connected to in the devices panel");
+    setup.projector_screen = choice.screen.toStdString();
+  }
+  try {
+    return hw::OpenRig(setup);
+  } catch (const std::runtime_error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("cannot set up the rig: ") + e.what());
+  }
+}
+
+}  // namespace
+#endif
+
+RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int height) {
+  if (choice.virtual_lab())
+    throw std::runtime_error(
+        "the virtual lab's camera is chosen: acquisitions run on the virtual lab, not the rig");
+#if defined(SP_UI_HAVE_HW)
+  hw::OpenedRig opened = OpenChosenRig(choice, width, height);
+  ReopenVirtualCameraInPlace(opened);
+  RigMeasurement out;
+  out.label = "rig: " + opened.label;
+  auto rig = std::make_unique<OwnedRig>(std::move(opened));
+  hw::RigReconnector* reconnector = &rig->reconnector();
+  out.reconnect = [reconnector](const core::DeviceFault& fault) { (*reconnector)(fault); };
+  out.measurement = std::move(rig);
+  return out;
+#else
+  (void)width;
+  (void)height;
+  throw std::runtime_error(
+      "the hardware layer is not part of this build: acquisitions run on the virtual lab only");
+#endif
+}
+
+std::unique_ptr<core::Measurement> OpenRigMeasurement(const DeviceChoice& choice, int width,
+                                                      int height, std::string* label) {
+  if (choice.virtual_lab())
+    throw std::runtime_error(
+        "the virtual lab's camera is chosen: acquisitions run on the virtual lab, not the rig");
+#if defined(SP_UI_HAVE_HW)
+  hw::OpenedRig opened = OpenChosenRig(choice, width, height);
+  if (label) *label = "rig: " + opened.label;
+  return std::make_unique<OwnedRig>(std::move(opened));
+#else
+  (void)width;
+  (void)height;
+  (void)label;
+  throw std::runtime_error(
+      "the hardware layer is not part of this build: acquisitions run on the virtual lab only");
+#endif
+}
+
+}  // namespace sp::ui
