@@ -9,7 +9,7 @@
 # on the book (the paper's Fig. 8) with a pattern budget, and the full matrix at MATRIX_SIZE for
 # every scene (four methods, tolerance sweep, plots, stability suite). DUAL_SCENES
 # (comma-separated, default book; empty to skip) chooses the dual-photography scenes at 310x350
-# and DUAL_BUDGET (default 8000) their pattern budget. With REUSE=1, a run whose report.md
+# and DUAL_BUDGET (default 3000) their pattern budget. With REUSE=1, a run whose report.md
 # already exists is not run again.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -24,7 +24,7 @@ mkdir -p "$out"
 paper_cmd=("$cli" bench --size 310x350 --methods symmetric,brute --sweep "" --no-plots --out "$out/310x350")
 [ -n "$paper_scenes" ] && paper_cmd+=(--scenes "$paper_scenes")
 dual_scenes=${DUAL_SCENES-book}
-dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --max-patterns "${DUAL_BUDGET:-8000}"
+dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --max-patterns "${DUAL_BUDGET:-3000}"
   --sweep "" --no-plots --out "$out/310x350-dual")
 # The matrix runs as two processes (one per core), each on half of the scenes; the hierarchical
 # methods get a budget of a quarter of brute force's patterns (MATRIX_BUDGET overrides it).
@@ -75,7 +75,7 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   if [ -n "$dual_scenes" ]; then
     echo "### Dual photography at 310x350"
     echo
-    echo "Dual photography (no rank-1 leaves) with a budget of ${DUAL_BUDGET:-8000} patterns (\`--max-patterns\`):"
+    echo "Dual photography (no rank-1 leaves) with a budget of ${DUAL_BUDGET:-3000} patterns (\`--max-patterns\`):"
     echo "it stops before the first level that would exceed it, and its unresolved blocks keep their"
     echo "coarse estimates. The paper's dual-photography book took 7,382 patterns."
     echo
