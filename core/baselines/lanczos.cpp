@@ -19,15 +19,25 @@ LowRankTransport::LowRankTransport(int width, int height, std::vector<Eigen::Mat
                                    std::vector<Eigen::MatrixXd> m)
     : width_(width), height_(height), q_(std::move(q)), m_(std::move(m)) {}
 
+namespace {
+
+// Q_c M_c Q_c^T p per channel (a 1-column pattern applies to every channel).
+Image RenderLowRank(const std::vector<Eigen::MatrixXd>& q, const std::vector<Eigen::MatrixXd>& m,
+                    const Image& pattern) {
+  Image out(pattern.rows(), Eigen::Index(q.size()));
+  for (size_t c = 0; c < q.size(); ++c) {
+    const Eigen::VectorXd p = pattern.col(pattern.cols() == 1 ? 0 : Eigen::Index(c));
+    out.col(Eigen::Index(c)) = q[c] * (m[c] * (q[c].transpose() * p));
+  }
+  return out;
+}
+
+}  // namespace
+
 Image LowRankTransport::Render(const Image& pattern) const {
   const int64_t n = int64_t(width_) * height_;
   if (pattern.rows() != n) throw std::invalid_argument("pattern size does not match the model");
-  Image out(n, channels());
-  for (int c = 0; c < channels(); ++c) {
-    const Eigen::VectorXd p = pattern.col(pattern.cols() == 1 ? 0 : c);
-    out.col(c) = q_[size_t(c)] * (m_[size_t(c)] * (q_[size_t(c)].transpose() * p));
-  }
-  return out;
+  return RenderLowRank(q_, m_, pattern);
 }
 
 int64_t LowRankTransport::storage_bytes() const {
@@ -76,35 +86,47 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
 
   std::vector<Eigen::MatrixXd> q(size_t(C), Eigen::MatrixXd(n, 0)), w(size_t(C), Eigen::MatrixXd(n, 0));
   std::vector<bool> exhausted(size_t(C), false);
+  // proj[c] = Q_c^T W_c, grown by one row and column per vector (O(n k) per step, not O(n k^2)).
+  std::vector<Eigen::MatrixXd> proj(size_t(C), Eigen::MatrixXd(0, 0));
   auto append = [](Eigen::MatrixXd& mat, const Eigen::VectorXd& v) {
     mat.conservativeResize(Eigen::NoChange, mat.cols() + 1);
     mat.col(mat.cols() - 1) = v;
   };
-  auto model = [&] {
-    std::vector<Eigen::MatrixXd> ms;
-    for (int c = 0; c < C; ++c) {
-      const Eigen::MatrixXd proj = q[size_t(c)].transpose() * w[size_t(c)];
-      ms.push_back(0.5 * (proj + proj.transpose()));
-    }
-    return LowRankTransport(m.width(), m.height(), q, ms);
+  auto extend = [&](int c, const Eigen::VectorXd& qv, const Eigen::VectorXd& wv) {
+    Eigen::MatrixXd& pr = proj[size_t(c)];
+    const Eigen::Index k = pr.rows();
+    const Eigen::VectorXd col = q[size_t(c)].transpose() * wv, row = w[size_t(c)].transpose() * qv;
+    pr.conservativeResize(k + 1, k + 1);
+    pr.block(0, k, k, 1) = col;
+    pr.block(k, 0, 1, k) = row.transpose();
+    pr(k, k) = qv.dot(wv);
+    append(q[size_t(c)], qv);
+    append(w[size_t(c)], wv);
   };
+  auto symmetric_projections = [&] {
+    std::vector<Eigen::MatrixXd> ms;
+    for (int c = 0; c < C; ++c) ms.push_back(0.5 * (proj[size_t(c)] + proj[size_t(c)].transpose()));
+    return ms;
+  };
+  auto model = [&] { return LowRankTransport(m.width(), m.height(), q, symmetric_projections()); };
+  double eval_total = 0;  // relit-error evaluation, excluded from engine time like captures
   auto record = [&] {
     LanczosStep s;
     s.rank = int(q[0].cols());
     s.patterns = result.patterns;
     s.capture_s = result.capture_s;
     const auto t0 = Clock::now();
-    result.model = model();
     if (have_ref) {
+      const std::vector<Eigen::MatrixXd> ms = symmetric_projections();
       double num = 0, den = 0;
       for (size_t k = 0; k < ref.patterns.size(); ++k) {
-        num += (result.model.Render(ref.patterns[k]) - ref.exact[k]).squaredNorm();
+        num += (RenderLowRank(q, ms, ref.patterns[k]) - ref.exact[k]).squaredNorm();
         den += ref.exact[k].squaredNorm();
       }
       s.relit_error = den == 0 ? (num == 0 ? 0.0 : 1.0) : std::sqrt(num / den);
     }
-    const double eval_s = Seconds(t0, Clock::now());
-    s.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall - eval_s);
+    eval_total += Seconds(t0, Clock::now());
+    s.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall - eval_total);
     result.steps.push_back(s);
     if (on_step) on_step(s);
   };
@@ -114,8 +136,7 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
     const Capture flood = capture(Image::Ones(n, 1));
     const double scale = 1.0 / std::sqrt(double(n));
     for (int c = 0; c < C; ++c) {
-      append(q[size_t(c)], Eigen::VectorXd::Constant(n, scale));
-      append(w[size_t(c)], flood.value.col(c) * scale);
+      extend(c, Eigen::VectorXd::Constant(n, scale), flood.value.col(c) * scale);
       noise[size_t(c)] = scale * std::sqrt(flood.variance.col(c).sum());
     }
     record();
@@ -156,11 +177,10 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
     for (int c = 0; c < C; ++c)
       noise[size_t(c)] = scale[size_t(c)] * std::sqrt(cp.variance.col(c).sum() + cm.variance.col(c).sum());
     // A channel that broke down takes zero columns, so that all channels share one rank.
-    for (int c = 0; c < C; ++c) {
-      append(q[size_t(c)], next[size_t(c)]);
-      append(w[size_t(c)], exhausted[size_t(c)] ? Eigen::VectorXd::Zero(n)
-                                                 : Eigen::VectorXd((tp.col(c) - tm.col(c)) * scale[size_t(c)]));
-    }
+    for (int c = 0; c < C; ++c)
+      extend(c, next[size_t(c)],
+             exhausted[size_t(c)] ? Eigen::VectorXd::Zero(n)
+                                  : Eigen::VectorXd((tp.col(c) - tm.col(c)) * scale[size_t(c)]));
     record();
   }
   result.model = model();
