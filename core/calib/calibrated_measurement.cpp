@@ -251,12 +251,7 @@ Capture CalibratedMeasurement::Acquire(const Pattern& pattern) {
         "pattern of " + std::to_string(p.rows()) + " x " + std::to_string(p.cols()) +
         " does not fit the calibrated ray space of " + std::to_string(calibration_.rays()) +
         " rays x " + std::to_string(channels()) + " channels");
-  for (Eigen::Index c = 0; c < p.cols(); ++c)
-    for (Eigen::Index r = 0; r < p.rows(); ++r)
-      if (!(p(r, c) >= 0 && p(r, c) <= 1))
-        throw std::invalid_argument("pattern value at ray " + std::to_string(r) + ", channel " +
-                                    std::to_string(c) + " is " + std::to_string(p(r, c)) +
-                                    "; a projector shows values in [0, 1]");
+  RequireProjectorRange(p);
   const bool first = !have_black_;
   if (first) TakeBlackFrame();
   const CameraModelOptions& o = rig_.camera_model();

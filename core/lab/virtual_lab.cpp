@@ -160,12 +160,7 @@ Capture VirtualLab::Acquire(const Pattern& pattern) {
                                 std::to_string(p.cols()) + " does not match the lab's " +
                                 std::to_string(n) + " rays x " + std::to_string(chans) +
                                 " channels");
-  for (Eigen::Index c = 0; c < p.cols(); ++c)
-    for (Eigen::Index r = 0; r < p.rows(); ++r)
-      if (!(p(r, c) >= 0 && p(r, c) <= 1))
-        throw std::invalid_argument("pattern value at ray " + std::to_string(r) + ", channel " +
-                                    std::to_string(c) + " is " + std::to_string(p(r, c)) +
-                                    "; a projector shows values in [0, 1]");
+  RequireProjectorRange(p);
 
   const bool first = !have_black_;
   if (first) TakeBlackFrame();

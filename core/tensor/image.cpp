@@ -2,6 +2,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace sp::core {
@@ -35,6 +37,15 @@ Eigen::RowVectorXd SumSubBlock(const Image& over_outer, const Block& outer, cons
     sum += over_outer.middleRows(row0, inner.w).colwise().sum();
   }
   return sum;
+}
+
+void RequireProjectorRange(const Image& p) {
+  for (Eigen::Index c = 0; c < p.cols(); ++c)
+    for (Eigen::Index r = 0; r < p.rows(); ++r)
+      if (!(p(r, c) >= 0 && p(r, c) <= 1))
+        throw std::invalid_argument("pattern value at ray " + std::to_string(r) + ", channel " +
+                                    std::to_string(c) + " is " + std::to_string(p(r, c)) +
+                                    "; a projector shows values in [0, 1]");
 }
 
 bool AllFinite(const Image& image, int64_t* bad_row, int* bad_channel) {

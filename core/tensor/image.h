@@ -22,6 +22,9 @@ Eigen::RowVectorXd SumSubBlock(const Image& over_outer, const Block& outer, cons
 
 // True when every entry is finite; otherwise writes the first bad (row, channel) if asked.
 bool AllFinite(const Image& image, int64_t* bad_row = nullptr, int* bad_channel = nullptr);
+// Throws std::invalid_argument naming the first value outside [0, 1] (or NaN): a projector
+// shows values in [0, 1] only.
+void RequireProjectorRange(const Image& pattern);
 
 // Summed-area table of a per-pixel mask over the ray image, answering "is any masked pixel
 // inside this block?" in O(1). Used to prune rendering to the pixels that matter.

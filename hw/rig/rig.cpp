@@ -349,12 +349,7 @@ core::Capture Rig::Acquire(const core::Pattern& pattern) {
                                 std::to_string(p.cols()) + " does not match the rig's " +
                                 std::to_string(n) + " rays x " + std::to_string(channels_) +
                                 " channels");
-  for (Eigen::Index c = 0; c < p.cols(); ++c)
-    for (Eigen::Index r = 0; r < p.rows(); ++r)
-      if (!(p(r, c) >= 0 && p(r, c) <= 1))
-        throw std::invalid_argument("pattern value at ray " + std::to_string(r) + ", channel " +
-                                    std::to_string(c) + " is " + std::to_string(p(r, c)) +
-                                    "; a projector shows values in [0, 1]");
+  core::RequireProjectorRange(p);
 
   const double device_s0 = stats_.device_s;
   core::Capture cap;
