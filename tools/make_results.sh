@@ -41,6 +41,14 @@ run() {  # run DIR COMMAND...: runs the command unless REUSE=1 and DIR/report.md
   shift
   if [ "${REUSE:-0}" = 1 ] && [ -f "$dir/report.md" ]; then echo "reusing $dir/report.md"; return; fi
   "$@"
+  git -C "$root" describe --always --dirty > "$dir/commit"
+}
+# "date, commit" of a run: its report's date and the commit it was run from (recorded by run).
+provenance() {
+  local date commit
+  date=$(sed -n 's/^- date: //p' "$1/report.md" | head -1)
+  commit=$(cat "$1/commit" 2>/dev/null || echo "not recorded")
+  echo "run $date, commit $commit"
 }
 run "$out/310x350" "${paper_cmd[@]}"
 [ -n "$dual_scenes" ] && run "$out/310x350-dual" "${dual_cmd[@]}"
@@ -57,12 +65,16 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo
   echo "- date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "- machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, $(uname -sr)"
-  echo "- commit: $(git -C "$root" rev-parse --short HEAD)"
-  echo "- commands:"
+  echo "- generated at commit: $(git -C "$root" describe --always --dirty)"
+  echo "- commands (each with the date and commit of its run):"
   cmds=("${paper_cmd[*]}")
-  [ -n "$dual_scenes" ] && cmds+=("${dual_cmd[*]}")
+  dirs=("$out/310x350")
+  if [ -n "$dual_scenes" ]; then cmds+=("${dual_cmd[*]}"); dirs+=("$out/310x350-dual"); fi
   cmds+=("${matrix_cmd_1[*]}" "${matrix_cmd_2[*]}")
-  for c in "${cmds[@]}"; do echo "  - \`$(echo "$c" | strip)\`"; done
+  dirs+=("$out/matrix-1" "$out/matrix-2")
+  for i in "${!cmds[@]}"; do
+    echo "  - \`$(echo "${cmds[$i]}" | strip)\` ($(provenance "${dirs[$i]}"))"
+  done
   echo
   echo "Every built-in scene is measured through the virtual lab (simulated 12-bit camera with shot"
   echo "and read noise, HDR bracketing, projector black level). Relit error is against the lab's"
