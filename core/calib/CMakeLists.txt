@@ -7,6 +7,7 @@ sp_add_library(sp_calib
     raw_rig.cpp
     view_regions.cpp
     gray_code.cpp
+    phase_shift.cpp
     calibration.cpp
     calibration_file.cpp
     exposure_step.cpp

@@ -78,26 +78,34 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
       if (exposure.view[i] == view) preview.row(Eigen::Index(i)) = image.value.row(Eigen::Index(i));
     for (const Eigen::Vector2d& q : mine) {
       const Eigen::Vector2d e = NominalCamera(q, pw, ph, cw, ch, {0, 0});
-      const int x0 = std::max(0, int(std::floor(e.x() - half))),
-                x1 = std::min(cw - 1, int(std::ceil(e.x() + half)));
-      const int y0 = std::max(0, int(std::floor(e.y() - half))),
-                y1 = std::min(ch - 1, int(std::ceil(e.y() + half)));
-      double sw = 0, swx = 0, swy = 0;
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const size_t i = size_t(y) * size_t(cw) + size_t(x);
-          if (exposure.view[i] != view) continue;
-          // The share of the pixel the dot lights, whatever the scene's reflectance there.
-          const double s = std::clamp((lum(Eigen::Index(i)) - b(Eigen::Index(i))) /
-                                          (w(Eigen::Index(i)) - b(Eigen::Index(i))),
-                                      -0.5, 1.5);
-          if (s < 0.15) continue;
-          sw += s;
-          swx += s * (x + 0.5);
-          swy += s * (y + 0.5);
-        }
+      // The dot's centroid in a window around the expected position, then twice more around the
+      // centroid found, so that a displaced dot's blurred tails are not cut by the window.
+      Eigen::Vector2d c = e;
+      double sw = 0;
+      for (int pass = 0; pass < 3; ++pass) {
+        const int x0 = std::max(0, int(std::floor(c.x() - half))),
+                  x1 = std::min(cw - 1, int(std::ceil(c.x() + half)));
+        const int y0 = std::max(0, int(std::floor(c.y() - half))),
+                  y1 = std::min(ch - 1, int(std::ceil(c.y() + half)));
+        double swx = 0, swy = 0;
+        sw = 0;
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) {
+            const size_t i = size_t(y) * size_t(cw) + size_t(x);
+            if (exposure.view[i] != view) continue;
+            // The share of the pixel the dot lights, whatever the scene's reflectance there.
+            const double s = std::clamp((lum(Eigen::Index(i)) - b(Eigen::Index(i))) /
+                                            (w(Eigen::Index(i)) - b(Eigen::Index(i))),
+                                        -0.5, 1.5);
+            if (s < 0.05) continue;  // the noise; the dot's blurred tails count above it
+            sw += s;
+            swx += s * (x + 0.5);
+            swy += s * (y + 0.5);
+          }
+        if (sw < 0.5 * dot_area) break;
+        c = {swx / sw, swy / sw};
+      }
       if (sw < 0.5 * dot_area) continue;
-      const Eigen::Vector2d c(swx / sw, swy / sw);
       const int cx = int(c.x()), cy = int(c.y());
       if (inside[size_t(cy) * size_t(cw) + size_t(cx)] < reach) continue;  // cut by the view's edge
       r.expected.push_back(e);

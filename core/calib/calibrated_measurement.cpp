@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/eval/relit_error.h"
+
 namespace sp::core {
 
 CalibratedMeasurement::CalibratedMeasurement(RawRig& rig, Calibration calibration,
@@ -201,7 +203,23 @@ bool CalibratedMeasurement::has_ground_truth() const {
 Image CalibratedMeasurement::Exact(const Image& pattern) const {
   const RigTruth* t = rig_.truth();
   if (!t || !has_ground_truth()) return Measurement::Exact(pattern);
-  return t->ExactRays(pattern);
+  // What this measurement reads without noise: the rig's exact camera radiance of the projector
+  // image, the black image subtracted, through the readout.
+  const Image black = t->CameraRadiance(ToProjector(Image::Zero(pattern.rows(), 1)));
+  const Image lit = t->CameraRadiance(ToProjector(pattern));
+  return readout_ * (lit - black) / (1 - calibration_.black_level);
+}
+
+double CalibratedMeasurement::RaySpaceError() const {
+  const RigTruth* t = rig_.truth();
+  if (!t || !has_ground_truth()) return -1;
+  double num = 0, den = 0;
+  for (const Image& p : RelitTestPatterns(width(), height())) {
+    const Image exact = t->ExactRays(p);
+    num += (Exact(p) - exact).squaredNorm();
+    den += exact.squaredNorm();
+  }
+  return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
 Image CalibratedMeasurement::ToProjector(const Image& pattern) const {

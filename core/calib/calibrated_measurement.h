@@ -24,8 +24,11 @@ namespace sp::core {
 //   CalibratedMeasurement m(rig, c);                   // refuses a calibration of another rig
 //   AcquisitionResult r = Acquire(m, {});
 //
-// When the rig knows its ground truth over the same ray space (the virtual lab), Exact()
-// answers from it, so the engine reports the relit error. Called from the engine's thread.
+// When the rig knows its ground truth (the virtual lab), Exact() answers with what this
+// measurement reads without noise (the rig's exact camera radiance through the same projector
+// image and readout), so the engine's relit error is the acquisition's own; RaySpaceError() says
+// how far that ray space is from the rig's ideal ray cells (the resampling between ray cells and
+// device pixels, and any calibration error). Called from the engine's thread.
 class CalibratedMeasurement : public Measurement {
  public:
   // Throws CalibrationError when the calibration does not fit the rig (Calibration::CheckFits)
@@ -44,6 +47,10 @@ class CalibratedMeasurement : public Measurement {
   int64_t exposures_skipped() const override { return exposures_skipped_; }
 
   const Calibration& calibration() const { return calibration_; }
+  // The relative RMS difference, on the relit test patterns (core/eval/relit_error.h), between
+  // Exact() and the rig's ideal ray-space transport (RigTruth::ExactRays); -1 without ground
+  // truth.
+  double RaySpaceError() const;
   // The projector image that shows a ray pattern (rays x 1 or channels, linear, [0, 1]).
   Image ToProjector(const Image& pattern) const;
   // Rays x camera pixels: each ray's weights over the camera image.

@@ -104,6 +104,15 @@ struct CorrespondenceOptions {
   int separation_bits = 2;  // finest bits per axis used for the direct/global separation
   double min_decoded_share = 0.9;  // share of the lit pixels that must decode
   bool keep_images = false;        // keep the captured images in the result (tests, inspection)
+  // Phase shifting below the Gray code's cell (phase_shift.h): steps per axis (0: Gray code
+  // only), the sinusoid's period, and the amplitude a pixel needs, share of the view's white.
+  // The sinusoid is coarse, so global light shifts its phase (where a view's lit region ends);
+  // a pixel is refined only where the Gray code's separation finds global light below
+  // max_phase_global times the direct.
+  int phase_steps = 8;
+  double phase_period_px = 32;
+  double min_phase_amplitude_fraction = 0.03;
+  double max_phase_global = 0.5;
 };
 
 struct CorrespondenceResult {
@@ -117,8 +126,11 @@ struct CorrespondenceResult {
   double global_to_direct = 0;  // median L_g / L_d over the decoded pixels
   std::vector<Image> images;    // the pattern images (if kept; the pass of each pixel's view)
   Eigen::VectorXd own_white;  // per camera pixel: its own view's white (pattern + inverse - black)
-  // Against ground truth: share of decoded pixels within one code cell of the true position.
+  int64_t phase_refined = 0;  // decoded pixels refined by phase shifting
+  // Against ground truth: share of decoded pixels within one code cell of the true position,
+  // and the RMS distance of the decoded positions from the true ones (projector pixels).
   double true_within_cell = -1;
+  double true_rms_px = -1;
 };
 // `alignment` (may be null) corrects the nominal coaxial map by the misalignment it found.
 CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& exposure,
@@ -129,6 +141,10 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
 
 struct SegmentationOptions {
   double edge_trim = 0.15;  // share of each edge left out of its line fit at both ends
+  // Decoded pixels nearer than this to their view's outline (camera pixels) are left out of
+  // the camera-to-projector fit: the scene's blur mixes the dark outside into them. All are
+  // used when fewer than 50 would remain.
+  double fit_edge_margin_px = 4;
 };
 
 // One view found on the camera: its region (from the exposure step), its outline (four edges,

@@ -1,7 +1,9 @@
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/calib/calibration_steps.h"
+#include "core/calib/phase_shift.h"
 #include "core/calib/step_util.h"
 #include "core/eval/format.h"
 
@@ -39,6 +41,13 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
     r.images.assign(size_t(code.patterns()), Image::Zero(Eigen::Index(n), exposure.white.cols()));
   std::vector<Image> patterns;
   for (int k = 0; k < code.patterns(); ++k) patterns.push_back(code.Pattern(k));
+  std::optional<PhaseShift> phase;
+  std::vector<Image> phase_patterns;
+  if (o.phase_steps > 0) {
+    phase.emplace(pw, ph, o.phase_period_px, o.phase_steps);
+    for (int k = 0; k < phase->patterns(); ++k) phase_patterns.push_back(phase->Pattern(k));
+    r.patterns += phase->patterns();
+  }
   int views = 0;
   for (int v : exposure.view) views = std::max(views, v + 1);
   for (int view = 0; view < views; ++view) {
@@ -73,7 +82,24 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
       rig.Show(patterns[size_t(k)].cwiseProduct(mask));
       images.push_back(CaptureRaw(rig, exposure.exposure_us * gain, exposure.dark_level_dn).value);
     }
-    const GrayCode::Decoded dv = code.Decode(images, d);
+    GrayCode::Decoded dv = code.Decode(images, d);
+    std::vector<uint8_t> refined;
+    if (phase) {
+      std::vector<Image> shifted;
+      for (const Image& pattern : phase_patterns) {
+        rig.Show(pattern.cwiseProduct(mask));
+        shifted.push_back(CaptureRaw(rig, exposure.exposure_us * gain, exposure.dark_level_dn).value);
+      }
+      // A phase is kept only within half a pixel of its Gray-code cell: beyond, one of the two
+      // is wrong (global light near a view's edge shifts the phase), and the code is kept.
+      std::vector<uint8_t> direct = dv.valid;
+      for (size_t i = 0; i < n; ++i)
+        if (direct[i] && !(dv.global(Eigen::Index(i)) <= o.max_phase_global * dv.direct(Eigen::Index(i))))
+          direct[i] = 0;
+      phase->Refine(shifted, o.min_phase_amplitude_fraction * std::max(0.0, own_p99),
+                    0.5 * code.stripe_px() + 0.5, direct, &dv.projector_x, &dv.projector_y,
+                    &refined);
+    }
     for (size_t i = 0; i < n; ++i) {
       // The view's own white also just outside its region, where the outline's pixels lie.
       if (exposure.view[i] < 0 && dist[i] <= 2)
@@ -88,6 +114,7 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
       r.decoded.global(e) = dv.global(e);
       r.own_white(e) = images[0].row(e).mean() + images[1].row(e).mean() - b(e);
       if (dv.valid[i]) ++r.decoded.decoded;
+      if (!refined.empty() && refined[i]) ++r.phase_refined;
       if (!(dv.direct(e) > d.min_direct)) ++r.decoded.dark;
       if (o.keep_images)
         for (size_t k = 0; k < images.size(); ++k) r.images[k].row(e) = images[k].row(e);
@@ -110,6 +137,7 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
     std::vector<Homography> inverse;
     for (int v = 0; v < truth->views(); ++v) inverse.push_back(truth->camera_map(v).Inverse());
     int64_t good = 0, checked = 0;
+    double sq = 0;
     const double s = code.stripe_px();
     for (int y = 0; y < ch; ++y)
       for (int x = 0; x < cw; ++x) {
@@ -121,6 +149,7 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
           if (u.x() < 0 || u.y() < 0 || u.x() >= t.w || u.y() >= t.h) continue;
           const Eigen::Vector2d p = truth->projector_map(v).Apply(u);
           ++checked;
+          sq += (p - Eigen::Vector2d(r.decoded.projector_x[i], r.decoded.projector_y[i])).squaredNorm();
           if (std::abs(std::floor(p.x() / s) - std::floor(double(r.decoded.projector_x[i]) / s)) <=
                   1 &&
               std::abs(std::floor(p.y() / s) - std::floor(double(r.decoded.projector_y[i]) / s)) <=
@@ -130,16 +159,24 @@ CorrespondenceResult RunCorrespondenceStep(RawRig& rig, const ExposureResult& ex
         }
       }
     r.true_within_cell = checked > 0 ? double(good) / double(checked) : 0.0;
+    r.true_rms_px = checked > 0 ? std::sqrt(sq / double(checked)) : 0.0;
   }
 
   r.report.passed = r.decoded_share >= o.min_decoded_share;
   r.report.summary =
       Format(
-          "%d patterns (%d + %d bits, stripes of %d px), %lld pixels decoded = %.1f%% of the lit "
-          "ones; "
-          "global / direct light %.2f (median)",
+          "%d patterns (%d + %d bits, stripes of %d px%s), %lld pixels decoded = %.1f%% of the "
+          "lit ones%s; global / direct light %.2f (median)",
           r.patterns, code.bits_x(), code.bits_y(), r.stripe_px,
-          static_cast<long long>(r.decoded.decoded), 100 * r.decoded_share, r.global_to_direct) +
+          phase ? Format("; %d phase shifts per axis, period %g px", o.phase_steps,
+                         o.phase_period_px).c_str()
+                : "",
+          static_cast<long long>(r.decoded.decoded), 100 * r.decoded_share,
+          phase ? Format(", %.1f%% of them refined by phase",
+                         100.0 * double(r.phase_refined) / double(std::max<int64_t>(1, r.decoded.decoded))).c_str()
+                : "",
+          r.global_to_direct) +
+      (r.true_rms_px >= 0 ? Format("; against the truth: %.3f px RMS", r.true_rms_px) : std::string()) +
       (r.report.passed ? ""
                        : Format(": fewer than %.0f%% decoded (too dark, or too much global light?)",
                                 100 * o.min_decoded_share));

@@ -47,6 +47,11 @@ class RigTruth {
   // measurement sees it (black level removed): pattern rays x 1 or x channels, values in
   // [0, 1]; returns rays x channels.
   virtual Image ExactRays(const Image& pattern) const = 0;
+  // The exact, noise-free camera radiance (camera pixels x channels, units of T) that the
+  // projector image `drive` (as RawRig::Show takes it) makes, lamp on, without showing it: what
+  // a perfect camera would record through the real optics. Throws std::invalid_argument for a
+  // drive that does not fit the projector.
+  virtual Image CameraRadiance(const Image& drive) const = 0;
 };
 
 // A projector and a camera seen as raw devices, before calibration: the projector shows an

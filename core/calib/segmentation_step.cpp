@@ -3,9 +3,12 @@
 #include <stdexcept>
 
 #include "core/calib/calibration_steps.h"
+#include "core/calib/step_util.h"
 #include "core/eval/format.h"
 
 namespace sp::core {
+
+using calib_detail::DistanceTo;
 
 namespace {
 
@@ -89,7 +92,10 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
   for (int v = 0; v < views; ++v) {
     ViewRegion view;
     int xmin = cw, xmax = -1, ymin = ch, ymax = -1;
-    std::vector<Eigen::Vector2d> from, to;
+    std::vector<int> outside(n);
+    for (size_t i = 0; i < n; ++i) outside[i] = r.label[i] == v ? 0 : 1;
+    const std::vector<double> to_outline = DistanceTo(outside, 1, cw, ch);
+    std::vector<Eigen::Vector2d> from, to, inner_from, inner_to;
     for (size_t i = 0; i < n; ++i) {
       if (r.label[i] != v) continue;
       ++view.pixels;
@@ -99,7 +105,15 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
       if (corr.decoded.valid[i]) {
         from.emplace_back(x + 0.5, y + 0.5);
         to.emplace_back(double(corr.decoded.projector_x[i]), double(corr.decoded.projector_y[i]));
+        if (to_outline[i] > o.fit_edge_margin_px) {
+          inner_from.push_back(from.back());
+          inner_to.push_back(to.back());
+        }
       }
+    }
+    if (inner_from.size() >= 50) {
+      from.swap(inner_from);
+      to.swap(inner_to);
     }
     view.bbox = Block{xmin, ymin, xmax - xmin + 1, ymax - ymin + 1};
     view.points = int64_t(from.size());

@@ -29,6 +29,27 @@ double Uniform(std::mt19937_64& g) { return double(g() >> 11) * (1.0 / 900719925
 
 int TileSide(int n) { return (n + 2) / 3; }
 
+// The ray-space basis: at tile-local point u of tile t (ray space of width w), calls
+// f(ray, weight) for the rays whose basis functions cover u, bilinear between the ray centres
+// and clamped to the tile (the weights sum to 1). The projector lights the rays and the camera
+// sees them through the same basis functions, so the rig's transport is reciprocal.
+template <class F>
+void ForBasis(const Block& t, int w, const Eigen::Vector2d& u, F&& f) {
+  const double fx = u.x() - 0.5, fy = u.y() - 0.5;
+  const int i0 = int(std::floor(fx)), j0 = int(std::floor(fy));
+  const double ax = fx - i0, ay = fy - j0;
+  for (int dj = 0; dj < 2; ++dj)
+    for (int di = 0; di < 2; ++di) {
+      const double wgt = (di ? ax : 1 - ax) * (dj ? ay : 1 - ay);
+      if (wgt <= 0) continue;
+      const int i = std::clamp(i0 + di, 0, t.w - 1), j = std::clamp(j0 + dj, 0, t.h - 1);
+      f(int64_t(t.y + j) * w + t.x + i, wgt);
+    }
+}
+
+// Points per side with which the projector side integrates over a projector pixel.
+constexpr int kEmitPoints = 4;
+
 }  // namespace
 
 void MirrorRigOptions::Check() const {
@@ -110,31 +131,52 @@ MirrorRig::MirrorRig(std::shared_ptr<const SceneTransport> scene, MirrorRigOptio
       projector_maps_.push_back(p);
     }
 
-  // Vignetting and the projector side: 3 x 3 points per ray cell, nearest projector pixel.
+  // Vignetting and the projector side: the light a ray receives is the projector's light
+  // weighted by the ray's basis function, integrated over every projector pixel's area
+  // (kEmitPoints^2 points per pixel, mapped into the view's tile).
   const int64_t n = scene_->rays();
   vignetting_.resize(n);
   flip_.resize(size_t(n));
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(size_t(n) * 9);
   const Eigen::Vector2d centre(pw / 2.0, ph / 2.0);
   for (int view = 0; view < 9; ++view) {
     const Block& t = tiles_[size_t(view)];
     const Homography& hp = projector_maps_[size_t(view)];
     for (int j = 0; j < t.h; ++j)
       for (int i = 0; i < t.w; ++i) {
-        const int64_t ray = int64_t(t.y + j) * w + t.x + i;
         const double rho = (hp.Apply({i + 0.5, j + 0.5}) - centre).norm() / centre.norm();
-        const double v = 1 - options_.vignetting * rho * rho;
-        vignetting_(ray) = v;
-        for (int b = 0; b < 3; ++b)
-          for (int a = 0; a < 3; ++a) {
-            const Eigen::Vector2d q = hp.Apply({i + (a + 0.5) / 3, j + (b + 0.5) / 3});
-            const int qx = int(std::floor(q.x())), qy = int(std::floor(q.y()));
-            if (qx < 0 || qy < 0 || qx >= pw || qy >= ph) continue;
-            trip.emplace_back(Eigen::Index(ray), Eigen::Index(int64_t(qy) * pw + qx), v / 9);
-          }
+        vignetting_(int64_t(t.y + j) * w + t.x + i) = 1 - options_.vignetting * rho * rho;
       }
   }
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(size_t(pw) * ph * kEmitPoints * kEmitPoints);
+  std::vector<Homography> inverse;
+  for (const Homography& hp : projector_maps_) inverse.push_back(hp.Inverse());
+  int last_view = 0;
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < pw; ++x) {
+      const Eigen::Index col = Eigen::Index(int64_t(y) * pw + x);
+      for (int b = 0; b < kEmitPoints; ++b)
+        for (int a = 0; a < kEmitPoints; ++a) {
+          const Eigen::Vector2d q(x + (a + 0.5) / kEmitPoints, y + (b + 0.5) / kEmitPoints);
+          for (int k = 0; k < 9; ++k) {
+            const int view = (last_view + k) % 9;  // neighbouring points mostly share a view
+            const Block& t = tiles_[size_t(view)];
+            bool ok = false;
+            const Eigen::Vector2d u = inverse[size_t(view)].Apply(q, &ok);
+            if (!ok || u.x() < 0 || u.y() < 0 || u.x() >= t.w || u.y() >= t.h) continue;
+            // The point's share of the pixel's area, in rays (the map's local Jacobian).
+            const Eigen::Vector2d ux = inverse[size_t(view)].Apply({q.x() + 1e-3, q.y()}) - u,
+                                  uy = inverse[size_t(view)].Apply({q.x(), q.y() + 1e-3}) - u;
+            const double area =
+                std::abs(ux.x() * uy.y() - ux.y() * uy.x()) * 1e6 / (kEmitPoints * kEmitPoints);
+            ForBasis(t, w, u, [&](int64_t ray, double wgt) {
+              trip.emplace_back(Eigen::Index(ray), col, vignetting_(ray) * wgt * area);
+            });
+            last_view = view;
+            break;
+          }
+        }
+    }
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       flip_[size_t(int64_t(y) * w + x)] = int64_t(h - 1 - y) * w + (w - 1 - x);
@@ -177,16 +219,9 @@ void MirrorRig::BuildCamera() {
             bool ok = false;
             const Eigen::Vector2d u = inverse[size_t(v)].Apply(c, &ok);
             if (!ok || u.x() < 0 || u.y() < 0 || u.x() >= t.w || u.y() >= t.h) continue;
-            const double fx = u.x() - 0.5, fy = u.y() - 0.5;
-            const int i0 = int(std::floor(fx)), j0 = int(std::floor(fy));
-            const double ax = fx - i0, ay = fy - j0;
-            for (int dj = 0; dj < 2; ++dj)
-              for (int di = 0; di < 2; ++di) {
-                const double wgt = (di ? ax : 1 - ax) * (dj ? ay : 1 - ay) / 9;
-                if (wgt <= 0) continue;
-                const int i = std::clamp(i0 + di, 0, t.w - 1), j = std::clamp(j0 + dj, 0, t.h - 1);
-                trip.emplace_back(row, Eigen::Index(int64_t(t.y + j) * w + t.x + i), wgt);
-              }
+            ForBasis(t, w, u, [&](int64_t ray, double wgt) {
+              trip.emplace_back(row, Eigen::Index(ray), wgt / 9);
+            });
             break;
           }
         }
@@ -245,7 +280,7 @@ Image MirrorRig::CameraSide(const Image& emitted) const {
   return m;
 }
 
-void MirrorRig::Show(const Image& drive) {
+void MirrorRig::CheckDrive(const Image& drive) const {
   const int64_t np = int64_t(options_.projector_width) * options_.projector_height;
   if (drive.rows() != np || (drive.cols() != 1 && drive.cols() != scene_->channels()))
     throw std::invalid_argument("projector image of " + std::to_string(drive.rows()) + " x " +
@@ -260,14 +295,26 @@ void MirrorRig::Show(const Image& drive) {
         throw std::invalid_argument("projector pixel " + std::to_string(i) + ", channel " +
                                     std::to_string(c) + " is " + std::to_string(drive(i, c)) +
                                     "; drive levels are in [0, 1]");
-  if (&drive != &drive_) drive_ = drive;
+}
+
+Image MirrorRig::RadianceOf(const Image& drive, bool lamp_on) const {
   Image emitted_px = Image::Zero(drive.rows(), drive.cols());
-  if (projector_on_) {
+  if (lamp_on) {
     const double b = options_.projector_black_level;
     emitted_px = (b + (1 - b) * drive.array().pow(options_.gamma)).matrix();
   }
-  const Image m = CameraSide(emit_ * emitted_px);
-  radiance_ = sample_ * m;
+  return sample_ * CameraSide(emit_ * emitted_px);
+}
+
+Image MirrorRig::CameraRadiance(const Image& drive) const {
+  CheckDrive(drive);
+  return RadianceOf(drive, true);
+}
+
+void MirrorRig::Show(const Image& drive) {
+  CheckDrive(drive);
+  if (&drive != &drive_) drive_ = drive;
+  radiance_ = RadianceOf(drive_, projector_on_);
   elapsed_s_ += 0.05;  // projector settling
 }
 

@@ -55,11 +55,13 @@ struct MirrorRigOptions {
 //   rig.Show(Image::Ones(rig.identity().projector_width * rig.identity().projector_height, 1));
 //   Frame f = rig.Expose(10000);
 //
-// Physics of one frame: each ray is lit by the mean of the projector's emitted light over 3 x 3
-// points of its cell (nearest projector pixel), times its vignetting v; the scene transports it
-// (T, plus the optional global term); the camera side sees v L plus the ghost g v' L' of the
-// point-reflected ray; each camera pixel samples its view's rays bilinearly at its centre
-// (the mean of 3 x 3 points of its area; dark outside every view); the sensor adds shot and read
+// Physics of one frame: every ray has a basis function over its view's tile, bilinear between
+// the ray centres (clamped to the tile), and both devices meet the rays through it, so the rig
+// is reciprocal. Each ray receives the projector's emitted light weighted by its basis function
+// (integrated over every projector pixel's area, 4 x 4 points per pixel), times its vignetting
+// v; the scene transports it (T, plus the optional global term); the camera side sees v L plus
+// the ghost g v' L' of the point-reflected ray; each camera pixel averages the basis functions
+// at 3 x 3 points of its area (dark outside every view); the sensor adds shot and read
 // noise (camera model). Noise of frame k depends only on (seed, k). Not thread-safe (one caller);
 // truth() is immutable.
 class MirrorRig : public RawRig, public RigTruth {
@@ -90,6 +92,7 @@ class MirrorRig : public RawRig, public RigTruth {
   double black_level() const override { return options_.projector_black_level; }
   Eigen::Vector2d misalignment_px() const override;
   Image ExactRays(const Image& pattern) const override;
+  Image CameraRadiance(const Image& drive) const override;
 
   // Puts another scene in front of the array (same rays and channels): the calibration target
   // for calibrating, the scene for acquiring. Throws std::invalid_argument otherwise.
@@ -106,6 +109,10 @@ class MirrorRig : public RawRig, public RigTruth {
 
  private:
   void BuildCamera();
+  // Throws std::invalid_argument unless `drive` is a projector image (size, levels in [0, 1]).
+  void CheckDrive(const Image& drive) const;
+  // The noise-free camera radiance of a projector image, with the lamp on or off.
+  Image RadianceOf(const Image& drive, bool lamp_on) const;
   // Scene radiance on the camera side for emitted ray light e (rays x cols).
   Image CameraSide(const Image& emitted) const;
   Image BoxBlur(const Image& rays) const;

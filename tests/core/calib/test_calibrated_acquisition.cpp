@@ -1,6 +1,7 @@
 // An acquisition of the lightfield-3x3 scene in ray space through the raw devices of the
-// mirror-array rig and a calibration made on its target: the relit error against the rig's exact
-// transport, and the refusal of the calibration on another rig.
+// mirror-array rig and a calibration made on its target: the symmetry of what the calibrated
+// measurement reads, the relit error against its noise-free reading, the ray space's distance
+// from the rig's ideal rays, and the refusal of the calibration on another rig.
 
 #include <cmath>
 
@@ -36,14 +37,34 @@ class TestCalibratedAcquisition : public QObject {
     CalibratedMeasurement m(rig, ReadCalibration(path), path);
     QVERIFY(m.has_ground_truth());
     QCOMPARE(m.width(), kRays);
+    // What the measurement reads without noise is nearly symmetric: each ray's readout is the
+    // transpose of its emission, so what remains is the calibration's mapping error.
+    {
+      const int64_t n = int64_t(kRays) * kRays;
+      Eigen::MatrixXd t(n, n);
+      for (int64_t r = 0; r < n; ++r) {
+        Image p = Image::Zero(n, 1);
+        p(r, 0) = 1;
+        t.col(r) = m.Exact(p).col(0);
+      }
+      const double asymmetry = (t - t.transpose()).norm() / t.norm();
+      qInfo("device transport: asymmetry %.4f", asymmetry);
+      QVERIFY(asymmetry <= 0.1);
+    }
+    const double ray_space = m.RaySpaceError();
     const AcquisitionResult r = Acquire(m, AcquisitionOptions{});
-    qInfo("%lld patterns, relit error %.4f", static_cast<long long>(r.patterns), r.relit_error);
+    qInfo("%lld patterns, relit error %.4f, ray-space error %.4f",
+          static_cast<long long>(r.patterns), r.relit_error, ray_space);
     QVERIFY(r.complete);
+    // The acquisition recovers what the rig measures nearly as well as on ideal rays (0.69% and
+    // 1,471 patterns for this scene at this size): 1.4% and 1,505 patterns measured.
     QVERIFY(r.relit_error >= 0);
-    // Each ray's projector pixels are normalised to the same emitted light and read back over
-    // the same footprint (a symmetric ray-space transport); what remains is the overlap of
-    // neighbouring rays' footprints and the camera's blur (8.7% measured).
-    QVERIFY(r.relit_error <= 0.11);
+    QVERIFY(r.relit_error <= 0.03);
+    QVERIFY(r.patterns <= 1650);
+    // The ray space itself is the rig's ideal one blurred by the pixels: a ray's projector
+    // pixels cover parts of its neighbours' cells (5.6% measured on the relit test patterns).
+    QVERIFY(ray_space > 0);
+    QVERIFY(ray_space <= 0.1);
     // The same calibration on a rig with another camera is refused.
     MirrorRigOptions other;
     other.camera_serial = "VLAB-MIRROR-0009";

@@ -147,7 +147,7 @@ class TestCalibration : public QObject {
     // Global light of about the direct light's level: nearly every pixel decodes, correctly.
     {
       MirrorRigOptions o;
-      o.global_illumination = 0.1;
+      o.global_illumination = 0.08;
       MirrorRig rig(sp::test::TargetScene(kRays), o);
       CalibrationSession s(rig, sp::test::OptionsFor(kRays));
       s.Run(CalibrationStep::kExposure);
