@@ -6,6 +6,7 @@
 
 #include "core/calib/calibration_session.h"
 #include "core/calib/gray_code.h"
+#include "core/calib/phase_shift.h"
 #include "core/lab/mirror_rig.h"
 #include "tests/core/calib/calib_fixture.h"
 #include "tests/test_main.h"
@@ -51,6 +52,45 @@ class TestCalibration : public QObject {
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, code.Decode({images[0]}, o));
   }
 
+  void phaseShiftRefinesBelowACell() {
+    // Images that are the patterns themselves with an offset and a contrast (camera pixel =
+    // projector pixel): the phase recovers every pixel's centre from coarse positions up to a
+    // pixel off, and leaves a pixel alone when the coarse position is farther than allowed or
+    // the sinusoid is too faint.
+    const int w = 40, h = 24;
+    PhaseShift phase(w, h, 16, 8);
+    QCOMPARE(phase.patterns(), 16);
+    std::vector<Image> images;
+    for (int k = 0; k < phase.patterns(); ++k)
+      images.push_back(Image::Constant(int64_t(w) * h, 1, 0.2) + 0.5 * phase.Pattern(k));
+    const size_t n = size_t(w) * h;
+    std::vector<uint8_t> valid(n, 1);
+    std::vector<float> x(n), y(n);
+    for (size_t i = 0; i < n; ++i) {
+      const int k = int(i);
+      x[i] = float(k % w + 0.5 + (k % 3 - 1) * 0.9);  // up to 0.9 px off
+      y[i] = float(k / w + 0.5 - (k % 5 - 2) * 0.4);
+    }
+    valid[7] = 0;
+    x[11] += 3;  // beyond the allowed shift: kept
+    std::vector<uint8_t> refined;
+    QCOMPARE(phase.Refine(images, 0.1, 1.5, valid, &x, &y, &refined), int64_t(n) - 2);
+    for (size_t i = 0; i < n; ++i) {
+      if (i == 7 || i == 11) {
+        QVERIFY(!refined[i]);
+        continue;
+      }
+      QVERIFY(refined[i]);
+      QVERIFY(std::abs(x[i] - (int(i) % w + 0.5)) < 1e-4);
+      QVERIFY(std::abs(y[i] - (int(i) / w + 0.5)) < 1e-4);
+    }
+    // Too faint (amplitude 0.25 against a threshold of 0.3): nothing is refined.
+    QCOMPARE(phase.Refine(images, 0.3, 1.5, valid, &x, &y), int64_t(0));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, phase.Refine({images[0]}, 0.1, 1.5, valid, &x, &y));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, PhaseShift(w, h, 1, 8));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, PhaseShift(w, h, 16, 2));
+  }
+
   void mirrorRigShowsNineViews() {
     MirrorRig rig(sp::test::TargetScene(kRays), MirrorRigOptions{});
     const RigIdentity id = rig.identity();
@@ -85,6 +125,8 @@ class TestCalibration : public QObject {
           s.ray_space()->worst_view_error_px);
     QVERIFY(s.ray_space()->projector_error_px >= 0);
     QVERIFY(s.ray_space()->projector_error_px <= 0.5);
+    // With the phase shifts and the inner pixels' fits: 0.17 px measured.
+    QVERIFY(s.ray_space()->projector_error_px <= 0.25);
     QVERIFY(s.ray_space()->camera_error_px <= 0.5);
     // Exposure: the black level (0.3% of white) within 20%, the dark level within 1 DN.
     QVERIFY(std::abs(s.exposure()->black_level - 0.003) <= 0.2 * 0.003);
