@@ -110,6 +110,12 @@ std::function<std::unique_ptr<core::Measurement>()> CalibratedMeasurementFactory
   std::shared_ptr<const core::SceneTransport> scene = core::MakeScene(spec.scene, so);
   auto check = std::make_unique<core::MirrorRig>(scene, RigOptions(seed));
   core::CalibratedMeasurement probe(*check, *calib, calibration);  // throws when it does not fit
+  const double ray_space = probe.RaySpaceError();
+  if (ray_space >= 0)
+    std::printf(
+        "calibrated ray space: %.2f%% from the virtual rig's ideal rays (resampling and mapping "
+        "error); the relit error below is against what the calibrated rig reads without noise\n",
+        100 * ray_space);
   return [scene, calib, calibration, seed]() -> std::unique_ptr<core::Measurement> {
     auto rig = std::make_unique<core::MirrorRig>(scene, RigOptions(seed));
     auto m = std::make_unique<core::CalibratedMeasurement>(*rig, *calib, calibration);
