@@ -1,11 +1,8 @@
-#include <QEventLoop>
 #include <QGuiApplication>
-#include <QMetaObject>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <functional>
-#include <thread>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -19,6 +16,7 @@
 #include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
 #include "hw/rig/rig_setup.h"
+#include "hw/screen/gui_thread.h"
 
 namespace sp::app {
 
@@ -79,27 +77,6 @@ core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& re
     std::fflush(stdout);
   };
   return cb;
-}
-
-// Runs `fn` on a worker thread while this (the GUI) thread runs its event loop, for a
-// projector window, which lives on the GUI thread; rethrows what `fn` throws.
-template <typename Fn>
-auto RunWithEventLoop(Fn fn) -> decltype(fn()) {
-  std::exception_ptr error;
-  decltype(fn()) result;
-  QEventLoop loop;
-  std::thread worker([&] {
-    try {
-      result = fn();
-    } catch (...) {
-      error = std::current_exception();
-    }
-    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
-  });
-  loop.exec();
-  worker.join();
-  if (error) std::rethrow_exception(error);
-  return result;
 }
 
 void RunAcquire(const AcquireArgs& args) {
@@ -205,7 +182,11 @@ void RunAcquire(const AcquireArgs& args) {
     };
   }
   auto acquire = [&] { return core::RunMethod(*measurement, options, on_step); };
-  const core::MethodRun run = rig.window_projector ? RunWithEventLoop(acquire) : acquire();
+  core::MethodRun run;
+  if (rig.window_projector)  // the projector's window lives on this thread: keep it answering
+    hw::RunOffGuiThread([&] { run = acquire(); });
+  else
+    run = acquire();
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());

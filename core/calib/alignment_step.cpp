@@ -78,11 +78,12 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
       if (exposure.view[i] == view) preview.row(Eigen::Index(i)) = image.value.row(Eigen::Index(i));
     for (const Eigen::Vector2d& q : mine) {
       const Eigen::Vector2d e = NominalCamera(q, pw, ph, cw, ch, {0, 0});
-      // The dot's centroid in a window around the expected position, then twice more around the
-      // centroid found, so that a displaced dot's blurred tails are not cut by the window.
+      // The dot's centroid in a window around the expected position, then around the centroid
+      // found until it moves less than 0.01 px, so that a displaced dot's blurred tails are not
+      // cut by the window.
       Eigen::Vector2d c = e;
       double sw = 0;
-      for (int pass = 0; pass < 3; ++pass) {
+      for (int pass = 0; pass < 20; ++pass) {
         const int x0 = std::max(0, int(std::floor(c.x() - half))),
                   x1 = std::min(cw - 1, int(std::ceil(c.x() + half)));
         const int y0 = std::max(0, int(std::floor(c.y() - half))),
@@ -103,7 +104,10 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
             swy += s * (y + 0.5);
           }
         if (sw < 0.5 * dot_area) break;
-        c = {swx / sw, swy / sw};
+        const Eigen::Vector2d next(swx / sw, swy / sw);
+        const bool settled = (next - c).norm() < 0.01;
+        c = next;
+        if (settled) break;
       }
       if (sw < 0.5 * dot_area) continue;
       const int cx = int(c.x()), cy = int(c.y());

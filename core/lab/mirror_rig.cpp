@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "core/calib/calibration_steps.h"
+#include "core/lab/scenes.h"
 #include "core/lab/surface_transport.h"
 #include "core/lab/textures.h"
 
@@ -112,7 +114,7 @@ MirrorRig::MirrorRig(std::shared_ptr<const SceneTransport> scene, MirrorRigOptio
   std::mt19937_64 g(options_.seed * 0x9e3779b97f4a7c15ULL + 17);
   for (int ty = 0; ty < 3; ++ty)
     for (int tx = 0; tx < 3; ++tx) {
-      Block t{tx * w / 3, ty * h / 3, (tx + 1) * w / 3 - tx * w / 3, (ty + 1) * h / 3 - ty * h / 3};
+      const Block t = ViewTile(w, h, 3, 3, tx, ty);
       tiles_.push_back(t);
       const double s = options_.projector_px_per_ray;
       const double hx = s * t.w / 2, hy = s * t.h / 2;
@@ -374,21 +376,7 @@ std::unique_ptr<SceneTransport> MakeMirrorArrayTarget(int width, int height, int
   Material m;
   m.albedo = ConstantTexture(glm::dvec3(0.8));
   s.geometry.Add(Surface::Quad({-30, -30, 0}, {60, 0, 0}, {0, 60, 0}, m));
-  // The views of lightfield-3x3: the eye circles the target in azimuth and elevation.
-  const glm::dvec3 target{0, 0, 0.2};
-  for (int ty = 0; ty < 3; ++ty)
-    for (int tx = 0; tx < 3; ++tx) {
-      const int x0 = tx * width / 3, x1 = (tx + 1) * width / 3;
-      const int y0 = ty * height / 3, y1 = (ty + 1) * height / 3;
-      const double az = (-90.0 + 14.0 * (tx - 1)) * kPi / 180;
-      const double el = (62.0 + 10.0 * (ty - 1)) * kPi / 180;
-      const glm::dvec3 eye = target + 4.5 * glm::dvec3(std::cos(el) * std::cos(az),
-                                                       std::cos(el) * std::sin(az), std::sin(el));
-      RigView v =
-          PinholeView(x0, y0, x1 - x0, y1 - y0, eye, target, {0, 0, 1}, 2 * std::atan(1.5 / 4.5));
-      v.weight = o.mirror_reflectance;
-      s.views.push_back(v);
-    }
+  s.views = MirrorArrayViews(width, height, o.mirror_reflectance);  // those of lightfield-3x3
   s.interreflection = false;
   return std::make_unique<SurfaceTransport>(std::move(s), o);
 }

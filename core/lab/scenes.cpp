@@ -152,22 +152,7 @@ SceneSetup Lightfield(const SceneOptions& o) {
   s.geometry.Add(
       Surface::Sphere({0.4, -0.25, 0.3}, 0.3,
                       Diffuse(NoiseTexture(0.2, {0.2, 0.45, 0.7}, {0.4, 0.65, 0.9}, o.seed + 2))));
-  // Nine views through a 3 x 3 mirror array: the eye circles the scene in azimuth (columns)
-  // and elevation (rows), each tile one mirror of the array.
-  const glm::dvec3 target{0, 0, 0.2};
-  for (int ty = 0; ty < 3; ++ty)
-    for (int tx = 0; tx < 3; ++tx) {
-      const int x0 = tx * o.width / 3, x1 = (tx + 1) * o.width / 3;
-      const int y0 = ty * o.height / 3, y1 = (ty + 1) * o.height / 3;
-      const double az = (-90.0 + 14.0 * (tx - 1)) * kPi / 180;
-      const double el = (62.0 + 10.0 * (ty - 1)) * kPi / 180;
-      const glm::dvec3 eye = target + 4.5 * glm::dvec3(std::cos(el) * std::cos(az),
-                                                       std::cos(el) * std::sin(az), std::sin(el));
-      RigView v =
-          PinholeView(x0, y0, x1 - x0, y1 - y0, eye, target, {0, 0, 1}, 2 * std::atan(1.5 / 4.5));
-      v.weight = o.mirror_reflectance;
-      s.views.push_back(v);
-    }
+  s.views = MirrorArrayViews(o.width, o.height, o.mirror_reflectance);
   return s;
 }
 
@@ -242,6 +227,25 @@ const std::vector<Entry>& Catalog() {
 }
 
 }  // namespace
+
+std::vector<RigView> MirrorArrayViews(int width, int height, double mirror_reflectance) {
+  const glm::dvec3 target{0, 0, 0.2};
+  std::vector<RigView> views;
+  for (int ty = 0; ty < 3; ++ty)
+    for (int tx = 0; tx < 3; ++tx) {
+      const int x0 = tx * width / 3, x1 = (tx + 1) * width / 3;
+      const int y0 = ty * height / 3, y1 = (ty + 1) * height / 3;
+      const double az = (-90.0 + 14.0 * (tx - 1)) * kPi / 180;
+      const double el = (62.0 + 10.0 * (ty - 1)) * kPi / 180;
+      const glm::dvec3 eye = target + 4.5 * glm::dvec3(std::cos(el) * std::cos(az),
+                                                       std::cos(el) * std::sin(az), std::sin(el));
+      RigView v =
+          PinholeView(x0, y0, x1 - x0, y1 - y0, eye, target, {0, 0, 1}, 2 * std::atan(1.5 / 4.5));
+      v.weight = mirror_reflectance;
+      views.push_back(v);
+    }
+  return views;
+}
 
 std::vector<SceneInfo> SceneCatalog() {
   std::vector<SceneInfo> out;

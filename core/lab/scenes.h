@@ -21,6 +21,11 @@ struct SceneInfo {
 //   lightfield-3x3, hdr-extreme, dark, asymmetric.
 std::vector<SceneInfo> SceneCatalog();
 
+// The nine views of lightfield-3x3 through a 3 x 3 mirror array: tile (tx, ty) covers rays
+// [tx W / 3, (tx + 1) W / 3) x [ty H / 3, (ty + 1) H / 3); the eye circles the point (0, 0, 0.2)
+// in azimuth (columns) and elevation (rows); each view is weighted by the mirrors' reflectance.
+std::vector<RigView> MirrorArrayViews(int width, int height, double mirror_reflectance);
+
 // Builds a scene of the catalogue at options.width x options.height rays. Construction traces the
 // rays and precomputes the operator (seconds at 310 x 350); the result is immutable and its
 // Apply() is thread-safe. Throws std::invalid_argument for an unknown name or bad options.

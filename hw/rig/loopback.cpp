@@ -1,16 +1,12 @@
 #include "hw/rig/loopback.h"
 
-#include <QEventLoop>
-#include <QMetaObject>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "core/tensor/image.h"
 #include "hw/camera/screen_grab_camera.h"
@@ -117,79 +113,71 @@ LoopbackReport RunLoopback(const LoopbackOptions& options) {
   report.height = projector.height();
   report.patterns = options.patterns;
 
-  std::exception_ptr error;
-  QEventLoop loop;
-  std::thread worker([&] {
-    try {
-      // Warm-up: the window is mapped and the display and grab paths have run a few times
-      // before anything is timed.
-      std::mt19937_64 rng(options.seed);
-      projector.ShowBlack(options.timeout_ms);
-      for (int i = 0; i < options.warmup_patterns; ++i) {
-        projector.Show(MakePattern(projector.width(), projector.height(), options.tile_px, rng),
-                       options.timeout_ms);
-        camera.Snap(options.timeout_ms);
-      }
-      double grab_total_ms = 0;
-      int grabs = 0;
-      double settle_needed_s = 0;
-      double lat_sum = 0, present_sum = 0;
-      int matched = 0;
-      for (int i = 0; i < options.patterns; ++i) {
-        const core::Image pattern =
-            MakePattern(projector.width(), projector.height(), options.tile_px, rng);
-        const double t0 = NowSeconds();
-        const uint64_t id = projector.Post(pattern);
-        // Poll the screen until the pattern is there, or the timeout passes.
-        double latency = -1;
-        int64_t last_bad = 0;
-        double first_match_start = -1, last_miss_start = -1;
-        while (NowSeconds() - t0 < options.timeout_ms * 1e-3) {
-          const double g0 = NowSeconds();
-          const Frame grab = camera.Snap(options.timeout_ms);
-          const double g1 = NowSeconds();
-          grab_total_ms += (g1 - g0) * 1e3;
-          ++grabs;
-          last_bad = Mismatch(grab, pattern);
-          if (last_bad == 0) {
-            latency = (g1 - t0) * 1e3;
-            first_match_start = g0;
-            break;
-          }
-          last_miss_start = g0;
-        }
-        const double presented_s = projector.WaitPresented(id, options.timeout_ms);
-        const double present_ms = (presented_s - t0) * 1e3;
-        report.present_max_ms = std::max(report.present_max_ms, present_ms);
-        present_sum += present_ms;
-        report.latency_ms.push_back(latency);
-        if (latency >= 0) {
-          ++matched;
-          lat_sum += latency;
-          report.latency_max_ms = std::max(report.latency_max_ms, latency);
-          // A grab that started after the presented report and still missed the pattern means
-          // the report came early: the display needed until somewhere between that grab's
-          // start and the first good grab's start; take the upper bound.
-          if (last_miss_start > presented_s)
-            settle_needed_s = std::max(settle_needed_s, first_match_start - presented_s);
-          ++report.exact;
-        } else if (last_bad > report.worst_mismatch) {
-          report.worst_mismatch = last_bad;
-          report.worst_pattern = i;
-        }
-      }
-      report.present_mean_ms = present_sum / options.patterns;
-      report.latency_mean_ms = matched ? lat_sum / matched : 0;
-      report.grab_ms = grabs ? grab_total_ms / grabs : 0;
-      report.recommended_settle_ms = std::ceil(std::max(0.0, settle_needed_s) * 1e3);
-    } catch (...) {
-      error = std::current_exception();
+  // The window lives on this thread: the patterns are shown and grabbed from a worker while
+  // this thread's event loop runs.
+  RunOffGuiThread([&] {
+    // Warm-up: the window is mapped and the display and grab paths have run a few times
+    // before anything is timed.
+    std::mt19937_64 rng(options.seed);
+    projector.ShowBlack(options.timeout_ms);
+    for (int i = 0; i < options.warmup_patterns; ++i) {
+      projector.Show(MakePattern(projector.width(), projector.height(), options.tile_px, rng),
+                     options.timeout_ms);
+      camera.Snap(options.timeout_ms);
     }
-    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
+    double grab_total_ms = 0;
+    int grabs = 0;
+    double settle_needed_s = 0;
+    double lat_sum = 0, present_sum = 0;
+    int matched = 0;
+    for (int i = 0; i < options.patterns; ++i) {
+      const core::Image pattern =
+          MakePattern(projector.width(), projector.height(), options.tile_px, rng);
+      const double t0 = NowSeconds();
+      const uint64_t id = projector.Post(pattern);
+      // Poll the screen until the pattern is there, or the timeout passes.
+      double latency = -1;
+      int64_t last_bad = 0;
+      double first_match_start = -1, last_miss_start = -1;
+      while (NowSeconds() - t0 < options.timeout_ms * 1e-3) {
+        const double g0 = NowSeconds();
+        const Frame grab = camera.Snap(options.timeout_ms);
+        const double g1 = NowSeconds();
+        grab_total_ms += (g1 - g0) * 1e3;
+        ++grabs;
+        last_bad = Mismatch(grab, pattern);
+        if (last_bad == 0) {
+          latency = (g1 - t0) * 1e3;
+          first_match_start = g0;
+          break;
+        }
+        last_miss_start = g0;
+      }
+      const double presented_s = projector.WaitPresented(id, options.timeout_ms);
+      const double present_ms = (presented_s - t0) * 1e3;
+      report.present_max_ms = std::max(report.present_max_ms, present_ms);
+      present_sum += present_ms;
+      report.latency_ms.push_back(latency);
+      if (latency >= 0) {
+        ++matched;
+        lat_sum += latency;
+        report.latency_max_ms = std::max(report.latency_max_ms, latency);
+        // A grab that started after the presented report and still missed the pattern means
+        // the report came early: the display needed until somewhere between that grab's
+        // start and the first good grab's start; take the upper bound.
+        if (last_miss_start > presented_s)
+          settle_needed_s = std::max(settle_needed_s, first_match_start - presented_s);
+        ++report.exact;
+      } else if (last_bad > report.worst_mismatch) {
+        report.worst_mismatch = last_bad;
+        report.worst_pattern = i;
+      }
+    }
+    report.present_mean_ms = present_sum / options.patterns;
+    report.latency_mean_ms = matched ? lat_sum / matched : 0;
+    report.grab_ms = grabs ? grab_total_ms / grabs : 0;
+    report.recommended_settle_ms = std::ceil(std::max(0.0, settle_needed_s) * 1e3);
   });
-  loop.exec();
-  worker.join();
-  if (error) std::rethrow_exception(error);
   return report;
 }
 

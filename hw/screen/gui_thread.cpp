@@ -1,6 +1,7 @@
 #include "hw/screen/gui_thread.h"
 
 #include <QCoreApplication>
+#include <QEventLoop>
 #include <QGuiApplication>
 #include <QMetaObject>
 #include <QThread>
@@ -10,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "hw/device_error.h"
 
@@ -63,6 +65,22 @@ void RunOnGuiThread(const std::function<void()>& fn, int timeout_ms, const std::
                           std::to_string(timeout_ms) +
                           " ms; its event loop must keep running while devices are used");
   if (state->error) std::rethrow_exception(state->error);
+}
+
+void RunOffGuiThread(const std::function<void()>& fn) {
+  std::exception_ptr error;
+  QEventLoop loop;
+  std::thread worker([&] {
+    try {
+      fn();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
+  });
+  loop.exec();
+  worker.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace sp::hw

@@ -20,4 +20,9 @@ void RequireGuiApplication(const std::string& who);
 // must only touch state it co-owns (capture shared pointers, not references).
 void RunOnGuiThread(const std::function<void()>& fn, int timeout_ms, const std::string& who);
 
+// The other way round: runs `fn` on a worker thread while the calling (GUI) thread runs an
+// event loop, so that the devices living on the GUI thread keep answering the worker's calls;
+// returns when `fn` has, rethrowing what it throws.
+void RunOffGuiThread(const std::function<void()>& fn);
+
 }  // namespace sp::hw

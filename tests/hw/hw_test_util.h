@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "hw/screen/gui_thread.h"
 #include "tests/test_main.h"
 
 namespace sp::test {
@@ -146,23 +147,9 @@ inline void UseXDisplay(const std::string& display) {
   }
 }
 
-// Runs `fn` on a worker thread while the calling (GUI) thread runs an event loop, as the
-// engine's thread and the GUI thread do in the application; rethrows what `fn` throws.
-inline void RunOffGuiThread(const std::function<void()>& fn) {
-  std::exception_ptr error;
-  QEventLoop loop;
-  std::thread worker([&] {
-    try {
-      fn();
-    } catch (...) {
-      error = std::current_exception();
-    }
-    QMetaObject::invokeMethod(&loop, "quit", Qt::QueuedConnection);
-  });
-  loop.exec();
-  worker.join();
-  if (error) std::rethrow_exception(error);
-}
+// Runs `fn` off the GUI thread while it runs an event loop, as the engine's thread and the GUI
+// thread do in the application.
+using sp::hw::RunOffGuiThread;
 
 // Why the X tests skip (empty when they have an X server).
 inline std::string& X11SkipReason() {

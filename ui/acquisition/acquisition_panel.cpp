@@ -438,14 +438,14 @@ void AcquisitionPanel::startOnRig(const RunOptions& o) {
 
 void AcquisitionPanel::start() {
   if (session_->running()) return;
+  RunOptions o = runOptions();
+  try {
+    o.Check();
+  } catch (const std::invalid_argument& e) {
+    summary_label_->setText(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
+    return;
+  }
   if (!devices_.virtual_lab()) {
-    RunOptions o = runOptions();
-    try {
-      o.Check();
-    } catch (const std::invalid_argument& e) {
-      summary_label_->setText(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
-      return;
-    }
     startOnRig(o);
     return;
   }
@@ -453,13 +453,6 @@ void AcquisitionPanel::start() {
     start_when_ready_ = true;
     if (!building_ || rebuild_timer_->isActive()) rebuildSource();
     summary_label_->setText(tr("Building the scene; the acquisition starts when it is ready."));
-    return;
-  }
-  RunOptions o = runOptions();
-  try {
-    o.Check();
-  } catch (const std::invalid_argument& e) {
-    summary_label_->setText(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
     return;
   }
   levels_->model()->clear();

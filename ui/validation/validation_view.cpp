@@ -17,6 +17,17 @@
 
 namespace sp::ui {
 
+namespace {
+
+// The prediction's error against the truth: relative RMS and RMS in units of T.
+void Score(ValidationResult& r) {
+  const double truth2 = r.truth.squaredNorm(), err2 = (r.prediction - r.truth).squaredNorm();
+  r.relative_rms = truth2 > 0 ? std::sqrt(err2 / truth2) : 0;
+  r.rms = std::sqrt(err2 / double(std::max<int64_t>(1, r.truth.size())));
+}
+
+}  // namespace
+
 ValidationView::ValidationView(QWidget* parent) : QWidget(parent) {
   RegisterMetaTypes();
   buildUi();
@@ -160,8 +171,7 @@ void ValidationView::validate() {
                       .arg(source_->height())
                       .arg(source_->channels())
                 : tr("Validation needs the virtual-lab scene the tensor was measured from.");
-    metrics_->setText(msg);
-    emit validationFailed(msg);
+    fail(msg);
     return;
   }
   metrics_->setText(tr("Capturing the pattern through the virtual lab\u2026"));
@@ -184,13 +194,10 @@ void ValidationView::validate() {
       const core::Capture c = lab->Acquire(p);
       r->capture = c.value;
       r->capture_s = c.simulated_s;
+      Score(*r);
       const double truth2 = r->truth.squaredNorm();
-      r->relative_rms =
-          truth2 > 0 ? std::sqrt((r->prediction - r->truth).squaredNorm() / truth2) : 0;
       r->capture_relative_rms =
           truth2 > 0 ? std::sqrt((r->capture - r->truth).squaredNorm() / truth2) : 0;
-      r->rms = std::sqrt((r->prediction - r->truth).squaredNorm() /
-                         double(std::max<int64_t>(1, r->truth.size())));
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
@@ -203,8 +210,7 @@ void ValidationView::validateOnRig() {
   // the worker and handed back to this thread to be closed.
   if (devices_in_use_) {
     const QString msg = tr("The devices are acquiring: validate when the run has ended.");
-    metrics_->setText(msg);
-    emit validationFailed(msg);
+    fail(msg);
     return;
   }
   std::shared_ptr<core::Measurement> rig;
@@ -215,8 +221,7 @@ void ValidationView::validateOnRig() {
   } catch (const std::exception& e) {
     const QString msg =
         tr("Cannot validate on the devices: %1").arg(QString::fromStdString(e.what()));
-    metrics_->setText(msg);
-    emit validationFailed(msg);
+    fail(msg);
     return;
   }
   if (rig->channels() != tensor_->channels()) {
@@ -224,8 +229,7 @@ void ValidationView::validateOnRig() {
                            "on the devices it was measured with.")
                             .arg(tensor_->channels())
                             .arg(rig->channels());
-    metrics_->setText(msg);
-    emit validationFailed(msg);
+    fail(msg);
     return;
   }
   metrics_->setText(tr("Capturing the pattern through the rig\u2026"));
@@ -247,11 +251,7 @@ void ValidationView::validateOnRig() {
       r->truth = c.value;
       r->capture = c.value;
       r->capture_s = c.simulated_s;
-      const double truth2 = r->truth.squaredNorm();
-      r->relative_rms =
-          truth2 > 0 ? std::sqrt((r->prediction - r->truth).squaredNorm() / truth2) : 0;
-      r->rms = std::sqrt((r->prediction - r->truth).squaredNorm() /
-                         double(std::max<int64_t>(1, r->truth.size())));
+      Score(*r);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
@@ -260,6 +260,11 @@ void ValidationView::validateOnRig() {
       finish(gen, r, error, tensor);
     });
   });
+}
+
+void ValidationView::fail(const QString& msg) {
+  metrics_->setText(msg);
+  emit validationFailed(msg);
 }
 
 void ValidationView::finish(uint64_t gen, std::shared_ptr<ValidationResult> r, const QString& error,

@@ -79,6 +79,8 @@ class ValidationView : public QWidget {
  private:
   void buildUi();
   void showResult(std::shared_ptr<const ValidationResult> r);
+  // Shows why the validation cannot run and emits validationFailed.
+  void fail(const QString& msg);
   void redraw();
   core::Image currentPattern() const;
   void validateOnRig();
