@@ -28,5 +28,6 @@ sp_add_library(sp_hw
     rig/rig_reconnector.cpp
     rig/rig_setup.cpp
     rig/loopback.cpp
-  DEPS sp_lab sp_core_io Qt6::Gui PkgConfig::ARAVIS ${OpenCV_LIBS})
+    rig/device_raw_rig.cpp
+  DEPS sp_lab sp_core_io sp_calib Qt6::Gui PkgConfig::ARAVIS ${OpenCV_LIBS})
 target_include_directories(sp_hw SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/rig_options.h"
 #include "app/cli/scene_source.h"
 #include "core/eval/acquisition_report.h"
 #include "core/eval/method_runner.h"
@@ -15,6 +16,9 @@
 #include "core/io/atomic_file.h"
 #include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
+#include "core/calib/calibrated_measurement.h"
+#include "core/calib/calibration_file.h"
+#include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"
 #include "hw/screen/gui_thread.h"
 
@@ -107,36 +111,46 @@ void RunAcquire(const AcquireArgs& args) {
   std::unique_ptr<core::Measurement> device;
   std::unique_ptr<QGuiApplication> gui;  // for a projector window; outlives the rig
   hw::OpenedRig rig;
+  std::unique_ptr<hw::DeviceRawRig> raw;  // a calibrated rig's devices
+  std::unique_ptr<core::CalibratedMeasurement> calibrated;
   std::unique_ptr<core::FaultTolerantMeasurement> faults;
+  bool window_projector = false;
   std::string source = args.scene.scene;
-  if (!args.calibration.empty() && !args.rig.camera.empty())
-    throw std::runtime_error("--calibration applies to the virtual lab's mirror-array rig (--scene lightfield-3x3)");
   if (!args.rig.camera.empty()) {
     if (!args.scene.scene.empty())
       throw std::runtime_error("--scene and --camera: give one (a scene to simulate, or the camera of a rig)");
     if (args.noise_sigma != 0 || args.noise_relative != 0)
       throw std::runtime_error("--noise-sigma and --noise-relative apply to .npy scenes; a rig's noise is its camera's");
     hw::RigSetup setup = args.rig;
-    if (!args.scene.size.empty()) ParseSize(args.scene.size, &setup.width, &setup.height);
-    if (!setup.projector_screen.empty()) {
-      if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
-        throw std::runtime_error("--projector-screen " + setup.projector_screen +
-                                 ": no display. The projector is a screen of this computer's desktop");
-      static int argc = 1;
-      static char name[] = "symphoto-cli";
-      static char* argv[] = {name, nullptr};
-      gui = std::make_unique<QGuiApplication>(argc, argv);
+    if (!args.scene.size.empty()) {
+      if (!args.calibration.empty())
+        throw std::runtime_error("--size " + args.scene.size + ": with --calibration the ray space is the calibration's");
+      ParseSize(args.scene.size, &setup.width, &setup.height);
     }
-    try {
-      rig = hw::OpenRig(setup);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(std::string("cannot set up the rig: ") + e.what());
-    }
-    std::printf("rig: %s\n", rig.label.c_str());
+    gui = GuiForProjector(setup);
     core::FaultToleranceOptions fo;
     fo.give_up_after_s = args.device_wait_s;
     fo.retry_configuration_faults = true;  // nobody presses Resume on a command line
-    faults = std::make_unique<core::FaultTolerantMeasurement>(*rig.rig, fo, PrintFaults(args, *rig.reconnect, fo));
+    try {
+      if (args.calibration.empty()) {
+        rig = hw::OpenRig(setup);
+        std::printf("rig: %s\n", rig.label.c_str());
+        window_projector = rig.window_projector;
+        faults = std::make_unique<core::FaultTolerantMeasurement>(*rig.rig, fo, PrintFaults(args, *rig.reconnect, fo));
+      } else {
+        // Read first: a bad file is refused before the devices are touched.
+        core::Calibration c = core::ReadCalibration(args.calibration);
+        raw = hw::OpenRawRig(setup);
+        calibrated = std::make_unique<core::CalibratedMeasurement>(*raw, std::move(c), args.calibration);
+        std::printf("rig: %s, measured in the calibration's %dx%d rays (%s)\n", raw->label().c_str(),
+                    calibrated->width(), calibrated->height(), args.calibration.c_str());
+        window_projector = raw->window_projector();
+        faults = std::make_unique<core::FaultTolerantMeasurement>(*calibrated, fo,
+                                                                  PrintFaults(args, raw->reconnector(), fo));
+      }
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("cannot set up the rig: ") + e.what());
+    }
     source = "rig:" + setup.camera + (setup.projector_screen.empty() ? "" : "@screen:" + setup.projector_screen);
   } else {
     if (args.scene.scene.empty())
@@ -183,7 +197,7 @@ void RunAcquire(const AcquireArgs& args) {
   }
   auto acquire = [&] { return core::RunMethod(*measurement, options, on_step); };
   core::MethodRun run;
-  if (rig.window_projector)  // the projector's window lives on this thread: keep it answering
+  if (window_projector)  // the projector's window lives on this thread: keep it answering
     hw::RunOffGuiThread([&] { run = acquire(); });
   else
     run = acquire();
@@ -263,24 +277,13 @@ void AddAcquireCommand(CLI::App& app) {
                   "Sleep after each capture for its simulated time times this factor (0: full speed)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--calibration", args->calibration,
-                  "Measure through the virtual lab's mirror-array rig (raw projector and camera) and this "
-                  "calibration file (symphoto-cli calibrate); refused when made for another rig or resolution");
+                  "Measure in the ray space of this calibration file (symphoto-cli calibrate): on the rig of "
+                  "--camera, or with --scene lightfield-3x3 on the virtual lab's mirror-array rig; refused "
+                  "when made for other devices or another resolution");
   cmd->add_flag("--quiet", args->quiet, "Print only the summary line");
-  cmd->add_option("--camera", args->rig.camera,
-                  "Acquire on a rig instead of --scene: the camera's id (a GenICam device id as `arv-tool-0.8` "
-                  "lists it, an IP address, or virtual:<scene>); --size WxH sets the rays (default: the "
-                  "projector's size)");
-  cmd->add_option("--projector-screen", args->rig.projector_screen,
-                  "The projector's screen, by index (1) or name (HDMI-1); a wrong one lists the screens");
-  cmd->add_option("--pixel-format", args->rig.pixel_format,
-                  "Rig: pixel format to set on the camera (Mono8, Mono12, BayerRG12, ...; default: as set)");
-  cmd->add_option("--exposure-us", args->rig.base_exposure_us,
-                  "Rig: reference exposure of the HDR bracket, microseconds (default 10000)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--exposures", args->rig.exposures, "Rig: exposures in the HDR bracket, 2 stops apart (default 9)")
-      ->check(CLI::Range(1, 16));
-  cmd->add_option("--settle-ms", args->rig.settle_ms, "Rig: projector settle delay after each pattern, ms")
-      ->capture_default_str();
+  AddRigOptions(cmd, &args->rig,
+                "Acquire on a rig instead of --scene (with --calibration: in its ray space); --size WxH "
+                "sets the rays of an uncalibrated rig (default: the projector's size)");
   cmd->add_option("--device-wait", args->device_wait_s,
                   "Rig: when a device goes away (camera unplugged, frame timeout, screen gone, wrong pixel "
                   "format), wait this long for it, seconds, retrying every second, then stop (-1: wait forever)")

@@ -48,6 +48,9 @@ struct ExposureResult {
   double exposure_us = 0;      // chosen exposure, microseconds
   double dark_level_dn = 0;    // mean DN with the projector off
   double black_level = 0;      // projector black level, share of white (over the lit pixels)
+  // False when the rig cannot switch its projector off (RawRig::projector_switchable): "off"
+  // then showed black, so the black level reads 0 and the projector's leak counts as dark.
+  bool black_level_measured = true;
   double white_fraction = 0;   // white's 99th percentile, share of the usable range
   double saturated_share = 0;  // share of saturated values in the white image
   double contrast = 0;         // white / black over the lit pixels
@@ -212,7 +215,7 @@ Block ViewTile(int width, int height, int views_x, int views_y, int tx, int ty);
 // pairs (i != j) whose mean transfer is at least min_snr times its noise.
 struct SymmetryOptions {
   int block_rays = 0;           // block side, rays (0: a third of the tile side, at least 1)
-  int blocks_per_view = 2;      // blocks sampled in each view (a diagonal of the tile)
+  int blocks_per_view = 2;  // blocks sampled in each view (a diagonal; both for a single view)
   double max_asymmetry = 0.05;  // largest accepted residual
   double min_snr = 10;          // pairs weaker than this many noise deviations are left out
 };

@@ -46,13 +46,15 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& o) {
   }
   r.exposure_us = t;
   const RawImage white = CaptureRaw(rig, t, r.dark_level_dn);
+  r.exposure_us = t = white.exposure_us;  // as the camera applied it
   r.white = white.value;
   r.saturated_share =
       double(white.saturated) / double(std::max<Eigen::Index>(1, white.value.size()));
   {
     std::vector<double> v(white.value.data(), white.value.data() + white.value.size());
     r.white_fraction =
-        Quantile(v, 0.99) * cam.sensitivity_e_per_unit_us * t / cam.gain_e_per_dn / usable;
+        Quantile(v, 0.99) * cam.sensitivity_e_per_unit_us * white.exposure_us / cam.gain_e_per_dn /
+        usable;
   }
   // Projector black (its light leak) and off, both at a longer exposure: they are dim.
   const double t_dim = t * std::max(1, o.black_exposure_factor);
@@ -78,6 +80,7 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& o) {
   // Divides by the lit pixels' white signal; with none lit the black level stays 0 and fails.
   r.black_level = sum_white > 0 ? std::max(0.0, sum_black / sum_white) : 0.0;
   r.contrast = sum_black > 0 ? sum_white / sum_black : 0.0;
+  r.black_level_measured = rig.projector_switchable();
   if (const RigTruth* truth = rig.truth()) r.true_black_level = truth->black_level();
   const ViewLabels views =
       LabelViews(r.lit, id.camera_width, id.camera_height, o.views_x, o.views_y, o.min_area_share);
@@ -100,12 +103,17 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& o) {
   else if (r.black_level > o.max_black_level)
     why = "the projector's black level is too high";
   r.report.passed = why.empty();
+  const std::string black =
+      r.black_level_measured
+          ? Format("black level %.3f%% of white (contrast %.0f:1)", 100 * r.black_level, r.contrast)
+          : std::string("black level not measured (the projector cannot be switched off: its "
+                        "black counts as dark)");
   r.report.summary =
-      Format(
-          "exposure %.0f us, white p99 at %.0f%% of the range, dark level %.1f DN, "
-          "black level %.3f%% of white (contrast %.0f:1), %lld lit pixels in %d views",
-          r.exposure_us, 100 * r.white_fraction, r.dark_level_dn, 100 * r.black_level, r.contrast,
-          static_cast<long long>(r.lit_pixels), r.views_found) +
+      Format("exposure %.0f us, white p99 at %.0f%% of the range, dark level %.1f DN, ",
+             r.exposure_us, 100 * r.white_fraction, r.dark_level_dn) +
+      black +
+      Format(", %lld lit pixels in %d views", static_cast<long long>(r.lit_pixels),
+             r.views_found) +
       (why.empty() ? "" : ": " + why);
   r.report.preview = r.white;
   r.report.preview_width = id.camera_width;

@@ -74,6 +74,9 @@ class RawRig {
   virtual void Show(const Image& drive) = 0;
   // Switches the projector's lamp on or off (off: no light at all, not even its black level).
   virtual void SetProjectorOn(bool on) = 0;
+  // False when the lamp cannot be switched off (SetProjectorOn(false) then shows black): the
+  // projector's black level cannot be told from the camera's dark.
+  virtual bool projector_switchable() const { return true; }
   // One raw camera frame of `exposure_us` microseconds (rows = camera pixels, cols = channels).
   virtual Frame Expose(double exposure_us) = 0;
   // Time spent on the devices so far (simulated or real), seconds.

@@ -38,6 +38,9 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   const int w = calibration.ray_width, h = calibration.ray_height;
   // Blocks on each tile's diagonal, and their point reflections through the ray space's centre
   // (a camera ghost couples a ray to its reflection, so both members of such pairs are sampled).
+  // A plain coaxial rig has one view, whose reflection is its own diagonal: its blocks are put
+  // on the other diagonal too, so that neighbouring blocks make pairs.
+  const bool single_view = calibration.views.size() == 1;
   std::set<std::tuple<int, int, int, int>> unique;
   for (const ViewCalibration& v : calibration.views) {
     const int side =
@@ -50,6 +53,7 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
       const int y =
           v.tile.y + std::clamp(int(std::lround(f * v.tile.h - bh / 2.0)), 0, v.tile.h - bh);
       unique.insert({x, y, bw, bh});
+      if (single_view) unique.insert({x, v.tile.y + v.tile.h - bh - (y - v.tile.y), bw, bh});
       const Block flip{w - x - bw, h - y - bh, bw, bh};
       if (calibration.ViewOf(flip.x, flip.y) ==
               calibration.ViewOf(flip.x + bw - 1, flip.y + bh - 1) &&

@@ -203,6 +203,28 @@ core::Frame Rig::TakeFrame(double exposure_us) {
   return out;
 }
 
+void Rig::ShowProjectorImage(const core::Image& image) {
+  step_ = "showing a projector image on " + projector_->info().id;
+  try {
+    projector_->Show(image, options_.show_timeout_ms);
+  } catch (const DeviceError& e) {
+    throw DeviceError(e.kind(), e.device(), std::string(e.what()) + " [rig: " + step_ + "]");
+  }
+  step_.clear();
+}
+
+core::Frame Rig::TakeSensorFrame(double exposure_us) {
+  DemosaicOff raw(*camera_, cfa_ != Cfa::kNone);
+  core::Frame f;
+  try {
+    f = TakeFrame(exposure_us);
+  } catch (const DeviceError& e) {
+    throw DeviceError(e.kind(), e.device(), std::string(e.what()) + " [rig: " + step_ + "]");
+  }
+  step_.clear();
+  return f;
+}
+
 Rig::Hdr Rig::TakeHdr(const core::ExposurePlan& plan) {
   const core::CameraModelOptions& o = options_.camera;
   Hdr h;

@@ -112,6 +112,16 @@ class Rig : public core::Measurement {
   void SetCamera(std::shared_ptr<Camera> camera);
   void SetProjector(std::shared_ptr<Projector> projector);
 
+  // The devices without the ray space, for calibration (DeviceRawRig): shows an image over the
+  // projector's own pixels, and takes one camera frame in the sensor's domain (DN; a Bayer
+  // mosaic stays one channel, see cfa()), each checked and failing as in Acquire (DeviceError
+  // naming the device and the step). Same thread as Acquire.
+  void ShowProjectorImage(const core::Image& image);
+  core::Frame TakeSensorFrame(double exposure_us);
+  Cfa cfa() const { return cfa_; }
+  int camera_width() const { return camera_width_; }
+  int camera_height() const { return camera_height_; }
+
   const RigOptions& options() const { return options_; }
   const PixelMap& map() const { return map_; }
   const RigStats& stats() const { return stats_; }

@@ -79,7 +79,11 @@ OpenedRig OpenRig(const RigSetup& setup) {
     ro.camera.exposures_above_base = 0;
   }
   ro.frame_timeout_ms = setup.frame_timeout_ms;
-  const PixelMap map = setup.width > 0 ? PixelMap::Identity(setup.width, setup.height) : PixelMap();
+  const CameraCapabilities caps = camera->capabilities();
+  const PixelMap map =
+      setup.width > 0 ? PixelMap::Identity(setup.width, setup.height)
+                      : PixelMap::Identity(std::min(projector->width(), caps.width),
+                                           std::min(projector->height(), caps.height));
   out.rig = std::make_unique<Rig>(projector, camera, ro, map);
   RigReconnectOptions reopen;
   reopen.camera_id = setup.camera;
@@ -89,9 +93,10 @@ OpenedRig OpenRig(const RigSetup& setup) {
   }
   out.reconnect = std::make_unique<RigReconnector>(*out.rig, reopen);
   const CameraInfo info = camera->info();
-  out.label = "camera '" + info.id + "' (" + info.vendor + " " + info.model + ", " +
-              PixelFormatName(format) + "), " + projector_name + ", " +
-              std::to_string(out.rig->width()) + "x" + std::to_string(out.rig->height()) + " rays";
+  out.devices = "camera '" + info.id + "' (" + info.vendor + " " + info.model + ", " +
+                PixelFormatName(format) + "), " + projector_name;
+  out.label = out.devices + ", " + std::to_string(out.rig->width()) + "x" +
+              std::to_string(out.rig->height()) + " rays";
   return out;
 }
 

@@ -22,7 +22,7 @@ struct RigSetup {
   double settle_ms = 100;  // projector settle delay after a pattern is presented, ms
   // Ray space: width x height rays over the top-left of the projector and of the camera image
   // (uncalibrated: ray (x, y) is projector pixel (x, y) and camera pixel (x, y)); 0: the
-  // projector's size.
+  // projector's size, clipped to the camera image's.
   int width = 0;
   int height = 0;
   // Pixel format to set ("Mono12"); empty: the camera's current one. The noise model's bits
@@ -40,6 +40,7 @@ struct OpenedRig {
   std::unique_ptr<Rig> rig;
   std::unique_ptr<RigReconnector> reconnect;
   std::string label;  // "camera 'X' (Aravis, Fake), projector screen 1 'HDMI-1', 64x64 rays"
+  std::string devices;  // the label without the rays: "camera 'X' (...), projector screen ..."
   bool window_projector = false;  // true: Show() needs the GUI thread's event loop running
 };
 

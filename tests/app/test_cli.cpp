@@ -1,4 +1,5 @@
-// symphoto-cli end to end: acquisition reports, relighting, and refusals of bad input.
+// symphoto-cli end to end: acquisition reports, relighting, calibration of a rig and acquisition
+// through it, and refusals of bad input.
 
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -174,6 +175,37 @@ class TestCli : public QObject {
     QVERIFY(!QFile::exists(json));
     QDir dir(Dir());
     QVERIFY2(dir.entryList({"*.tmp-*"}).isEmpty(), "a temporary file was left behind");
+  }
+
+  void calibratesAndAcquiresOnARig() {
+    // The hardware layer's virtual camera and its simulated projector, a plain coaxial rig:
+    // calibrate, then acquire in the calibration's ray space.
+    const QString calib = Dir() + "/rig-calib.json";
+    const QString json = Dir() + "/rig-calibrated.json";
+    QFile::remove(calib);
+    const Run c = Cli({"calibrate", "--camera", "virtual:subsurface", "--views", "1x1", "--size", "32x32",
+                       "--out", calib});
+    QVERIFY2(c.code == 0, qPrintable(c.out + c.err));
+    QVERIFY2(c.out.contains("7. Projector response: pass"), qPrintable(c.out));
+    QVERIFY(c.out.contains("black level not measured"));
+    QVERIFY(c.out.contains("(simulated)"));
+    QVERIFY(QFile::exists(calib));
+    const Run a = Cli({"acquire", "--camera", "virtual:subsurface", "--calibration", calib, "--quiet", "--json", json});
+    QVERIFY2(a.code == 0, qPrintable(a.out + a.err));
+    QVERIFY2(a.out.contains("measured in the calibration's 32x32 rays"), qPrintable(a.out));
+    const QJsonObject report = ReadJson(json);
+    QCOMPARE(report["width"].toInt(), 32);
+    QVERIFY(report["patterns"].toInt() > 0);
+    // Refused: another camera, a size beside the calibration, a simulated misalignment on a rig.
+    const Run other = Cli({"acquire", "--camera", "virtual:plane", "--calibration", calib, "--quiet"});
+    QVERIFY(other.code != 0);
+    QVERIFY2(other.err.contains("was made for the camera"), qPrintable(other.err));
+    const Run sized = Cli({"acquire", "--camera", "virtual:subsurface", "--calibration", calib, "--size", "16x16"});
+    QVERIFY(sized.code != 0);
+    QVERIFY2(sized.err.contains("the ray space is the calibration's"), qPrintable(sized.err));
+    const Run moved = Cli({"calibrate", "--camera", "virtual:plane", "--misalignment-x", "2", "--out", calib});
+    QVERIFY(moved.code != 0);
+    QVERIFY2(moved.err.contains("a real rig's is measured"), qPrintable(moved.err));
   }
 
   void symmetrizeOnRequest() {

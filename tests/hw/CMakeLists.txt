@@ -8,3 +8,4 @@ set_tests_properties(hw/aravis_gige PROPERTIES RESOURCE_LOCK gige_vision_loopbac
 sp_add_test(hw virtual_rig SOURCES test_virtual_rig.cpp DEPS sp_hw TIMEOUT 180)
 sp_add_test(hw screen_projector SOURCES test_screen_projector.cpp DEPS sp_hw LABELS x11 TIMEOUT 120)
 sp_add_test(hw loopback SOURCES test_loopback.cpp DEPS sp_hw LABELS x11 TIMEOUT 120)
+sp_add_test(hw device_raw_rig SOURCES test_device_raw_rig.cpp DEPS sp_hw sp_calib TIMEOUT 180)

@@ -1,13 +1,19 @@
 // The calibration wizard on the virtual lab's mirror-array rig: every page runs its step on the
 // worker thread and shows pass and its figures, a corrected outline makes the ray space step
 // run again, the last page writes a calibration that reads back and fits the rig, and the
-// screenshot function writes one non-blank PNG per page.
+// screenshot function writes one non-blank PNG per page. On the chosen devices (the hardware
+// layer's virtual camera) it runs the same steps, prompting for the projector's lamp.
 
+#include <QComboBox>
+#include <QDialog>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <QTableWidget>
+#include <QTimer>
 #include <filesystem>
 
 #include "core/calib/calibration_file.h"
@@ -97,6 +103,79 @@ class TestCalibrationWizard : public QObject {
     w->savePage()->writeButton()->click();
     QVERIFY(!w->savePage()->isComplete());
     QVERIFY(w->savePage()->status()->text().contains(QStringLiteral("Not written")));
+  }
+
+  void runsOnTheChosenDevices() {
+    // The hardware layer's virtual camera and its simulated projector, through the same path as
+    // a GenICam camera and a projector screen: a plain coaxial rig of 32 x 32 rays.
+    DeviceChoice choice;
+    choice.camera = QStringLiteral("virtual:subsurface");
+    sp::core::CalibrationOptions o;
+    o.ray_width = o.ray_height = 32;
+    o.views_x = o.views_y = 1;
+    std::unique_ptr<CalibrationWizard> w(
+        CalibrationWizard::ForDevices(choice, o, /*prompt_projector_off=*/true));
+    QVERIFY(w->windowTitle().contains(QStringLiteral("virtual")));
+    w->show();
+    // The user answers every prompt to switch the projector.
+    QTimer answer;
+    connect(&answer, &QTimer::timeout, this, [] {
+      if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) box->accept();
+    });
+    answer.start(20);
+    QSignalSpy finished(w.get(), &CalibrationWizard::stepFinished);
+    for (int k = 0; k < sp::core::kCalibrationSteps; ++k) {
+      w->runStep(CalibrationStep(k));
+      QVERIFY(finished.wait(120000));
+      const QList<QVariant> args = finished.takeFirst();
+      QVERIFY2(args.at(1).toBool(), qPrintable(args.at(2).toString()));
+      if (k == 0) {
+        // Off for the dark level, on, off for the dim image, on: its black level is measured.
+        QCOMPARE(w->projectorPrompts(), 4);
+        QVERIFY(w->session().exposure()->black_level_measured);
+      }
+    }
+    QCOMPARE(int(w->session().segmentation()->views.size()), 1);
+    const std::string path = sp::test::ScratchDir("ui_calibration_devices") + "/calib.json";
+    w->writeCalibration(QString::fromStdString(path));
+    const sp::core::Calibration c = sp::core::ReadCalibration(path);
+    QCOMPARE(c.ray_width, 32);
+    QVERIFY(c.rig.camera.find("subsurface") != std::string::npos);
+    QVERIFY(std::abs(c.response.gamma - 1.0) < 0.05);  // the virtual projector is linear
+
+    // The virtual lab's own camera is not a device: refused with a sentence.
+    QVERIFY_THROWS_EXCEPTION(std::runtime_error, CalibrationWizard::ForDevices(DeviceChoice(), o, false));
+  }
+
+  void setUpDialogForDevices() {
+    // The menu's entry on chosen devices: a dialog asks for the views and the ray space first.
+    DeviceChoice choice;
+    choice.camera = QStringLiteral("virtual:plane");
+    QTimer fill;
+    bool filled = false;
+    connect(&fill, &QTimer::timeout, this, [&filled] {
+      auto* dialog = qobject_cast<QDialog*>(QApplication::activeModalWidget());
+      if (!dialog || filled) return;
+      dialog->findChild<QComboBox*>()->setCurrentIndex(1);  // 1 x 1
+      const QList<QSpinBox*> sizes = dialog->findChildren<QSpinBox*>();
+      QCOMPARE(sizes.size(), 2);
+      sizes[0]->setValue(32);
+      sizes[1]->setValue(16);
+      filled = true;
+      dialog->accept();
+    });
+    fill.start(20);
+    OpenCalibrationWizard(nullptr, choice);
+    QVERIFY(filled);
+    CalibrationWizard* opened = nullptr;
+    for (QWidget* top : QApplication::topLevelWidgets())
+      if (auto* w = qobject_cast<CalibrationWizard*>(top)) opened = w;
+    QVERIFY(opened);
+    QCOMPARE(opened->session().options().views_x, 1);
+    QCOMPARE(opened->session().options().ray_width, 32);
+    QCOMPARE(opened->session().options().ray_height, 16);
+    QCOMPARE(opened->session().rig().identity().camera_width, 64);
+    opened->close();  // deleted on close
   }
 
   void screenshotsOfEveryPage() {

@@ -1,19 +1,28 @@
 #include "ui/calibration/calibration_wizard.h"
 
+#include <QCheckBox>
+#include <QComboBox>
 #include <QCoreApplication>
+#include <QDialog>
+#include <QDialogButtonBox>
 #include <QDir>
 #include <QFileInfo>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QPointer>
 #include <QPushButton>
+#include <QSpinBox>
 #include <QTableWidget>
 #include <QVBoxLayout>
+#include <QFormLayout>
 #include <exception>
+#include <functional>
 
 #include "core/calib/calibration_file.h"
+#include "ui/devices/rig_measurement.h"
 #include "ui/image/image_view.h"
 #include "ui/image/tone_map.h"
 
@@ -251,6 +260,38 @@ CalibrationWizard* CalibrationWizard::ForVirtualLab(int rays, QWidget* parent) {
   return new CalibrationWizard(rig, o, parent);
 }
 
+CalibrationWizard* CalibrationWizard::ForDevices(const DeviceChoice& choice,
+                                                 core::CalibrationOptions options,
+                                                 bool prompt_projector_off, QWidget* parent) {
+  auto prompts = std::make_shared<int>(0);
+  std::function<void(bool)> prompt;
+  if (prompt_projector_off)
+    // On the worker thread: the message box is shown on the GUI thread, which the step waits for.
+    prompt = [prompts](bool on) {
+      QMetaObject::invokeMethod(
+          qApp,
+          [prompts, on] {
+            QMessageBox box(QMessageBox::Information, CalibrationWizard::tr("Calibration wizard"),
+                            on ? CalibrationWizard::tr(
+                                     "Switch the projector back on (or uncap its lens), then "
+                                     "press OK.")
+                               : CalibrationWizard::tr(
+                                     "Switch the projector off (or cap its lens) for the dark "
+                                     "image, then press OK."),
+                            QMessageBox::Ok);
+            box.exec();
+            ++*prompts;
+          },
+          Qt::BlockingQueuedConnection);
+    };
+  std::string label;
+  std::shared_ptr<core::RawRig> rig = OpenRawRigFor(choice, std::move(prompt), &label);
+  auto* w = new CalibrationWizard(std::move(rig), std::move(options), parent);
+  w->prompts_ = prompts;
+  w->setWindowTitle(tr("Calibration wizard: %1").arg(QString::fromStdString(label)));
+  return w;
+}
+
 void CalibrationWizard::runStep(CalibrationStep step) {
   if (busy_ || !session_->Ready(step)) return;
   busy_ = true;
@@ -312,8 +353,54 @@ void CalibrationWizard::writeCalibration(const QString& path) {
   emit calibrationWritten(path);
 }
 
-void OpenCalibrationWizard(QWidget* parent) {
-  CalibrationWizard* w = CalibrationWizard::ForVirtualLab(48, parent);
+void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice) {
+  CalibrationWizard* w = nullptr;
+  if (choice.virtual_lab()) {
+    w = CalibrationWizard::ForVirtualLab(48, parent);
+  } else {
+    // What the devices' calibration is for: the views and the ray space.
+    QDialog setup(parent);
+    setup.setWindowTitle(CalibrationWizard::tr("Calibrate the rig"));
+    auto* form = new QFormLayout(&setup);
+    form->addRow(new QLabel(CalibrationWizard::tr("Camera <b>%1</b>, projector <b>%2</b>")
+                                .arg(choice.camera.toHtmlEscaped(), choice.screen.toHtmlEscaped())));
+    auto* views = new QComboBox;
+    views->addItem(CalibrationWizard::tr("3 \u00d7 3 mirror array"), 3);
+    views->addItem(CalibrationWizard::tr("1 \u00d7 1 (coaxial rig, no mirrors)"), 1);
+    form->addRow(CalibrationWizard::tr("Views"), views);
+    auto* width = new QSpinBox;
+    auto* height = new QSpinBox;
+    for (QSpinBox* b : {width, height}) {
+      b->setRange(3, 8192);
+      b->setValue(48);
+      b->setSuffix(CalibrationWizard::tr(" rays"));
+    }
+    form->addRow(CalibrationWizard::tr("Ray space width"), width);
+    form->addRow(CalibrationWizard::tr("Ray space height"), height);
+    auto* prompt = new QCheckBox(
+        CalibrationWizard::tr("Ask me to switch the projector off for the dark image"));
+    prompt->setToolTip(CalibrationWizard::tr(
+        "Without it the projector's black level is not measured: its black counts as dark"));
+    form->addRow(prompt);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
+    QObject::connect(buttons, &QDialogButtonBox::accepted, &setup, &QDialog::accept);
+    QObject::connect(buttons, &QDialogButtonBox::rejected, &setup, &QDialog::reject);
+    form->addRow(buttons);
+    if (setup.exec() != QDialog::Accepted) return;
+    core::CalibrationOptions o;
+    o.views_x = o.views_y = views->currentData().toInt();
+    o.ray_width = width->value();
+    o.ray_height = height->value();
+    try {
+      o.Check();
+      w = CalibrationWizard::ForDevices(choice, o, prompt->isChecked(), parent);
+    } catch (const std::exception& e) {
+      QMessageBox::warning(parent, CalibrationWizard::tr("Calibration wizard"),
+                           CalibrationWizard::tr("The calibration cannot start: %1")
+                               .arg(QString::fromUtf8(e.what())));
+      return;
+    }
+  }
   w->setAttribute(Qt::WA_DeleteOnClose);
   w->setWindowFlag(Qt::Window, true);
   w->show();

@@ -10,6 +10,7 @@
 #include "core/calib/calibration_session.h"
 #include "core/lab/mirror_rig.h"
 #include "ui/common/job_worker.h"
+#include "ui/devices/device_choice.h"
 
 QT_BEGIN_NAMESPACE
 class QLabel;
@@ -93,6 +94,15 @@ class CalibrationWizard : public QWizard {
   ~CalibrationWizard() override;
   // The virtual lab's mirror-array rig with its white target, for a ray space of rays x rays.
   static CalibrationWizard* ForVirtualLab(int rays, QWidget* parent = nullptr);
+  // The devices of `choice` (a camera and the projector's screen, or the hardware layer's
+  // virtual camera), seen raw. With `prompt_projector_off` the exposure step asks the user, in
+  // a message box, to switch the projector off for the dark image and on again; without, its
+  // black level is not measured. Throws std::runtime_error with a sentence when the devices
+  // cannot be opened (OpenRawRigFor).
+  static CalibrationWizard* ForDevices(const DeviceChoice& choice, core::CalibrationOptions options,
+                                       bool prompt_projector_off, QWidget* parent = nullptr);
+  // Prompts answered so far (ForDevices with prompt_projector_off).
+  int projectorPrompts() const { return *prompts_; }
 
   // Runs a step on the worker thread; stepFinished follows. Ignored while a step runs.
   void runStep(core::CalibrationStep step);
@@ -115,6 +125,7 @@ class CalibrationWizard : public QWizard {
   void finished(core::CalibrationStep step, const QString& error);
 
   std::shared_ptr<core::RawRig> rig_;
+  std::shared_ptr<int> prompts_ = std::make_shared<int>(0);
   std::unique_ptr<core::CalibrationSession> session_;
   std::array<CalibrationStepPage*, core::kCalibrationSteps> pages_{};
   CalibrationSavePage* save_ = nullptr;
@@ -123,8 +134,11 @@ class CalibrationWizard : public QWizard {
   JobWorker worker_;  // last member: destroyed (and joined) first
 };
 
-// Opens a calibration wizard on the virtual lab (non-modal, deleted when closed).
-void OpenCalibrationWizard(QWidget* parent);
+// Opens a calibration wizard (non-modal, deleted when closed): on the virtual lab's mirror array
+// when `choice` is the virtual lab; otherwise, after a dialog asking for the views (3 x 3 mirror
+// array or a plain coaxial rig), the ray space and whether to prompt for the projector's lamp,
+// on the chosen devices. A device that cannot be opened is said in a message box.
+void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice);
 
 // Runs the wizard on the virtual lab from start to finish (each step synchronously) and writes
 // one PNG per page into `dir`: calibration-1-exposure.png ... calibration-8-save.png. Returns

@@ -7,6 +7,7 @@
 #if defined(SP_UI_HAVE_HW)
 #include "core/engine/forwarding_measurement.h"
 #include "hw/camera/virtual_camera.h"
+#include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"
 #endif
 
@@ -46,7 +47,8 @@ void ReopenVirtualCameraInPlace(hw::OpenedRig& opened) {
   opened.reconnect = std::make_unique<hw::RigReconnector>(*opened.rig, std::move(reopen));
 }
 
-hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
+// The set-up of `choice` at width x height rays (0 x 0: the devices' own size).
+hw::RigSetup SetupFor(const DeviceChoice& choice, int width, int height) {
   hw::RigSetup setup;
   setup.camera = choice.camera.toStdString();
   setup.width = width;
@@ -61,13 +63,24 @@ hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
                                "projector is connected to in the devices panel");
     setup.projector_screen = choice.screen.toStdString();
   }
+  return setup;
+}
+
+// Runs `open`, turning what is not already a sentence for the user into one.
+template <typename Open>
+auto Opened(Open open) -> decltype(open()) {
   try {
-    return hw::OpenRig(setup);
+    return open();
   } catch (const std::runtime_error&) {
     throw;
   } catch (const std::exception& e) {
     throw std::runtime_error(std::string("cannot set up the rig: ") + e.what());
   }
+}
+
+hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
+  const hw::RigSetup setup = SetupFor(choice, width, height);
+  return Opened([&] { return hw::OpenRig(setup); });
 }
 
 }  // namespace
@@ -92,6 +105,28 @@ RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int 
   (void)height;
   throw std::runtime_error(
       "the hardware layer is not part of this build: acquisitions run on the virtual lab only");
+#endif
+}
+
+std::shared_ptr<core::RawRig> OpenRawRigFor(const DeviceChoice& choice,
+                                            std::function<void(bool on)> switch_projector,
+                                            std::string* label) {
+  if (choice.virtual_lab())
+    throw std::runtime_error(
+        "the virtual lab's camera is chosen: its calibration runs on the virtual lab's mirror "
+        "array");
+#if defined(SP_UI_HAVE_HW)
+  const hw::RigSetup setup = SetupFor(choice, 0, 0);
+  hw::DeviceRawRigOptions o;
+  o.switch_projector = std::move(switch_projector);
+  std::shared_ptr<hw::DeviceRawRig> rig = Opened([&] { return hw::OpenRawRig(setup, o); });
+  if (label) *label = rig->label();
+  return rig;
+#else
+  (void)switch_projector;
+  (void)label;
+  throw std::runtime_error(
+      "the hardware layer is not part of this build: calibration runs on the virtual lab only");
 #endif
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "core/calib/raw_rig.h"
 #include "core/engine/fault_error.h"
 #include "core/engine/measurement.h"
 #include "ui/devices/device_choice.h"
@@ -41,6 +42,15 @@ struct RigMeasurement {
 // reconnector. The hardware layer's virtual camera is reopened over the same scene and its
 // simulated projector. GUI thread; throws std::runtime_error as OpenRigMeasurement.
 RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int height);
+
+// The devices of `choice` seen raw, for calibration (hw::DeviceRawRig): projector images over the
+// projector's pixels, raw camera frames. `switch_projector` switches the lamp (see
+// hw::DeviceRawRigOptions; empty: it cannot be, "off" shows black). `label` gets a line naming
+// the devices. Destroy it on the GUI thread. GUI thread; throws std::runtime_error as
+// OpenRigMeasurement.
+std::shared_ptr<core::RawRig> OpenRawRigFor(const DeviceChoice& choice,
+                                            std::function<void(bool on)> switch_projector,
+                                            std::string* label);
 
 // Opens the rig of a run: OpenRigForAcquisition, or another way to reach devices.
 using RigOpener = std::function<RigMeasurement(const DeviceChoice& choice, int width, int height)>;
