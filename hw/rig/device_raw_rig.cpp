@@ -60,19 +60,38 @@ const core::CameraModelOptions& DeviceRawRig::camera_model() const {
 
 void DeviceRawRig::ShowNow(const core::Image& drive) {
   const Stopwatch watch;
-  opened_.rig->ShowProjectorImage(drive);
+  try {
+    opened_.rig->ShowProjectorImage(drive);
+  } catch (const DeviceError& e) {
+    fault_ = e;
+    throw;
+  }
   if (!simulated_) elapsed_s_ += watch.seconds();
+}
+
+void DeviceRawRig::Recover() {
+  if (!fault_) return;
+  const Rig& r = *opened_.rig;
+  // A fault the caller already recovered from (FaultTolerantMeasurement) needs nothing more.
+  const bool lost = !r.camera()->connected() || !r.projector()->connected() ||
+                    fault_->kind() == core::FaultKind::kConfiguration;
+  if (lost && opened_.reconnect) (*opened_.reconnect)(*fault_);  // throws while not back
+  fault_.reset();
+  // The projector may be a new one: it shows what the old one showed.
+  ShowNow(on_ || options_.switch_projector ? drive_ : core::Image::Zero(drive_.rows(), 1));
 }
 
 void DeviceRawRig::Show(const core::Image& drive) {
   CheckPattern(drive, identity_.projector_width, identity_.projector_height,
                "projector '" + opened_.rig->projector()->info().id + "'");
+  Recover();
   drive_ = drive;
   if (on_ || options_.switch_projector) ShowNow(drive_);
 }
 
 void DeviceRawRig::SetProjectorOn(bool on) {
   if (on == on_) return;
+  Recover();
   on_ = on;
   if (options_.switch_projector) {
     const Stopwatch watch;
@@ -89,8 +108,15 @@ core::Frame DeviceRawRig::Expose(double exposure_us) {
     throw std::invalid_argument("DeviceRawRig::Expose: exposure must be a finite value > 0 us");
   const core::CameraModelOptions& o = camera_model();
   const double asked = fixed_exposure_ ? o.base_exposure_us : exposure_us;
+  Recover();
   const Stopwatch watch;
-  core::Frame f = opened_.rig->TakeSensorFrame(asked);
+  core::Frame f;
+  try {
+    f = opened_.rig->TakeSensorFrame(asked);
+  } catch (const DeviceError& e) {
+    fault_ = e;
+    throw;
+  }
   if (fixed_exposure_) f.exposure_us = o.base_exposure_us;
   elapsed_s_ += simulated_ ? o.HdrSeconds({f.exposure_us}) : watch.seconds();
   if (opened_.rig->cfa() == Cfa::kNone) return f;

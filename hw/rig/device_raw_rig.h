@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "core/calib/raw_rig.h"
 #include "hw/rig/rig_setup.h"
@@ -22,8 +23,11 @@ struct DeviceRawRigOptions {
 // steps drive them (core::RawRig): projector images over the projector's own pixels, raw
 // camera frames in DN. It is the rig of hw::OpenRig underneath, so the devices are set up and
 // checked as for an acquisition (pixel format, gain, the bracket within the exposure range)
-// and a device that fails throws the same DeviceError, naming it; the rig's RigReconnector
-// gets a lost device back (reconnector()).
+// and a device that fails throws the same DeviceError, naming it. The next call first gets
+// the device back with the rig's RigReconnector (a lost camera reopened by its id, a lost
+// screen once it is back, a camera in the wrong format set up again) and shows the current
+// image again, so a calibration step redone after the fault continues on the same devices; it
+// throws the reconnector's DeviceError while the device is not back.
 //
 //   hw::RigSetup setup;
 //   setup.camera = "Basler-40012345";
@@ -59,6 +63,8 @@ class DeviceRawRig : public core::RawRig {
 
  private:
   void ShowNow(const core::Image& drive);
+  // Gets the devices back after a fault of an earlier call (see the class comment).
+  void Recover();
 
   OpenedRig opened_;
   DeviceRawRigOptions options_;
@@ -68,6 +74,7 @@ class DeviceRawRig : public core::RawRig {
   bool fixed_exposure_ = false;
   bool simulated_ = false;
   double elapsed_s_ = 0;
+  std::optional<core::DeviceFault> fault_;  // of an earlier call, not yet recovered from
 };
 
 // Opens the camera and the projector of `setup` (as OpenRig, the ray space left at its

@@ -2,8 +2,9 @@
 // and its simulated projector (the path a GenICam camera and a projector screen take), a
 // plain coaxial rig (1 x 1 view). Every step passes on it, the mapping it finds is the rig's
 // identity, and an acquisition through the written calibration recovers the scene's
-// transport; a calibration made for another camera is refused, and the lamp switch is asked
-// for when there is one and reported as missing when there is none.
+// transport; a calibration made for another camera is refused, a lost camera is reopened on
+// the next call, and the lamp switch is asked for when there is one and reported as missing
+// when there is none.
 
 #include <cmath>
 #include <memory>
@@ -17,7 +18,9 @@
 #include "core/eval/relit_error.h"
 #include "core/lab/scenes.h"
 #include "hw/camera/virtual_camera.h"
+#include "hw/projector/virtual_projector.h"
 #include "hw/rig/device_raw_rig.h"
+#include "hw/rig/rig_reconnector.h"
 #include "tests/test_main.h"
 
 using namespace sp;
@@ -138,6 +141,38 @@ class TestDeviceRawRig : public QObject {
     auto other = OpenVirtual("plane");
     QVERIFY_THROWS_EXCEPTION(core::CalibrationError,
                              core::CalibratedMeasurement(*other, core::ReadCalibration(path), path));
+  }
+
+  void getsALostCameraBack() {
+    // A rig whose camera is reopened over the same scene and simulated projector.
+    core::SceneOptions so;
+    so.width = so.height = 32;
+    std::shared_ptr<const core::SceneTransport> scene = core::MakeScene("plane", so);
+    auto projector = std::make_shared<hw::VirtualProjector>(32, 32);
+    auto camera = std::make_shared<hw::VirtualCamera>(scene, projector);
+    hw::OpenedRig opened;
+    opened.rig = std::make_unique<hw::Rig>(projector, camera, hw::RigOptions());
+    hw::RigReconnectOptions reopen;
+    bool back = false;
+    reopen.open_camera = [&]() -> std::shared_ptr<hw::Camera> {
+      if (!back) throw hw::DeviceError(core::FaultKind::kDisconnected, "camera 'virtual'",
+                                       "camera 'virtual' is not back yet");
+      return std::make_shared<hw::VirtualCamera>(scene, projector);
+    };
+    opened.reconnect = std::make_unique<hw::RigReconnector>(*opened.rig, reopen);
+    hw::DeviceRawRig rig(std::move(opened));
+    rig.Show(core::Image::Ones(32 * 32, 1));
+    const double before = rig.Expose(5000).dn.cast<double>().mean();
+    camera->InjectFault(hw::VirtualCamera::Fault::kDisconnected);
+    QVERIFY_THROWS_EXCEPTION(core::DeviceFault, rig.Expose(5000));
+    // While the camera is away every call says so; once it is back the rig continues with it,
+    // the white image shown again on the projector.
+    QVERIFY_THROWS_EXCEPTION(core::DeviceFault, rig.Expose(5000));
+    back = true;
+    const double after = rig.Expose(5000).dn.cast<double>().mean();
+    QCOMPARE(rig.reconnector().cameras_reopened(), 1);
+    QVERIFY(rig.rig().camera() != camera);
+    QVERIFY(std::abs(after - before) <= 0.02 * before);
   }
 
   void asksForTheLampSwitch() {
