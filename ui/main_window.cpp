@@ -181,7 +181,13 @@ void MainWindow::buildMenus() {
 
   QMenu* run = menuBar()->addMenu(tr("&Acquisition"));
   run->addAction(tr("&Start"), QKeySequence(Qt::Key_F5), acquisition_, &AcquisitionPanel::start);
-  run->addAction(tr("Calibration &wizard\u2026"), this, [this] { OpenCalibrationWizard(this, devices_->choice()); });
+  run->addAction(tr("Calibration &wizard\u2026"), this, [this] {
+    const DeviceChoice choice = devices_->choice();
+    CalibrationWizard* w = OpenCalibrationWizard(this, choice);
+    // A calibration of the devices is what their acquisitions use from then on.
+    if (w && !choice.virtual_lab())
+      connect(w, &CalibrationWizard::calibrationWritten, devices_, &DevicesPanel::setCalibration);
+  });
   run->addAction(tr("&Pause / resume"), QKeySequence(Qt::Key_F6), acquisition_,
                  &AcquisitionPanel::togglePause);
   run->addAction(tr("&Cancel"), QKeySequence(Qt::SHIFT | Qt::Key_F5), acquisition_,

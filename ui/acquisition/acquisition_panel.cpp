@@ -1,5 +1,7 @@
 #include "ui/acquisition/acquisition_panel.h"
 
+#include <QFileInfo>
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -409,11 +411,16 @@ void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   devices_ = devices;
   if (devices_.virtual_lab())
     source_label_->setText(source_ ? QString::fromStdString(source_->description()) : QString());
-  else
+  else if (devices_.calibration.isEmpty())
     source_label_->setText(
         tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "
            "the camera sees.")
             .arg(devices_.camera));
+  else
+    source_label_->setText(
+        tr("Acquisitions run on the devices (camera %1) in the ray space of the calibration %2 "
+           "(its size, not the one above); the scene is what the camera sees.")
+            .arg(devices_.camera, QFileInfo(devices_.calibration).fileName()));
 }
 
 void AcquisitionPanel::startOnRig(const RunOptions& o) {

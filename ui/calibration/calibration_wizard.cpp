@@ -353,7 +353,7 @@ void CalibrationWizard::writeCalibration(const QString& path) {
   emit calibrationWritten(path);
 }
 
-void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice) {
+CalibrationWizard* OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice) {
   CalibrationWizard* w = nullptr;
   if (choice.virtual_lab()) {
     w = CalibrationWizard::ForVirtualLab(48, parent);
@@ -386,7 +386,7 @@ void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice) {
     QObject::connect(buttons, &QDialogButtonBox::accepted, &setup, &QDialog::accept);
     QObject::connect(buttons, &QDialogButtonBox::rejected, &setup, &QDialog::reject);
     form->addRow(buttons);
-    if (setup.exec() != QDialog::Accepted) return;
+    if (setup.exec() != QDialog::Accepted) return nullptr;
     core::CalibrationOptions o;
     o.views_x = o.views_y = views->currentData().toInt();
     o.ray_width = width->value();
@@ -398,12 +398,13 @@ void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice) {
       QMessageBox::warning(parent, CalibrationWizard::tr("Calibration wizard"),
                            CalibrationWizard::tr("The calibration cannot start: %1")
                                .arg(QString::fromUtf8(e.what())));
-      return;
+      return nullptr;
     }
   }
   w->setAttribute(Qt::WA_DeleteOnClose);
   w->setWindowFlag(Qt::Window, true);
   w->show();
+  return w;
 }
 
 QStringList WriteCalibrationScreenshots(const QString& dir, QString* error) {

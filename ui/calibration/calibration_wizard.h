@@ -137,8 +137,9 @@ class CalibrationWizard : public QWizard {
 // Opens a calibration wizard (non-modal, deleted when closed): on the virtual lab's mirror array
 // when `choice` is the virtual lab; otherwise, after a dialog asking for the views (3 x 3 mirror
 // array or a plain coaxial rig), the ray space and whether to prompt for the projector's lamp,
-// on the chosen devices. A device that cannot be opened is said in a message box.
-void OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice);
+// on the chosen devices. A device that cannot be opened is said in a message box. Returns the
+// wizard, or null when the dialog was cancelled or the devices could not be opened.
+CalibrationWizard* OpenCalibrationWizard(QWidget* parent, const DeviceChoice& choice);
 
 // Runs the wizard on the virtual lab from start to finish (each step synchronously) and writes
 // one PNG per page into `dir`: calibration-1-exposure.png ... calibration-8-save.png. Returns

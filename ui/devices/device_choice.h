@@ -13,10 +13,16 @@ struct DeviceChoice {
 
   QString camera = QString::fromLatin1(kLabCamera);  // kLabCamera, or a hw::OpenCamera id
   QString screen = QStringLiteral("virtual");        // "virtual" or the projector's screen name
+  // A calibration file (core/calib) of these devices: acquisitions on them run in its ray
+  // space. Empty: uncalibrated (ray (x, y) is projector pixel (x, y) and camera pixel (x, y)).
+  // Not used on the virtual lab.
+  QString calibration;
 
   // True when acquisitions run on the virtual lab (no hardware layer involved).
   bool virtual_lab() const { return camera == QLatin1String(kLabCamera); }
-  bool operator==(const DeviceChoice& o) const { return camera == o.camera && screen == o.screen; }
+  bool operator==(const DeviceChoice& o) const {
+    return camera == o.camera && screen == o.screen && calibration == o.calibration;
+  }
   bool operator!=(const DeviceChoice& o) const { return !(*this == o); }
 };
 

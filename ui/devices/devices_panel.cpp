@@ -1,6 +1,9 @@
 #include "ui/devices/devices_panel.h"
 
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QGuiApplication>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
@@ -67,7 +70,26 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent) {
   auto* rescan_button = new QPushButton(tr("Rescan cameras"), this);
   rescan_button->setToolTip(tr("Look for GigE Vision and USB3 Vision cameras again"));
   connect(rescan_button, &QPushButton::clicked, this, &DevicesPanel::rescan);
-  root->addWidget(rescan_button, 0, Qt::AlignLeft);
+  auto* use_calibration = new QPushButton(tr("Use calibration\u2026"), this);
+  use_calibration->setToolTip(
+      tr("Acquire on the devices in the ray space of a calibration file (the wizard's or "
+         "symphoto-cli calibrate's)"));
+  connect(use_calibration, &QPushButton::clicked, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Calibration of the rig"),
+                                                      choice_.calibration,
+                                                      tr("Calibration (*.json)"));
+    if (!path.isEmpty()) setCalibration(path);
+  });
+  uncalibrated_ = new QPushButton(tr("Uncalibrated"), this);
+  uncalibrated_->setToolTip(tr("Acquire without a calibration: ray (x, y) is projector pixel "
+                               "(x, y) and camera pixel (x, y)"));
+  connect(uncalibrated_, &QPushButton::clicked, this, [this] { setCalibration(QString()); });
+  auto* buttons = new QHBoxLayout;
+  buttons->addWidget(rescan_button);
+  buttons->addWidget(use_calibration);
+  buttons->addWidget(uncalibrated_);
+  buttons->addStretch(1);
+  root->addLayout(buttons);
   refresh();
   rescan();
 }
@@ -160,6 +182,13 @@ void DevicesPanel::setCameraId(const QString& id) {
   emit choiceChanged(choice_);
 }
 
+void DevicesPanel::setCalibration(const QString& path) {
+  if (path == choice_.calibration) return;
+  choice_.calibration = path;
+  refresh();
+  emit choiceChanged(choice_);
+}
+
 void DevicesPanel::refresh() {
   refreshing_ = true;
   model_->removeRows(0, model_->rowCount());
@@ -214,26 +243,39 @@ void DevicesPanel::refresh() {
                          .arg(s->manufacturer(), s->model()));
     MakeChoice(item, kProjectorRow, s->name(), choice_.screen == s->name());
   }
+  QStandardItem* calibration = AddRow(root, tr("Calibration"));
+  if (choice_.calibration.isEmpty())
+    AddRow(calibration, tr("none"),
+           tr("uncalibrated: ray (x, y) is projector pixel (x, y) and camera pixel (x, y)"));
+  else
+    AddRow(calibration, QFileInfo(choice_.calibration).fileName(), choice_.calibration);
+  uncalibrated_->setEnabled(!choice_.calibration.isEmpty());
   tree_->expandAll();
   refreshing_ = false;
   QString text;
+  const bool simulated_rig = choice_.camera == QLatin1String("virtual") ||
+                             choice_.camera.startsWith(QLatin1String("virtual:"));
+  const QString ray_space =
+      choice_.calibration.isEmpty()
+          ? tr("uncalibrated: ray (x, y) is projector pixel (x, y) and camera pixel (x, y)")
+          : tr("in the ray space of the calibration %1")
+                .arg(QFileInfo(choice_.calibration).fileName());
   if (choice_.virtual_lab())
     text =
         tr("Acquisitions run on the virtual lab: its camera and projector simulate the "
            "coaxial rig. Check another camera to acquire through the hardware rig.");
-  else if (choice_.camera == QLatin1String("virtual"))
-    text =
-        tr("Acquisitions run through the hardware rig on its virtual camera, which "
-           "brings its own simulated projector.");
+  else if (simulated_rig)
+    text = tr("Acquisitions run through the hardware rig on its virtual camera, which "
+              "brings its own simulated projector (%1).")
+               .arg(ray_space);
   else if (choice_.screen == QLatin1String("virtual"))
     text =
         tr("Check the screen the projector is connected to: a hardware camera cannot "
            "see the virtual lab's projector.");
   else
     text = tr("Acquisitions run through the hardware rig: camera %1, patterns shown "
-              "full-screen on %2 (uncalibrated: ray (x, y) is projector pixel (x, y) "
-              "and camera pixel (x, y)).")
-               .arg(choice_.camera, choice_.screen);
+              "full-screen on %2 (%3).")
+               .arg(choice_.camera, choice_.screen, ray_space);
   // The scan's outcome first: what was (not) found, or that it is still looking.
   note_->setText(scan_note_.isEmpty() ? text : scan_note_ + QStringLiteral("\n") + text);
 }
@@ -245,6 +287,7 @@ void DevicesPanel::loadSettings(QSettings& s) {
       s.value(QStringLiteral("devices/camera"), QString::fromLatin1(DeviceChoice::kLabCamera))
           .toString();
   if (choice_.camera.isEmpty()) choice_.camera = QString::fromLatin1(DeviceChoice::kLabCamera);
+  choice_.calibration = s.value(QStringLiteral("devices/calibration")).toString();
   refresh();
   emit choiceChanged(choice_);
 }
@@ -252,6 +295,7 @@ void DevicesPanel::loadSettings(QSettings& s) {
 void DevicesPanel::saveSettings(QSettings& s) const {
   s.setValue(QStringLiteral("devices/projector_screen"), choice_.screen);
   s.setValue(QStringLiteral("devices/camera"), choice_.camera);
+  s.setValue(QStringLiteral("devices/calibration"), choice_.calibration);
 }
 
 }  // namespace sp::ui

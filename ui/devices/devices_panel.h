@@ -10,6 +10,7 @@
 
 QT_BEGIN_NAMESPACE
 class QLabel;
+class QPushButton;
 class QSettings;
 class QStandardItem;
 class QStandardItemModel;
@@ -24,8 +25,8 @@ namespace sp::ui {
 // worker thread) and the projector: the virtual lab's, or a screen of this computer chosen as
 // the projector's output (QGuiApplication::screens(), refreshed when screens come and go). One
 // camera and one projector are checked; acquisitions use them (DeviceChoice): the virtual lab
-// when its camera is checked, else a hw::Rig over the chosen camera and screen. The choice is
-// kept in QSettings.
+// when its camera is checked, else a hw::Rig over the chosen camera and screen, uncalibrated or
+// in the ray space of a chosen calibration file. The choice is kept in QSettings.
 //
 // GUI thread only.
 class DevicesPanel : public QWidget {
@@ -43,6 +44,10 @@ class DevicesPanel : public QWidget {
   QString cameraId() const { return choice_.camera; }
   void setCameraId(const QString& id);
   const DeviceChoice& choice() const { return choice_; }
+  // The calibration acquisitions on the devices use (empty: uncalibrated); "Use calibration…"
+  // and "Uncalibrated" set it, and so does the wizard when it writes one for these devices.
+  QString calibration() const { return choice_.calibration; }
+  void setCalibration(const QString& path);
   // Cameras listed: the virtual lab's and those found by the last scan.
   int cameraCount() const;
   // True while the hardware scan runs.
@@ -77,6 +82,7 @@ class DevicesPanel : public QWidget {
   QTreeView* tree_ = nullptr;
   QStandardItemModel* model_ = nullptr;
   QLabel* note_ = nullptr;
+  QPushButton* uncalibrated_ = nullptr;
   QStandardItem* cameras_ = nullptr;
   QStandardItem* projectors_ = nullptr;
   core::CameraModelOptions camera_;

@@ -5,6 +5,10 @@
 #include <utility>
 
 #if defined(SP_UI_HAVE_HW)
+#include <QFileInfo>
+
+#include "core/calib/calibrated_measurement.h"
+#include "core/calib/calibration_file.h"
 #include "core/engine/forwarding_measurement.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/rig/device_raw_rig.h"
@@ -25,6 +29,19 @@ class OwnedRig : public core::ForwardingMeasurement {
 
  private:
   hw::OpenedRig opened_;
+};
+
+// The devices seen raw and a calibrated measurement over them, owned together.
+class OwnedCalibratedRig : public core::ForwardingMeasurement {
+ public:
+  OwnedCalibratedRig(std::unique_ptr<hw::DeviceRawRig> raw,
+                     std::unique_ptr<core::CalibratedMeasurement> m)
+      : core::ForwardingMeasurement(*m), raw_(std::move(raw)), measurement_(std::move(m)) {}
+  hw::RigReconnector& reconnector() { return raw_->reconnector(); }
+
+ private:
+  std::unique_ptr<hw::DeviceRawRig> raw_;  // outlives the measurement over it
+  std::unique_ptr<core::CalibratedMeasurement> measurement_;
 };
 
 // A virtual camera renders its own simulated projector, the one the rig drives: opened again
@@ -83,6 +100,31 @@ hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
   return Opened([&] { return hw::OpenRig(setup); });
 }
 
+// The devices of `choice` seen raw (the ray space left to a calibration).
+std::unique_ptr<hw::DeviceRawRig> OpenChosenRawRig(const DeviceChoice& choice,
+                                                   hw::DeviceRawRigOptions options) {
+  hw::OpenedRig opened = OpenChosenRig(choice, 0, 0);
+  ReopenVirtualCameraInPlace(opened);
+  return std::make_unique<hw::DeviceRawRig>(std::move(opened), std::move(options));
+}
+
+RigMeasurement OpenCalibratedRig(const DeviceChoice& choice) {
+  const std::string path = choice.calibration.toStdString();
+  // Read first: a bad file is refused before the devices are touched.
+  core::Calibration calibration = core::ReadCalibration(path);
+  std::unique_ptr<hw::DeviceRawRig> raw = OpenChosenRawRig(choice, {});
+  auto m = std::make_unique<core::CalibratedMeasurement>(*raw, std::move(calibration), path);
+  RigMeasurement out;
+  out.label = "rig: " + raw->label() + ", calibrated (" +
+              QFileInfo(choice.calibration).fileName().toStdString() + ", " +
+              std::to_string(m->width()) + "x" + std::to_string(m->height()) + " rays)";
+  auto rig = std::make_unique<OwnedCalibratedRig>(std::move(raw), std::move(m));
+  hw::RigReconnector* reconnector = &rig->reconnector();
+  out.reconnect = [reconnector](const core::DeviceFault& fault) { (*reconnector)(fault); };
+  out.measurement = std::move(rig);
+  return out;
+}
+
 }  // namespace
 #endif
 
@@ -91,6 +133,7 @@ RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int 
     throw std::runtime_error(
         "the virtual lab's camera is chosen: acquisitions run on the virtual lab, not the rig");
 #if defined(SP_UI_HAVE_HW)
+  if (!choice.calibration.isEmpty()) return OpenCalibratedRig(choice);
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
   ReopenVirtualCameraInPlace(opened);
   RigMeasurement out;
@@ -116,10 +159,9 @@ std::shared_ptr<core::RawRig> OpenRawRigFor(const DeviceChoice& choice,
         "the virtual lab's camera is chosen: its calibration runs on the virtual lab's mirror "
         "array");
 #if defined(SP_UI_HAVE_HW)
-  const hw::RigSetup setup = SetupFor(choice, 0, 0);
   hw::DeviceRawRigOptions o;
   o.switch_projector = std::move(switch_projector);
-  std::shared_ptr<hw::DeviceRawRig> rig = Opened([&] { return hw::OpenRawRig(setup, o); });
+  std::shared_ptr<hw::DeviceRawRig> rig = OpenChosenRawRig(choice, std::move(o));
   if (label) *label = rig->label();
   return rig;
 #else
@@ -136,6 +178,11 @@ std::unique_ptr<core::Measurement> OpenRigMeasurement(const DeviceChoice& choice
     throw std::runtime_error(
         "the virtual lab's camera is chosen: acquisitions run on the virtual lab, not the rig");
 #if defined(SP_UI_HAVE_HW)
+  if (!choice.calibration.isEmpty()) {
+    RigMeasurement calibrated = OpenCalibratedRig(choice);
+    if (label) *label = calibrated.label;
+    return std::move(calibrated.measurement);
+  }
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
   if (label) *label = "rig: " + opened.label;
   return std::make_unique<OwnedRig>(std::move(opened));

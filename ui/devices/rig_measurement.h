@@ -15,7 +15,8 @@ namespace sp::ui {
 // window on the chosen screen, or the hardware layer's virtual camera with its own simulated
 // projector) behind a hw::Rig of width x height rays, set up by hw::OpenRig: uncalibrated (ray
 // (x, y) is projector pixel (x, y) and camera pixel (x, y)), the nominal noise model at the
-// camera's pixel format. The measurement owns the devices; destroy it on the GUI thread (a
+// camera's pixel format; with a calibration in `choice`, in its ray space (as
+// OpenRigForAcquisition). The measurement owns the devices; destroy it on the GUI thread (a
 // screen projector's window lives there). `label` is set to a line naming the devices.
 //
 //   std::string label;
@@ -39,8 +40,11 @@ struct RigMeasurement {
 };
 
 // Opens the rig of `choice` at width x height rays as OpenRigMeasurement does, with its
-// reconnector. The hardware layer's virtual camera is reopened over the same scene and its
-// simulated projector. GUI thread; throws std::runtime_error as OpenRigMeasurement.
+// reconnector; with a calibration in `choice`, in the calibration's ray space instead (the
+// devices seen raw, core::CalibratedMeasurement over them; the size is the calibration's, and a
+// calibration of other devices is refused). The hardware layer's virtual camera is reopened
+// over the same scene and its simulated projector. GUI thread; throws std::runtime_error as
+// OpenRigMeasurement (a calibration that does not fit: its sentence).
 RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int height);
 
 // The devices of `choice` seen raw, for calibration (hw::DeviceRawRig): projector images over the

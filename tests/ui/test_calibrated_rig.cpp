@@ -1,0 +1,110 @@
+// Acquisitions on the devices in the ray space of a calibration: the devices panel keeps the
+// chosen calibration (and its settings), the acquisition panel runs on the hardware layer's
+// virtual camera through it in the calibration's ray space, and a calibration of other
+// devices is refused with its sentence before anything is captured.
+
+#include <QPushButton>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QStandardItemModel>
+#include <memory>
+#include <string>
+
+#include "core/calib/calibration_file.h"
+#include "core/calib/calibration_session.h"
+#include "tests/ui/ui_test_main.h"
+#include "ui/acquisition/acquisition_panel.h"
+#include "ui/devices/devices_panel.h"
+#include "ui/devices/rig_measurement.h"
+
+using namespace sp;
+using namespace sp::ui;
+
+namespace {
+
+constexpr int kRays = 32;
+
+DeviceChoice VirtualRig(const QString& scene, const QString& calibration = {}) {
+  DeviceChoice c;
+  c.camera = QStringLiteral("virtual:") + scene;
+  c.calibration = calibration;
+  return c;
+}
+
+// Calibrates the hardware layer's virtual camera on `scene` as a plain coaxial rig and writes
+// the calibration; returns its path.
+QString Calibrate(const QString& scene) {
+  std::shared_ptr<core::RawRig> rig = OpenRawRigFor(VirtualRig(scene), nullptr, nullptr);
+  core::CalibrationOptions o;
+  o.ray_width = o.ray_height = kRays;
+  o.views_x = o.views_y = 1;
+  core::CalibrationSession s(*rig, o);
+  if (!s.RunAll()) return {};
+  const std::string path = test::ScratchDir("ui_calibrated_rig") + "/" + scene.toStdString() + ".json";
+  core::WriteCalibration(path, s.Build());
+  return QString::fromStdString(path);
+}
+
+}  // namespace
+
+class TestCalibratedRig : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void devicesPanelKeepsTheCalibration() {
+    const QString ini = QString::fromStdString(test::ScratchDir("ui_calibrated_rig")) + "/devices.ini";
+    QFile::remove(ini);
+    {
+      DevicesPanel panel;
+      QSignalSpy changed(&panel, &DevicesPanel::choiceChanged);
+      panel.setCameraId(QStringLiteral("virtual:subsurface"));
+      panel.setCalibration(QStringLiteral("/data/rig.json"));
+      QCOMPARE(changed.count(), 2);
+      QCOMPARE(changed.last().at(0).value<DeviceChoice>().calibration, QStringLiteral("/data/rig.json"));
+      QCOMPARE(panel.model()->findItems(QStringLiteral("rig.json"), Qt::MatchRecursive).size(), 1);
+      QSettings s(ini, QSettings::IniFormat);
+      panel.saveSettings(s);
+    }
+    DevicesPanel panel;
+    QSettings s(ini, QSettings::IniFormat);
+    panel.loadSettings(s);
+    QCOMPARE(panel.calibration(), QStringLiteral("/data/rig.json"));
+    // "Uncalibrated" clears it.
+    for (QPushButton* b : panel.findChildren<QPushButton*>())
+      if (b->text() == QStringLiteral("Uncalibrated")) b->click();
+    QVERIFY(panel.calibration().isEmpty());
+  }
+
+  void acquiresInTheCalibrationsRaySpace() {
+    const QString calibration = Calibrate(QStringLiteral("subsurface"));
+    QVERIFY(!calibration.isEmpty());
+    AcquisitionPanel panel;
+    SourceSpec spec;
+    spec.width = spec.height = 16;  // the form's size: not the calibration's, which wins
+    panel.setSourceSpec(spec);
+    panel.setPace(0);
+    panel.setDevices(VirtualRig(QStringLiteral("subsurface"), calibration));
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    panel.start();
+    QVERIFY2(panel.running(), "the run on the calibrated rig did not start");
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
+    const auto o = finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+    QVERIFY2(o->error.empty(), o->error.c_str());
+    QVERIFY(o->run.result.complete);
+    QVERIFY(o->run.result.tensor);
+    QCOMPARE(o->run.result.tensor->width(), kRays);
+    QVERIFY(o->run.result.patterns > 0);
+
+    // The same calibration on another virtual camera: refused, nothing runs.
+    QSignalSpy status(&panel, &AcquisitionPanel::statusMessage);
+    panel.setDevices(VirtualRig(QStringLiteral("plane"), calibration));
+    panel.start();
+    QVERIFY(!panel.running());
+    QVERIFY(status.count() >= 1);
+    const QString message = status.last().at(0).toString();
+    QVERIFY2(message.contains(QStringLiteral("was made for the camera")), qPrintable(message));
+  }
+};
+
+SP_UI_TEST_MAIN(TestCalibratedRig)
+#include "test_calibrated_rig.moc"
