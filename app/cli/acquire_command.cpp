@@ -162,6 +162,8 @@ void RunAcquire(const AcquireArgs& args) {
                        : CalibratedMeasurementFactory(args.scene, args.calibration, args.seed);
     device = factory();
   }
+  // A session journaled through one calibration is not resumed through another.
+  if (!args.calibration.empty()) source += " calibration:" + args.calibration;
   core::Measurement* measurement = faults ? static_cast<core::Measurement*>(faults.get()) : device.get();
   const int width = measurement->width(), height = measurement->height(), channels = measurement->channels();
   std::unique_ptr<core::PacedMeasurement> paced;
