@@ -185,7 +185,7 @@ void MainWindow::buildMenus() {
     const DeviceChoice choice = devices_->choice();
     CalibrationWizard* w = OpenCalibrationWizard(this, choice);
     // A calibration of the devices is what their acquisitions use from then on.
-    if (w && !choice.virtual_lab())
+    if (w)
       connect(w, &CalibrationWizard::calibrationWritten, devices_, &DevicesPanel::setCalibration);
   });
   run->addAction(tr("&Pause / resume"), QKeySequence(Qt::Key_F6), acquisition_,

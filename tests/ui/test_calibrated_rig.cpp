@@ -1,7 +1,8 @@
-// Acquisitions on the devices in the ray space of a calibration: the devices panel keeps the
-// chosen calibration (and its settings), the acquisition panel runs on the hardware layer's
-// virtual camera through it in the calibration's ray space, and a calibration of other
-// devices is refused with its sentence before anything is captured.
+// Acquisitions in the ray space of a calibration: the devices panel keeps the chosen
+// calibration (and its settings), the acquisition panel runs on the hardware layer's virtual
+// camera through it in the calibration's ray space, a calibration of other devices is refused
+// with its sentence before anything is captured, and on the virtual lab the wizard's
+// calibration of the mirror-array rig is what the lightfield-3x3 acquisition goes through.
 
 #include <QPushButton>
 #include <QSettings>
@@ -14,6 +15,7 @@
 #include "core/calib/calibration_session.h"
 #include "tests/ui/ui_test_main.h"
 #include "ui/acquisition/acquisition_panel.h"
+#include "ui/calibration/calibration_wizard.h"
 #include "ui/devices/devices_panel.h"
 #include "ui/devices/rig_measurement.h"
 
@@ -103,6 +105,51 @@ class TestCalibratedRig : public QObject {
     QVERIFY(status.count() >= 1);
     const QString message = status.last().at(0).toString();
     QVERIFY2(message.contains(QStringLiteral("was made for the camera")), qPrintable(message));
+  }
+
+  void virtualLabLightFieldThroughTheWizardsCalibration() {
+    // The wizard on the virtual lab writes a calibration of its mirror-array rig...
+    const QString path =
+        QString::fromStdString(test::ScratchDir("ui_calibrated_rig") + "/mirror-array.json");
+    {
+      std::unique_ptr<CalibrationWizard> w(CalibrationWizard::ForVirtualLab(36));
+      for (int k = 0; k < core::kCalibrationSteps; ++k) w->runStepHere(core::CalibrationStep(k));
+      QVERIFY(w->session().AllPassed());
+      w->writeCalibration(path);
+    }
+    // ... which the lightfield-3x3 acquisition on the virtual lab then goes through, at the
+    // calibration's size (not the form's).
+    AcquisitionPanel panel;
+    SourceSpec spec;
+    spec.scene = "lightfield-3x3";
+    spec.width = spec.height = 24;
+    spec.channels = 3;
+    panel.setSourceSpec(spec);
+    panel.setPace(0);
+    DeviceChoice lab;
+    lab.calibration = path;
+    panel.setDevices(lab);
+    QCOMPARE(panel.sourceSpec().calibration, path.toStdString());
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    panel.start();
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 120000);
+    QVERIFY(panel.source() && panel.source()->calibrated());
+    QCOMPARE(panel.source()->width(), 36);
+    QVERIFY(QString::fromStdString(panel.source()->description()).contains("mirror-array.json"));
+    const auto o = finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+    QVERIFY2(o->error.empty(), o->error.c_str());
+    QVERIFY(o->run.result.complete);
+    QCOMPARE(o->run.result.tensor->width(), 36);
+    // Against what the calibrated rig reads without noise (1.6% at this size on the command line).
+    qInfo("%lld patterns, relit error %.4f", static_cast<long long>(o->run.result.patterns),
+          o->run.result.relit_error);
+    QVERIFY(o->run.result.relit_error >= 0);
+    QVERIFY(o->run.result.relit_error <= 0.03);
+
+    // Another scene on the virtual lab does not use it, and says so.
+    spec.scene = "groove-textured";
+    panel.setSourceSpec(spec);
+    QVERIFY(panel.sourceSpec().calibration.empty());
   }
 };
 

@@ -277,7 +277,21 @@ SourceSpec AcquisitionPanel::sourceSpec() const {
   s.seed = uint64_t(seed_spin_->value());
   s.npy_noise_relative = npy_noise_->value();
   s.npy_symmetrize = npy_symmetrize_->isChecked();
+  // The Devices dock's calibration, on the virtual lab: its mirror-array rig sees only the 3 x 3
+  // light field.
+  if (devices_.virtual_lab() && s.kind == SourceKind::kScene && s.scene == "lightfield-3x3")
+    s.calibration = devices_.calibration.toStdString();
   return s;
+}
+
+QString AcquisitionPanel::sourceText() const {
+  if (!source_) return QString();
+  QString text = QString::fromStdString(source_->description());
+  if (devices_.virtual_lab() && !devices_.calibration.isEmpty() && !source_->calibrated())
+    text += tr(" (the calibration %1 is not used: the virtual lab's mirror-array rig sees only "
+               "lightfield-3x3)")
+                .arg(QFileInfo(devices_.calibration).fileName());
+  return text;
 }
 
 void AcquisitionPanel::setSourceSpec(const SourceSpec& s) {
@@ -368,7 +382,7 @@ void AcquisitionPanel::rebuildSource() {
         emit statusMessage(error);
         return;
       }
-      source_label_->setText(QString::fromStdString(s->description()));
+      source_label_->setText(sourceText());
       updateEnabled();
       emit sourceReady(s);
       if (start_when_ready_) {
@@ -409,8 +423,10 @@ void AcquisitionPanel::updateEnabled() {
 
 void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   devices_ = devices;
-  if (devices_.virtual_lab())
-    source_label_->setText(source_ ? QString::fromStdString(source_->description()) : QString());
+  if (devices_.virtual_lab()) {
+    source_label_->setText(sourceText());
+    formChanged();  // the calibration is part of what to measure
+  }
   else if (devices_.calibration.isEmpty())
     source_label_->setText(
         tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "

@@ -61,8 +61,9 @@ class AcquisitionPanel : public QWidget {
   void setPace(double pace);
   // Levels below level 0 to acquire (-1: until resolved).
   void setMaxLevels(int levels);
-  // The devices to acquire with: the virtual lab (the scene of the form), or a hw::Rig over
-  // the chosen camera and projector screen, at the form's size.
+  // The devices to acquire with: the virtual lab (the scene of the form; lightfield-3x3 through
+  // the mirror-array rig and the devices' calibration when there is one), or a hw::Rig over the
+  // chosen camera and projector screen, at the form's size or in the calibration's ray space.
   void setDevices(const DeviceChoice& devices);
   const DeviceChoice& devices() const { return devices_; }
   // How start opens the devices (default: OpenRigForAcquisition), e.g. devices of a test.
@@ -106,6 +107,8 @@ class AcquisitionPanel : public QWidget {
   void onDeviceFault(core::FaultEvent event, const core::FaultStatus& status);
   void browseNpy();
   void startOnRig(const RunOptions& options);
+  // The source's description, and whether the devices' calibration applies to it.
+  QString sourceText() const;
 
   std::shared_ptr<const AcquisitionSource> source_;
   bool building_ = false;

@@ -15,7 +15,7 @@ struct DeviceChoice {
   QString screen = QStringLiteral("virtual");        // "virtual" or the projector's screen name
   // A calibration file (core/calib) of these devices: acquisitions on them run in its ray
   // space. Empty: uncalibrated (ray (x, y) is projector pixel (x, y) and camera pixel (x, y)).
-  // Not used on the virtual lab.
+  // On the virtual lab it is its mirror-array rig's, used for the lightfield-3x3 scene.
   QString calibration;
 
   // True when acquisitions run on the virtual lab (no hardware layer involved).

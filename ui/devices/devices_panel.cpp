@@ -260,7 +260,11 @@ void DevicesPanel::refresh() {
           ? tr("uncalibrated: ray (x, y) is projector pixel (x, y) and camera pixel (x, y)")
           : tr("in the ray space of the calibration %1")
                 .arg(QFileInfo(choice_.calibration).fileName());
-  if (choice_.virtual_lab())
+  if (choice_.virtual_lab() && !choice_.calibration.isEmpty())
+    text = tr("Acquisitions run on the virtual lab; lightfield-3x3 is measured through its "
+              "mirror-array rig %1. Check another camera to acquire through the hardware rig.")
+               .arg(ray_space);
+  else if (choice_.virtual_lab())
     text =
         tr("Acquisitions run on the virtual lab: its camera and projector simulate the "
            "coaxial rig. Check another camera to acquire through the hardware rig.");

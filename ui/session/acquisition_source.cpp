@@ -5,11 +5,19 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/calib/calibrated_measurement.h"
+#include "core/calib/calibration_file.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/io/npy.h"
+#include "core/lab/mirror_rig.h"
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 
 namespace sp::ui {
+
+namespace {
+constexpr const char* kMirrorScene = "lightfield-3x3";
+}  // namespace
 
 void SourceSpec::Check() const {
   if (width < 1 || height < 1)
@@ -23,6 +31,9 @@ void SourceSpec::Check() const {
     throw std::invalid_argument("no .npy file is chosen");
   if (!(npy_noise_relative >= 0) || !std::isfinite(npy_noise_relative))
     throw std::invalid_argument("the .npy noise must be a finite fraction >= 0");
+  if (!calibration.empty() && (kind != SourceKind::kScene || scene != kMirrorScene))
+    throw std::invalid_argument("a calibration applies to the mirror-array scene " +
+                                std::string(kMirrorScene) + " only");
 }
 
 std::string SourceSpec::Label() const {
@@ -34,8 +45,32 @@ std::string SourceSpec::Label() const {
 bool SourceSpec::operator==(const SourceSpec& o) const {
   return kind == o.kind && scene == o.scene && npy_path == o.npy_path && width == o.width &&
          height == o.height && channels == o.channels && seed == o.seed &&
-         npy_noise_relative == o.npy_noise_relative && npy_symmetrize == o.npy_symmetrize;
+         npy_noise_relative == o.npy_noise_relative && npy_symmetrize == o.npy_symmetrize &&
+         calibration == o.calibration;
 }
+
+// The virtual lab's mirror-array rig over the scene and a calibrated measurement through it,
+// owned together.
+struct AcquisitionSource::Calibrated {
+  Calibrated(std::shared_ptr<const core::SceneTransport> scene,
+             const core::Calibration& calibration, const std::string& path)
+      : rig(std::move(scene), core::MirrorRigOptions{}), measurement(rig, calibration, path) {}
+  core::MirrorRig rig;  // the layout the wizard calibrates (default options)
+  core::CalibratedMeasurement measurement;
+};
+
+namespace {
+
+class CalibratedRigMeasurement : public core::ForwardingMeasurement {
+ public:
+  explicit CalibratedRigMeasurement(std::unique_ptr<AcquisitionSource::Calibrated> owned)
+      : core::ForwardingMeasurement(owned->measurement), owned_(std::move(owned)) {}
+
+ private:
+  std::unique_ptr<AcquisitionSource::Calibrated> owned_;
+};
+
+}  // namespace
 
 std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSpec& spec) {
   try {
@@ -49,9 +84,20 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
   s->width_ = spec.width;
   s->height_ = spec.height;
   if (spec.kind == SourceKind::kScene) {
+    std::shared_ptr<const core::Calibration> calibration;
+    if (!spec.calibration.empty()) {
+      try {
+        calibration =
+            std::make_shared<const core::Calibration>(core::ReadCalibration(spec.calibration));
+      } catch (const std::exception& e) {
+        throw std::runtime_error(std::string("Cannot use the calibration: ") + e.what());
+      }
+      s->width_ = calibration->ray_width;
+      s->height_ = calibration->ray_height;
+    }
     core::SceneOptions o;
-    o.width = spec.width;
-    o.height = spec.height;
+    o.width = s->width_;
+    o.height = s->height_;
     o.channels = spec.channels;
     try {
       s->scene_ = core::MakeScene(spec.scene, o);
@@ -60,7 +106,22 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
     }
     s->channels_ = s->scene_->channels();
     s->description_ = s->scene_->description();
-    s->layout_ = ViewLayout::ForScene(spec.scene, spec.width, spec.height);
+    s->layout_ = ViewLayout::ForScene(spec.scene, s->width_, s->height_);
+    if (calibration) {
+      try {
+        s->calibrated_ =
+            std::make_shared<const Calibrated>(s->scene_, *calibration, spec.calibration);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(std::string("Cannot use the calibration: ") + e.what());
+      }
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "; through the mirror-array rig and the calibration %s (%dx%d rays; ray space "
+                    "%.1f%% from the ideal rays)",
+                    std::filesystem::path(spec.calibration).filename().c_str(), s->width_,
+                    s->height_, 100 * s->calibrated_->measurement.RaySpaceError());
+      s->description_ += buf;
+    }
     return s;
   }
   core::DenseTransport t;
@@ -101,6 +162,9 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
 }
 
 std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t seed) const {
+  if (calibrated_)
+    return std::make_unique<CalibratedRigMeasurement>(std::make_unique<Calibrated>(
+        scene_, calibrated_->measurement.calibration(), spec_.calibration));
   if (scene_) return std::make_unique<core::VirtualLab>(scene_, camera_, seed);
   core::DenseMeasurementOptions o;
   o.noise_sigma = dense_sigma_;
@@ -110,12 +174,13 @@ std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t se
 }
 
 core::Image AcquisitionSource::Exact(const core::Image& pattern) const {
+  if (calibrated_) return calibrated_->measurement.Exact(pattern);
   if (scene_) return scene_->Apply(pattern);
   return dense_exact_->Exact(pattern);
 }
 
 core::Image AcquisitionSource::Radiance(const core::Image& pattern) const {
-  if (!scene_) return Exact(pattern);
+  if (!scene_ || calibrated_) return Exact(pattern);
   const double b = camera_.projector_black_level;
   return scene_->Apply((pattern.array() * (1 - b) + b).matrix());
 }

@@ -29,6 +29,11 @@ struct SourceSpec {
   uint64_t seed = 1;                      // noise seed of the measurements
   double npy_noise_relative = 1e-3;       // .npy: noise sigma / brightest floodlit pixel
   bool npy_symmetrize = false;            // .npy: accept an asymmetric T as (T + T^T) / 2
+  // A calibration file of the virtual lab's mirror-array rig (kScene, lightfield-3x3 only):
+  // the scene is measured through the rig's raw projector and camera in the calibration's ray
+  // space, at the calibration's size (width and height are then not used). Empty: on ideal
+  // rays.
+  std::string calibration;
 
   // Throws std::invalid_argument naming the first bad field and its value.
   void Check() const;
@@ -64,12 +69,20 @@ class AcquisitionSource {
   // The simulated camera's model (defaults of a real rig).
   const core::CameraModelOptions& camera() const { return camera_; }
 
-  // A fresh measurement: the virtual lab (built-in scenes) or the dense matrix with noise.
+  // True when measured through the mirror-array rig and a calibration (SourceSpec::calibration).
+  bool calibrated() const { return calibrated_ != nullptr; }
+  struct Calibrated;  // the rig and the calibrated measurement (defined in the .cpp)
+
+  // A fresh measurement: the virtual lab (built-in scenes; through the mirror-array rig and the
+  // calibration when there is one, its noise seeded by the rig's layout, not `seed`) or the
+  // dense matrix with noise.
   std::unique_ptr<core::Measurement> NewMeasurement(uint64_t seed) const;
-  // The noise-free T p (rays x channels) of a pattern (rays x 1 or rays x channels). Any thread.
+  // The noise-free T p (rays x channels) of a pattern (rays x 1 or rays x channels); through a
+  // calibration, what the calibrated rig reads without noise. Any thread.
   core::Image Exact(const core::Image& pattern) const;
   // What the camera receives while the projector shows `pattern`: T (b + (1 - b) p) with the
-  // projector's black level b (virtual lab), or T p (dense). Any thread.
+  // projector's black level b (virtual lab), or T p (dense; and through a calibration, its
+  // black level removed as it reads). Any thread.
   core::Image Radiance(const core::Image& pattern) const;
 
  private:
@@ -86,6 +99,7 @@ class AcquisitionSource {
   std::shared_ptr<const core::DenseTransport> dense_;
   std::shared_ptr<const core::DenseMeasurement> dense_exact_;  // const use only: Exact()
   double dense_sigma_ = 0;
+  std::shared_ptr<const Calibrated> calibrated_;  // the rig and measurement Exact() reads
 };
 
 }  // namespace sp::ui
