@@ -112,8 +112,8 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& o) {
       Format("exposure %.0f us, white p99 at %.0f%% of the range, dark level %.1f DN, ",
              r.exposure_us, 100 * r.white_fraction, r.dark_level_dn) +
       black +
-      Format(", %lld lit pixels in %d views", static_cast<long long>(r.lit_pixels),
-             r.views_found) +
+      Format(", %lld lit pixels in %d view%s", static_cast<long long>(r.lit_pixels),
+             r.views_found, r.views_found == 1 ? "" : "s") +
       (why.empty() ? "" : ": " + why);
   r.report.preview = r.white;
   r.report.preview_width = id.camera_width;

@@ -109,8 +109,9 @@ RaySpaceResult RunRaySpaceStep(const SegmentationResult& seg, const RigIdentity&
                  100 * r.coverage);
   r.report.passed = why.empty();
   r.report.summary =
-      Format("%d x %d rays in %d views; %.2f projector pixels per ray, %.1f%% of the rays own one",
-             o.ray_width, o.ray_height, expected, r.projector_px_per_ray, 100 * r.coverage) +
+      Format("%d x %d rays in %d view%s; %.2f projector pixels per ray, %.1f%% of the rays own one",
+             o.ray_width, o.ray_height, expected, expected == 1 ? "" : "s", r.projector_px_per_ray,
+             100 * r.coverage) +
       (r.projector_error_px >= 0
            ? Format("; against the truth: projector %.3f px, camera %.3f px RMS",
                     r.projector_error_px, r.camera_error_px)

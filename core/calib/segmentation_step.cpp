@@ -132,7 +132,11 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
     // only the outermost lit pixel of a row or column is cut; the optics blur makes the view's
     // outermost rays dimmer, so that pixel's share is its white level over the level the next
     // two pixels extrapolate to it. The edge then lies that share away from the pixel's inner side.
+    // A view that runs off the camera frame is cut by the frame, whose edge is exact: a pixel
+    // on the frame's border has all of its share.
     auto share = [&](int x, int y, int dx, int dy) {
+      if (x - dx < 0 || y - dy < 0 || x - dx >= cw || y - dy >= ch)
+        return label(x + dx, y + dy) == v ? 1.0 : -1.0;
       const double v0 = white(x, y), v1 = white(x + dx, y + dy), v2 = white(x + 2 * dx, y + 2 * dy);
       if (label(x + dx, y + dy) != v || label(x + 2 * dx, y + 2 * dy) != v || !(v1 > 0))
         return -1.0;
@@ -186,8 +190,8 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
     if (r.label[i] >= 0) r.report.preview.row(Eigen::Index(i)) = ViewColour(r.label[i]).transpose();
   r.report.passed = why.empty();
   r.report.summary =
-      Format("%d views outlined; camera-to-projector fits within %.2f px RMS (worst view)",
-             int(r.views.size()), worst) +
+      Format("%d view%s outlined; camera-to-projector fits within %.2f px RMS (worst view)",
+             int(r.views.size()), r.views.size() == 1 ? "" : "s", worst) +
       (why.empty() ? "" : ": " + why);
   return r;
 }

@@ -132,9 +132,9 @@ class TestDeviceRawRig : public QObject {
     const double err = core::RelitError(*r.tensor, ref);
     qInfo("%lld patterns, relit error against the scene %.4f", static_cast<long long>(r.patterns),
           err);
-    // 3.0% measured: the noise, and the view's outline found 0.2 px inside the frame's edges
-    // (which leave nothing dark beyond them to fit an edge to).
-    QVERIFY(err <= 0.05);
+    // 0.98% measured (3.0% while the outline of a view that runs off the frame was fitted 0.2 px
+    // inside the frame's edges).
+    QVERIFY(err <= 0.02);
 
     // The same calibration on another camera (another scene's virtual camera has another
     // model name) is refused.
