@@ -107,7 +107,11 @@ core::Frame DeviceRawRig::Expose(double exposure_us) {
   if (!(exposure_us > 0) || !std::isfinite(exposure_us))
     throw std::invalid_argument("DeviceRawRig::Expose: exposure must be a finite value > 0 us");
   const core::CameraModelOptions& o = camera_model();
-  const double asked = fixed_exposure_ ? o.base_exposure_us : exposure_us;
+  // Within what the camera can do: auto-exposure may ask for more (the frame says what it got).
+  const CameraCapabilities caps = opened_.rig->camera()->capabilities();
+  const double asked = fixed_exposure_ ? o.base_exposure_us
+                                       : std::clamp(exposure_us, caps.exposure_min_us,
+                                                    std::max(caps.exposure_min_us, caps.exposure_max_us));
   Recover();
   const Stopwatch watch;
   core::Frame f;

@@ -35,9 +35,10 @@ struct DeviceRawRigOptions {
 //   auto rig = hw::OpenRawRig(setup, {});      // on the GUI thread (the projector window)
 //   core::CalibrationSession s(*rig, options);  // steps on a worker thread
 //
-// Frames: a Bayer mosaic is demosaiced (bilinear, on the DN, rounded) to 3 channels; a camera
-// without exposure control (a screen grab) reports every frame at the bracket's base exposure,
-// whatever was asked, so radiance stays consistent. elapsed_s is the camera model's time for
+// Frames: a Bayer mosaic is demosaiced (bilinear, on the DN, rounded) to 3 channels; an exposure
+// outside the camera's range is taken at the nearest end of it (the frame's exposure says so);
+// a camera without exposure control (a screen grab) reports every frame at the bracket's base
+// exposure, whatever was asked, so radiance stays consistent. elapsed_s is the camera model's time for
 // a simulated camera and the wall-clock time spent on the devices otherwise. No ground truth.
 // Called from one thread at a time, never the GUI thread when the projector is a window.
 class DeviceRawRig : public core::RawRig {

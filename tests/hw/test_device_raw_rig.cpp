@@ -78,6 +78,9 @@ class TestDeviceRawRig : public QObject {
     QCOMPARE(f.exposure_us, 2000.0);
     QVERIFY(f.dn.cast<double>().mean() > rig->camera_model().dark_level_dn + 10);
     QVERIFY(rig->elapsed_s() > 0);
+    // Beyond the camera's exposure range: taken at its end, and the frame says so.
+    const double longest = rig->rig().camera()->capabilities().exposure_max_us;
+    QCOMPARE(rig->Expose(10 * longest).exposure_us, longest);
   }
 
   void calibratesAndAcquires() {
