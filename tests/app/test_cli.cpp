@@ -177,6 +177,30 @@ class TestCli : public QObject {
     QVERIFY2(dir.entryList({"*.tmp-*"}).isEmpty(), "a temporary file was left behind");
   }
 
+  void calibratesTheMirrorArrayAndAcquiresTheLightField() {
+    // The virtual lab's mirror-array rig: calibrate on its target, then the 8D acquisition of
+    // lightfield-3x3 through the raw devices and the calibration.
+    const QString calib = Dir() + "/mirror-calib.json";
+    const QString json = Dir() + "/mirror-calibrated.json";
+    const Run c = Cli({"calibrate", "--size", "36x36", "--out", calib});
+    QVERIFY2(c.code == 0, qPrintable(c.out + c.err));
+    QVERIFY2(c.out.contains("4. Segmentation of the views: pass: 9 views outlined"), qPrintable(c.out));
+    QVERIFY(c.out.contains("(the truth: 2.200)"));
+    const Run a = Cli({"acquire", "--scene", "lightfield-3x3", "--calibration", calib, "--json", json, "--quiet"});
+    QVERIFY2(a.code == 0, qPrintable(a.out + a.err));
+    QVERIFY2(a.out.contains("calibrated ray space: "), qPrintable(a.out));
+    const QJsonObject report = ReadJson(json);
+    QCOMPARE(report["width"].toInt(), 36);
+    QVERIFY(report["complete"].toBool());
+    // Against what the calibrated rig reads without noise: 1.6% measured.
+    QVERIFY(report["relit_error"].toDouble() >= 0);
+    QVERIFY(report["relit_error"].toDouble() <= 0.03);
+    // A calibration made at another size does not fit the rig at this one.
+    const Run other = Cli({"acquire", "--scene", "lightfield-3x3", "--size", "48x48", "--calibration", calib, "--quiet"});
+    QVERIFY(other.code != 0);
+    QVERIFY2(other.err.contains(calib), qPrintable(other.err));
+  }
+
   void calibratesAndAcquiresOnARig() {
     // The hardware layer's virtual camera and its simulated projector, a plain coaxial rig:
     // calibrate, then acquire in the calibration's ray space.
