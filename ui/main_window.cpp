@@ -263,6 +263,21 @@ void MainWindow::onSourceReady(std::shared_ptr<const AcquisitionSource> source) 
                       QString::fromStdString(source_->description())));
 }
 
+namespace {
+
+// A tensor session's source: the current acquisition's, at the size it measured (a
+// calibration's, when the source goes through one).
+void DescribeSource(const AcquisitionPanel& acquisition, TensorSession* s) {
+  if (auto src = acquisition.session()->source()) {
+    s->spec = src->spec();
+    s->spec.width = src->width();
+    s->spec.height = src->height();
+    s->spec_known = true;
+  }
+}
+
+}  // namespace
+
 void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
   preview_->setEngineMode(false);
   if (!outcome->run.result.tensor) {
@@ -272,10 +287,7 @@ void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
   }
   TensorSession s;
   s.tensor = outcome->run.result.tensor;
-  if (auto src = acquisition_->session()->source()) {
-    s.spec = src->spec();
-    s.spec_known = true;
-  }
+  DescribeSource(*acquisition_, &s);
   s.method = core::MethodName(outcome->run.method);
   setTensorSession(s);
 }
@@ -285,10 +297,7 @@ void MainWindow::onLevelSnapshot(int level,
   if (!tensor || !acquisition_->running()) return;
   TensorSession s;
   s.tensor = tensor;
-  if (auto src = acquisition_->session()->source()) {
-    s.spec = src->spec();
-    s.spec_known = true;
-  }
+  DescribeSource(*acquisition_, &s);
   const ViewLayout layout = layoutFor(s);
   relight_->setTensor(tensor, layout);
   hierarchy_->setTensor(tensor);
