@@ -1,4 +1,6 @@
 #include "core/lab/camera_model.h"
+
+#include "core/lab/demosaic.h"
 #include "core/eval/format.h"
 
 #include <algorithm>
@@ -247,38 +249,15 @@ void BayerDemosaic(const Image& mosaic, const Image& mosaic_variance, int width,
   const bool want_var = rgb_variance != nullptr;
   if (want_var && (mosaic_variance.rows() != n || mosaic_variance.cols() != 1))
     throw std::invalid_argument("BayerDemosaic needs a width * height x 1 mosaic variance");
-  // Kernels indexed [dy + 1][dx + 1]: 1-2-1 tent for the sparse R and B, a cross for G.
-  static const double kRb[3][3] = {{1, 2, 1}, {2, 4, 2}, {1, 2, 1}};
-  static const double kG[3][3] = {{0, 1, 0}, {1, 4, 1}, {0, 1, 0}};
   Image out(n, 3), out_var;
   if (want_var) out_var.resize(n, 3);
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      double sum[3] = {0, 0, 0}, wsum[3] = {0, 0, 0}, vsum[3] = {0, 0, 0};
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int yy = y + dy;
-        if (yy < 0 || yy >= height) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx;
-          if (xx < 0 || xx >= width) continue;
-          const int ch = BayerChannel(xx, yy);
-          const double w = ch == 1 ? kG[dy + 1][dx + 1] : kRb[dy + 1][dx + 1];
-          if (w == 0) continue;
-          const int64_t q = int64_t(yy) * width + xx;
-          sum[ch] += w * mosaic(q, 0);
-          wsum[ch] += w;
-          if (want_var) vsum[ch] += w * w * mosaic_variance(q, 0);
-        }
-      }
-      const int64_t i = int64_t(y) * width + x;
-      for (int ch = 0; ch < 3; ++ch) {
-        // Every pixel of a >= 2x2 image has each colour among its kernel neighbours.
-        assert(wsum[ch] > 0);
-        out(i, ch) = sum[ch] / wsum[ch];
-        if (want_var) out_var(i, ch) = vsum[ch] / (wsum[ch] * wsum[ch]);
-      }
-    }
-  }
+  BilinearDemosaic(
+      width, height, BayerChannel, [&](int64_t q) { return mosaic(q, 0); },
+      [&](int64_t q) { return want_var ? mosaic_variance(q, 0) : 0.0; },
+      [&](int64_t i, int c, double v, double var) {
+        out(i, c) = v;
+        if (want_var) out_var(i, c) = var;
+      });
   if (rgb) *rgb = std::move(out);
   if (rgb_variance) *rgb_variance = std::move(out_var);
 }
