@@ -1,11 +1,10 @@
 #include "ui/acquisition/acquisition_panel.h"
 
-#include <QFileInfo>
-
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -426,17 +425,17 @@ void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   if (devices_.virtual_lab()) {
     source_label_->setText(sourceText());
     formChanged();  // the calibration is part of what to measure
-  }
-  else if (devices_.calibration.isEmpty())
+  } else if (devices_.calibration.isEmpty()) {
     source_label_->setText(
         tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "
            "the camera sees.")
             .arg(devices_.camera));
-  else
+  } else {
     source_label_->setText(
         tr("Acquisitions run on the devices (camera %1) in the ray space of the calibration %2 "
            "(its size, not the one above); the scene is what the camera sees.")
             .arg(devices_.camera, QFileInfo(devices_.calibration).fileName()));
+  }
 }
 
 void AcquisitionPanel::startOnRig(const RunOptions& o) {
