@@ -10,10 +10,8 @@
 #include "app/cli/commands.h"
 #include "app/cli/rig_options.h"
 #include "app/cli/scene_source.h"
-#include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_file.h"
 #include "core/calib/calibration_session.h"
-#include "core/engine/forwarding_measurement.h"
 #include "core/lab/mirror_rig.h"
 #include "core/lab/scenes.h"
 #include "hw/rig/device_raw_rig.h"
@@ -136,18 +134,6 @@ void RunCalibrate(const CalibrateArgs& args) {
   Calibrate(rig, co, args.out, true);
 }
 
-// The rig and the calibrated measurement over it, as one Measurement.
-class MirrorRigMeasurement : public core::ForwardingMeasurement {
- public:
-  MirrorRigMeasurement(std::unique_ptr<core::MirrorRig> rig,
-                       std::unique_ptr<core::CalibratedMeasurement> m)
-      : core::ForwardingMeasurement(*m), rig_(std::move(rig)), measurement_(std::move(m)) {}
-
- private:
-  std::unique_ptr<core::MirrorRig> rig_;
-  std::unique_ptr<core::CalibratedMeasurement> measurement_;
-};
-
 }  // namespace
 
 std::function<std::unique_ptr<core::Measurement>()> CalibratedMeasurementFactory(
@@ -162,18 +148,18 @@ std::function<std::unique_ptr<core::Measurement>()> CalibratedMeasurementFactory
   so.height = h;
   so.channels = spec.channels;
   std::shared_ptr<const core::SceneTransport> scene = core::MakeScene(spec.scene, so);
-  auto check = std::make_unique<core::MirrorRig>(scene, RigOptions(seed));
-  core::CalibratedMeasurement probe(*check, *calib, calibration);  // throws when it does not fit
-  const double ray_space = probe.RaySpaceError();
+  // Throws when the calibration does not fit the rig.
+  const double ray_space =
+      core::CalibratedMirrorRig(scene, RigOptions(seed), *calib, calibration)
+          .calibrated()
+          .RaySpaceError();
   if (ray_space >= 0)
     std::printf(
         "calibrated ray space: %.2f%% from the virtual rig's ideal rays (resampling and mapping "
         "error); the relit error below is against what the calibrated rig reads without noise\n",
         100 * ray_space);
   return [scene, calib, calibration, seed]() -> std::unique_ptr<core::Measurement> {
-    auto rig = std::make_unique<core::MirrorRig>(scene, RigOptions(seed));
-    auto m = std::make_unique<core::CalibratedMeasurement>(*rig, *calib, calibration);
-    return std::make_unique<MirrorRigMeasurement>(std::move(rig), std::move(m));
+    return std::make_unique<core::CalibratedMirrorRig>(scene, RigOptions(seed), *calib, calibration);
   };
 }
 

@@ -192,6 +192,10 @@ CalibratedMeasurement::CalibratedMeasurement(RawRig& rig, Calibration calibratio
   readout_.resize(Eigen::Index(calibration_.rays()), Eigen::Index(int64_t(cw) * ch));
   readout_.setFromTriplets(trip.begin(), trip.end());
   readout_sq_ = readout_.cwiseProduct(readout_);
+  // What the rig's camera sees of the black projector image, for Exact(): the same for every
+  // pattern.
+  if (const RigTruth* t = rig_.truth(); t && has_ground_truth())
+    exact_black_ = t->CameraRadiance(ToProjector(Image::Zero(calibration_.rays(), 1)));
 }
 
 bool CalibratedMeasurement::has_ground_truth() const {
@@ -205,9 +209,8 @@ Image CalibratedMeasurement::Exact(const Image& pattern) const {
   if (!t || !has_ground_truth()) return Measurement::Exact(pattern);
   // What this measurement reads without noise: the rig's exact camera radiance of the projector
   // image, the black image subtracted, through the readout.
-  const Image black = t->CameraRadiance(ToProjector(Image::Zero(pattern.rows(), 1)));
   const Image lit = t->CameraRadiance(ToProjector(pattern));
-  return readout_ * (lit - black) / (1 - calibration_.black_level);
+  return readout_ * (lit - exact_black_) / (1 - calibration_.black_level);
 }
 
 double CalibratedMeasurement::RaySpaceError() const {

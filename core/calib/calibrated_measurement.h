@@ -28,7 +28,9 @@ namespace sp::core {
 // measurement reads without noise (the rig's exact camera radiance through the same projector
 // image and readout), so the engine's relit error is the acquisition's own; RaySpaceError() says
 // how far that ray space is from the rig's ideal ray cells (the resampling between ray cells and
-// device pixels, and any calibration error). Called from the engine's thread.
+// device pixels, and any calibration error). Like the black-level frame, Exact()'s black image is
+// taken once: the scene in front of the rig stays while the measurement lives. Called from the
+// engine's thread.
 class CalibratedMeasurement : public Measurement {
  public:
   // Throws CalibrationError when the calibration does not fit the rig (Calibration::CheckFits)
@@ -69,6 +71,7 @@ class CalibratedMeasurement : public Measurement {
   Eigen::SparseMatrix<double, Eigen::RowMajor> readout_sq_;
   bool have_black_ = false;
   Image black_, black_var_;  // camera pixels x channels
+  Image exact_black_;        // the rig's noise-free camera image of the black projector (truth)
   double black_s_ = 0;
   int64_t exposures_taken_ = 0;
   int64_t exposures_skipped_ = 0;

@@ -44,7 +44,6 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& o) {
     if (std::abs(frac - o.target_fraction) <= 0.2 * o.target_fraction) break;
     t *= std::clamp(o.target_fraction / std::max(frac, 1e-3), 1.0 / 16, 16.0);
   }
-  r.exposure_us = t;
   const RawImage white = CaptureRaw(rig, t, r.dark_level_dn);
   r.exposure_us = t = white.exposure_us;  // as the camera applied it
   r.white = white.value;

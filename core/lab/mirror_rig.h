@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "core/calib/calibrated_measurement.h"
 #include "core/calib/raw_rig.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/lab/camera_model.h"
 #include "core/lab/scene_transport.h"
 
@@ -131,6 +133,31 @@ class MirrorRig : public RawRig, public RigTruth {
   Image radiance_;  // camera pixels x channels, noise-free, of the image shown
   int64_t frames_ = 0;
   double elapsed_s_ = 0;
+};
+
+namespace mirror_rig_detail {
+// The parts of a CalibratedMirrorRig, constructed before the measurement that forwards to them.
+struct CalibratedParts {
+  CalibratedParts(std::shared_ptr<const SceneTransport> scene, MirrorRigOptions options,
+                  const Calibration& calibration, const std::string& source)
+      : rig(std::move(scene), std::move(options)), measurement(rig, calibration, source) {}
+  MirrorRig rig;
+  CalibratedMeasurement measurement;
+};
+}  // namespace mirror_rig_detail
+
+// The mirror-array rig over a scene and a measurement through it in a calibration's ray space,
+// owned together: what `acquire --calibration` and the GUI measure the virtual lab's light field
+// with. Throws CalibrationError when the calibration does not fit the rig (`source` names the
+// calibration in the message). Called from one thread, as the measurement.
+class CalibratedMirrorRig : private mirror_rig_detail::CalibratedParts,
+                            public ForwardingMeasurement {
+ public:
+  CalibratedMirrorRig(std::shared_ptr<const SceneTransport> scene, MirrorRigOptions options,
+                      const Calibration& calibration, const std::string& source)
+      : CalibratedParts(std::move(scene), std::move(options), calibration, source),
+        ForwardingMeasurement(CalibratedParts::measurement) {}
+  const CalibratedMeasurement& calibrated() const { return CalibratedParts::measurement; }
 };
 
 // The calibration target of the mirror array: a white diffuse board (albedo 0.8) large enough to

@@ -74,12 +74,12 @@ OpenedRig OpenRig(const RigSetup& setup) {
     ro.camera.max_exposures = setup.exposures;
     ro.camera.exposures_above_base = std::min(ro.camera.exposures_above_base, setup.exposures - 1);
   }
-  if (!camera->capabilities().has_exposure) {
+  const CameraCapabilities caps = camera->capabilities();
+  if (!caps.has_exposure) {
     ro.camera.max_exposures = 1;
     ro.camera.exposures_above_base = 0;
   }
   ro.frame_timeout_ms = setup.frame_timeout_ms;
-  const CameraCapabilities caps = camera->capabilities();
   const PixelMap map =
       setup.width > 0 ? PixelMap::Identity(setup.width, setup.height)
                       : PixelMap::Identity(std::min(projector->width(), caps.width),

@@ -5,9 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_file.h"
-#include "core/engine/forwarding_measurement.h"
 #include "core/io/npy.h"
 #include "core/lab/mirror_rig.h"
 #include "core/lab/scenes.h"
@@ -49,29 +47,6 @@ bool SourceSpec::operator==(const SourceSpec& o) const {
          calibration == o.calibration;
 }
 
-// The virtual lab's mirror-array rig over the scene and a calibrated measurement through it,
-// owned together.
-struct AcquisitionSource::Calibrated {
-  Calibrated(std::shared_ptr<const core::SceneTransport> scene,
-             const core::Calibration& calibration, const std::string& path)
-      : rig(std::move(scene), core::MirrorRigOptions{}), measurement(rig, calibration, path) {}
-  core::MirrorRig rig;  // the layout the wizard calibrates (default options)
-  core::CalibratedMeasurement measurement;
-};
-
-namespace {
-
-class CalibratedRigMeasurement : public core::ForwardingMeasurement {
- public:
-  explicit CalibratedRigMeasurement(std::unique_ptr<AcquisitionSource::Calibrated> owned)
-      : core::ForwardingMeasurement(owned->measurement), owned_(std::move(owned)) {}
-
- private:
-  std::unique_ptr<AcquisitionSource::Calibrated> owned_;
-};
-
-}  // namespace
-
 std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSpec& spec) {
   try {
     spec.Check();
@@ -110,7 +85,8 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
     if (calibration) {
       try {
         s->calibrated_ =
-            std::make_shared<const Calibrated>(s->scene_, *calibration, spec.calibration);
+            std::make_shared<const core::CalibratedMirrorRig>(
+            s->scene_, core::MirrorRigOptions{}, *calibration, spec.calibration);
       } catch (const std::exception& e) {
         throw std::runtime_error(std::string("Cannot use the calibration: ") + e.what());
       }
@@ -119,7 +95,7 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
                     "; through the mirror-array rig and the calibration %s (%dx%d rays; ray space "
                     "%.1f%% from the ideal rays)",
                     std::filesystem::path(spec.calibration).filename().c_str(), s->width_,
-                    s->height_, 100 * s->calibrated_->measurement.RaySpaceError());
+                    s->height_, 100 * s->calibrated_->calibrated().RaySpaceError());
       s->description_ += buf;
     }
     return s;
@@ -163,8 +139,9 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
 
 std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t seed) const {
   if (calibrated_)
-    return std::make_unique<CalibratedRigMeasurement>(std::make_unique<Calibrated>(
-        scene_, calibrated_->measurement.calibration(), spec_.calibration));
+    // The layout the wizard calibrates (the rig's default options).
+    return std::make_unique<core::CalibratedMirrorRig>(
+        scene_, core::MirrorRigOptions{}, calibrated_->calibrated().calibration(), spec_.calibration);
   if (scene_) return std::make_unique<core::VirtualLab>(scene_, camera_, seed);
   core::DenseMeasurementOptions o;
   o.noise_sigma = dense_sigma_;
@@ -174,7 +151,7 @@ std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t se
 }
 
 core::Image AcquisitionSource::Exact(const core::Image& pattern) const {
-  if (calibrated_) return calibrated_->measurement.Exact(pattern);
+  if (calibrated_) return calibrated_->Exact(pattern);
   if (scene_) return scene_->Apply(pattern);
   return dense_exact_->Exact(pattern);
 }

@@ -10,6 +10,10 @@
 #include "core/lab/scene_transport.h"
 #include "ui/session/view_layout.h"
 
+namespace sp::core {
+class CalibratedMirrorRig;
+}  // namespace sp::core
+
 namespace sp::ui {
 
 // Where the transport being measured comes from.
@@ -71,7 +75,6 @@ class AcquisitionSource {
 
   // True when measured through the mirror-array rig and a calibration (SourceSpec::calibration).
   bool calibrated() const { return calibrated_ != nullptr; }
-  struct Calibrated;  // the rig and the calibrated measurement (defined in the .cpp)
 
   // A fresh measurement: the virtual lab (built-in scenes; through the mirror-array rig and the
   // calibration when there is one, its noise seeded by the rig's layout, not `seed`) or the
@@ -99,7 +102,7 @@ class AcquisitionSource {
   std::shared_ptr<const core::DenseTransport> dense_;
   std::shared_ptr<const core::DenseMeasurement> dense_exact_;  // const use only: Exact()
   double dense_sigma_ = 0;
-  std::shared_ptr<const Calibrated> calibrated_;  // the rig and measurement Exact() reads
+  std::shared_ptr<const core::CalibratedMirrorRig> calibrated_;  // the rig and measurement Exact() reads
 };
 
 }  // namespace sp::ui

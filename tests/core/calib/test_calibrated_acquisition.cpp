@@ -57,7 +57,7 @@ class TestCalibratedAcquisition : public QObject {
           static_cast<long long>(r.patterns), r.relit_error, ray_space);
     QVERIFY(r.complete);
     // The acquisition recovers what the rig measures nearly as well as on ideal rays (0.69% and
-    // 1,471 patterns for this scene at this size): 1.4% and 1,505 patterns measured.
+    // 1,471 patterns for this scene at this size): 1.6% and 1,501 patterns measured.
     QVERIFY(r.relit_error >= 0);
     QVERIFY(r.relit_error <= 0.03);
     QVERIFY(r.patterns <= 1650);

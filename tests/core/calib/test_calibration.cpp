@@ -81,8 +81,8 @@ class TestCalibration : public QObject {
         continue;
       }
       QVERIFY(refined[i]);
-      QVERIFY(std::abs(x[i] - (int(i) % w + 0.5)) < 1e-4);
-      QVERIFY(std::abs(y[i] - (int(i) / w + 0.5)) < 1e-4);
+      QVERIFY(std::abs(double(x[i]) - (int(i) % w + 0.5)) < 1e-4);
+      QVERIFY(std::abs(double(y[i]) - (int(i) / w + 0.5)) < 1e-4);
     }
     // Too faint (amplitude 0.25 against a threshold of 0.3): nothing is refined.
     QCOMPARE(phase.Refine(images, 0.3, 1.5, valid, &x, &y), int64_t(0));
