@@ -11,6 +11,8 @@ sp_add_library(sp_core
     engine/acquisition_controller.cpp
     engine/forwarding_measurement.cpp
     eval/relit_error.cpp
+    eval/light_classes.cpp
+    eval/self_validation.cpp
     eval/acquisition_report.cpp
     eval/format.cpp
     baselines/lanczos.cpp

@@ -26,6 +26,7 @@ sp_add_library(sp_ui
     relight/light_pattern.cpp
     relight/relight_renderer.cpp
     relight/relight_view.cpp
+    validation/validation_text.cpp
     validation/validation_view.cpp
     devices/devices_panel.cpp
     devices/rig_measurement.cpp

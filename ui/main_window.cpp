@@ -283,13 +283,16 @@ void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
   if (!outcome->run.result.tensor) {
     // A failed run: the views go back from its last level to the session's tensor.
     if (showing_snapshot_) setTensorSession(session_);
-    return;
+  } else {
+    TensorSession s;
+    s.tensor = outcome->run.result.tensor;
+    DescribeSource(*acquisition_, &s);
+    s.method = core::MethodName(outcome->run.method);
+    setTensorSession(s);
   }
-  TensorSession s;
-  s.tensor = outcome->run.result.tensor;
-  DescribeSource(*acquisition_, &s);
-  s.method = core::MethodName(outcome->run.method);
-  setTensorSession(s);
+  // The validation tab lists the run's own validation captures (after the tensor: they go with
+  // it), or says why it has none.
+  validation_->setRunValidation(outcome);
 }
 
 void MainWindow::onLevelSnapshot(int level,

@@ -208,6 +208,26 @@ void ScreenshotTour::shootHierarchy() {
 void ScreenshotTour::shootValidation() {
   ValidationView* v = window_->validationView();
   window_->tabs()->setCurrentWidget(v);
+  if (v->sampleCount() == 0) {
+    fail(tr("the run left no validation captures"));
+    return;
+  }
+  // The run's own validation captures first: a line-light one, where errors show.
+  int line = 0;
+  for (int k = 0; k < v->sampleCount(); ++k)
+    if (v->runValidation()->validation_samples[size_t(k)].probe.cls == core::LightClass::kLine) {
+      line = k;
+      break;
+    }
+  v->selectSample(line);
+  QTimer::singleShot(250, this, [this, v] {
+    grab(v, QStringLiteral("validation-captures"));
+    shootPaintedValidation();
+  });
+}
+
+void ScreenshotTour::shootPaintedValidation() {
+  ValidationView* v = window_->validationView();
   v->setPatternChoice(ValidationView::kPainted);
   auto flag = std::make_shared<bool>(false);
   auto c1 = std::make_shared<QMetaObject::Connection>();

@@ -28,8 +28,9 @@ struct TourOptions {
 
 // Drives the main window through every view and writes one PNG per view: a short acquisition
 // on a small scene (its live preview and the hierarchy mid-run, table and chart), the hierarchy
-// view on a scanline with a node picked, a painted relighting, the validation against the
-// virtual lab, the devices, and (optionally) the 3 x 3 light field relit in one projector tile.
+// view on a scanline with a node picked, a painted relighting, the run's validation captures and
+// a validation against the virtual lab, the devices, and (optionally) the 3 x 3 light field
+// relit in one projector tile.
 // Event-driven: each step starts when the previous one's result is shown (checked on a timer),
 // never by spinning an event loop. Emits finished() once.
 //
@@ -59,6 +60,7 @@ class ScreenshotTour : public QObject {
   void shootRelight();
   void shootHierarchy();
   void shootValidation();
+  void shootPaintedValidation();
   void shootDocks();
   void acquireLightfield();
   void afterLightfieldRun();

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 
 #include "app/cli/commands.h"
@@ -12,6 +13,7 @@
 #include "app/cli/scene_source.h"
 #include "core/eval/acquisition_report.h"
 #include "core/eval/method_runner.h"
+#include "core/eval/self_validation.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/io/atomic_file.h"
 #include "core/io/capture_journal.h"
@@ -49,7 +51,26 @@ struct AcquireArgs {
   bool quiet = false;
   hw::RigSetup rig;             // --camera and its settings: acquire on a rig instead of a scene
   double device_wait_s = 300;   // --device-wait: longest wait for a device that went away, s
+  int validate = core::ValidationOptions{}.captures;  // --validate K
+  std::string validate_classes = "point,line,point,edge,point,line,block4,smooth";
 };
+
+// The validation options of --validate and --validate-classes; throws a sentence naming the
+// option when a class does not exist.
+core::ValidationOptions ValidationFromArgs(const AcquireArgs& args) {
+  core::ValidationOptions v;
+  v.captures = args.validate;
+  v.classes.clear();
+  std::stringstream list(args.validate_classes);
+  for (std::string item; std::getline(list, item, ',');) {
+    try {
+      v.classes.push_back(core::ParseLightClass(item));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--validate-classes: ") + e.what());
+    }
+  }
+  return v;
+}
 
 // Prints what happens while a device is away: the fault (what and where), that the
 // acquisition waits and how to stop it, changes of the reason while waiting, and the return.
@@ -101,9 +122,12 @@ void RunAcquire(const AcquireArgs& args) {
   options.hierarchical.max_patterns = args.max_patterns;
   options.lanczos.pattern_budget = args.budget;
   options.brute.measure = !args.count_only;
+  core::ValidationOptions validation = ValidationFromArgs(args);
+  if (options.method == core::Method::kBrute) validation.captures = 0;  // T is measured whole
   try {
     options.hierarchical.Check();
     options.lanczos.Check();
+    if (args.validate < 0) validation.Check(0);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("bad option: ") + e.what());
   }
@@ -166,6 +190,11 @@ void RunAcquire(const AcquireArgs& args) {
   if (!args.calibration.empty()) source += " calibration:" + args.calibration;
   core::Measurement* measurement = faults ? static_cast<core::Measurement*>(faults.get()) : device.get();
   const int width = measurement->width(), height = measurement->height(), channels = measurement->channels();
+  try {
+    validation.Check(int64_t(width) * height);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--validate: ") + e.what());
+  }
   std::unique_ptr<core::PacedMeasurement> paced;
   if (args.pace > 0) {
     paced = std::make_unique<core::PacedMeasurement>(*measurement, args.pace);
@@ -176,10 +205,11 @@ void RunAcquire(const AcquireArgs& args) {
     char setup[512];
     std::snprintf(setup, sizeof setup,
                   "method=%s test=%s tolerance=%.12g rms=%.12g max_levels=%d max_patterns=%lld budget=%lld count_only=%d "
-                  "noise_sigma=%.12g noise_relative=%.12g",
+                  "noise_sigma=%.12g noise_relative=%.12g validate=%d validate_classes=%s",
                   args.method.c_str(), args.test.c_str(), args.tolerance, args.rms_threshold, args.max_levels,
                   static_cast<long long>(args.max_patterns),
-                  static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative);
+                  static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative,
+                  validation.captures, args.validate_classes.c_str());
     core::JournalIdentity id{source, setup, width, height, channels, args.seed};
     journal = std::make_unique<core::JournaledMeasurement>(*measurement, args.session, id);
     measurement = journal.get();
@@ -197,24 +227,37 @@ void RunAcquire(const AcquireArgs& args) {
       std::fflush(stdout);
     };
   }
-  auto acquire = [&] { return core::RunMethod(*measurement, options, on_step); };
   core::MethodRun run;
+  core::ValidationReport report;
+  auto acquire = [&] {
+    run = core::RunMethod(*measurement, options, on_step);
+    // Validation captures follow the acquisition's own (fresh noise, journaled in order).
+    validation.first_sequence = run.result.patterns;
+    const core::ErrorByClass* truth = run.result.error.valid() ? &run.result.error : nullptr;
+    if (validation.captures > 0 && run.result.tensor)
+      report = core::SelfValidate(*measurement, *run.result.tensor, validation, truth);
+    else if (validation.captures > 0 && options.method == core::Method::kLanczos)
+      report = core::SelfValidate(
+          *measurement, [&](const core::Image& p) { return run.lanczos.Render(p); }, validation, truth);
+  };
   if (window_projector)  // the projector's window lives on this thread: keep it answering
-    hw::RunOffGuiThread([&] { run = acquire(); });
+    hw::RunOffGuiThread(acquire);
   else
-    run = acquire();
+    acquire();
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
+  if (report.captures > 0) std::printf("%s\n", core::ValidationLines(report).c_str());
   if (journal)
     std::printf("session %s: %lld frames replayed from disk, %lld captured\n", args.session.c_str(),
                 static_cast<long long>(journal->replayed()), static_cast<long long>(journal->captured()));
 
   if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
   if (!args.json_out.empty()) {
-    core::AcquisitionSetup setup{source, args.method, args.tolerance, args.noise_sigma,
-                                 args.noise_relative, args.seed};
-    const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result);
+    core::AcquisitionSetup setup{source,           args.method,          args.tolerance,
+                                 args.noise_sigma, args.noise_relative, args.seed};
+    const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result,
+                                                         report.captures > 0 ? &report : nullptr);
     core::WriteFileAtomically(args.json_out, json.data(), json.size());
   }
 }
@@ -282,7 +325,16 @@ void AddAcquireCommand(CLI::App& app) {
                   "Measure in the ray space of this calibration file (symphoto-cli calibrate): on the rig of "
                   "--camera, or with --scene lightfield-3x3 on the virtual lab's mirror-array rig; refused "
                   "when made for other devices or another resolution");
-  cmd->add_flag("--quiet", args->quiet, "Print only the summary line");
+  cmd->add_option("--validate", args->validate,
+                  "After the acquisition, capture K validation patterns it never used (points, lines, edges, "
+                  "block mosaics, smooth light), predict them from the result and report the estimated error "
+                  "with an interval and its noise floor; works on a rig (0: none; not for brute force)")
+      ->capture_default_str();
+  cmd->add_option("--validate-classes", args->validate_classes,
+                  "Comma-separated classes the validation patterns are drawn from, in turn: point, line, "
+                  "edge, block2, block4, block8, block16, smooth")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", args->quiet, "Print only the summary and validation lines");
   AddRigOptions(cmd, &args->rig,
                 "Acquire on a rig instead of --scene (with --calibration: in its ray space); --size WxH "
                 "sets the rays of an uncalibrated rig (default: the projector's size)");

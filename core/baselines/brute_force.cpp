@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "core/eval/relit_error.h"
 
 namespace sp::core {
 
@@ -27,10 +26,15 @@ BruteForceResult AcquireBruteForce(Measurement& m, const BruteForceOptions& o,
     return r;
   }
   const bool have_ref = o.evaluate_error && m.has_ground_truth();
-  RelitReference ref;
-  if (have_ref) ref = RelitReference::From(m);
-  std::vector<Image> approx;
-  for (size_t k = 0; k < ref.patterns.size(); ++k) approx.push_back(Image::Zero(n, C));
+  ErrorReference ref;
+  if (have_ref) ref = ErrorReference::From(m);
+  // Each probe's image accumulates the columns of its lit rays.
+  std::vector<Eigen::MatrixXf> approx;
+  std::vector<Image> images;  // the patterns of the probes that are not single blocks
+  for (const ClassPattern& p : ref.probes()) {
+    approx.push_back(Eigen::MatrixXf::Zero(n, C));
+    images.push_back(p.image);
+  }
   double capture_wall = 0;
   const auto start = Clock::now();
   for (int64_t j = 0; j < n; ++j) {
@@ -40,21 +44,20 @@ BruteForceResult AcquireBruteForce(Measurement& m, const BruteForceOptions& o,
     if (!AllFinite(cap.value)) throw MeasurementError("brute force: capture of ray " + std::to_string(j) + " returned non-finite values");
     r.capture_s += cap.simulated_s;
     ++r.captured;
+    const Eigen::MatrixXf column = cap.value.cast<float>();
     for (size_t k = 0; k < approx.size(); ++k) {
-      const double pj = ref.patterns[k](j, 0);
-      if (pj != 0) approx[k] += pj * cap.value;
+      const ClassPattern& p = ref.probes()[k];
+      const float pj = images[k].size() > 0 ? float(images[k](j, 0))
+                                            : (p.lit.contains(int(j % W), int(j / W)) ? 1.0f : 0.0f);
+      if (pj != 0) approx[k] += pj * column;
     }
     if (progress && (j % 256 == 255 || j + 1 == n)) progress(j + 1, n);
   }
   r.engine_s = std::max(0.0, std::chrono::duration<double>(Clock::now() - start).count() - capture_wall);
   r.measured = true;
   if (have_ref) {
-    double num = 0, den = 0;
-    for (size_t k = 0; k < approx.size(); ++k) {
-      num += (approx[k] - ref.exact[k]).squaredNorm();
-      den += ref.exact[k].squaredNorm();
-    }
-    r.relit_error = den == 0 ? (num == 0 ? 0.0 : 1.0) : std::sqrt(num / den);
+    r.error = ref.Evaluate(approx);
+    r.relit_error = r.error.headline;
   }
   return r;
 }

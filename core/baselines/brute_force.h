@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "core/engine/measurement.h"
+#include "core/eval/light_classes.h"
 
 namespace sp::core {
 
@@ -22,11 +23,13 @@ struct BruteForceResult {
   int64_t storage_bytes = 0;  // dense n x n x channels, float32
   double engine_s = 0;
   double capture_s = 0;       // simulated capture time of n patterns
-  double relit_error = -1;
+  ErrorByClass error;         // by class of light (measured, with ground truth)
+  double relit_error = -1;    // its headline
 };
 
 // Lights one projector ray per pattern. The columns are not kept: each is accumulated into the
-// renderings of the relit-error test patterns as it arrives, so memory stays O(n).
+// images of the error probes (core/eval/light_classes.h) as it arrives, so memory stays that of
+// the probes.
 BruteForceResult AcquireBruteForce(Measurement& measurement, const BruteForceOptions& options,
                                    const std::function<void(int64_t done, int64_t total)>& progress = {});
 

@@ -5,7 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/eval/relit_error.h"
 
 namespace sp::core {
 
@@ -62,8 +61,8 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
   const int C = m.channels();
   const int64_t n = int64_t(m.width()) * m.height();
   const bool have_ref = o.evaluate_error && m.has_ground_truth();
-  RelitReference ref;
-  if (have_ref) ref = RelitReference::From(m);
+  ErrorReference ref;
+  if (have_ref) ref = ErrorReference::From(m);
 
   LanczosResult result;
   double capture_wall = 0;
@@ -118,12 +117,8 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
     const auto t0 = Clock::now();
     if (have_ref) {
       const std::vector<Eigen::MatrixXd> ms = symmetric_projections();
-      double num = 0, den = 0;
-      for (size_t k = 0; k < ref.patterns.size(); ++k) {
-        num += (RenderLowRank(q, ms, ref.patterns[k]) - ref.exact[k]).squaredNorm();
-        den += ref.exact[k].squaredNorm();
-      }
-      s.relit_error = den == 0 ? (num == 0 ? 0.0 : 1.0) : std::sqrt(num / den);
+      s.error = ref.Evaluate([&](const Image& p) { return RenderLowRank(q, ms, p); });
+      s.relit_error = s.error.headline;
     }
     eval_total += Seconds(t0, Clock::now());
     s.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall - eval_total);
@@ -185,7 +180,10 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
   }
   result.model = model();
   result.engine_s = result.steps.empty() ? 0 : result.steps.back().engine_s;
-  result.relit_error = result.steps.empty() ? -1 : result.steps.back().relit_error;
+  if (!result.steps.empty()) {
+    result.error = result.steps.back().error;
+    result.relit_error = result.steps.back().relit_error;
+  }
   return result;
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/engine/measurement.h"
+#include "core/eval/light_classes.h"
 #include "core/tensor/image.h"
 
 namespace sp::core {
@@ -41,7 +42,8 @@ struct LanczosStep {
   int64_t patterns = 0;  // cumulative captures
   double engine_s = 0;   // cumulative
   double capture_s = 0;  // cumulative
-  double relit_error = -1;
+  ErrorByClass error;    // by class of light, with ground truth
+  double relit_error = -1;  // its headline
 };
 
 struct LanczosResult {
@@ -50,6 +52,7 @@ struct LanczosResult {
   int64_t patterns = 0;
   double engine_s = 0;
   double capture_s = 0;
+  ErrorByClass error;
   double relit_error = -1;
 };
 

@@ -1,17 +1,18 @@
 #include "core/engine/acquisition.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
 #include <unordered_map>
 
 #include "core/engine/scheduler.h"
-#include "core/eval/relit_error.h"
 
 namespace sp::core {
 
 void AcquisitionOptions::Check() const {
   test.Check();
+  probes.Check();
   if (!(empty_significance >= 0) || !std::isfinite(empty_significance))
     throw std::invalid_argument("empty significance must be a finite value >= 0");
   if (!(precision_floor >= 0) || !(precision_floor < 1))
@@ -47,6 +48,16 @@ uint64_t Key(BlockId lit, BlockId region) {
   return (uint64_t(uint32_t(lit)) << 32) | uint32_t(region);
 }
 
+// True when every child pair of the node has a single ray on a side: the children then become
+// pixel or exact one-ray-wide leaves from the images of this level, without further patterns.
+bool ChildrenAreTerminal(const BlockTree& tree, const Node& n) {
+  const auto ca = tree.children(n.a), cb = tree.children(n.b);
+  bool all_a = true, all_b = true;
+  for (BlockId ai : ca) all_a = all_a && tree.block(ai).is_pixel();
+  for (BlockId bj : cb) all_b = all_b && tree.block(bj).is_pixel();
+  return all_a || all_b;
+}
+
 class Engine {
  public:
   Engine(Measurement& m, const AcquisitionOptions& o, const AcquisitionCallbacks& cb)
@@ -68,13 +79,14 @@ class Engine {
   Measurement& m_;
   const AcquisitionOptions& o_;
   const AcquisitionCallbacks& cb_;
+
   std::shared_ptr<HierarchicalTensor> t_;
   std::vector<std::pair<int32_t, Estimate>> pending_, next_;
   double floor_var_ = 0;
   // Per-pixel weights of the rank-1 test: 1 / (floodlit value^2 + (1e-3 of the brightest)^2).
   Image contrast_;
   bool have_ref_ = false;
-  RelitReference ref_;
+  ErrorReference ref_;
   double capture_wall_s_ = 0;  // wall time inside the measurement during the current level
   double eval_wall_s_ = 0;
   int64_t patterns_ = 0;
@@ -296,25 +308,37 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     const Eigen::RowVectorXd inv_s =
         (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
     bool accept = false;
+    Rank1Verdict verdict;
     if (symmetric) {
-      Rank1Evidence ev;
+      // One piece of evidence per observed image (per lit child), and all of them pooled.
+      std::vector<Rank1Evidence> per_child;
       // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
       for (BlockId bj : cb) {
         const Observation& o = obs.at(Key(bj, n.a));
         const Eigen::RowVectorXd frac =
             SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)).cwiseProduct(inv_s);
-        ev.Add(o.value, est.c * frac.asDiagonal(),
-               o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, a));
+        per_child.emplace_back();
+        per_child.back().Add(o.value, est.c * frac.asDiagonal(),
+                             o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(),
+                             CropToBlock(contrast_, W, a));
       }
       if (!n.diagonal()) {
         for (BlockId ai : ca) {
           const Observation& o = obs.at(Key(ai, n.b));
           const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ai)).cwiseProduct(inv_s);
-          ev.Add(o.value, est.r * frac.asDiagonal(),
-                 o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, b));
+          per_child.emplace_back();
+          per_child.back().Add(o.value, est.r * frac.asDiagonal(),
+                               o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
+                               CropToBlock(contrast_, W, b));
         }
       }
-      accept = Rank1Accepts(ev, o_.test);
+      verdict = Rank1JudgeAll(per_child, o_.test);
+      // When every child is settled from the images just taken (single rays on a side: pixel
+      // or exact one-ray-wide leaves), splitting costs no pattern and gives the block exactly:
+      // a rank-1 fit is then kept only where it is within noise (where it averages the noise
+      // of its pixels away), never for being within tolerance.
+      if (verdict.accept && !verdict.within_noise && ChildrenAreTerminal(tree, n)) verdict.accept = false;
+      accept = verdict.accept;
     }
     if (accept) {
       t_->Resolve(node);
@@ -357,7 +381,10 @@ bool Engine::RunLevel(int level, LevelStats& st) {
 
 void Engine::Finish(LevelStats& st, Clock::time_point start) {
   const auto t0 = Clock::now();
-  if (have_ref_) st.relit_error = RelitError(*t_, ref_);
+  if (have_ref_) {
+    st.error = ref_.Evaluate(*t_);
+    st.relit_error = st.error.headline;
+  }
   eval_wall_s_ = Seconds(t0, Clock::now());
   st.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall_s_ - eval_wall_s_);
   st.storage_bytes = t_->storage_bytes();
@@ -373,7 +400,7 @@ AcquisitionResult Engine::Run() {
     throw std::invalid_argument("the measurement must have 1 or 3 channels");
   t_ = std::make_shared<HierarchicalTensor>(m_.width(), m_.height(), m_.channels());
   have_ref_ = o_.evaluate_error && m_.has_ground_truth();
-  if (have_ref_) ref_ = RelitReference::From(m_);
+  if (have_ref_) ref_ = ErrorReference::From(m_, o_.probes);
   result_.brute_force_patterns = t_->rays();
 
   bool complete = true;
@@ -402,7 +429,10 @@ AcquisitionResult Engine::Run() {
   result_.complete = complete && pending_.empty() && !result_.budget_reached;
   result_.patterns = patterns_;  // every image taken, including those of an abandoned level
   result_.storage_bytes = t_->storage_bytes();
-  result_.relit_error = result_.levels.empty() ? -1 : result_.levels.back().relit_error;
+  if (!result_.levels.empty()) {
+    result_.error = result_.levels.back().error;
+    result_.relit_error = result_.levels.back().relit_error;
+  }
   return result_;
 }
 

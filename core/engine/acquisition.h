@@ -9,6 +9,7 @@
 
 #include "core/engine/measurement.h"
 #include "core/engine/rank1_test.h"
+#include "core/eval/light_classes.h"
 #include "core/tensor/hierarchical_tensor.h"
 
 namespace sp::core {
@@ -35,7 +36,8 @@ struct AcquisitionOptions {
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
   int64_t max_patterns = -1;
-  bool evaluate_error = true;  // relit error after each level, when ground truth exists
+  bool evaluate_error = true;  // error by class of light after each level, with ground truth
+  LightProbeOptions probes;    // the probes of that error (core/eval/light_classes.h)
   void Check() const;
 };
 
@@ -56,7 +58,10 @@ struct LevelStats {
   int64_t unresolved = 0;        // nodes left for the next level
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
   double capture_s = 0;          // simulated or real capture time of this level's images
-  double relit_error = -1;       // after this level; -1 when there is no ground truth
+  // After this level, with ground truth: the error by class of light, and its headline (the
+  // worst class RMS but floodlit; -1 when there is no ground truth).
+  ErrorByClass error;
+  double relit_error = -1;
   int64_t storage_bytes = 0;     // leaf storage after this level
 };
 
@@ -93,7 +98,8 @@ struct AcquisitionResult {
   int64_t patterns = 0;
   int64_t brute_force_patterns = 0;  // one pattern per projector ray
   int64_t storage_bytes = 0;
-  double relit_error = -1;           // -1 without ground truth
+  ErrorByClass error;                // of the last level; see LevelStats::error
+  double relit_error = -1;           // its headline; -1 without ground truth
   double engine_s = 0;
   double capture_s = 0;
   bool complete = false;

@@ -1,5 +1,6 @@
 #include "core/engine/rank1_test.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -30,11 +31,43 @@ void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Ima
   count += measured.size();
 }
 
-bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& o) {
-  if (e.count == 0) return false;
-  if (o.kind == Rank1TestKind::kRms) return std::sqrt(e.misfit2 / double(e.count)) <= o.rms_threshold;
-  if (e.misfit2 <= o.tolerance * o.tolerance * e.signal2) return true;
-  return e.chi2 <= double(e.count) * (1.0 + o.significance * std::sqrt(2.0 / double(e.count)));
+bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& o) { return Rank1Judge(e, o).accept; }
+
+Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& o) {
+  Rank1Verdict v;
+  if (e.count == 0) return v;
+  if (o.kind == Rank1TestKind::kRms) {
+    v.misfit = std::sqrt(e.misfit2 / double(e.count));
+    v.accept = v.misfit <= o.rms_threshold;
+    return v;
+  }
+  v.misfit = e.signal2 > 0 ? std::sqrt(e.misfit2 / e.signal2) : (e.misfit2 > 0 ? HUGE_VAL : 0.0);
+  v.within_noise = e.chi2 <= double(e.count) * (1.0 + o.significance * std::sqrt(2.0 / double(e.count)));
+  v.accept = v.misfit <= o.tolerance || v.within_noise;
+  return v;
+}
+
+Rank1Verdict Rank1JudgeAll(const std::vector<Rank1Evidence>& per_image, const Rank1TestOptions& o) {
+  if (!o.per_child || o.kind != Rank1TestKind::kNoiseAware) {
+    Rank1Evidence pooled;
+    for (const Rank1Evidence& e : per_image) {
+      pooled.misfit2 += e.misfit2;
+      pooled.signal2 += e.signal2;
+      pooled.chi2 += e.chi2;
+      pooled.count += e.count;
+    }
+    return Rank1Judge(pooled, o);
+  }
+  Rank1Verdict all;
+  all.accept = !per_image.empty();
+  all.within_noise = all.accept;
+  for (const Rank1Evidence& e : per_image) {
+    const Rank1Verdict v = Rank1Judge(e, o);
+    all.accept = all.accept && v.accept;
+    all.within_noise = all.within_noise && v.within_noise;
+    all.misfit = std::max(all.misfit, v.misfit);
+  }
+  return all;
 }
 
 }  // namespace sp::core

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "core/tensor/image.h"
 
@@ -21,6 +22,10 @@ struct Rank1TestOptions {
   double rms_threshold = 0;
   // Significance, in standard deviations, of the noise allowance (chi-square bound).
   double significance = 3.0;
+  // Noise-aware: judge every observed image (one per lit child) on its own, so that a child
+  // whose light the estimate misses is not averaged away by the children it fits; false: pool
+  // all of a node's images into one test.
+  bool per_child = true;
   void Check() const;
 };
 
@@ -45,5 +50,19 @@ struct Rank1Evidence {
 // compared as contrasts: a bright specular spot cannot hide the misfit of the dim pixels, and
 // the noise test weighs every pixel by its own variance for the same reason.
 bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& options);
+
+// The test's verdict with its reasons: accepted, accepted because the misfit is
+// indistinguishable from noise (more patterns cannot improve such a node), and the relative
+// misfit sqrt(misfit2 / signal2) (RMS test: the RMS misfit).
+struct Rank1Verdict {
+  bool accept = false;
+  bool within_noise = false;
+  double misfit = 0;
+};
+Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& options);
+// The verdict on a node from the evidence of each of its observed images: with per_child (and
+// the noise-aware test), every image must pass on its own (misfit: the largest; within noise:
+// every image passed by the noise bound); otherwise the evidence is pooled.
+Rank1Verdict Rank1JudgeAll(const std::vector<Rank1Evidence>& per_image, const Rank1TestOptions& options);
 
 }  // namespace sp::core

@@ -14,10 +14,45 @@ nlohmann::json ErrorValue(double e) { return e < 0 ? nlohmann::json(nullptr) : n
 
 std::string ErrorText(double e) { return e < 0 ? std::string("n/a") : Format("%.3f%%", 100 * e); }
 
+std::string Pct(double e) { return e < 0 ? std::string("-") : Format("%.2f%%", 100 * e); }
+
 }  // namespace
 
+nlohmann::json ErrorJson(const ErrorByClass& e) {
+  if (!e.valid()) return nullptr;
+  nlohmann::json classes = nlohmann::json::object();
+  for (const ClassError& c : e.classes) {
+    if (c.patterns == 0) continue;
+    classes[LightClassName(c.cls)] = {{"rms", c.rms}, {"worst", c.worst}, {"patterns", c.patterns}};
+  }
+  return {{"headline", e.headline},
+          {"broad", ErrorValue(e.broad)},
+          {"entrywise", ErrorValue(e.entrywise)},
+          {"indirect", ErrorValue(e.indirect)},
+          {"definition",
+           "headline: the largest RMS relative error over the classes of light but floodlit (the "
+           "acquisition's own first capture); broad: the largest over block2..block16 and smooth"},
+          {"classes", classes}};
+}
+
+nlohmann::json ValidationJson(const ValidationReport& v) {
+  nlohmann::json classes = nlohmann::json::object();
+  for (const ClassEstimate& c : v.classes)
+    classes[LightClassName(c.cls)] = {{"captures", c.captures},
+                                      {"estimate", ErrorValue(c.estimate)},
+                                      {"low", ErrorValue(c.low)},
+                                      {"high", ErrorValue(c.high)},
+                                      {"noise_floor", ErrorValue(c.noise_floor)},
+                                      {"truth", ErrorValue(c.truth)}};
+  return {{"captures", v.captures},       {"capture_s", v.capture_s},
+          {"estimate", ErrorValue(v.estimate)}, {"low", ErrorValue(v.low)},
+          {"high", ErrorValue(v.high)},   {"noise_floor", ErrorValue(v.noise_floor)},
+          {"truth", ErrorValue(v.truth)}, {"classes", classes}};
+}
+
 std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int height,
-                                  int channels, const AcquisitionResult& r) {
+                                  int channels, const AcquisitionResult& r,
+                                  const ValidationReport* validation) {
   nlohmann::json j;
   j["scene"] = setup.scene;
   j["method"] = setup.method;
@@ -34,6 +69,9 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["ratio"] = r.patterns > 0 ? double(r.brute_force_patterns) / double(r.patterns) : 0.0;
   j["storage_bytes"] = r.storage_bytes;
   j["relit_error"] = ErrorValue(r.relit_error);
+  j["error"] = ErrorJson(r.error);
+  j["validation"] = validation ? ValidationJson(*validation) : nlohmann::json(nullptr);
+  j["validation_captures"] = validation ? validation->captures : 0;  // apart from `patterns`
   j["engine_s"] = r.engine_s;
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
@@ -61,7 +99,8 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"capture_s", l.capture_s},
                       {"cumulative_patterns", cumulative_patterns},
                       {"cumulative_s", cumulative_s},
-                      {"relit_error", ErrorValue(l.relit_error)}});
+                      {"relit_error", ErrorValue(l.relit_error)},
+                      {"error", ErrorJson(l.error)}});
   }
   j["levels"] = levels;
   return j.dump(2) + "\n";
@@ -69,11 +108,29 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
 
 std::string LevelLine(const LevelStats& l) {
   return Format("level %2d: %5lld patterns | rank-1 %6lld  empty %7lld  pixel %8lld  subdivided %6lld"
-                "  left %6lld | engine %7.3f s  capture %8.1f s | relit error %s",
+                "  left %6lld | engine %7.3f s  capture %8.1f s | relit error %s%s",
                 l.level, static_cast<long long>(l.patterns), static_cast<long long>(l.rank1),
                 static_cast<long long>(l.empty), static_cast<long long>(l.pixel),
                 static_cast<long long>(l.subdivided), static_cast<long long>(l.unresolved),
-                l.engine_s, l.capture_s, ErrorText(l.relit_error).c_str());
+                l.engine_s, l.capture_s, ErrorText(l.relit_error).c_str(),
+                l.error.valid() ? Format(" (point %s, line %s, broad %s)", Pct(l.error.of(LightClass::kPoint).rms).c_str(),
+                                         Pct(l.error.of(LightClass::kLine).rms).c_str(), Pct(l.error.broad).c_str())
+                                      .c_str()
+                                : "");
+}
+
+std::string ValidationLines(const ValidationReport& v) {
+  std::string s = Format("validation: %lld captures (%.1f s), estimated error %s [%s, %s], noise floor %s",
+                         static_cast<long long>(v.captures), v.capture_s, Pct(v.estimate).c_str(),
+                         Pct(v.low).c_str(), Pct(v.high).c_str(), Pct(v.noise_floor).c_str());
+  if (v.truth >= 0) s += Format(", true %s", Pct(v.truth).c_str());
+  s += "\nvalidation by class:";
+  for (const ClassEstimate& c : v.classes) {
+    s += Format(" %s %s", LightClassName(c.cls), Pct(c.estimate).c_str());
+    if (c.truth >= 0) s += Format(" (true %s)", Pct(c.truth).c_str());
+    s += Format(" n=%lld;", static_cast<long long>(c.captures));
+  }
+  return s;
 }
 
 std::string SummaryLine(const AcquisitionResult& r) {

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/engine/acquisition.h"
+#include "core/eval/self_validation.h"
 
 namespace sp::core {
 
@@ -16,17 +18,32 @@ struct AcquisitionSetup {
   uint64_t seed = 0;
 };
 
-// The JSON report of an acquisition: rays, patterns, brute_force_patterns, ratio, levels (one
-// object per level: level, patterns, rank1, empty, pixel, subdivided, unresolved, lit_blocks,
-// engine_s, capture_s, cumulative_patterns, cumulative_s, relit_error), storage_bytes,
-// relit_error, engine_s, capture_s, complete. relit_error is null without ground truth.
+// The JSON report of an acquisition (keys in docs/ENGINE.md, "The report"): rays, patterns,
+// brute_force_patterns, ratio, levels (one object per level: level, patterns, rank1, empty,
+// pixel, subdivided, unresolved, lit_blocks, engine_s, capture_s, cumulative_patterns,
+// cumulative_s, relit_error, error), storage_bytes, relit_error, error, validation, engine_s,
+// capture_s, complete. `error` holds the error by class of light; relit_error is its headline;
+// both are null without ground truth. `validation` is null when no validation ran.
 std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int height,
-                                  int channels, const AcquisitionResult& result);
+                                  int channels, const AcquisitionResult& result,
+                                  const ValidationReport* validation = nullptr);
 
-// One line per level for a terminal: level, patterns, node counts, time and error.
+// The error by class of light as JSON: {"headline", "broad", "entrywise", "indirect",
+// "definition", "classes": {"point": {"rms", "worst", "patterns"}, ...}}; null when invalid.
+nlohmann::json ErrorJson(const ErrorByClass& error);
+// A validation report as JSON: captures, capture_s, estimate, low, high, noise_floor, truth,
+// classes: {"point": {captures, estimate, low, high, noise_floor, truth}, ...}.
+nlohmann::json ValidationJson(const ValidationReport& validation);
+
+// One line per level for a terminal: level, patterns, node counts, time and error (headline,
+// then point, line and broad light).
 std::string LevelLine(const LevelStats& level);
 
 // The one-line summary: patterns against brute force, storage, relit error, times.
 std::string SummaryLine(const AcquisitionResult& result);
+
+// The validation in two lines for a terminal: the estimate with its interval, noise floor and
+// captures, and per class estimate (and truth where known).
+std::string ValidationLines(const ValidationReport& validation);
 
 }  // namespace sp::core

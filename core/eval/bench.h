@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/eval/method_runner.h"
+#include "core/eval/self_validation.h"
 
 namespace sp::core {
 
@@ -25,6 +26,9 @@ struct BenchOptions {
   // Brute force measures all n columns up to this many rays; above it, it only counts them.
   int64_t brute_measure_max_rays = 4096;
   std::vector<double> sweep_tolerances = {0.4, 0.2, 0.1, 0.05, 0.02};  // empty: no sweep
+  // Self-validation after every symmetric, dual and Lanczos run (captures 0: none), shown
+  // beside the true error.
+  ValidationOptions validation;
 };
 
 // One (scene, method) outcome.
@@ -34,6 +38,7 @@ struct BenchRow {
   MethodRun run;
   int64_t exposures_taken = -1;    // -1 when the measurement does not count exposures
   int64_t exposures_skipped = -1;
+  ValidationReport validation;     // captures 0 when not validated
 };
 
 // One point of the tolerance sweep (symmetric photography).
@@ -42,6 +47,7 @@ struct SweepPoint {
   double tolerance = 0;
   int64_t patterns = 0;
   double relit_error = -1;
+  ErrorByClass error;
   int64_t storage_bytes = 0;
 };
 
@@ -56,6 +62,8 @@ BenchReport RunBench(const std::vector<BenchScene>& scenes, const BenchOptions& 
 
 // The outputs, as text: the Table-1-style tables (Markdown and CSV), the error-against-run-time
 // curves (CSV, one row per step), the sweep (CSV), and "what the scene did not need" (Markdown).
+// Errors are the headline (worst class of light but floodlit) with the point, line, edge, broad
+// and floodlit classes beside it, and the validation estimate beside the truth.
 std::string TableMarkdown(const BenchReport& report);
 std::string TableCsv(const BenchReport& report);
 std::string CurvesCsv(const BenchReport& report);

@@ -46,6 +46,7 @@ MethodRun RunMethod(Measurement& m, const MethodOptions& o,
         l.patterns = s.patterns - previous;
         l.engine_s = s.engine_s - prev_engine;
         l.capture_s = s.capture_s - prev_capture;
+        l.error = s.error;
         l.relit_error = s.relit_error;
         l.storage_bytes = (int64_t(s.rank) * n + int64_t(s.rank) * s.rank) * m.channels() * 4;
         previous = s.patterns;
@@ -57,6 +58,7 @@ MethodRun RunMethod(Measurement& m, const MethodOptions& o,
       run.lanczos = lr.model;
       r.patterns = lr.patterns;
       r.storage_bytes = lr.model.storage_bytes();
+      r.error = lr.error;
       r.relit_error = lr.relit_error;
       r.engine_s = lr.engine_s;
       r.capture_s = lr.capture_s;
@@ -69,6 +71,7 @@ MethodRun RunMethod(Measurement& m, const MethodOptions& o,
       l.patterns = br.patterns;
       l.engine_s = br.engine_s;
       l.capture_s = br.capture_s;
+      l.error = br.error;
       l.relit_error = br.relit_error;
       l.storage_bytes = br.storage_bytes;
       l.pixel = br.measured ? n * n : 0;
@@ -76,6 +79,7 @@ MethodRun RunMethod(Measurement& m, const MethodOptions& o,
       if (on_step) on_step(l);
       r.patterns = br.patterns;
       r.storage_bytes = br.storage_bytes;
+      r.error = br.error;
       r.relit_error = br.relit_error;
       r.engine_s = br.engine_s;
       r.capture_s = br.capture_s;

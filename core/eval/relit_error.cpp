@@ -35,22 +35,4 @@ std::vector<Image> RelitTestPatterns(int width, int height) {
   return out;
 }
 
-RelitReference RelitReference::From(const Measurement& m) {
-  RelitReference ref;
-  ref.patterns = RelitTestPatterns(m.width(), m.height());
-  for (const Image& p : ref.patterns) ref.exact.push_back(m.Exact(p));
-  return ref;
-}
-
-double RelitError(const HierarchicalTensor& tensor, const RelitReference& ref) {
-  double num = 0, den = 0;
-  for (size_t k = 0; k < ref.patterns.size(); ++k) {
-    const Image approx = tensor.Render(ref.patterns[k]);
-    num += (approx - ref.exact[k]).squaredNorm();
-    den += ref.exact[k].squaredNorm();
-  }
-  if (den == 0) return num == 0 ? 0.0 : 1.0;
-  return std::sqrt(num / den);
-}
-
 }  // namespace sp::core

@@ -13,7 +13,12 @@ struct StabilityOutcome {
   std::string message;    // the refusal's message, or a note on the outcome
   int64_t patterns = 0;
   int64_t brute_force_patterns = 0;
-  double relit_error = -1;
+  double relit_error = -1;   // the headline: the worst class of light but floodlit
+  double broad_error = -1;   // the worst broad class (block mosaics, smooth light)
+  double point_error = -1;   // single rays
+  // The noise floor of a single capture of a single ray (self-validation on point light): the
+  // error brute force would show on it. -1 where not measured.
+  double point_floor = -1;
   double dynamic_range = 0;  // floodlit max / min over non-zero pixels, where measured
   bool tensor_finite = false;  // every stored factor finite and the structure valid
   // The case's own criterion, evaluated: what a user would check (see StabilitySuite).

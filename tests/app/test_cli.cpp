@@ -192,9 +192,13 @@ class TestCli : public QObject {
     const QJsonObject report = ReadJson(json);
     QCOMPARE(report["width"].toInt(), 36);
     QVERIFY(report["complete"].toBool());
-    // Against what the calibrated rig reads without noise: 1.6% measured.
-    QVERIFY(report["relit_error"].toDouble() >= 0);
-    QVERIFY(report["relit_error"].toDouble() <= 0.03);
+    // Against what the calibrated rig reads without noise, under broad light (2% measured); the
+    // headline, single rays, is far worse: the calibrated reading is 8% asymmetric at that scale.
+    const QJsonObject error = report["error"].toObject();
+    QVERIFY(error["broad"].toDouble() >= 0);
+    QVERIFY(error["broad"].toDouble() <= 0.03);
+    QCOMPARE(report["relit_error"].toDouble(), error["headline"].toDouble());
+    QVERIFY(report["relit_error"].toDouble() >= error["classes"].toObject()["point"].toObject()["rms"].toDouble());
     // A calibration made at another size does not fit the rig at this one.
     const Run other = Cli({"acquire", "--scene", "lightfield-3x3", "--size", "48x48", "--calibration", calib, "--quiet"});
     QVERIFY(other.code != 0);

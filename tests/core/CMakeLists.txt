@@ -5,6 +5,8 @@ sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core sp_lab LABELS stabi
 sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core sp_lab)
 sp_add_test(core faults SOURCES test_faults.cpp DEPS sp_core sp_core_io sp_lab)
 sp_add_test(core baselines SOURCES test_baselines.cpp DEPS sp_core sp_lab)
+sp_add_test(core light_classes SOURCES test_light_classes.cpp DEPS sp_core)
 add_subdirectory(io)
 add_subdirectory(lab)
 add_subdirectory(calib)
+sp_add_test(core foreign_family SOURCES test_foreign_family.cpp DEPS sp_core sp_foreign_scenes LABELS stability)

@@ -82,6 +82,36 @@ inline core::DenseTransport SmoothGlow(int w, int h, double glow, double range_p
   return t;
 }
 
+// A blurred diagonal with inter-reflection: T = B (diag(rho) + G) B^T, B a Gaussian optics blur
+// of `blur_px`, G = glow rho_i rho_j exp(-d_ij / 4 px) / 16: sharp bands that broad light
+// averages away, and smooth far blocks.
+inline core::DenseTransport BlurredGlow(int w, int h, double blur_px, double glow, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.1, 0.9);
+  core::DenseTransport t;
+  t.width = w;
+  t.height = h;
+  const int64_t n = t.rays();
+  Eigen::VectorXd rho(n);
+  for (auto& v : rho) v = uni(rng);
+  auto dist = [w](int64_t i, int64_t j) {
+    const double dx = double(i % w - j % w), dy = double(i / w - j / w);
+    return std::sqrt(dx * dx + dy * dy);
+  };
+  Eigen::MatrixXd m(n, n), b(n, n);
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t j = 0; j < n; ++j) {
+      m(i, j) = glow * rho[i] * rho[j] * std::exp(-dist(i, j) / 4.0) / 16.0;
+      b(i, j) = std::exp(-0.5 * dist(i, j) * dist(i, j) / (blur_px * blur_px));
+    }
+  m.diagonal() += rho;
+  for (int64_t i = 0; i < n; ++i) b.row(i) /= b.row(i).sum();
+  Eigen::MatrixXd full = b * m * b.transpose();
+  full = 0.5 * (full + full.transpose()).eval();
+  t.channel.push_back(full.cast<float>());
+  return t;
+}
+
 // A diagonal T: a flat diffuse plane with no optics blur and no inter-reflection.
 inline core::DenseTransport Diagonal(int w, int h, unsigned seed) {
   std::mt19937 rng(seed);

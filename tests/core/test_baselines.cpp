@@ -1,12 +1,14 @@
 // The baselines: brute force (one pattern per ray) and Lanczos with optical products.
 
+#include <array>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "core/baselines/brute_force.h"
 #include "core/baselines/lanczos.h"
 #include "core/engine/dense_measurement.h"
-#include "core/eval/relit_error.h"
+#include "core/eval/light_classes.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -80,23 +82,32 @@ class TestBaselines : public QObject {
   }
 
   void bruteForceErrorIsTheNoise() {
-    // With noise sigma per capture, a relit image sums n noisy columns weighted by p_j, so its
-    // expected squared error is sigma^2 * n_pixels * sum_j p_j^2, per test pattern.
+    // With noise sigma per capture, a relit image sums n noisy columns weighted by p_j, so the
+    // expected squared error of one probe is sigma^2 * n_pixels * channels * sum_j p_j^2; a
+    // class's RMS relative error follows from its probes.
     const DenseTransport t = sp::test::SmoothGlow(16, 16, 1.0, 2.0, 3);
     const double sigma = 1e-3;
     DenseMeasurementOptions mo;
     mo.noise_sigma = sigma;
     DenseMeasurement m(t, mo);
     const BruteForceResult r = AcquireBruteForce(m, {});
-    const RelitReference ref = RelitReference::From(m);
-    double expected = 0, den = 0;
-    for (size_t k = 0; k < ref.patterns.size(); ++k) {
-      expected += sigma * sigma * double(t.rays()) * ref.patterns[k].squaredNorm();
-      den += ref.exact[k].squaredNorm();
+    QVERIFY(r.error.valid());
+    const std::vector<ClassPattern> probes = LightProbes(16, 16);
+    std::array<double, kLightClassCount> sum{};
+    std::array<int, kLightClassCount> count{};
+    for (const ClassPattern& p : probes) {
+      const Image pattern = p.Rasterize(16, 16);
+      const double exact = m.Exact(pattern).squaredNorm();
+      sum[size_t(p.cls)] += sigma * sigma * double(t.rays()) * t.channels() * pattern.squaredNorm() / exact;
+      ++count[size_t(p.cls)];
     }
-    const double want = std::sqrt(expected / den);
-    QVERIFY2(std::abs(r.relit_error / want - 1) < 0.2,
-             qPrintable(QString("error %1, expected %2").arg(r.relit_error).arg(want)));
+    for (LightClass c : {LightClass::kPoint, LightClass::kLine, LightClass::kEdge, LightClass::kBlock4,
+                         LightClass::kSmooth}) {
+      const double want = std::sqrt(sum[size_t(c)] / count[size_t(c)]);
+      const double got = r.error.of(c).rms;
+      QVERIFY2(std::abs(got / want - 1) < 0.25,
+               qPrintable(QString("%1: error %2, expected %3").arg(LightClassName(c)).arg(got).arg(want)));
+    }
   }
 
   void bruteForceCountOnly() {

@@ -15,7 +15,7 @@
 #include "core/calib/calibration_file.h"
 #include "core/calib/calibration_session.h"
 #include "core/engine/acquisition.h"
-#include "core/eval/relit_error.h"
+#include "core/eval/light_classes.h"
 #include "core/lab/scenes.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/virtual_projector.h"
@@ -118,23 +118,25 @@ class TestDeviceRawRig : public QObject {
     const auto* camera = dynamic_cast<const hw::VirtualCamera*>(rig->rig().camera().get());
     QVERIFY(camera);
     const core::SceneTransport* scene = &camera->scene();
-    core::RelitReference ref;
-    ref.patterns = core::RelitTestPatterns(kRays, kRays);
-    for (const core::Image& p : ref.patterns) {
+    auto exact = [scene](const core::Image& p) {
       core::Image fine(64 * 64, 1);
       for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) fine(y * 64 + x, 0) = p((y / 2) * kRays + x / 2, 0);
       const core::Image seen = scene->Apply(fine);
-      core::Image coarse = core::Image::Zero(kRays * kRays, 1);
+      core::Image coarse = core::Image::Zero(kRays * kRays, seen.cols());
       for (int y = 0; y < 64; ++y)
-        for (int x = 0; x < 64; ++x) coarse((y / 2) * kRays + x / 2, 0) += seen(y * 64 + x, 0);
-      ref.exact.push_back(coarse / 4);
-    }
+        for (int x = 0; x < 64; ++x) coarse.row((y / 2) * kRays + x / 2) += seen.row(y * 64 + x);
+      return core::Image(coarse / 4);
+    };
     // The calibrated measurement lights a ray's four pixels at its value and reads the mean of
     // its four camera pixels (footprint 4 = the smallest, k): T over the rays, divided by 4.
-    const double err = core::RelitError(*r.tensor, ref);
-    qInfo("%lld patterns, relit error against the scene %.4f", static_cast<long long>(r.patterns),
-          err);
+    const core::ErrorReference ref =
+        core::ErrorReference::FromExact(kRays, kRays, m.channels(), exact);
+    const core::ErrorByClass error = ref.Evaluate(*r.tensor);
+    const double err = error.broad;
+    qInfo("%lld patterns, error against the scene: broad light %.4f, point %.4f, line %.4f",
+          static_cast<long long>(r.patterns), err, error.of(core::LightClass::kPoint).rms,
+          error.of(core::LightClass::kLine).rms);
     // 0.98% measured (3.0% while the outline of a view that runs off the frame was fitted 0.2 px
     // inside the frame's edges).
     QVERIFY(err <= 0.02);

@@ -10,7 +10,7 @@ rm -rf "$dir"
 mkdir -p "$dir"
 "$script" "$dir"
 
-expected=(main-window relight hierarchy hierarchy-acquiring validation acquisition acquisition-running
+expected=(main-window relight hierarchy hierarchy-acquiring validation validation-captures acquisition acquisition-running
           levels preview preview-acquiring devices relight-3x3 relight-3x3-view5)
 status=0
 for name in "${expected[@]}"; do

@@ -140,11 +140,17 @@ class TestCalibratedRig : public QObject {
     QVERIFY2(o->error.empty(), o->error.c_str());
     QVERIFY(o->run.result.complete);
     QCOMPARE(o->run.result.tensor->width(), 36);
-    // Against what the calibrated rig reads without noise (1.6% at this size on the command line).
-    qInfo("%lld patterns, relit error %.4f", static_cast<long long>(o->run.result.patterns),
-          o->run.result.relit_error);
-    QVERIFY(o->run.result.relit_error >= 0);
-    QVERIFY(o->run.result.relit_error <= 0.03);
+    // Against what the calibrated rig reads without noise: broad light (block mosaics, smooth
+    // light) within 3% (1.6% at this size on the command line); the headline is the worst class
+    // (here point light, single rays through the mirror array).
+    const sp::core::ErrorByClass& e = o->run.result.error;
+    qInfo("%lld patterns, relit error %.4f (worst class), broad light %.4f",
+          static_cast<long long>(o->run.result.patterns), o->run.result.relit_error, e.broad);
+    QVERIFY(e.valid());
+    QCOMPARE(o->run.result.relit_error, e.headline);
+    QVERIFY(e.headline >= e.broad && e.headline >= e.of(sp::core::LightClass::kPoint).rms);
+    QVERIFY(e.broad >= 0);
+    QVERIFY2(e.broad <= 0.03, qPrintable(QString::number(e.broad)));
 
     // Another scene on the virtual lab does not use it, and says so.
     spec.scene = "groove-textured";

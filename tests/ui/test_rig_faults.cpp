@@ -172,7 +172,10 @@ class TestRigFaults : public QObject {
       QVERIFY(!o->cancelled);
       QCOMPARE(int(o->run.result.levels.size()), 3);  // levels 0, 1 and 2
       reference = o->run.result.patterns;
-      QCOMPARE(int64_t(d->Taken().size()), reference);
+      // The devices took the acquisition's captures, then the validation's.
+      QCOMPARE(o->validation.captures, int64_t(panel.runOptions().validation.captures));
+      QVERIFY(o->validation.captures > 0);
+      QCOMPARE(int64_t(d->Taken().size()), reference + o->validation.captures);
       QVERIFY2(reference > 12, "the run is too short to be unplugged at capture 10");
     }
 
@@ -210,8 +213,10 @@ class TestRigFaults : public QObject {
     QVERIFY(!o->cancelled);
     QCOMPARE(int(o->run.result.levels.size()), 3);
     QCOMPARE(o->run.result.patterns, reference);
+    // Every capture once, in order: the acquisition's, then the validation's numbered on.
     const std::vector<int64_t> taken = d->Taken();
-    QCOMPARE(int64_t(taken.size()), reference);
+    QVERIFY2(o->validation_error.empty(), o->validation_error.c_str());
+    QCOMPARE(int64_t(taken.size()), reference + o->validation.captures);
     for (size_t i = 0; i < taken.size(); ++i) QCOMPARE(taken[i], int64_t(i));
     QCOMPARE(d->reopened.load(), 1);
     QVERIFY(!panel.session()->pausedByFault());

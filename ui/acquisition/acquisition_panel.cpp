@@ -26,6 +26,7 @@
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/devices/rig_measurement.h"
+#include "ui/validation/validation_text.h"
 
 namespace sp::ui {
 
@@ -190,6 +191,15 @@ void AcquisitionPanel::buildUi() {
   budget_spin_->setValue(int(core::LanczosOptions{}.pattern_budget));
   budget_spin_->setToolTip(tr("Lanczos: captures allowed"));
   mf->addRow(tr("Budget"), budget_spin_);
+  validation_spin_ = new QSpinBox(method_box);
+  validation_spin_->setRange(0, 1024);
+  validation_spin_->setValue(core::ValidationOptions{}.captures);
+  validation_spin_->setSpecialValueText(tr("none"));
+  validation_spin_->setToolTip(
+      tr("After the run, capture this many patterns it never used (points, lines, edges, block "
+         "mosaics, smooth light), predict them from the result and estimate its error with an "
+         "interval and the noise floor; works on a rig too. Not for brute force."));
+  mf->addRow(tr("Validation captures"), validation_spin_);
   pace_combo_ = new QComboBox(method_box);
   pace_combo_->addItem(tr("As fast as simulated"), 0.0);
   pace_combo_->addItem(tr("1% of the real rig"), 0.01);
@@ -231,6 +241,15 @@ void AcquisitionPanel::buildUi() {
   summary_label_->setWordWrap(true);
   summary_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   rl->addWidget(summary_label_);
+  validation_label_ = new QLabel(run_box);
+  validation_label_->setWordWrap(true);
+  validation_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  validation_label_->setToolTip(
+      tr("The error estimated from the validation captures (the worst class of light), a 90% "
+         "interval, the error a perfect result would show on these noisy captures, and the true "
+         "error where the scene has ground truth; per class in the Validation tab"));
+  validation_label_->hide();
+  rl->addWidget(validation_label_);
   root->addWidget(run_box);
   auto* open_session = new QPushButton(tr("Open a saved session\u2026"), this);
   open_session->setToolTip(
@@ -320,6 +339,7 @@ RunOptions AcquisitionPanel::runOptions() const {
   o.method.hierarchical.test.rms_threshold = rms_spin_->value();
   o.method.hierarchical.max_levels = max_levels_spin_->value();
   o.method.lanczos.pattern_budget = budget_spin_->value();
+  o.validation.captures = validation_spin_->value();
   o.pace = pace_combo_->currentData().toDouble();
   return o;
 }
@@ -332,6 +352,14 @@ void AcquisitionPanel::setTolerance(double tolerance) { tolerance_spin_->setValu
 
 void AcquisitionPanel::setMaxLevels(int levels) {
   max_levels_spin_->setValue(std::max(-1, levels));
+}
+
+void AcquisitionPanel::setValidationCaptures(int captures) {
+  validation_spin_->setValue(std::max(0, captures));
+}
+
+QString AcquisitionPanel::validationText() const {
+  return validation_label_->isHidden() ? QString() : validation_label_->text();
 }
 
 void AcquisitionPanel::setPace(double pace) {
@@ -408,6 +436,7 @@ void AcquisitionPanel::updateEnabled() {
   method_form_->setRowVisible(rms_spin_, m == core::Method::kSymmetric && rms);
   method_form_->setRowVisible(max_levels_spin_, hier);
   method_form_->setRowVisible(budget_spin_, m == core::Method::kLanczos);
+  method_form_->setRowVisible(validation_spin_, m != core::Method::kBrute);
   const bool run = session_ && session_->running();
   start_button_->setEnabled(!run && !building_);
   pause_button_->setEnabled(run);
@@ -416,7 +445,8 @@ void AcquisitionPanel::updateEnabled() {
   for (QWidget* w : std::initializer_list<QWidget*>{
            kind_combo_, scene_combo_, npy_edit_, npy_browse_, npy_noise_, npy_symmetrize_,
            width_spin_, height_spin_, size_presets_, channels_combo_, seed_spin_, method_combo_,
-           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, budget_spin_, pace_combo_})
+           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, budget_spin_, validation_spin_,
+           pace_combo_})
     w->setEnabled(!run);
 }
 
@@ -451,10 +481,10 @@ void AcquisitionPanel::startOnRig(const RunOptions& o) {
   levels_->model()->clear();
   run_time_s_ = 0;
   const std::string label = rig.label;
+  const QString method = QString::fromLatin1(core::MethodName(o.method.method));
   if (session_->start(std::move(rig), o, fault_options_))
-    levels_->chart()->beginRun(QStringLiteral("%1 · %2")
-                                   .arg(QString::fromLatin1(core::MethodName(o.method.method)))
-                                   .arg(QString::fromStdString(label)));
+    levels_->chart()->beginRun(
+        QStringLiteral("%1 \u00b7 %2").arg(method, QString::fromStdString(label)), method);
   updateEnabled();
 }
 
@@ -479,10 +509,11 @@ void AcquisitionPanel::start() {
   }
   levels_->model()->clear();
   run_time_s_ = 0;
+  const QString method = QString::fromLatin1(core::MethodName(o.method.method));
   if (session_->start(source_, o)) {
-    levels_->chart()->beginRun(QStringLiteral("%1 \u00b7 %2")
-                                   .arg(QString::fromLatin1(core::MethodName(o.method.method)))
-                                   .arg(QString::fromStdString(source_->spec().Label())));
+    levels_->chart()->beginRun(
+        QStringLiteral("%1 \u00b7 %2").arg(method, QString::fromStdString(source_->spec().Label())),
+        method);
   }
   updateEnabled();
 }
@@ -511,6 +542,8 @@ void AcquisitionPanel::onStarted(const QString& description) {
   progress_->setFormat(tr("level 0 \u00b7 floodlit image"));
   progress_label_->setText(tr("Running %1").arg(description));
   summary_label_->clear();
+  validation_label_->clear();
+  validation_label_->hide();
   fault_label_->clear();
   fault_label_->hide();
   pause_button_->setText(tr("Pause"));
@@ -522,11 +555,18 @@ void AcquisitionPanel::onStarted(const QString& description) {
 void AcquisitionPanel::onLevel(const core::LevelStats& s) {
   levels_->model()->appendLevel(s);
   run_time_s_ += s.capture_s + s.engine_s;
-  if (s.relit_error >= 0) levels_->chart()->addPoint(std::max(run_time_s_, 1e-3), s.relit_error);
+  levels_->chart()->addLevel(std::max(run_time_s_, 1e-3), s);
 }
 
 void AcquisitionPanel::onProgress(const RunProgress& p) {
-  if (p.level_patterns > 0) {
+  if (p.validating) {
+    progress_->setRange(0, static_cast<int>(std::max<int64_t>(1, p.level_patterns)));
+    progress_->setValue(static_cast<int>(p.pattern));
+    progress_->setFormat(tr("validation \u00b7 capture %1 / %2 \u00b7 ETA %3")
+                             .arg(p.pattern)
+                             .arg(p.level_patterns)
+                             .arg(Clock(p.eta_s)));
+  } else if (p.level_patterns > 0) {
     progress_->setRange(0, static_cast<int>(std::min<int64_t>(p.level_patterns, 1 << 30)));
     progress_->setValue(static_cast<int>(std::min<int64_t>(p.pattern, 1 << 30)));
     progress_->setFormat(tr("level %1 \u00b7 pattern %2 / %3 \u00b7 ETA %4")
@@ -535,7 +575,13 @@ void AcquisitionPanel::onProgress(const RunProgress& p) {
                              .arg(p.level_patterns)
                              .arg(Clock(p.eta_s)));
   }
-  if (!session_->paused() && !session_->pausedByFault())
+  if (!session_->paused() && !session_->pausedByFault() && p.validating)
+    progress_label_->setText(
+        tr("Validating: capturing patterns the run never used \u00b7 elapsed %1 \u00b7 rig "
+           "time %2")
+            .arg(Clock(p.elapsed_s))
+            .arg(RigTime(p.simulated_s)));
+  else if (!session_->paused() && !session_->pausedByFault())
     progress_label_->setText(
         tr("ETA of the level %1 \u00b7 elapsed %2 \u00b7 %3 patterns \u00b7 rig time %4")
             .arg(Clock(p.eta_s))
@@ -565,12 +611,19 @@ void AcquisitionPanel::onFinished(std::shared_ptr<const RunOutcome> o) {
     text += tr(" \u00b7 wall %1").arg(Clock(o->wall_s));
   }
   summary_label_->setText(text);
+  const QString validation = ValidationSummary(*o);
+  validation_label_->setText(validation);
+  validation_label_->setVisible(!validation.isEmpty());
+  if (!validation.isEmpty()) text += QStringLiteral(" \u00b7 ") + validation;
   fault_label_->clear();
   fault_label_->hide();
   pause_button_->setText(tr("Pause"));
-  progress_label_->setText(tr("%1 patterns in %2 levels")
-                               .arg(levels_->model()->totalPatterns())
-                               .arg(levels_->model()->rowCount()));
+  QString counts = tr("%1 patterns in %2 levels")
+                       .arg(levels_->model()->totalPatterns())
+                       .arg(levels_->model()->rowCount());
+  if (o->validation.captures > 0)
+    counts += tr(", then %1 validation captures").arg(o->validation.captures);
+  progress_label_->setText(counts);
   updateEnabled();
   emit runFinished(o);
   emit statusMessage(text);
@@ -665,6 +718,9 @@ void AcquisitionPanel::loadSettings(QSettings& st) {
   budget_spin_->setValue(
       st.value(QStringLiteral("session/budget"), int(core::LanczosOptions{}.pattern_budget))
           .toInt());
+  setValidationCaptures(st.value(QStringLiteral("session/validation_captures"),
+                                 core::ValidationOptions{}.captures)
+                            .toInt());
   setPace(st.value(QStringLiteral("session/pace"), 0.0).toDouble());
   loading_settings_ = false;
   rebuildSource();
@@ -691,6 +747,7 @@ void AcquisitionPanel::saveSettings(QSettings& st) const {
   st.setValue(QStringLiteral("session/max_levels"), o.method.hierarchical.max_levels);
   st.setValue(QStringLiteral("session/budget"),
               static_cast<qlonglong>(o.method.lanczos.pattern_budget));
+  st.setValue(QStringLiteral("session/validation_captures"), o.validation.captures);
   st.setValue(QStringLiteral("session/pace"), o.pace);
 }
 

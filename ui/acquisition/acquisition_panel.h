@@ -32,8 +32,10 @@ class LevelsView;
 
 // The acquisition panel: what to measure (a built-in virtual-lab scene or a .npy transport, its
 // size and channels, the noise seed), how (method, rank-1 test and tolerance, level limit,
-// Lanczos budget, rig pace), and the run's controls (start, pause/resume, cancel) with a progress
-// bar (level, pattern i of the level's count, ETA of the level). Its LevelsView (placed by the
+// Lanczos budget, validation captures, rig pace), and the run's controls (start, pause/resume,
+// cancel) with a progress bar (level, pattern i of the level's count, ETA of the level; then the
+// validation captures) and, after a run, its summary and the self-validation's estimate (with
+// its interval, noise floor and, on the virtual lab, the true error). Its LevelsView (placed by the
 // main window) holds the per-level table and the error-against-time chart, filled live. The
 // scene is built on a worker thread whenever the form changes; start waits for it. With devices
 // other than the virtual lab's chosen (setDevices), start runs a hw::Rig over them instead; a
@@ -61,6 +63,8 @@ class AcquisitionPanel : public QWidget {
   void setPace(double pace);
   // Levels below level 0 to acquire (-1: until resolved).
   void setMaxLevels(int levels);
+  // Validation patterns captured after a run (0: none).
+  void setValidationCaptures(int captures);
   // The devices to acquire with: the virtual lab (the scene of the form; lightfield-3x3 through
   // the mirror-array rig and the devices' calibration when there is one), or a hw::Rig over the
   // chosen camera and projector screen, at the form's size or in the calibration's ray space.
@@ -71,6 +75,8 @@ class AcquisitionPanel : public QWidget {
   // While a capture waits for a device that failed: what happened and that the run waits for
   // it (as the panel shows it); else empty.
   QString faultMessage() const;
+  // The last run's validation line as the panel shows it (empty when it had none).
+  QString validationText() const;
   // The scene ready to measure (null while it builds or when it failed).
   std::shared_ptr<const AcquisitionSource> source() const { return source_; }
   AcquisitionSession* session() const { return session_; }
@@ -139,6 +145,7 @@ class AcquisitionPanel : public QWidget {
   QDoubleSpinBox* rms_spin_ = nullptr;
   QSpinBox* max_levels_spin_ = nullptr;
   QSpinBox* budget_spin_ = nullptr;
+  QSpinBox* validation_spin_ = nullptr;
   QComboBox* pace_combo_ = nullptr;
   QPushButton* start_button_ = nullptr;
   QPushButton* pause_button_ = nullptr;
@@ -148,6 +155,7 @@ class AcquisitionPanel : public QWidget {
   QLabel* fault_label_ = nullptr;  // shown while a capture waits for a device
   QLabel* source_label_ = nullptr;
   QLabel* summary_label_ = nullptr;
+  QLabel* validation_label_ = nullptr;  // the last run's validation
   QTimer* rebuild_timer_ = nullptr;
 
   AcquisitionSession* session_ = nullptr;

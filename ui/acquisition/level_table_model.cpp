@@ -2,6 +2,8 @@
 
 #include <QLocale>
 
+#include "core/eval/light_classes.h"
+
 #include "ui/common/metatypes.h"
 
 namespace sp::ui {
@@ -28,7 +30,15 @@ const ColumnInfo kColumns[LevelTableModel::kColumnCount] = {
     {"Left", "Nodes left unresolved for the next level"},
     {"Engine", "Engine time of the level: scheduling, subtraction, tests (no capture)"},
     {"Capture", "Capture time of the level's images on the (simulated) rig"},
-    {"Relit error", "Relative RMS error of relit test images against ground truth after the level"},
+    {"Relit error (worst class)",
+     "The headline relit error after the level: the largest RMS relative error, against ground "
+     "truth, over the classes of light (point, line, edge, block mosaics, smooth light; floodlit "
+     "light is the acquisition's own first capture and not counted)"},
+    {"Point light", "RMS relative error of images relit by one projector ray (a column of T)"},
+    {"Line light", "RMS relative error of images relit by one full row or column of rays"},
+    {"Broad light",
+     "The worst RMS relative error of broad light: random block mosaics (2 to 16 rays) and smooth "
+     "light; broad light averages a tensor's errors away"},
     {"Storage", "Leaf storage after the level (float32 factors)"},
 };
 
@@ -94,6 +104,12 @@ double LevelTableModel::Raw(const core::LevelStats& s, int column) {
       return s.capture_s;
     case kRelitError:
       return s.relit_error;
+    case kPointError:
+      return s.error.valid() ? s.error.of(core::LightClass::kPoint).rms : -1;
+    case kLineError:
+      return s.error.valid() ? s.error.of(core::LightClass::kLine).rms : -1;
+    case kBroadError:
+      return s.error.valid() ? s.error.broad : -1;
     case kStorage:
       return double(s.storage_bytes);
     default:
@@ -114,9 +130,13 @@ QVariant LevelTableModel::data(const QModelIndex& index, int role) const {
         case kCaptureSeconds:
           return Seconds(Raw(s, c));
         case kRelitError:
-          return s.relit_error < 0
-                     ? QStringLiteral("\u2013")
-                     : QString::number(100 * s.relit_error, 'f', 2) + QStringLiteral(" %");
+        case kPointError:
+        case kLineError:
+        case kBroadError: {
+          const double e = Raw(s, c);
+          return e < 0 ? QStringLiteral("\u2013")
+                       : QString::number(100 * e, 'f', 2) + QStringLiteral(" %");
+        }
         case kStorage:
           return Bytes(s.storage_bytes);
         default:

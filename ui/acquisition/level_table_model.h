@@ -15,8 +15,10 @@ namespace sp::ui {
 //   connect(session, &AcquisitionSession::levelFinished, &model, &LevelTableModel::appendLevel);
 //   tableView->setModel(&model);
 //
-// Display text is formatted ("12.3 ms", "1.75 %"); Qt::UserRole gives the raw number (double),
-// Qt::ToolTipRole explains the column. GUI thread only.
+// Display text is formatted ("12.3 ms", "1.75 %"; an error without ground truth is "\u2013");
+// Qt::UserRole gives the raw number (double; an error without ground truth is -1),
+// Qt::ToolTipRole explains the column. The errors are core::ErrorByClass's: the headline, then
+// point, line and broad light. GUI thread only.
 class LevelTableModel : public QAbstractTableModel {
   Q_OBJECT
 
@@ -36,7 +38,10 @@ class LevelTableModel : public QAbstractTableModel {
     kUnresolved,
     kEngineSeconds,
     kCaptureSeconds,
-    kRelitError,
+    kRelitError,  // the headline: the worst class of light but floodlit
+    kPointError,  // point light (one ray lit)
+    kLineError,   // line light (one row or column lit)
+    kBroadError,  // the worst of the block mosaics and smooth light
     kStorage,
     kColumnCount
   };

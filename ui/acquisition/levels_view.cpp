@@ -30,6 +30,8 @@ LevelsView::LevelsView(QWidget* parent) : QWidget(parent) {
   split->addWidget(chart_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
+  // The table scrolls sideways; the chart needs the width for its legend (a curve per class).
+  split->setSizes({1000, 800});
   root->addWidget(split);
   // Keep the newest level in sight while the table fills.
   connect(model_, &QAbstractItemModel::rowsInserted, table_, [this] {

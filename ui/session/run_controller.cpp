@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -11,6 +12,7 @@ namespace sp::ui {
 void RunOptions::Check() const {
   method.hierarchical.Check();
   method.lanczos.Check();
+  validation.Check(std::numeric_limits<int64_t>::max());  // the rays: RunController checks them
   if (!(pace >= 0) || !std::isfinite(pace))
     throw std::invalid_argument("the rig pace must be a finite factor >= 0");
 }
@@ -23,6 +25,9 @@ RunController::RunController(std::unique_ptr<core::Measurement> measurement, Run
       callbacks_(std::move(callbacks)) {
   if (!measurement_) throw std::invalid_argument("RunController: no measurement");
   options_.Check();
+  const int64_t rays = int64_t(measurement_->width()) * measurement_->height();
+  if (options_.method.method == core::Method::kBrute) options_.validation.captures = 0;
+  options_.validation.Check(rays);
   core::Measurement* inner = measurement_.get();
   if (faults) {
     faults->options.Check();
@@ -41,6 +46,7 @@ RunController::RunController(std::unique_ptr<core::Measurement> measurement, Run
   tap_ = std::make_unique<CaptureTap>(
       *inner, [this](std::shared_ptr<const CaptureFrame> f) { OnCapture(std::move(f)); },
       !hierarchical());
+  validation_tap_ = std::make_unique<CaptureTap>(*tap_, nullptr, true);
   if (hierarchical()) {
     core::AcquisitionOptions ao = options_.method.hierarchical;
     ao.method = options_.method.method == core::Method::kDual ? core::AcquisitionMethod::kDual
@@ -56,7 +62,6 @@ RunController::RunController(std::unique_ptr<core::Measurement> measurement, Run
     controller_ = std::make_unique<core::AcquisitionController>(*engine_side, ao, cb);
     controller_->AttachFaults(faults_.get());
   }
-  const int64_t rays = int64_t(measurement_->width()) * measurement_->height();
   baseline_patterns_ = options_.method.method == core::Method::kBrute
                            ? (options_.method.brute.measure ? rays : 1)
                            : options_.method.lanczos.pattern_budget;
@@ -84,6 +89,7 @@ void RunController::Pause() {
   paused_ = true;
   if (controller_) controller_->Pause();
   tap_->Pause();
+  validation_tap_->Pause();
 }
 
 void RunController::Resume() {
@@ -93,6 +99,7 @@ void RunController::Resume() {
   else if (faults_)
     faults_->RetryNow();
   tap_->Resume();
+  validation_tap_->Resume();
 }
 
 void RunController::Cancel() {
@@ -101,6 +108,7 @@ void RunController::Cancel() {
   if (controller_) controller_->Cancel();
   if (faults_) faults_->Cancel();
   tap_->Cancel();
+  validation_tap_->Cancel();
 }
 
 void RunController::Join() {
@@ -114,6 +122,8 @@ double RunController::Since(Clock::time_point t) const {
 void RunController::Run() {
   auto outcome = std::make_shared<RunOutcome>();
   outcome->run.method = options_.method.method;
+  outcome->width = measurement_->width();
+  outcome->height = measurement_->height();
   try {
     if (controller_) {
       controller_->Start();
@@ -133,9 +143,71 @@ void RunController::Run() {
     outcome->error = e.what();
   }
   if (snapshots_) snapshots_->Stop();  // the outcome carries the final tensor
+  if (outcome->error.empty() && !outcome->cancelled) Validate(*outcome);
   outcome->wall_s = Since(start_);
   running_ = false;
   if (callbacks_.on_finished) callbacks_.on_finished(std::move(outcome));
+}
+
+void RunController::Validate(RunOutcome& o) {
+  core::ValidationOptions v = options_.validation;
+  const core::AcquisitionResult& r = o.run.result;
+  const bool lanczos = o.run.method == core::Method::kLanczos;
+  if (v.captures <= 0 || (!r.tensor && !lanczos)) return;
+  if (cancelled_) {  // cancelled as the acquisition finished: keep it, skip the validation
+    o.validation_cancelled = true;
+    return;
+  }
+  // After the acquisition's own captures: simulations draw fresh noise, journals keep order.
+  v.first_sequence = r.patterns;
+  const core::ErrorByClass* truth = r.error.valid() ? &r.error : nullptr;
+  const auto start = Clock::now();
+  const int level = r.levels.empty() ? 0 : r.levels.back().level;
+  auto report = [&](int64_t taken) {
+    if (!callbacks_.on_progress) return;
+    RunProgress p;
+    p.validating = true;
+    p.level = level;
+    p.pattern = taken;
+    p.level_patterns = v.captures;
+    p.patterns_so_far = r.patterns;
+    p.elapsed_s = Since(start_);
+    if (taken > 0) p.eta_s = Since(start) / double(taken) * double(v.captures - taken);
+    p.simulated_s = tap_->simulated_s();
+    callbacks_.on_progress(p);
+  };
+  int64_t taken = 0, bytes = 0;
+  auto on_sample = [&](const core::ValidationSample& s) {
+    const int64_t b = int64_t(s.probe.image.size() + s.capture.value.size() +
+                              s.capture.variance.size() + s.prediction.size()) *
+                      int64_t(sizeof(double));
+    // Once one sample is over the budget the later ones go too: the kept ones stay in order.
+    if (o.validation_samples_dropped == 0 && bytes + b <= RunOutcome::kMaxValidationSampleBytes) {
+      o.validation_samples.push_back(s);
+      bytes += b;
+    } else {
+      ++o.validation_samples_dropped;
+    }
+    report(++taken);
+  };
+  validating_ = true;
+  report(0);
+  try {
+    if (r.tensor)
+      o.validation = core::SelfValidate(*validation_tap_, *r.tensor, v, truth, on_sample);
+    else
+      o.validation = core::SelfValidate(
+          *validation_tap_, [&o](const core::Image& p) { return o.run.lanczos.Render(p); }, v,
+          truth, on_sample);
+  } catch (const RunCancelled&) {
+    o.validation_cancelled = true;
+  } catch (const core::AcquisitionCancelled&) {  // cancelled while a capture waited for a device
+    o.validation_cancelled = true;
+  } catch (const std::exception& e) {
+    o.validation_error = e.what();
+  }
+  if (o.validation_cancelled || !o.validation_error.empty()) o.validation = core::ValidationReport();
+  validating_ = false;
 }
 
 void RunController::OnLevel(const core::LevelStats& stats) {
@@ -162,7 +234,7 @@ void RunController::OnEngineProgress(const core::AcquisitionProgress& p) {
 void RunController::OnCapture(std::shared_ptr<const CaptureFrame> frame) {
   const int64_t done = frame->index + 1;
   if (callbacks_.on_capture) callbacks_.on_capture(std::move(frame));
-  if (hierarchical() || !callbacks_.on_progress) return;
+  if (hierarchical() || !callbacks_.on_progress || validating_) return;
   // Brute force and Lanczos report no per-pattern progress of their own: count captures
   // against the run's known pattern count.
   RunProgress r;

@@ -11,14 +11,20 @@
 #include "core/engine/acquisition_controller.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/eval/method_runner.h"
+#include "core/eval/self_validation.h"
 #include "ui/session/capture_tap.h"
 #include "ui/session/level_snapshots.h"
 
 namespace sp::ui {
 
-// Options of one run: the method and its settings, and the pace of the (simulated) rig.
+// Options of one run: the method and its settings, the self-validation after it, and the pace
+// of the (simulated) rig.
 struct RunOptions {
   core::MethodOptions method;  // which method, and each method's own options
+  // After a finished run, this many validation patterns the acquisition never used are captured
+  // through the same measurement and predicted from its result (core::SelfValidate). Not for
+  // brute force (it measures T whole); first_sequence is set by the run.
+  core::ValidationOptions validation;
   // After every capture, sleep its simulated time times this factor (0: as fast as the
   // simulation goes; 1: the pace of the real rig). For demonstrations.
   double pace = 0;
@@ -35,18 +41,42 @@ struct RunProgress {
   double elapsed_s = 0;         // wall-clock seconds since the start
   double eta_s = -1;            // wall-clock seconds left in this level, -1 while unknown
   double simulated_s = 0;       // rig seconds of the captures so far
+  // The run is taking its validation captures: `pattern` of `level_patterns` counts them, the
+  // ETA is that of the validation; patterns_so_far stays the acquisition's.
+  bool validating = false;
 };
 
 // How a run ended. `run.result.tensor` is set for the hierarchical methods (also when
 // cancelled: the progressive approximation of the last completed level).
 struct RunOutcome {
   core::MethodRun run;
+  int width = 0;   // the run's ray space (the validation samples' images are width x height)
+  int height = 0;
   bool cancelled = false;
   std::string error;  // a sentence when the run failed, else empty
-  double wall_s = 0;  // wall-clock seconds of the run
+  double wall_s = 0;  // wall-clock seconds of the run, validation included
   // Cancelled while a capture waited for a device: why (the engine was inside that capture,
   // so a hierarchical run keeps no progressive result); else empty.
   std::string cancelled_waiting;
+  // The self-validation of a finished run (RunOptions::validation); empty (captures == 0)
+  // when none ran: brute force, no captures asked for, a cancelled or failed run, or a
+  // validation that was cancelled or failed. Its true errors are set where the measurement has
+  // ground truth.
+  core::ValidationReport validation;
+  // The validation captures as taken (pattern, capture, prediction), in order, for the
+  // validation view. Kept up to kMaxValidationSampleBytes of images in all; the captures past
+  // that still count in `validation` but are not kept (validation_samples_dropped of them).
+  std::vector<core::ValidationSample> validation_samples;
+  int64_t validation_samples_dropped = 0;
+  // A validation capture failed (the acquisition's result is kept): what happened; else empty.
+  std::string validation_error;
+  // Cancel came after the acquisition had finished: its result is kept, the validation was
+  // stopped (or not started) and `validation` is empty; the captures taken are in the samples.
+  bool validation_cancelled = false;
+
+  // Samples are large (capture, its variance and the prediction, in double): 256 MB holds
+  // about 50 of a 256 x 256 RGB scene, 800 of a 64 x 64 one.
+  static constexpr int64_t kMaxValidationSampleBytes = int64_t(256) << 20;
 };
 
 // How a run on a rig lives through device faults: a capture failing with a core::DeviceFault
@@ -76,7 +106,10 @@ struct RunCallbacks {
 // Runs any acquisition method on its own thread with pause, resume and cancel. The
 // hierarchical methods (symmetric, dual) go through core::AcquisitionController, which pauses
 // and cancels between patterns and keeps the progressive result; brute force and Lanczos are
-// paused and cancelled through the capture tap (a cancelled one keeps nothing).
+// paused and cancelled through the capture tap (a cancelled one keeps nothing). A run that
+// ends without being cancelled or failing is then validated (RunOptions::validation) on the
+// same measurement: its captures go through the same devices, pace and preview, pause holds
+// them, and Cancel ends the validation but keeps the acquisition's result.
 //
 //   RunController run(source->NewMeasurement(1), options, callbacks);
 //   run.Start();  ...  run.Pause(); run.Resume(); run.Cancel();
@@ -116,6 +149,8 @@ class RunController {
   using Clock = std::chrono::steady_clock;
   bool hierarchical() const;
   void Run();
+  // Validates the finished run of `outcome` into it; never throws.
+  void Validate(RunOutcome& outcome);
   void OnLevel(const core::LevelStats& stats);
   void OnEngineProgress(const core::AcquisitionProgress& p);
   void OnCapture(std::shared_ptr<const CaptureFrame> frame);
@@ -127,6 +162,8 @@ class RunController {
   std::unique_ptr<core::FaultTolerantMeasurement> faults_;  // runs with DeviceFaultHandling
   std::unique_ptr<core::PacedMeasurement> paced_;
   std::unique_ptr<CaptureTap> tap_;
+  // The validation captures' gate over tap_ (pause and cancel for every method).
+  std::unique_ptr<CaptureTap> validation_tap_;
   std::unique_ptr<LevelSnapshots> snapshots_;  // hierarchical runs with on_snapshot only
   std::unique_ptr<core::AcquisitionController> controller_;
   std::thread thread_;
@@ -138,6 +175,7 @@ class RunController {
   Clock::time_point level_start_;
   int64_t baseline_patterns_ = 0;  // brute force / Lanczos: the pattern count of the run
   int lanczos_step_ = 0;
+  std::atomic<bool> validating_{false};
 };
 
 }  // namespace sp::ui

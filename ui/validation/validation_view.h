@@ -2,16 +2,19 @@
 
 #include <QWidget>
 #include <memory>
+#include <vector>
 
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
 #include "ui/devices/device_choice.h"
 #include "ui/session/acquisition_source.h"
+#include "ui/session/run_controller.h"
 
 QT_BEGIN_NAMESPACE
 class QComboBox;
 class QLabel;
 class QPushButton;
+class QTableWidget;
 QT_END_NAMESPACE
 
 namespace sp::ui {
@@ -33,7 +36,24 @@ struct ValidationResult {
   // True when the pattern went through the rig: `truth` is then the rig's capture (there is no
   // exact image), `capture` the same, and the errors are against it.
   bool through_rig = false;
+  // One of the run's own validation captures (no new capture): `truth` and `capture` are that
+  // capture, `relative_rms` the sample's error with the capture's noise removed
+  // (ScoreValidationSample), -1 when the capture saw no light above the noise.
+  int run_sample = -1;
 };
+
+// What one of a run's validation captures says, computed as core::SelfValidate does: with q the
+// prediction, m the capture and noise the sum of its variances, the error
+// sqrt(max(0, ||q - m||^2 - noise) / (||m||^2 - noise)) and the noise floor
+// sqrt(noise / (||m||^2 - noise)); `scored` is false for a capture whose light does not stand
+// 3 sigma clear of the noise (the report leaves it out; error and floor are then -1).
+struct SampleScore {
+  bool scored = false;
+  double error = -1;
+  double noise_floor = -1;
+  double raw = 0;  // ||q - m|| / ||m||, noise included
+};
+SampleScore ScoreValidationSample(const core::ValidationSample& sample);
 
 // The validation view (the paper's Fig. 1 b against c): one pattern through the virtual lab —
 // its exact ground truth and a noisy capture — or, with hardware devices chosen (setDevices),
@@ -42,16 +62,23 @@ struct ValidationResult {
 // Computation runs on a worker thread with its own virtual lab or rig (never the measurement an
 // acquisition uses; do not validate on a rig while it acquires); the newest request wins.
 //
+// The pattern choice kRunCaptures shows instead the last run's own validation captures
+// (setRunValidation; RunOutcome::validation_samples), taking no new capture: the report's
+// estimate per class of light (with its interval, noise floor and true error where known), the
+// list of captures with each one's error, and for the chosen one its pattern, the capture, the
+// prediction and their difference.
+//
 //   ValidationView v;
 //   v.setSource(source); v.setTensor(tensor, layout);
 //   v.validate();                       // -> validated(relative_rms)
+//   v.setRunValidation(outcome);        // lists the run's captures, shows the first
 //
 // GUI thread only.
 class ValidationView : public QWidget {
   Q_OBJECT
 
  public:
-  enum PatternChoice { kPainted, kFloodlit, kBar, kBlocks, kRandom };
+  enum PatternChoice { kPainted, kFloodlit, kBar, kBlocks, kRandom, kRunCaptures };
 
   explicit ValidationView(QWidget* parent = nullptr);
   ~ValidationView() override;
@@ -65,6 +92,20 @@ class ValidationView : public QWidget {
   void setPaintedPattern(std::shared_ptr<const core::Image> pattern);
   void setPatternChoice(PatternChoice choice);
   void setViewTile(int tile);
+  // The last run's validation (its report and captures). With captures, the view turns to
+  // kRunCaptures and shows the first. A later setTensor with another tensor than the run's
+  // drops it. Null: none.
+  void setRunValidation(std::shared_ptr<const RunOutcome> outcome);
+  std::shared_ptr<const RunOutcome> runValidation() const { return run_; }
+  // The run's validation captures kept (RunOutcome::validation_samples), the one shown (-1:
+  // none), and showing another (kRunCaptures).
+  int sampleCount() const;
+  int selectedSample() const { return sample_; }
+  void selectSample(int index);
+  // The report's estimate per class of light (one row per class), and the run's captures (one
+  // row per sample: index, class, error, noise floor; Qt::UserRole holds the raw figures).
+  QTableWidget* classTable() const { return class_table_; }
+  QTableWidget* sampleTable() const { return sample_table_; }
   // The latest result (null before the first) and whether it answers the latest request.
   const ValidationResult* result() const { return result_.get(); }
   bool upToDate() const { return !worker_.busy() && result_ != nullptr; }
@@ -86,6 +127,12 @@ class ValidationView : public QWidget {
   void validateOnRig();
   void finish(uint64_t gen, std::shared_ptr<ValidationResult> r, const QString& error,
               std::shared_ptr<const core::HierarchicalTensor> tensor);
+  // Fills the class and sample tables from run_.
+  void fillRunTables();
+  // Shows the run's sample `sample_` (kRunCaptures).
+  void showSample();
+  void updateRunPanel();
+  void drawRunSample(const ValidationResult& r, const core::Block& view);
 
   std::shared_ptr<const AcquisitionSource> source_;
   std::shared_ptr<core::Measurement> lab_;  // used on the worker thread only
@@ -97,11 +144,18 @@ class ValidationView : public QWidget {
   int view_tile_ = -1;
   DeviceChoice devices_;
   bool devices_in_use_ = false;
+  std::shared_ptr<const RunOutcome> run_;
+  std::vector<SampleScore> scores_;  // per sample of run_
+  int sample_ = -1;
 
   QComboBox* pattern_combo_ = nullptr;
   QComboBox* view_combo_ = nullptr;
   QPushButton* run_button_ = nullptr;
   QLabel* metrics_ = nullptr;
+  QWidget* run_panel_ = nullptr;  // the run's validation (kRunCaptures)
+  QLabel* run_summary_ = nullptr;
+  QTableWidget* class_table_ = nullptr;
+  QTableWidget* sample_table_ = nullptr;
   ImageView* truth_view_ = nullptr;
   ImageView* capture_view_ = nullptr;
   ImageView* prediction_view_ = nullptr;

@@ -1,0 +1,85 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "core/engine/measurement.h"
+#include "core/eval/light_classes.h"
+#include "core/tensor/hierarchical_tensor.h"
+
+namespace sp::core {
+
+// Self-validation: after an acquisition, capture patterns the acquisition never used (points,
+// lines, edges, block mosaics, smooth light), predict each from the tensor, and estimate the
+// tensor's error from the difference. Works on any measurement, a real rig included: it needs
+// only the captures and their noise variances.
+struct ValidationOptions {
+  int captures = 32;  // K validation patterns (0: none)
+  // The classes the K patterns are drawn from, round robin.
+  std::vector<LightClass> classes = {LightClass::kPoint, LightClass::kLine, LightClass::kPoint,
+                                     LightClass::kEdge,  LightClass::kPoint, LightClass::kLine,
+                                     LightClass::kBlock4, LightClass::kSmooth};
+  uint64_t seed = 1988;  // differs from the evaluation probes' seed
+  // First capture sequence number (Pattern::sequence) of the validation captures: after the
+  // acquisition's own, so simulations draw fresh noise and a journal keeps the order.
+  int64_t first_sequence = 0;
+  // Checks the options against a ray space of `rays` rays; throws std::invalid_argument.
+  void Check(int64_t rays) const;
+};
+
+// What the validation captures say about one class of light.
+struct ClassEstimate {
+  LightClass cls = LightClass::kFloodlit;
+  int64_t captures = 0;  // validation patterns of this class that saw light
+  // Estimated relative error sqrt(mean over patterns of max(0, ||q - m||^2 - noise) / ||m||^2),
+  // q the prediction, m the capture, noise the sum of the capture's variances. -1: no data.
+  double estimate = -1;
+  // An interval for the estimate (a bootstrap over the patterns, 5% and 95%).
+  double low = -1;
+  double high = -1;
+  // The error a perfect tensor would show on these captures: sqrt(noise / ||m||^2), RMS.
+  double noise_floor = -1;
+  // The true class error from ground truth, where the measurement has it (-1 otherwise).
+  double truth = -1;
+};
+
+// The validation of one tensor.
+struct ValidationReport {
+  int64_t captures = 0;    // validation captures taken (apart from the acquisition's own)
+  double capture_s = 0;    // their simulated or real capture time
+  std::vector<ClassEstimate> classes;  // one per class drawn, in class order
+  // The headline estimate: the largest class estimate, with that class's interval and floor.
+  double estimate = -1;
+  double low = -1;
+  double high = -1;
+  double noise_floor = -1;
+  double truth = -1;  // the true headline error over the same classes (ground truth), or -1
+  bool valid() const { return estimate >= 0; }
+};
+
+// One validation capture, as taken: the pattern, the capture and the tensor's prediction.
+struct ValidationSample {
+  ClassPattern probe;
+  Capture capture;
+  Image prediction;
+};
+
+// Captures `options.captures` validation patterns through `measurement`, predicts them from
+// `tensor` and estimates the error per class. With `truth` (the tensor's error by class from
+// ground truth, AcquisitionResult::error), each class's true error is set beside the estimate.
+// `on_sample` (optional) receives every capture as it is taken (the GUI's validation view shows
+// them). Throws MeasurementError when a capture fails or is not finite, and
+// std::invalid_argument for bad options.
+ValidationReport SelfValidate(Measurement& measurement, const HierarchicalTensor& tensor,
+                              const ValidationOptions& options,
+                              const ErrorByClass* truth = nullptr,
+                              const std::function<void(const ValidationSample&)>& on_sample = {});
+// The same for any model of T that renders a pattern (rays x 1) to its image (a low-rank model).
+ValidationReport SelfValidate(Measurement& measurement,
+                              const std::function<Image(const Image& pattern)>& render,
+                              const ValidationOptions& options,
+                              const ErrorByClass* truth = nullptr,
+                              const std::function<void(const ValidationSample&)>& on_sample = {});
+
+}  // namespace sp::core

@@ -1,0 +1,143 @@
+// Benchmark of the acquisition engine on the foreign scene family (tests/support: dense scenes
+// made by a renderer of their own, drawn at random): prints, per member, the patterns against
+// brute force and the error by class of light, then the distribution (median, 90th percentile,
+// worst) of each class's error, of the patterns, and of the validation estimate against the truth.
+// Not a test: it asserts nothing and prints figures.
+//
+//   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
+//                 [--tolerance X] [--validate K] [--noise-relative R] [--pooled-test 0|1]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/engine/acquisition.h"
+#include "core/engine/dense_measurement.h"
+#include "core/eval/light_classes.h"
+#include "core/eval/self_validation.h"
+#include "tests/support/foreign_scenes.h"
+
+namespace {
+
+using namespace sp::core;
+
+struct Row {
+  double point, line, edge, broad, floodlit, entrywise, indirect;
+  double patterns, ratio, estimate, truth;
+};
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[size_t(q * double(v.size() - 1) + 0.5)];
+}
+
+// Median, 90th percentile (of the worse side), worst and best; `higher_is_better` for ratios.
+void Distribution(const char* what, const std::vector<Row>& rows, double Row::*field, double scale,
+                  const char* unit, bool higher_is_better = false) {
+  std::vector<double> v;
+  for (const Row& r : rows)
+    if (r.*field >= 0) v.push_back(r.*field * scale);
+  if (v.empty()) return;
+  const double lo = *std::min_element(v.begin(), v.end()), hi = *std::max_element(v.begin(), v.end());
+  std::printf("  %-22s median %8.3f%s  p90 %8.3f%s  worst %8.3f%s  best %8.3f%s\n", what, Quantile(v, 0.5), unit,
+              Quantile(v, higher_is_better ? 0.1 : 0.9), unit, higher_is_better ? lo : hi, unit,
+              higher_is_better ? hi : lo, unit);
+}
+
+int Usage(const char* argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
+               "          [--validate K] [--noise-relative R] [--pooled-test 0|1]\n",
+               argv0);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int width = 64, height = 64, members = 12, channels = 3, validate = 32;
+  uint64_t family_seed = 1;
+  double noise_relative = -1;  // -1: each member's drawn noise
+  AcquisitionOptions options;
+  for (int i = 1; i < argc; i += 2) {
+    if (i + 1 >= argc) return Usage(argv[0]);
+    const std::string key = argv[i], value = argv[i + 1];
+    try {
+      if (key == "--size") {
+        if (std::sscanf(value.c_str(), "%dx%d", &width, &height) != 2) return Usage(argv[0]);
+      } else if (key == "--members") {
+        members = std::stoi(value);
+      } else if (key == "--family-seed") {
+        family_seed = std::stoull(value);
+      } else if (key == "--channels") {
+        channels = std::stoi(value);
+      } else if (key == "--tolerance") {
+        options.test.tolerance = std::stod(value);
+      } else if (key == "--validate") {
+        validate = std::stoi(value);
+      } else if (key == "--pooled-test") {
+        options.test.per_child = value == "0";
+      } else if (key == "--noise-relative") {
+        noise_relative = std::stod(value);
+      } else {
+        return Usage(argv[0]);
+      }
+    } catch (const std::exception&) {
+      return Usage(argv[0]);
+    }
+  }
+  std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, %s rank-1 test\n",
+              static_cast<unsigned long long>(family_seed), members, width, height, channels,
+              options.test.tolerance, options.test.per_child ? "per-child" : "pooled");
+  std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
+              "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
+  std::vector<Row> rows;
+  for (int k = 0; k < members; ++k) {
+    sp::foreign::ForeignSceneParams p = sp::foreign::Draw(family_seed, k, width, height, channels);
+    if (noise_relative >= 0) p.noise_relative = noise_relative;
+    DenseTransport t = sp::foreign::MakeForeignScene(p);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = sp::foreign::NoiseSigma(t, p.noise_relative);
+    mo.seed = p.seed;
+    DenseMeasurement m(std::move(t), mo);
+    const AcquisitionResult r = Acquire(m, options);
+    ValidationReport v;
+    if (validate > 0) {
+      ValidationOptions vo;
+      vo.captures = validate;
+      vo.first_sequence = r.patterns;
+      v = SelfValidate(m, *r.tensor, vo, &r.error);
+    }
+    const ErrorByClass& e = r.error;
+    Row row{e.of(LightClass::kPoint).rms, e.of(LightClass::kLine).rms, e.of(LightClass::kEdge).rms, e.broad,
+            e.of(LightClass::kFloodlit).rms, e.entrywise, e.indirect, double(r.patterns),
+            double(r.brute_force_patterns) / double(r.patterns), v.estimate, v.truth};
+    rows.push_back(row);
+    std::printf("%-58s %8lld %6.2fx %7.2f%% %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.2f%% %8.2f%% %8.2f%%\n",
+                sp::foreign::Describe(p).c_str(), static_cast<long long>(r.patterns), row.ratio, 100 * row.point,
+                100 * row.line, 100 * row.edge, 100 * row.broad, 100 * row.floodlit, 100 * row.entrywise,
+                100 * row.estimate, 100 * row.truth);
+    std::fflush(stdout);
+  }
+  std::printf("distribution over %d members:\n", members);
+  Distribution("patterns", rows, &Row::patterns, 1, "");
+  Distribution("fewer than brute force", rows, &Row::ratio, 1, "x", true);
+  Distribution("point error", rows, &Row::point, 100, "%");
+  Distribution("line error", rows, &Row::line, 100, "%");
+  Distribution("edge error", rows, &Row::edge, 100, "%");
+  Distribution("broad error", rows, &Row::broad, 100, "%");
+  Distribution("floodlit error", rows, &Row::floodlit, 100, "%");
+  Distribution("entry-wise error", rows, &Row::entrywise, 100, "%");
+  Distribution("indirect-only error", rows, &Row::indirect, 100, "%");
+  std::vector<double> agreement;
+  for (const Row& r : rows)
+    if (r.estimate > 0 && r.truth > 0) agreement.push_back(std::max(r.estimate / r.truth, r.truth / r.estimate));
+  if (!agreement.empty())
+    std::printf("  validation estimate against truth: median factor %.2f, worst factor %.2f\n",
+                Quantile(agreement, 0.5), *std::max_element(agreement.begin(), agreement.end()));
+  return 0;
+}

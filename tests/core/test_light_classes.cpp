@@ -1,0 +1,188 @@
+// Error by class of light and self-validation (core/eval/light_classes.h, self_validation.h).
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "core/engine/acquisition.h"
+#include "core/engine/dense_measurement.h"
+#include "core/eval/light_classes.h"
+#include "core/eval/self_validation.h"
+#include "tests/core/fixtures.h"
+#include "tests/test_main.h"
+
+using namespace sp::core;
+
+namespace {
+
+int Count(const std::vector<ClassPattern>& probes, LightClass c) {
+  int n = 0;
+  for (const ClassPattern& p : probes) n += p.cls == c;
+  return n;
+}
+
+// A tensor of `m` at a given tolerance (noise told to the engine by the measurement).
+AcquisitionResult AcquireAt(Measurement& m, double tolerance) {
+  AcquisitionOptions o;
+  o.test.tolerance = tolerance;
+  return Acquire(m, o);
+}
+
+}  // namespace
+
+class TestLightClasses : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void namesRoundTrip() {
+    for (LightClass c : AllLightClasses()) QCOMPARE(ParseLightClass(LightClassName(c)), c);
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ParseLightClass("spot"));
+    QVERIFY(IsBroad(LightClass::kBlock8) && IsBroad(LightClass::kSmooth));
+    QVERIFY(!IsBroad(LightClass::kPoint) && !IsBroad(LightClass::kFloodlit) && !IsBroad(LightClass::kEdge));
+  }
+
+  void probesCoverEveryRayOnSmallSpaces() {
+    const auto probes = LightProbes(16, 12);
+    QCOMPARE(Count(probes, LightClass::kPoint), 16 * 12);
+    QCOMPARE(Count(probes, LightClass::kLine), 16 + 12);
+    QCOMPARE(Count(probes, LightClass::kEdge), 16);
+    QCOMPARE(Count(probes, LightClass::kBlock16), 4);
+    QCOMPARE(Count(probes, LightClass::kSmooth), 8);
+    QCOMPARE(Count(probes, LightClass::kFloodlit), 1);
+    std::set<std::pair<int, int>> seen;
+    for (const ClassPattern& p : probes) {
+      const Image img = p.Rasterize(16, 12);
+      QCOMPARE(img.rows(), Eigen::Index(16 * 12));
+      QVERIFY(img.minCoeff() >= 0 && img.maxCoeff() <= 1);
+      QVERIFY(img.sum() > 0);
+      if (p.cls == LightClass::kPoint) {
+        QCOMPARE(img.sum(), 1.0);
+        seen.insert({p.lit.x, p.lit.y});
+      }
+      if (p.cls == LightClass::kLine) QVERIFY(img.sum() == 16 || img.sum() == 12);
+    }
+    QCOMPARE(int(seen.size()), 16 * 12);
+  }
+
+  void probesAreSampledOnLargeSpaces() {
+    const auto probes = LightProbes(80, 100);  // 8,000 rays, 180 lines
+    QCOMPARE(Count(probes, LightClass::kPoint), 64);
+    QCOMPARE(Count(probes, LightClass::kLine), 180);
+    const auto again = LightProbes(80, 100);
+    for (size_t k = 0; k < probes.size(); ++k) QVERIFY(probes[k].Rasterize(80, 100) == again[k].Rasterize(80, 100));
+    const auto drawn = DrawProbes(80, 100, {LightClass::kPoint, LightClass::kEdge}, 5, 3);
+    QCOMPARE(int(drawn.size()), 5);
+    QCOMPARE(Count(drawn, LightClass::kPoint), 3);
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, DrawProbes(8, 8, {}, 2, 1));
+  }
+
+  void exactTensorHasNoError() {
+    DenseMeasurement m(sp::test::SmoothGlow(12, 10, 1.0, 2.0, 4), {});
+    const AcquisitionResult r = AcquireAt(m, 0.0);
+    QVERIFY(r.error.valid());
+    QVERIFY2(r.error.headline < 1e-5, qPrintable(QString::number(r.error.headline)));
+    QVERIFY(r.error.entrywise >= 0 && r.error.entrywise < 1e-5);
+    QCOMPARE(r.relit_error, r.error.headline);
+    QCOMPARE(r.error.of(LightClass::kPoint).patterns, int64_t(120));
+  }
+
+  void pointLightSeesWhatBroadLightAverages() {
+    // A loose tolerance accepts blocks that are rank-1 only on average: broad light hides it,
+    // single rays do not, and the headline is the worst class.
+    DenseMeasurement m(sp::test::BlurredGlow(16, 16, 1.0, 1.0, 5), {});
+    const AcquisitionResult r = AcquireAt(m, 0.6);
+    const ErrorByClass& e = r.error;
+    QVERIFY(e.valid());
+    const double point = e.of(LightClass::kPoint).rms;
+    qInfo("point %.4f line %.4f broad %.4f floodlit %.4f entrywise %.4f indirect %.4f", point,
+          e.of(LightClass::kLine).rms, e.broad, e.of(LightClass::kFloodlit).rms, e.entrywise, e.indirect);
+    QVERIFY(point > 2 * e.broad);
+    QVERIFY(e.of(LightClass::kPoint).worst >= point);
+    double worst_class = 0;
+    for (const ClassError& c : e.classes)
+      if (c.cls != LightClass::kFloodlit) worst_class = std::max(worst_class, c.rms);
+    QCOMPARE(e.headline, worst_class);
+    // Every column compared: the entry-wise error is the point class pooled by energy.
+    QVERIFY(e.entrywise > 0 && e.indirect > 0);
+    // Per level too: the progressive approximation improves from level 0 on.
+    QVERIFY(r.levels.front().error.of(LightClass::kPoint).rms > point);
+  }
+
+  void blackRaysAreSkipped() {
+    sp::core::DenseTransport t = sp::test::Diagonal(6, 5, 2);
+    t.channel[0](7, 7) = 0;  // ray 7 sees nothing
+    DenseMeasurement m(t, {});
+    const ErrorReference ref = ErrorReference::From(m);
+    HierarchicalTensor empty(6, 5, 1);
+    const ErrorByClass e = ref.Evaluate(empty, true);
+    QCOMPARE(e.of(LightClass::kPoint).patterns, int64_t(29));
+    QVERIFY(std::isfinite(e.headline));
+    QCOMPARE(e.of(LightClass::kPoint).rms, 1.0);  // a black tensor misses all the light
+  }
+
+  void allDarkSceneScoresZero() {
+    sp::core::DenseTransport t = sp::test::Diagonal(4, 4, 2);
+    t.channel[0].setZero();
+    DenseMeasurement m(t, {});
+    const AcquisitionResult r = Acquire(m, AcquisitionOptions{});
+    QCOMPARE(r.relit_error, 0.0);
+  }
+
+  void validationEstimatesTheTrueError() {
+    // 32x32 glow with noise; a loose tolerance gives an error well above the noise floor.
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4;
+    mo.seed = 9;
+    DenseMeasurement m(sp::test::BlurredGlow(32, 32, 1.0, 1.0, 6), mo);
+    const AcquisitionResult r = AcquireAt(m, 0.5);
+    const int64_t before = m.captures();
+    ValidationOptions vo;
+    vo.captures = 48;
+    vo.first_sequence = r.patterns;
+    const ValidationReport v = SelfValidate(m, *r.tensor, vo, &r.error);
+    QCOMPARE(v.captures, int64_t(48));
+    QCOMPARE(m.captures() - before, int64_t(48));
+    QVERIFY(v.valid());
+    for (const ClassEstimate& c : v.classes) {
+      qInfo("%s: estimate %.4f [%.4f, %.4f] floor %.4f truth %.4f (%lld)", LightClassName(c.cls), c.estimate,
+            c.low, c.high, c.noise_floor, c.truth, static_cast<long long>(c.captures));
+      QVERIFY(c.low <= c.estimate && c.estimate <= c.high);
+      if (c.cls == LightClass::kPoint || c.cls == LightClass::kLine) {
+        QVERIFY(c.truth > c.noise_floor);
+        QVERIFY2(c.estimate < 1.5 * c.truth && c.truth < 1.5 * c.estimate, LightClassName(c.cls));
+      }
+    }
+    QVERIFY(v.truth > 0 && v.estimate < 1.5 * v.truth && v.truth < 1.5 * v.estimate);
+  }
+
+  void validationOfAnExactTensorIsAtTheFloor() {
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-3;
+    DenseMeasurement exact_source(sp::test::SmoothGlow(12, 12, 1.0, 2.0, 7), {});
+    const AcquisitionResult r = AcquireAt(exact_source, 0.0);
+    DenseMeasurement noisy(sp::test::SmoothGlow(12, 12, 1.0, 2.0, 7), mo);
+    const ValidationReport v = SelfValidate(noisy, *r.tensor, ValidationOptions{});
+    QVERIFY(v.valid());
+    // The noise is subtracted: what remains is well below the floor a raw difference shows.
+    QVERIFY2(v.estimate < 0.5 * v.noise_floor, qPrintable(QString("%1 vs floor %2").arg(v.estimate).arg(v.noise_floor)));
+  }
+
+  void badValidationOptionsAreRefused() {
+    DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
+    HierarchicalTensor t(4, 4, 1);
+    ValidationOptions o;
+    o.captures = 17;  // more than the 16 rays
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, SelfValidate(m, t, o));
+    o.captures = 4;
+    o.classes = {LightClass::kFloodlit};
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, SelfValidate(m, t, o));
+    o.classes = {};
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, SelfValidate(m, t, o));
+    QCOMPARE(m.captures(), int64_t(0));
+    o.captures = 0;
+    QCOMPARE(SelfValidate(m, t, o).captures, int64_t(0));
+  }
+};
+
+SP_TEST_MAIN(TestLightClasses)
+#include "test_light_classes.moc"
