@@ -78,7 +78,10 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo
   echo "Every built-in scene is measured through the virtual lab (simulated 12-bit camera with shot"
   echo "and read noise, HDR bracketing, projector black level). Relit error is against the lab's"
-  echo "exact transport on four fixed patterns. Capture time is simulated (exposures plus overheads)."
+  echo "exact transport, the worst over the classes of light (docs/ENGINE.md); runs made before"
+  echo "the error by class of light (commits up to 256aa0c) pooled four broad patterns instead,"
+  echo "which hides the error under single rays and lines: see docs/ERROR_BY_CLASS.md for the"
+  echo "classes. Capture time is simulated (exposures plus overheads)."
   echo
   echo "## The paper's resolution, 310x350"
   echo

@@ -22,8 +22,9 @@ nlohmann::json ErrorJson(const ErrorByClass& e) {
   if (!e.valid()) return nullptr;
   nlohmann::json classes = nlohmann::json::object();
   for (const ClassError& c : e.classes) {
-    if (c.patterns == 0) continue;
-    classes[LightClassName(c.cls)] = {{"rms", c.rms}, {"worst", c.worst}, {"patterns", c.patterns}};
+    if (c.patterns == 0 && c.skipped == 0) continue;
+    classes[LightClassName(c.cls)] = {
+        {"rms", c.rms}, {"worst", c.worst}, {"patterns", c.patterns}, {"skipped", c.skipped}};
   }
   return {{"headline", e.headline},
           {"broad", ErrorValue(e.broad)},

@@ -239,8 +239,21 @@ ErrorByClass ErrorReference::Score(const std::function<Image(size_t probe)>& ima
   ErrorByClass out;
   for (int i = 0; i < kLightClassCount; ++i) out.classes[size_t(i)].cls = LightClass(i);
   if (probes_.empty()) return out;
-  // A probe whose exact image has no more energy than this sees nothing and is skipped.
-  const double black = 1e-24 * double(exact_.back().squaredNorm());
+  // A probe sees nothing, and is skipped, when its exact image is black or holds less than
+  // 1e-6 of the energy (1e-3 of the norm) of its class's median probe: a ray in the dark
+  // corner of a mirror view, whose relative error would say nothing about the tensor.
+  std::array<double, kLightClassCount> black{};
+  {
+    std::array<std::vector<double>, kLightClassCount> energies;
+    for (size_t k = 0; k < probes_.size(); ++k)
+      energies[size_t(probes_[k].cls)].push_back(double(exact_[k].squaredNorm()));
+    for (int i = 0; i < kLightClassCount; ++i) {
+      std::vector<double>& e = energies[size_t(i)];
+      if (e.empty()) continue;
+      std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+      black[size_t(i)] = 1e-6 * e[e.size() / 2];
+    }
+  }
   std::array<double, kLightClassCount> sum2{};
   double entry_num = 0, entry_den = 0, indirect_num = 0, indirect_den = 0;
   for (size_t k = 0; k < probes_.size(); ++k) {
@@ -262,8 +275,11 @@ ErrorByClass ErrorReference::Score(const std::function<Image(size_t probe)>& ima
           indirect_den += exact.row(r).squaredNorm();
         }
     }
-    if (!(den > black)) continue;
     ClassError& e = out.classes[size_t(p.cls)];
+    if (!(den > 0) || den < black[size_t(p.cls)]) {
+      ++e.skipped;
+      continue;
+    }
     const double rel = std::sqrt(num / den);
     ++e.patterns;
     sum2[size_t(p.cls)] += rel * rel;

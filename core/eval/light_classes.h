@@ -70,11 +70,13 @@ std::vector<ClassPattern> DrawProbes(int width, int height, const std::vector<Li
                                      int count, uint64_t seed);
 
 // Error of one class: the RMS over its patterns of ||T_hat p - T p|| / ||T p||, and the worst
-// pattern. Patterns whose exact image is black (rays that see nothing) are skipped. `rms` and
+// pattern. Patterns that see nothing are skipped: their exact image is black, or holds less than
+// 1e-6 of the energy of the class's median pattern (a ray in a dark corner). `rms` and
 // `worst` are -1 when the class has no pattern with light.
 struct ClassError {
   LightClass cls = LightClass::kFloodlit;
   int64_t patterns = 0;  // patterns with light that were compared
+  int64_t skipped = 0;   // patterns that see nothing
   double rms = -1;
   double worst = -1;
 };

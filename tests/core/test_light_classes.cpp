@@ -110,12 +110,15 @@ class TestLightClasses : public QObject {
 
   void blackRaysAreSkipped() {
     sp::core::DenseTransport t = sp::test::Diagonal(6, 5, 2);
-    t.channel[0](7, 7) = 0;  // ray 7 sees nothing
+    t.channel[0](7, 7) = 0;        // ray 7 sees nothing
+    t.channel[0](8, 8) = 1e-7f;    // ray 8 next to nothing: 1e-7 of the others' light
+    t.channel[0](9, 9) = 1e-3f;    // ray 9 is dim, and counts
     DenseMeasurement m(t, {});
     const ErrorReference ref = ErrorReference::From(m);
     HierarchicalTensor empty(6, 5, 1);
     const ErrorByClass e = ref.Evaluate(empty, true);
-    QCOMPARE(e.of(LightClass::kPoint).patterns, int64_t(29));
+    QCOMPARE(e.of(LightClass::kPoint).patterns, int64_t(28));
+    QCOMPARE(e.of(LightClass::kPoint).skipped, int64_t(2));
     QVERIFY(std::isfinite(e.headline));
     QCOMPARE(e.of(LightClass::kPoint).rms, 1.0);  // a black tensor misses all the light
   }

@@ -137,9 +137,9 @@ class TestDeviceRawRig : public QObject {
     qInfo("%lld patterns, error against the scene: broad light %.4f, point %.4f, line %.4f",
           static_cast<long long>(r.patterns), err, error.of(core::LightClass::kPoint).rms,
           error.of(core::LightClass::kLine).rms);
-    // 0.98% measured (3.0% while the outline of a view that runs off the frame was fitted 0.2 px
-    // inside the frame's edges).
+    // Broad light 1.0%, lines 1.5%, single rays 1.7% measured.
     QVERIFY(err <= 0.02);
+    QVERIFY(error.of(core::LightClass::kPoint).rms <= 0.03);
 
     // The same calibration on another camera (another scene's virtual camera has another
     // model name) is refused.
