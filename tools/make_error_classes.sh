@@ -54,7 +54,7 @@ strip() { sed "s|$build/app/||; s|$build/tests/bench/||; s|$out|results|g"; }
   echo
   echo "## Built-in scenes at 64x64 through the virtual lab"
   echo
-  echo "\`$(echo "${lab_cmd[*]}" | strip)\`"
+  echo "\`$(printf '%q ' "${lab_cmd[@]}" | sed 's/ $//' | strip)\`"
   echo
   sed -n '/^| scene | method | patterns/,/^$/p' "$out/lab-64/table.md"
   echo

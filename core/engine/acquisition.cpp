@@ -79,7 +79,6 @@ class Engine {
   Measurement& m_;
   const AcquisitionOptions& o_;
   const AcquisitionCallbacks& cb_;
-
   std::shared_ptr<HierarchicalTensor> t_;
   std::vector<std::pair<int32_t, Estimate>> pending_, next_;
   double floor_var_ = 0;
@@ -308,9 +307,8 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     const Eigen::RowVectorXd inv_s =
         (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
     bool accept = false;
-    Rank1Verdict verdict;
     if (symmetric) {
-      // One piece of evidence per observed image (per lit child), and all of them pooled.
+      // One piece of evidence per observed image (per lit child).
       std::vector<Rank1Evidence> per_child;
       // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
       for (BlockId bj : cb) {
@@ -332,7 +330,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
                                CropToBlock(contrast_, W, b));
         }
       }
-      verdict = Rank1JudgeAll(per_child, o_.test);
+      Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
       // When every child is settled from the images just taken (single rays on a side: pixel
       // or exact one-ray-wide leaves), splitting costs no pattern and gives the block exactly:
       // a rank-1 fit is then kept only where it is within noise (where it averages the noise

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
@@ -94,6 +95,27 @@ QString CheckSeparable(const LevelPlan& plan) {
 class TestEngine : public QObject {
   Q_OBJECT
  private slots:
+  void eachObservedImageIsJudgedOnItsOwn() {
+    // Seven images the estimate fits, one it misses by 60%: pooled, the miss is diluted to 23%
+    // of the signal (within the default 0.25); judged on its own, it fails.
+    const Image fit = Image::Constant(16, 1, 1.0), var = Image::Constant(16, 1, 1e-12);
+    std::vector<Rank1Evidence> images(8);
+    for (int k = 0; k < 7; ++k) images[size_t(k)].Add(fit, fit, var);
+    images[7].Add(fit, Image(fit * 0.4), var);
+    Rank1TestOptions o;
+    QVERIFY(!Rank1JudgeAll(images, o).accept);
+    QVERIFY(std::abs(Rank1JudgeAll(images, o).misfit - 0.6) < 1e-12);
+    o.per_child = false;
+    QVERIFY(Rank1JudgeAll(images, o).accept);
+    // Within noise, each image passes on its own.
+    o.per_child = true;
+    const Image noisy = Image::Constant(16, 1, 1.0);
+    std::vector<Rank1Evidence> quiet(2);
+    quiet[0].Add(noisy, Image(noisy * 0.4), Image::Constant(16, 1, 1.0));
+    quiet[1].Add(noisy, noisy, Image::Constant(16, 1, 1.0));
+    QVERIFY(Rank1JudgeAll(quiet, o).accept && Rank1JudgeAll(quiet, o).within_noise);
+  }
+
   void rankOneBlocksRecoveredToFloatPrecision_data() {
     QTest::addColumn<int>("channels");
     QTest::newRow("grey") << 1;
