@@ -95,12 +95,24 @@ class TestCli : public QObject {
     QVERIFY(j["storage_bytes"].toDouble() > 0);
     QVERIFY(j["relit_error"].toDouble() < 0.01);
     QVERIFY(j["engine_s"].toDouble() >= 0);
+    // The error by class of light, and the validation beside it (32 captures by default).
+    const QJsonObject error = j["error"].toObject();
+    QCOMPARE(j["relit_error"].toDouble(), error["headline"].toDouble());
+    QCOMPARE(error["classes"].toObject()["point"].toObject()["patterns"].toInt(), 256);
+    const QJsonObject validation = j["validation"].toObject();
+    QCOMPARE(validation["captures"].toInt(), 32);
+    QCOMPARE(j["validation_captures"].toInt(), 32);
+    QVERIFY(validation["low"].toDouble() <= validation["estimate"].toDouble());
+    QVERIFY(validation["estimate"].toDouble() <= validation["high"].toDouble());
+    QVERIFY(validation["truth"].toDouble() > 0);
+    QVERIFY2(r.out.contains("validation: 32 captures"), qPrintable(r.out));
     const QJsonArray levels = j["levels"].toArray();
     QVERIFY(levels.size() >= 4);
     int total = 0;
     for (const auto& v : levels) {
       const QJsonObject l = v.toObject();
-      for (const char* key : {"level", "patterns", "rank1", "empty", "pixel", "subdivided", "engine_s", "relit_error"})
+      for (const char* key : {"level", "patterns", "rank1", "empty", "pixel", "subdivided", "engine_s", "relit_error",
+                              "error"})
         QVERIFY2(l.contains(key), key);
       total += l["patterns"].toInt();
     }
@@ -144,6 +156,9 @@ class TestCli : public QObject {
     QTest::newRow("bad tolerance") << "tolerance" << "tolerance";
     QTest::newRow("unknown scene") << "scene" << "unknown scene";
     QTest::newRow("json directory missing") << "json-dir" << "does not exist";
+    QTest::newRow("more validation captures than rays") << "validate" << "must not exceed the rays (64)";
+    QTest::newRow("unknown class of light") << "class" << "unknown class of light 'spot'";
+    QTest::newRow("floodlit validation") << "floodlit" << "floodlit light is the acquisition's own first capture";
   }
   void refusesBadInput() {
     QFETCH(QString, fault);
@@ -169,6 +184,9 @@ class TestCli : public QObject {
     QFile::remove(json);
     QStringList args = {"acquire", "--scene", scene, "--size", fault == "size" ? "8x9" : "8x8", "--json", json};
     if (fault == "tolerance") args << "--tolerance" << "-1";
+    if (fault == "validate") args << "--validate" << "65";
+    if (fault == "class") args << "--validate-classes" << "point,spot";
+    if (fault == "floodlit") args << "--validate-classes" << "line,floodlit";
     const Run r = Cli(args);
     QVERIFY2(r.code != 0, qPrintable(r.out));
     QVERIFY2(r.err.contains(message), qPrintable(r.err));
