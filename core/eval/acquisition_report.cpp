@@ -40,6 +40,7 @@ nlohmann::json ValidationJson(const ValidationReport& v) {
   nlohmann::json classes = nlohmann::json::object();
   for (const ClassEstimate& c : v.classes)
     classes[LightClassName(c.cls)] = {{"captures", c.captures},
+                                      {"below_noise", c.below_noise},
                                       {"estimate", ErrorValue(c.estimate)},
                                       {"low", ErrorValue(c.low)},
                                       {"high", ErrorValue(c.high)},
@@ -129,7 +130,9 @@ std::string ValidationLines(const ValidationReport& v) {
   for (const ClassEstimate& c : v.classes) {
     s += Format(" %s %s", LightClassName(c.cls), Pct(c.estimate).c_str());
     if (c.truth >= 0) s += Format(" (true %s)", Pct(c.truth).c_str());
-    s += Format(" n=%lld;", static_cast<long long>(c.captures));
+    s += Format(" n=%lld", static_cast<long long>(c.captures));
+    if (c.below_noise > 0) s += Format(" (+%lld below the noise, not scored)", static_cast<long long>(c.below_noise));
+    s += ";";
   }
   return s;
 }

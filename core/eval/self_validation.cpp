@@ -85,6 +85,7 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
   ValidationReport report;
   const std::vector<ClassPattern> probes = DrawProbes(W, H, o.classes, o.captures, o.seed);
   std::map<LightClass, std::vector<Sample>> samples;
+  std::map<LightClass, int64_t> below_noise;
   for (LightClass c : o.classes) samples[c];
   for (size_t k = 0; k < probes.size(); ++k) {
     const ClassPattern& probe = probes[k];
@@ -114,12 +115,15 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
                                           4 * (vs.capture.value.array().square() * vs.capture.variance.array()).sum());
     if (signal > 3 * sigma_energy && signal > 0)
       samples[probe.cls].push_back({std::max(0.0, raw - noise) / signal, noise / signal});
+    else
+      ++below_noise[probe.cls];
     if (on_sample) on_sample(vs);
   }
   for (auto& [cls, s] : samples) {
     ClassEstimate e;
     e.cls = cls;
     Summarise(s, e);
+    e.below_noise = below_noise[cls];
     if (truth && truth->valid()) e.truth = truth->of(cls).rms;
     if (e.estimate >= 0 && e.estimate > report.estimate) {
       report.estimate = e.estimate;

@@ -31,7 +31,10 @@ struct ValidationOptions {
 // What the validation captures say about one class of light.
 struct ClassEstimate {
   LightClass cls = LightClass::kFloodlit;
-  int64_t captures = 0;  // validation patterns of this class that saw light
+  int64_t captures = 0;  // validation patterns of this class that saw light (scored)
+  // Patterns of this class whose light was within 3 sigma of the capture's noise: not scored, so
+  // the estimate says nothing of such dim light (the truth, where known, counts it).
+  int64_t below_noise = 0;
   // Estimated relative error sqrt(mean over patterns of max(0, ||q - m||^2 - noise) / ||m||^2),
   // q the prediction, m the capture, noise the sum of the capture's variances. -1: no data.
   double estimate = -1;

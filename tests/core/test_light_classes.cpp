@@ -170,6 +170,21 @@ class TestLightClasses : public QObject {
     QVERIFY2(v.estimate < 0.5 * v.noise_floor, qPrintable(QString("%1 vs floor %2").arg(v.estimate).arg(v.noise_floor)));
   }
 
+  void validationCountsLightBelowTheNoise() {
+    // A scene whose rays are at the noise: the point captures cannot be scored, and say so.
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1.0;
+    DenseMeasurement m(sp::test::Diagonal(8, 8, 3), mo);
+    HierarchicalTensor t(8, 8, 1);
+    ValidationOptions vo;
+    vo.captures = 8;
+    vo.classes = {LightClass::kPoint};
+    const ValidationReport v = SelfValidate(m, t, vo);
+    QCOMPARE(int(v.classes.size()), 1);
+    QCOMPARE(v.classes[0].captures + v.classes[0].below_noise, int64_t(8));
+    QVERIFY(v.classes[0].below_noise >= 7);
+  }
+
   void badValidationOptionsAreRefused() {
     DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
     HierarchicalTensor t(4, 4, 1);
