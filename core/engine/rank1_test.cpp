@@ -31,8 +31,6 @@ void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Ima
   count += measured.size();
 }
 
-bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& o) { return Rank1Judge(e, o).accept; }
-
 Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& o) {
   Rank1Verdict v;
   if (e.count == 0) return v;

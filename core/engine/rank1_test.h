@@ -43,17 +43,15 @@ struct Rank1Evidence {
            const Image& weight = Image());
 };
 
-// True when the node is rank-1 within noise and tolerance. Noise-aware test: accepts when
+// The verdict of the test on one piece of evidence. Noise-aware test: accepts when
 //   misfit2 <= tolerance^2 * signal2                          (a small fraction of the signal)
 //   or chi2 <= count * (1 + significance * sqrt(2 / count))    (indistinguishable from noise).
 // The engine weighs each pixel by 1 / (its floodlit value)^2, so that misfit and signal are
 // compared as contrasts: a bright specular spot cannot hide the misfit of the dim pixels, and
-// the noise test weighs every pixel by its own variance for the same reason.
-bool Rank1Accepts(const Rank1Evidence& e, const Rank1TestOptions& options);
-
-// The test's verdict with its reasons: accepted, accepted because the misfit is
-// indistinguishable from noise (more patterns cannot improve such a node), and the relative
-// misfit sqrt(misfit2 / signal2) (RMS test: the RMS misfit).
+// the noise test weighs every pixel by its own variance for the same reason. The verdict says
+// whether it accepted, whether because the misfit is indistinguishable from noise (more
+// patterns cannot improve such a node), and the relative misfit sqrt(misfit2 / signal2) (RMS
+// test: the RMS misfit).
 struct Rank1Verdict {
   bool accept = false;
   bool within_noise = false;

@@ -46,7 +46,9 @@ double DynamicRange(const Measurement& m) {
 }
 
 // Acquires with the default options and fills the common fields.
-StabilityOutcome Run(const std::string& name, const std::string& input, Measurement& m) {
+// measure_point_floor: also validate on point light, for the noise of one single-ray capture.
+StabilityOutcome Run(const std::string& name, const std::string& input, Measurement& m,
+                     bool measure_point_floor = false) {
   StabilityOutcome o;
   o.name = name;
   o.input = input;
@@ -57,7 +59,7 @@ StabilityOutcome Run(const std::string& name, const std::string& input, Measurem
     o.relit_error = r.relit_error;
     o.broad_error = r.error.broad;
     o.point_error = r.error.of(LightClass::kPoint).rms;
-    if (r.tensor && r.complete && r.tensor->rays() >= 16) {
+    if (measure_point_floor && r.tensor && r.complete && r.tensor->rays() >= 16) {
       ValidationOptions vo;
       vo.captures = 16;
       vo.classes = {LightClass::kPoint};
@@ -75,13 +77,14 @@ StabilityOutcome Run(const std::string& name, const std::string& input, Measurem
 }
 
 StabilityOutcome Lab(const std::string& name, const std::string& scene, int w, int h,
-                     CameraModelOptions camera = {}) {
+                     CameraModelOptions camera = {}, bool measure_point_floor = false) {
   SceneOptions so;
   so.width = w;
   so.height = h;
   so.channels = 1;
   VirtualLab lab(MakeScene(scene, so), camera, 1);
-  return Run(name, scene + " " + std::to_string(w) + "x" + std::to_string(h) + " through the virtual lab", lab);
+  return Run(name, scene + " " + std::to_string(w) + "x" + std::to_string(h) + " through the virtual lab", lab,
+             measure_point_floor);
 }
 
 void Judge(StabilityOutcome& o, bool ok, const std::string& criterion) {
@@ -96,7 +99,7 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
   auto acquired_finite = [](const StabilityOutcome& o) { return !o.refused && o.tensor_finite; };
 
   {
-    StabilityOutcome o = Lab("dynamic range >= 10^6:1", "hdr-extreme", 32, 32);
+    StabilityOutcome o = Lab("dynamic range >= 10^6:1", "hdr-extreme", 32, 32, CameraModelOptions{}, true);
     // Broad light is held. Single rays of the dimmest part are not yet: estimates of dim blocks
     // beside bright ones put light where there is none (the note says how far off, beside the
     // noise of one capture of a single ray).

@@ -17,7 +17,7 @@ struct StabilityOutcome {
   double broad_error = -1;   // the worst broad class (block mosaics, smooth light)
   double point_error = -1;   // single rays
   // The noise floor of a single capture of a single ray (self-validation on point light): the
-  // error brute force would show on it. -1 where not measured.
+  // error brute force would show on it. Measured where the case reports it, else -1.
   double point_floor = -1;
   double dynamic_range = 0;  // floodlit max / min over non-zero pixels, where measured
   bool tensor_finite = false;  // every stored factor finite and the structure valid

@@ -6,7 +6,6 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
-#include "core/eval/relit_error.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 

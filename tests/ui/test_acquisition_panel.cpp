@@ -20,18 +20,7 @@
 #include "ui/session/level_snapshots.h"
 
 using namespace sp::ui;
-
-namespace {
-
-SourceSpec Groove16() {
-  SourceSpec s;
-  s.scene = "groove-textured";
-  s.width = 16;
-  s.height = 16;
-  return s;
-}
-
-}  // namespace
+using sp::test::Groove16;
 
 class TestAcquisitionPanel : public QObject {
   Q_OBJECT

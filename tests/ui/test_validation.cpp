@@ -30,17 +30,10 @@
 #include "ui/validation/validation_view.h"
 
 using namespace sp::ui;
+using sp::test::Groove16;
 using sp::core::LightClass;
 
 namespace {
-
-SourceSpec Groove16() {
-  SourceSpec s;
-  s.scene = "groove-textured";
-  s.width = 16;
-  s.height = 16;
-  return s;
-}
 
 // The measurement of a run, seen from outside: every capture's sequence number; from
 // `fail_from` on, captures fail as a device would (MeasurementError).

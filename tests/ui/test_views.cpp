@@ -23,16 +23,9 @@
 #include "ui/validation/validation_view.h"
 
 using namespace sp::ui;
+using sp::test::Groove16;
 
 namespace {
-
-SourceSpec Groove16() {
-  SourceSpec s;
-  s.scene = "groove-textured";
-  s.width = 16;
-  s.height = 16;
-  return s;
-}
 
 int SaturatedPixels(const QImage& image) {
   const QRgb red = SaturationColour().rgb();

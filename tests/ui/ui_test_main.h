@@ -11,6 +11,7 @@
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 #include "tests/test_main.h"
+#include "ui/session/acquisition_source.h"
 
 namespace sp::test {
 
@@ -22,6 +23,15 @@ inline std::shared_ptr<const sp::core::HierarchicalTensor> SmallTensor(
   o.height = height;
   sp::core::VirtualLab lab(sp::core::MakeScene(scene, o), sp::core::CameraModelOptions{}, 1);
   return sp::core::Acquire(lab, sp::core::AcquisitionOptions{}).tensor;
+}
+
+// The 16x16 textured groove of the virtual lab, as the GUI names a source.
+inline sp::ui::SourceSpec Groove16() {
+  sp::ui::SourceSpec s;
+  s.scene = "groove-textured";
+  s.width = 16;
+  s.height = 16;
+  return s;
 }
 
 }  // namespace sp::test

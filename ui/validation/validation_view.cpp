@@ -56,6 +56,17 @@ QTableWidgetItem* Cell(const QString& text, const QVariant& raw = {}, bool right
   return item;
 }
 
+// Shows `difference` (over the whole ray space, `width` wide) inside `view` at four times its
+// RMS there, so that its structure shows whatever its size; returns that scale.
+double ShowDifference(ImageView& out, const core::Image& difference, int width, const core::Block& view,
+                      double white) {
+  const core::Image diff = CropImage(difference, width, view);
+  const double diff_rms = std::sqrt(diff.squaredNorm() / double(std::max<int64_t>(1, diff.size())));
+  const double scale = diff_rms > 0 ? 4 * diff_rms : std::max(1e-12, 0.01 * white);
+  out.setImage(SignedToQImage(diff, view.w, view.h, scale));
+  return scale;
+}
+
 }  // namespace
 
 SampleScore ScoreValidationSample(const core::ValidationSample& s) {
@@ -547,11 +558,7 @@ void ValidationView::redraw() {
   truth_view_->setImage(ToQImage(r.truth, r.width, r.height, tm, view));
   capture_view_->setImage(ToQImage(r.capture, r.width, r.height, tm, view));
   prediction_view_->setImage(ToQImage(r.prediction, r.width, r.height, tm, view));
-  // The difference at four times its RMS over the view, so its structure shows whatever its size.
-  const core::Image diff = CropImage(r.prediction - r.truth, r.width, view);
-  const double diff_rms = std::sqrt(diff.squaredNorm() / double(std::max<int64_t>(1, diff.size())));
-  const double scale = diff_rms > 0 ? 4 * diff_rms : std::max(1e-12, 0.01 * tm.white);
-  difference_view_->setImage(SignedToQImage(diff, view.w, view.h, scale));
+  const double scale = ShowDifference(*difference_view_, r.prediction - r.truth, r.width, view, tm.white);
   difference_view_->setCaption(
       tr("Difference: prediction \u2212 %1 (\u00b1%2 = %3 % of white; red above, blue below)")
           .arg(r.through_rig ? tr("capture") : tr("truth"))
@@ -594,10 +601,7 @@ void ValidationView::drawRunSample(const ValidationResult& r, const core::Block&
   tm.curve = ToneCurve::kReinhard;
   capture_view_->setImage(ToQImage(r.capture, r.width, r.height, tm, view));
   prediction_view_->setImage(ToQImage(r.prediction, r.width, r.height, tm, view));
-  const core::Image diff = CropImage(r.prediction - r.capture, r.width, view);
-  const double diff_rms = std::sqrt(diff.squaredNorm() / double(std::max<int64_t>(1, diff.size())));
-  const double scale = diff_rms > 0 ? 4 * diff_rms : std::max(1e-12, 0.01 * tm.white);
-  difference_view_->setImage(SignedToQImage(diff, view.w, view.h, scale));
+  const double scale = ShowDifference(*difference_view_, r.prediction - r.capture, r.width, view, tm.white);
   truth_view_->setCaption(tr("Validation pattern %1 of %2: %3 light")
                               .arg(r.run_sample + 1)
                               .arg(sampleCount())
