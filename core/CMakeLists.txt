@@ -3,6 +3,7 @@ sp_add_library(sp_core
     tensor/ray_space.cpp
     tensor/image.cpp
     tensor/hierarchical_tensor.cpp
+    tensor/tone_map.cpp
     engine/measurement.cpp
     engine/dense_measurement.cpp
     engine/scheduler.cpp

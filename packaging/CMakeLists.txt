@@ -43,12 +43,15 @@ install(FILES ${man_pages} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 # Documentation: the guides side by side, with the images they link to (RESULTS.md links
 # results/, USER_GUIDE.md links screenshots/).
 set(doc_dir ${CMAKE_INSTALL_DATADIR}/doc/${PROJECT_NAME})
+# Installed side by side, README's links into docs/ point beside it.
+file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+string(REPLACE "](docs/" "](" readme "${readme}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/README.md "${readme}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(GLOB guides ${PROJECT_SOURCE_DIR}/docs/*.md)
 install(FILES
-          ${PROJECT_SOURCE_DIR}/README.md
-          ${PROJECT_SOURCE_DIR}/docs/USER_GUIDE.md
-          ${PROJECT_SOURCE_DIR}/docs/ENGINE.md
-          ${PROJECT_SOURCE_DIR}/docs/TENSOR_FORMAT.md
-          ${PROJECT_SOURCE_DIR}/docs/RESULTS.md
+          ${CMAKE_CURRENT_BINARY_DIR}/README.md
+          ${guides}
           copyright
           ${CMAKE_CURRENT_BINARY_DIR}/changelog.gz
         DESTINATION ${doc_dir})

@@ -1,14 +1,25 @@
 #include <QGuiApplication>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "app/cli/rig_options.h"
 #include "app/cli/scene_source.h"
 #include "core/eval/acquisition_report.h"
@@ -20,6 +31,7 @@
 #include "core/io/tensor_file.h"
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_file.h"
+#include "core/lab/virtual_lab.h"
 #include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"
 #include "hw/screen/gui_thread.h"
@@ -36,6 +48,9 @@ struct AcquireArgs {
   double rms_threshold = 0;
   double noise_sigma = 0;
   double noise_relative = 0;
+  bool rms_threshold_given = false;   // --rms-threshold was on the command line
+  bool noise_sigma_given = false;     // --noise-sigma was
+  bool noise_relative_given = false;  // --noise-relative was
   uint64_t seed = 1;
   bool symmetrize = false;
   double symmetry_tolerance = 1e-5;
@@ -70,6 +85,227 @@ core::ValidationOptions ValidationFromArgs(const AcquireArgs& args) {
     }
   }
   return v;
+}
+
+// SIGINT or SIGTERM arrived during the acquisition: it stopped after the capture in progress
+// (journaled when there is a session). Thrown by StopOnSignal; the engine and the validation
+// pass it on, and the command's callback turns it into the message and the exit code.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal_number)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal_number)), signal_(signal_number) {}
+  int signal_number() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+// The first stop signal received while StopSignals is installed (0: none). Written by the
+// handler, read by the engine's thread and the fault watcher: a lock-free atomic, which a
+// signal handler may touch.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
+
+extern "C" void OnStopSignal(int signal_number) {
+  int none = 0;
+  g_stop_signal.compare_exchange_strong(none, signal_number);
+}
+
+// Turns SIGINT and SIGTERM into a request to stop after the current capture while it lives,
+// and restores the previous handlers when it goes. A signal the process ignores (a background
+// job's SIGINT) stays ignored. The handler resets itself (SA_RESETHAND): the same signal again
+// ends the process at once, as without the handler; the journal is crash-safe either way.
+// Created and destroyed on the command's thread.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal.store(0);
+    Install(SIGINT, &old_int_, &installed_int_);
+    Install(SIGTERM, &old_term_, &installed_term_);
+  }
+  ~StopSignals() {
+    if (installed_int_) ::sigaction(SIGINT, &old_int_, nullptr);
+    if (installed_term_) ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+  // The signal received so far, 0 if none; any thread.
+  static int received() { return g_stop_signal.load(); }
+  // Throws Interrupted when a signal was received; any thread.
+  static void ThrowIfReceived() {
+    if (const int s = received()) throw Interrupted(s);
+  }
+
+ private:
+  static void Install(int signal_number, struct sigaction* old, bool* installed) {
+    struct sigaction current {};
+    if (::sigaction(signal_number, nullptr, &current) != 0 || current.sa_handler == SIG_IGN) return;
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;  // no EINTR in the journal's writes
+    *installed = ::sigaction(signal_number, &sa, old) == 0;
+  }
+
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+  bool installed_int_ = false;
+  bool installed_term_ = false;
+};
+
+// Ends the acquisition at the first capture boundary after a stop signal: before a capture
+// when the signal came while the engine was computing, after it (once the journal below has
+// written it) when it came during the capture. On top of the journal; engine's thread.
+class StopOnSignal : public core::ForwardingMeasurement {
+ public:
+  using ForwardingMeasurement::ForwardingMeasurement;
+  core::Capture Acquire(const core::Pattern& pattern) override {
+    StopSignals::ThrowIfReceived();
+    core::Capture capture = ForwardingMeasurement::Acquire(pattern);
+    StopSignals::ThrowIfReceived();
+    return capture;
+  }
+};
+
+// While it lives, cancels the fault-tolerant measurement's wait for a device (if any) as soon
+// as a stop signal arrives: that wait is inside a capture and would not end on its own.
+class CancelWaitOnSignal {
+ public:
+  explicit CancelWaitOnSignal(core::FaultTolerantMeasurement* faults) {
+    if (!faults) return;
+    watcher_ = std::thread([this, faults] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      while (!done_) {
+        if (StopSignals::received()) {
+          faults->Cancel();
+          return;
+        }
+        wake_.wait_for(lock, std::chrono::milliseconds(50));
+      }
+    });
+  }
+  ~CancelWaitOnSignal() {
+    if (!watcher_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    watcher_.join();
+  }
+  CancelWaitOnSignal(const CancelWaitOnSignal&) = delete;
+  CancelWaitOnSignal& operator=(const CancelWaitOnSignal&) = delete;
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread watcher_;
+};
+
+// A session option as the command line spells it: `text` ("--tolerance 0.25", "--count-only")
+// when the session or run has it, else only its `name` ("--count-only").
+struct OptionText {
+  std::string name;
+  std::string text;
+  bool present = true;
+};
+
+// "A", "A and B", "A, B and C".
+std::string List(const std::vector<std::string>& parts) {
+  std::string s;
+  for (size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  return s;
+}
+
+// "with --tolerance 0.25 and --seed 3", "without --count-only", or both: "with --seed 3, and
+// without --count-only".
+std::string WithWithout(const std::vector<OptionText>& options) {
+  std::vector<std::string> with, without;
+  for (const OptionText& o : options) (o.present ? with : without).push_back(o.present ? o.text : o.name);
+  std::string s;
+  if (!with.empty()) s = "with " + List(with);
+  if (!without.empty()) s += (s.empty() ? "" : ", and ") + std::string("without ") + List(without);
+  return s;
+}
+
+// The options that give a session's scene: "--scene NAME" or "--camera ID" (with
+// "--projector-screen S"), and "--calibration FILE" when there is one; in the order scene,
+// calibration. `source` as RunAcquire builds it.
+std::vector<OptionText> SourceOptions(const std::string& source) {
+  const std::string marker = " calibration:";
+  const size_t at = source.find(marker);
+  const std::string base = source.substr(0, at);
+  std::vector<OptionText> o;
+  if (base.rfind("rig:", 0) == 0) {
+    const std::string rig = base.substr(4);
+    const size_t screen = rig.find("@screen:");
+    std::string text = "--camera " + rig.substr(0, screen);
+    if (screen != std::string::npos) text += " --projector-screen " + rig.substr(screen + 8);
+    o.push_back({"--camera", text, true});
+  } else {
+    o.push_back({"--scene", "--scene " + base, !base.empty()});
+  }
+  if (at != std::string::npos)
+    o.push_back({"--calibration", "--calibration " + source.substr(at + marker.size()), true});
+  else
+    o.push_back({"--calibration", "", false});
+  return o;
+}
+
+// The command-line option of a session identity's field or setup key (see RunAcquire's setup
+// text) with its value; `value` empty when that side has no such key.
+OptionText SessionOption(const std::string& field, const std::string& value) {
+  struct Key {
+    const char* key;
+    const char* option;
+    bool zero_is_absent;  // 0 means the option was not given (a flag, or "off")
+  };
+  static const Key keys[] = {
+      {"size", "--size", false},           {"channels", "--channels", false},
+      {"seed", "--seed", false},           {"method", "--method", false},
+      {"test", "--test", false},           {"tolerance", "--tolerance", false},
+      {"rms", "--rms-threshold", true},    {"max_levels", "--max-levels", false},
+      {"max_patterns", "--max-patterns", false}, {"budget", "--budget", false},
+      {"count_only", "--count-only", true}, {"noise_sigma", "--noise-sigma", true},
+      {"noise_relative", "--noise-relative", true}, {"validate", "--validate", false},
+      {"validate_classes", "--validate-classes", false},
+  };
+  for (const Key& k : keys) {
+    if (field != k.key) continue;
+    const bool present = !value.empty() && !(k.zero_is_absent && value == "0");
+    if (field == "count_only") return {k.option, k.option, present};
+    return {k.option, std::string(k.option) + " " + value, present};
+  }
+  return {field, field + "=" + value, !value.empty()};  // a key this version does not know
+}
+
+// The refusal of a session started with other options, naming them as the command line does.
+std::string MismatchMessage(const core::SessionMismatch& e) {
+  const std::string& dir = e.directory();
+  std::vector<OptionText> started, requested;
+  for (const core::IdentityDifference& d : e.differences()) {
+    if (d.field == "format")
+      return "session " + dir + " was written as " + d.started + ", and this symphoto-cli reads only " +
+             d.requested + ": give another --session directory";
+    if (d.field == "scene") {
+      const std::vector<OptionText> a = SourceOptions(d.started), b = SourceOptions(d.requested);
+      for (size_t i = 0; i < a.size(); ++i) {
+        if (a[i].present == b[i].present && a[i].text == b[i].text) continue;
+        started.push_back(a[i]);
+        requested.push_back(b[i]);
+      }
+      continue;
+    }
+    started.push_back(SessionOption(d.field, d.started));
+    requested.push_back(SessionOption(d.field, d.requested));
+  }
+  if (started.empty()) return e.what();
+  std::vector<std::string> has;
+  for (const OptionText& o : requested) has.push_back(o.present ? o.text : "no " + o.name);
+  return "session " + dir + " was started " + WithWithout(started) + "; this run has " + List(has) +
+         ": rerun " + WithWithout(started) + ", or give another --session directory";
 }
 
 // Prints what happens while a device is away: the fault (what and where), that the
@@ -107,6 +343,28 @@ core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& re
 void RunAcquire(const AcquireArgs& args) {
   CheckWritable(args.tensor_out, "--tensor");
   CheckWritable(args.json_out, "--json");
+  if (!args.calibration.empty()) CheckReadable(args.calibration, "--calibration");
+  if (args.noise_sigma_given && args.noise_relative_given)
+    throw std::runtime_error(
+        "--noise-sigma and --noise-relative: give one, the noise's standard deviation in units of T "
+        "(--noise-sigma S) or as a fraction of the brightest floodlit pixel (--noise-relative F)");
+  if (args.test == "rms" && !args.rms_threshold_given)
+    throw std::runtime_error("--test rms needs --rms-threshold T, the accepted RMS misfit in units of T");
+  if (args.test == "rms" && !(args.rms_threshold > 0 && std::isfinite(args.rms_threshold))) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", args.rms_threshold);
+    throw std::runtime_error(std::string("--rms-threshold ") + value +
+                             ": the RMS test needs a threshold > 0 (the accepted RMS misfit, in units of T)");
+  }
+  if (args.test != "rms" && args.rms_threshold_given)
+    throw std::runtime_error("--rms-threshold applies to --test rms; the " + args.test +
+                             " test accepts a misfit relative to the signal, set by --tolerance");
+  if (!(args.symmetry_tolerance >= 0) || !std::isfinite(args.symmetry_tolerance)) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", args.symmetry_tolerance);
+    throw std::runtime_error(std::string("--symmetry-tolerance ") + value +
+                             ": give a finite value >= 0, the largest accepted |T_ij - T_ji| relative to max |T|");
+  }
 
   core::MethodOptions options;
   options.method = core::ParseMethod(args.method);
@@ -130,6 +388,20 @@ void RunAcquire(const AcquireArgs& args) {
     if (args.validate < 0) validation.Check(0);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("bad option: ") + e.what());
+  }
+
+  // Lock the session before the devices are opened: a second process on it is refused at once,
+  // not by a camera the first one holds.
+  std::optional<core::SessionLock> session_lock;
+  if (!args.session.empty()) {
+    try {
+      session_lock.emplace(args.session);
+    } catch (const core::SessionInUse& e) {
+      throw std::runtime_error(
+          "session " + args.session + " is in use by " +
+          (e.holder_pid() ? "process " + std::to_string(*e.holder_pid()) : std::string("another process")) +
+          "; wait for it to finish or give another --session directory");
+    }
   }
 
   std::unique_ptr<core::Measurement> device;
@@ -180,10 +452,10 @@ void RunAcquire(const AcquireArgs& args) {
     if (args.scene.scene.empty())
       throw std::runtime_error("give --scene (a .npy file or a built-in scene) or --camera (the camera of a rig)");
     DenseNoise noise{args.noise_sigma, args.noise_relative, args.symmetrize, args.symmetry_tolerance};
-    auto factory = args.calibration.empty()
-                       ? MeasurementFactory(args.scene, noise, args.seed,
-                                            [](const std::string& line) { std::printf("%s\n", line.c_str()); })
-                       : CalibratedMeasurementFactory(args.scene, args.calibration, args.seed);
+    std::function<void(const std::string&)> log;  // the noise line; not with --quiet
+    if (!args.quiet) log = [](const std::string& line) { std::printf("%s\n", line.c_str()); };
+    auto factory = args.calibration.empty() ? MeasurementFactory(args.scene, noise, args.seed, log)
+                                            : CalibratedMeasurementFactory(args.scene, args.calibration, args.seed);
     device = factory();
   }
   // A session journaled through one calibration is not resumed through another.
@@ -211,14 +483,27 @@ void RunAcquire(const AcquireArgs& args) {
                   static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative,
                   validation.captures, args.validate_classes.c_str());
     core::JournalIdentity id{source, setup, width, height, channels, args.seed};
-    journal = std::make_unique<core::JournaledMeasurement>(*measurement, args.session, id);
+    try {
+      journal = std::make_unique<core::JournaledMeasurement>(*measurement, std::move(*session_lock), id);
+    } catch (const core::SessionMismatch& e) {
+      throw std::runtime_error(MismatchMessage(e));
+    }
+    // The virtual lab's first capture carries its black-level frames: a resumed run counts
+    // them once, as the run that started the session did.
+    if (const auto* lab = dynamic_cast<const core::VirtualLab*>(device.get()))
+      journal->set_capture_clock([lab] { return lab->simulated_s(); });
     measurement = journal.get();
-    if (journal->frames_on_disk() > 0)
-      std::printf("session %s: resuming; %lld captured frames on disk will be replayed\n", args.session.c_str(),
-                  static_cast<long long>(journal->frames_on_disk()));
-    else
-      std::printf("session %s: new; every capture is journaled\n", args.session.c_str());
+    if (!args.quiet) {
+      if (journal->frames_on_disk() > 0)
+        std::printf("session %s: resuming; %lld captured frames on disk will be replayed\n", args.session.c_str(),
+                    static_cast<long long>(journal->frames_on_disk()));
+      else
+        std::printf("session %s: new; every capture is journaled\n", args.session.c_str());
+    }
   }
+  // On top of the journal, so that the capture in progress is journaled before the stop.
+  StopOnSignal stop_on_signal(*measurement);
+  measurement = &stop_on_signal;
 
   std::function<void(const core::LevelStats&)> on_step;
   if (!args.quiet) {
@@ -240,10 +525,22 @@ void RunAcquire(const AcquireArgs& args) {
       report = core::SelfValidate(
           *measurement, [&](const core::Image& p) { return run.lanczos.Render(p); }, validation, truth);
   };
-  if (window_projector)  // the projector's window lives on this thread: keep it answering
-    hw::RunOffGuiThread(acquire);
-  else
-    acquire();
+  // Ctrl-C and SIGTERM stop at the next capture boundary, until the files are written (so a
+  // signal never leaves a partial file); the previous handlers come back at the end.
+  StopSignals stop_signals;
+  {
+    CancelWaitOnSignal cancel_wait(faults.get());
+    try {
+      if (window_projector)  // the projector's window lives on this thread: keep it answering
+        hw::RunOffGuiThread(acquire);
+      else
+        acquire();
+    } catch (const core::AcquisitionCancelled&) {
+      StopSignals::ThrowIfReceived();  // the signal ended a wait for a device
+      throw;
+    }
+  }
+  StopSignals::ThrowIfReceived();  // came after the last capture: still a stop
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
@@ -271,8 +568,8 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--scene", args->scene.scene,
                   "Scene: a .npy file (float32/float64, shape (n, n) or (n, n, 3), n = W*H, ray y*W + x) "
                   "or a built-in virtual-lab scene (see `symphoto-cli scenes`); or --camera");
-  cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(CLI::PositiveNumber);
-  cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(CLI::PositiveNumber);
+  cmd->add_option("--width", args->scene.width, "Ray image width W (for .npy scenes)")->check(kPositive);
+  cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(kPositive);
   cmd->add_option("--size", args->scene.size,
                   "Ray image size WxH (instead of --width and --height); built-in scenes default to 128x128");
   cmd->add_option("--channels", args->scene.channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
@@ -301,11 +598,11 @@ void AddAcquireCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--noise-relative", args->noise_relative,
                   ".npy scenes: noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   cmd->add_flag("--symmetrize", args->symmetrize, "Accept a non-symmetric matrix by using (T + T^T) / 2");
   cmd->add_option("--symmetry-tolerance", args->symmetry_tolerance,
-                  "Largest accepted |T_ij - T_ji| relative to max |T|")
+                  "Largest accepted |T_ij - T_ji| relative to max |T| (>= 0)")
       ->capture_default_str();
   cmd->add_option("--max-levels", args->max_levels, "Stop after this many levels (-1: until resolved)")
       ->capture_default_str();
@@ -320,7 +617,7 @@ void AddAcquireCommand(CLI::App& app) {
                   "with the same scene and options, replay its frames and continue");
   cmd->add_option("--pace", args->pace,
                   "Sleep after each capture for its simulated time times this factor (0: full speed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--calibration", args->calibration,
                   "Measure in the ray space of this calibration file (symphoto-cli calibrate): on the rig of "
                   "--camera, or with --scene lightfield-3x3 on the virtual lab's mirror-array rig; refused "
@@ -342,7 +639,22 @@ void AddAcquireCommand(CLI::App& app) {
                   "Rig: when a device goes away (camera unplugged, frame timeout, screen gone, wrong pixel "
                   "format), wait this long for it, seconds, retrying every second, then stop (-1: wait forever)")
       ->capture_default_str();
-  cmd->callback([args] { RunAcquire(*args); });
+  cmd->callback([args, cmd] {
+    args->rms_threshold_given = cmd->count("--rms-threshold") > 0;
+    args->noise_sigma_given = cmd->count("--noise-sigma") > 0;
+    args->noise_relative_given = cmd->count("--noise-relative") > 0;
+    try {
+      RunAcquire(*args);
+    } catch (const Interrupted& e) {
+      // Everything of the run is gone by now (the journal closed, the devices released).
+      std::fflush(stdout);
+      std::fprintf(stderr, "acquire: interrupted; %s\n",
+                   args->session.empty() ? "nothing was written (give --session DIR to make a run resumable)"
+                                         : "rerun the same command to resume");
+      std::fflush(stderr);
+      std::exit(128 + e.signal_number());  // 130 for SIGINT, 143 for SIGTERM, as a shell reports
+    }
+  });
 }
 
 }  // namespace sp::app

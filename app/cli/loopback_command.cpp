@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "hw/device_error.h"
 #include "hw/rig/loopback.h"
 #include "hw/screen/screens.h"
@@ -79,10 +80,18 @@ void AddLoopbackCommand(CLI::App& app) {
       "Show patterns in the projector window on a screen and grab that screen: proves the display path "
       "pixel for pixel and measures its latency (the settle delay to use)");
   cmd->add_option("--screen", o->screen, "The projector's screen: index or name")->capture_default_str();
-  cmd->add_option("--patterns", o->patterns, "Patterns to show")->capture_default_str();
-  cmd->add_option("--tile", o->tile_px, "Tile size of the random patterns, pixels")->capture_default_str();
-  cmd->add_option("--settle-ms", o->settle_ms, "Projector settle delay during the test, ms")->capture_default_str();
-  cmd->add_option("--timeout-ms", o->timeout_ms, "Longest wait for a pattern to appear, ms")->capture_default_str();
+  cmd->add_option("--patterns", o->patterns, "Patterns to show (1 to 10000)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("--tile", o->tile_px, "Tile size of the random patterns, pixels")
+      ->check(kPositive)
+      ->capture_default_str();
+  cmd->add_option("--settle-ms", o->settle_ms, "Projector settle delay during the test, ms")
+      ->check(kNonNegative)
+      ->capture_default_str();
+  cmd->add_option("--timeout-ms", o->timeout_ms, "Longest wait for a pattern to appear, ms")
+      ->check(kPositive)
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Pattern seed")->capture_default_str();
   cmd->add_option("--device-wait", *device_wait_s,
                   "When the screen goes away, wait this long for it, seconds, then stop (-1: wait forever, 0: stop at once)")

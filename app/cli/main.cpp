@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "app/version.h"
 
 namespace sp::app {
@@ -35,7 +36,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);
+    if (code != 0) {
+      const std::string hint = sp::app::SuggestOptions(app, argc, argv);
+      if (!hint.empty()) std::fprintf(stderr, "%s", hint.c_str());
+    }
+    return code;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "symphoto-cli: %s\n", e.what());
     return 1;

@@ -1,5 +1,7 @@
 #include "app/cli/rig_options.h"
 
+#include "app/cli/option_checks.h"
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -16,10 +18,13 @@ void AddRigOptions(CLI::App* cmd, hw::RigSetup* setup, const std::string& what) 
                   "Rig: pixel format to set on the camera (Mono8, Mono12, BayerRG12, ...; default: as set)");
   cmd->add_option("--exposure-us", setup->base_exposure_us,
                   "Rig: reference exposure of the HDR bracket, microseconds (default 10000)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd->add_option("--exposures", setup->exposures, "Rig: exposures in the HDR bracket, 2 stops apart (default 9)")
       ->check(CLI::Range(1, 16));
-  cmd->add_option("--settle-ms", setup->settle_ms, "Rig: projector settle delay after each pattern, ms")
+  cmd->add_option("--settle-ms", setup->settle_ms,
+                  "Rig: projector settle delay after each pattern, ms (`symphoto-cli loopback` measures the "
+                  "display path's)")
+      ->check(kNonNegative)
       ->capture_default_str();
 }
 

@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -21,7 +22,14 @@ struct ExportArgs {
   double psf_sigma_px = core::SceneOptions{}.psf_sigma_px;
 };
 
+bool EndsWith(const std::string& s, const char* suffix) {
+  const size_t n = std::strlen(suffix);
+  return s.size() > n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
 void RunExport(const ExportArgs& args) {
+  if (!EndsWith(args.out, ".npy"))
+    throw std::runtime_error("--out '" + args.out + "': the dense transport is written as NumPy .npy; name it FILE.npy");
   CheckWritable(args.out, "--out");
   core::SceneOptions o;
   ParseSize(args.size, &o.width, &o.height);
@@ -48,6 +56,9 @@ struct PatternArgs {
 };
 
 void RunMakePattern(const PatternArgs& args) {
+  const bool exr = EndsWith(args.out, ".exr");
+  if (!exr && !EndsWith(args.out, ".png"))
+    throw std::runtime_error("--out '" + args.out + "': a pattern is written as .png (8-bit drive levels) or .exr (float)");
   CheckWritable(args.out, "--out");
   core::ImageFile img;
   ParseSize(args.size, &img.width, &img.height);
@@ -55,7 +66,6 @@ void RunMakePattern(const PatternArgs& args) {
   const char* kinds[] = {"flood", "bar", "blocks", "random"};
   for (size_t k = 0; k < 4; ++k)
     if (args.kind == kinds[k]) img.pixels = patterns[k];
-  const bool exr = args.out.size() > 4 && args.out.compare(args.out.size() - 4, 4, ".exr") == 0;
   if (exr) core::WriteExr(args.out, img);
   else core::WritePng(args.out, img);
   std::printf("%s: %s pattern, %dx%d\n", args.out.c_str(), args.kind.c_str(), img.width, img.height);
@@ -81,7 +91,7 @@ void AddSceneCommands(CLI::App& app) {
   auto pargs = std::make_shared<PatternArgs>();
   CLI::App* pat = app.add_subcommand(
       "make-pattern", "Write one of the relit-error test patterns as an image (.png or .exr)");
-  pat->add_option("--kind", pargs->kind, "flood, bar, blocks or random (the patterns of relit_error)")
+  pat->add_option("--kind", pargs->kind, "flood (every ray on), bar (a vertical bar), blocks (random blocks) or random (uniform random drive levels)")
       ->check(CLI::IsMember({"flood", "bar", "blocks", "random"}))
       ->capture_default_str();
   pat->add_option("--size", pargs->size, "Image size WxH")->capture_default_str();

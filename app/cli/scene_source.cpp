@@ -12,12 +12,12 @@ namespace sp::app {
 
 bool IsNpy(const std::string& s) { return s.size() >= 4 && s.compare(s.size() - 4, 4, ".npy") == 0; }
 
-void ParseSize(const std::string& text, int* width, int* height) {
+void ParseSize(const std::string& text, int* width, int* height, const std::string& option) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
       w < 1 || h < 1) {
-    throw std::runtime_error("--size '" + text + "' is not of the form WxH with W, H >= 1");
+    throw std::runtime_error(option + " '" + text + "' is not of the form WxH with W, H >= 1 (for example 32x32)");
   }
   *width = w;
   *height = h;
@@ -68,6 +68,7 @@ std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
   Size(spec, &w, &h);
   if (w < 1 || h < 1)
     throw std::runtime_error(spec.scene + ": give the ray image size with --width W --height H (or --size WxH)");
+  CheckReadable(spec.scene, "--scene");
   auto t = std::make_shared<core::DenseTransport>(core::ReadNpyTransport(spec.scene, w, h));
   EnsureSymmetric(*t, spec.scene, noise.symmetry_tolerance, noise.symmetrize);
   core::DenseMeasurementOptions mo;
@@ -118,6 +119,20 @@ void CheckWritable(const std::string& path, const std::string& what) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
     throw std::runtime_error(what + " '" + path + "': the directory '" + dir.string() + "' does not exist");
+}
+
+void CheckReadable(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st))
+    throw std::runtime_error(option + " '" + path + "': no such file");
+  if (std::filesystem::is_directory(st))
+    throw std::runtime_error(option + " '" + path + "': is a directory, not a file");
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    std::fclose(f);
+  } else {
+    throw std::runtime_error(option + " '" + path + "': cannot be read (permissions?)");
+  }
 }
 
 }  // namespace sp::app

@@ -33,8 +33,9 @@ struct DenseNoise {
 // True for a .npy path, false for a built-in scene name.
 bool IsNpy(const std::string& scene);
 
-// Parses "WxH" into width and height; throws a sentence naming the value when malformed.
-void ParseSize(const std::string& text, int* width, int* height);
+// Parses "WxH" into width and height; throws a sentence naming the option and the value when
+// malformed.
+void ParseSize(const std::string& text, int* width, int* height, const std::string& option = "--size");
 
 // Names of the built-in scenes, in catalogue order.
 std::vector<std::string> BuiltInSceneNames();
@@ -55,5 +56,9 @@ void EnsureSymmetric(core::DenseTransport& t, const std::string& name, double to
 
 // Throws when the directory that would hold `path` does not exist, before any long work.
 void CheckWritable(const std::string& path, const std::string& what);
+
+// Throws a sentence naming `option` when the input file `path` does not exist, is a directory
+// or cannot be read, before anything reads it.
+void CheckReadable(const std::string& path, const std::string& option);
 
 }  // namespace sp::app

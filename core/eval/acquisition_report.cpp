@@ -78,6 +78,10 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
   j["budget_reached"] = r.budget_reached;
+  // The units of every figure above and in `levels` (the terminal shows errors in percent).
+  j["units"] = {{"time", "s (engine_s, capture_s, cumulative_s)"},
+                {"error", "fraction of the relit image's norm (0.01 is 1%)"},
+                {"storage", "bytes"}};
   nlohmann::json levels = nlohmann::json::array();
   int64_t cumulative_patterns = 0;
   double cumulative_s = 0;
@@ -109,9 +113,9 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
 }
 
 std::string LevelLine(const LevelStats& l) {
-  return Format("level %2d: %5lld patterns | rank-1 %6lld  empty %7lld  pixel %8lld  subdivided %6lld"
+  return Format("level %2d: %5lld pattern%s | rank-1 %6lld  empty %7lld  pixel %8lld  subdivided %6lld"
                 "  left %6lld | engine %7.3f s  capture %8.1f s | relit error %s%s",
-                l.level, static_cast<long long>(l.patterns), static_cast<long long>(l.rank1),
+                l.level, static_cast<long long>(l.patterns), l.patterns == 1 ? " " : "s", static_cast<long long>(l.rank1),
                 static_cast<long long>(l.empty), static_cast<long long>(l.pixel),
                 static_cast<long long>(l.subdivided), static_cast<long long>(l.unresolved),
                 l.engine_s, l.capture_s, ErrorText(l.relit_error).c_str(),
@@ -137,13 +141,39 @@ std::string ValidationLines(const ValidationReport& v) {
   return s;
 }
 
+namespace {
+
+// "12.0x fewer than brute force", "1.3x more than brute force", "as many as brute force".
+std::string AgainstBruteForce(int64_t patterns, int64_t brute) {
+  if (patterns <= 0 || brute <= 0) return Format("brute force %lld", static_cast<long long>(brute));
+  if (patterns == brute) return Format("as many as brute force, %lld", static_cast<long long>(brute));
+  if (patterns < brute)
+    return Format("brute force %lld, %.1fx fewer", static_cast<long long>(brute), double(brute) / double(patterns));
+  return Format("brute force %lld, %.1fx more", static_cast<long long>(brute), double(patterns) / double(brute));
+}
+
+// Bytes in the unit that shows them: B, kB or MB (10^3, 10^6).
+std::string Bytes(int64_t bytes) {
+  if (bytes < 1000) return Format("%lld B", static_cast<long long>(bytes));
+  if (bytes < 1000000) return Format("%.1f kB", double(bytes) / 1e3);
+  return Format("%.2f MB", double(bytes) / 1e6);
+}
+
+// Seconds, with minutes or hours beside them when that is easier to read.
+std::string Duration(double s) {
+  if (s < 120) return Format("%.1f s", s);
+  if (s < 7200) return Format("%.1f s (%.1f min)", s, s / 60);
+  return Format("%.1f s (%.2f h)", s, s / 3600);
+}
+
+}  // namespace
+
 std::string SummaryLine(const AcquisitionResult& r) {
-  const double ratio = r.patterns > 0 ? double(r.brute_force_patterns) / double(r.patterns) : 0.0;
-  return Format("%s: %lld patterns (brute force %lld, %.1fx fewer), storage %.2f MB, relit error %s, "
-                "engine %.2f s, capture %.1f min",
-                r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped", static_cast<long long>(r.patterns),
-                static_cast<long long>(r.brute_force_patterns), ratio, double(r.storage_bytes) / 1e6,
-                ErrorText(r.relit_error).c_str(), r.engine_s, r.capture_s / 60.0);
+  return Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s",
+                r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped",
+                static_cast<long long>(r.patterns), r.patterns == 1 ? "" : "s",
+                AgainstBruteForce(r.patterns, r.brute_force_patterns).c_str(), Bytes(r.storage_bytes).c_str(),
+                ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str());
 }
 
 }  // namespace sp::core

@@ -1,16 +1,20 @@
 #include "core/io/capture_journal.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <utility>
 
 #include "core/io/atomic_file.h"
 #include "core/io/image_file.h"
@@ -36,7 +40,129 @@ uint64_t Fnv(uint64_t h, const void* data, size_t n) {
 // Rounds to float32, as the frame is stored.
 Image AsStored(const Image& m) { return m.cast<float>().cast<double>(); }
 
+// The setup text as key=value tokens in their order; false when a token has no '='.
+bool SetupTokens(const std::string& setup, std::vector<std::pair<std::string, std::string>>* tokens) {
+  tokens->clear();
+  size_t i = 0;
+  while (i < setup.size()) {
+    if (setup[i] == ' ') {
+      ++i;
+      continue;
+    }
+    const size_t end = std::min(setup.find(' ', i), setup.size());
+    const std::string token = setup.substr(i, end - i);
+    const size_t eq = token.find('=');
+    if (eq == std::string::npos || eq == 0) return false;
+    tokens->emplace_back(token.substr(0, eq), token.substr(eq + 1));
+    i = end;
+  }
+  return true;
+}
+
+std::string DifferenceText(const std::vector<IdentityDifference>& d, bool started) {
+  std::string text;
+  for (const IdentityDifference& x : d) {
+    const std::string& v = started ? x.started : x.requested;
+    if (!text.empty()) text += ", ";
+    text += x.field + "=" + (v.empty() ? "(none)" : v);
+  }
+  return text;
+}
+
 }  // namespace
+
+SessionInUse::SessionInUse(const std::string& directory, std::optional<int64_t> holder_pid)
+    : std::runtime_error("session " + directory + " is in use by " +
+                         (holder_pid ? "process " + std::to_string(*holder_pid) : std::string("another process")) +
+                         "; wait for it to finish or use another session directory"),
+      directory_(directory),
+      holder_pid_(holder_pid) {}
+
+SessionMismatch::SessionMismatch(const std::string& directory, std::vector<IdentityDifference> differences)
+    : std::runtime_error("session " + directory + " was started with " + DifferenceText(differences, true) +
+                         "; this run has " + DifferenceText(differences, false) +
+                         ": resume it with the same scene and options, or use another directory"),
+      directory_(directory),
+      differences_(std::move(differences)) {}
+
+std::vector<IdentityDifference> CompareIdentities(const JournalIdentity& started, const JournalIdentity& requested) {
+  std::vector<IdentityDifference> d;
+  auto compare = [&d](const std::string& field, const std::string& a, const std::string& b) {
+    if (a != b) d.push_back({field, a, b});
+  };
+  compare("scene", started.scene, requested.scene);
+  compare("size", std::to_string(started.width) + "x" + std::to_string(started.height),
+          std::to_string(requested.width) + "x" + std::to_string(requested.height));
+  compare("channels", std::to_string(started.channels), std::to_string(requested.channels));
+  compare("seed", std::to_string(started.seed), std::to_string(requested.seed));
+  std::vector<std::pair<std::string, std::string>> a, b;
+  if (!SetupTokens(started.setup, &a) || !SetupTokens(requested.setup, &b)) {
+    compare("setup", started.setup, requested.setup);
+    return d;
+  }
+  auto find = [](const std::vector<std::pair<std::string, std::string>>& tokens, const std::string& key) {
+    for (const auto& t : tokens)
+      if (t.first == key) return &t.second;
+    return static_cast<const std::string*>(nullptr);
+  };
+  for (const auto& [key, value] : b) {
+    const std::string* have = find(a, key);
+    if (!have || *have != value) d.push_back({key, have ? *have : std::string(), value});
+  }
+  for (const auto& [key, value] : a)
+    if (!find(b, key)) d.push_back({key, value, std::string()});
+  return d;
+}
+
+SessionLock::SessionLock(std::string directory) : directory_(std::move(directory)) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(directory_, ec);
+  if (!fs::is_directory(directory_))
+    throw std::runtime_error("session " + directory_ + ": cannot create the directory (" + ec.message() + ")");
+  const std::string path = directory_ + "/lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot open the session's lock file (" + std::strerror(errno) + ")");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    std::optional<int64_t> pid;
+    if (err == EWOULDBLOCK) {
+      char text[32] = {};
+      const ssize_t n = ::pread(fd_, text, sizeof text - 1, 0);
+      char* end = nullptr;
+      const long long value = n > 0 ? std::strtoll(text, &end, 10) : 0;
+      if (n > 0 && end != text && value > 0) pid = int64_t(value);
+    }
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) throw SessionInUse(directory_, pid);
+    throw std::runtime_error(path + ": cannot lock the session (" + std::strerror(err) + ")");
+  }
+  // The holder's id, for the message of a process that is refused.
+  const std::string pid = std::to_string(long(::getpid())) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != ssize_t(pid.size())) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(path + ": cannot write the session's lock file (" + std::strerror(err) + ")");
+  }
+}
+
+SessionLock::~SessionLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+SessionLock::SessionLock(SessionLock&& other) noexcept
+    : directory_(std::move(other.directory_)), fd_(std::exchange(other.fd_, -1)) {}
+
+SessionLock& SessionLock::operator=(SessionLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    directory_ = std::move(other.directory_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
 
 std::string JournaledMeasurement::PatternKey(const Pattern& p) {
   uint64_t h = 1469598103934665603ull;
@@ -57,7 +183,10 @@ std::string JournaledMeasurement::PatternKey(const Pattern& p) {
 
 JournaledMeasurement::JournaledMeasurement(Measurement& inner, std::string session_dir,
                                            JournalIdentity identity)
-    : ForwardingMeasurement(inner), dir_(std::move(session_dir)), identity_(std::move(identity)) {
+    : JournaledMeasurement(inner, SessionLock(std::move(session_dir)), std::move(identity)) {}
+
+JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock, JournalIdentity identity)
+    : ForwardingMeasurement(inner), lock_(std::move(lock)), dir_(lock_.directory()), identity_(std::move(identity)) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(dir_) / "frames", ec);
@@ -68,16 +197,27 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, std::string sessi
   const nlohmann::json want = IdentityJson(identity_);
   if (fs::exists(manifest)) {
     nlohmann::json have;
+    JournalIdentity started;
+    std::string format;
     try {
       std::ifstream in(manifest);
       have = nlohmann::json::parse(in);
+      format = have.at("format").get<std::string>() + " version " + std::to_string(have.at("version").get<int>());
+      if (have.at("format") == kFormat && have.at("version") == kVersion) {
+        started.scene = have.at("scene").get<std::string>();
+        started.setup = have.at("setup").get<std::string>();
+        started.width = have.at("width").get<int>();
+        started.height = have.at("height").get<int>();
+        started.channels = have.at("channels").get<int>();
+        started.seed = have.at("seed").get<uint64_t>();
+      }
     } catch (const std::exception& e) {
       throw std::runtime_error(manifest + ": unreadable session manifest (" + e.what() + ")");
     }
-    if (have != want) {
-      throw std::runtime_error("session " + dir_ + " was started as " + have.dump() + ", not " + want.dump() +
-                               ": resume it with the same scene and options, or use another directory");
-    }
+    const std::string format_wanted = std::string(kFormat) + " version " + std::to_string(kVersion);
+    if (format != format_wanted) throw SessionMismatch(dir_, {{"format", format, format_wanted}});
+    std::vector<IdentityDifference> differences = CompareIdentities(started, identity_);
+    if (!differences.empty()) throw SessionMismatch(dir_, std::move(differences));
   } else {
     const std::string text = want.dump(2) + "\n";
     WriteFileAtomically(manifest, text.data(), text.size());
@@ -139,7 +279,15 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
     ++replayed_;
     return Capture{value.pixels, variance.pixels, seconds_[size_t(k)]};
   }
+  // The first live capture after replayed frames is the inner measurement's first: it may
+  // carry the device's one-time setup again. Its own time is on the capture clock.
+  const bool resumed_first = capture_clock_ && k > 0 && captured_ == 0;
+  const double clock_before = resumed_first ? capture_clock_() : 0.0;
   Capture cap = ForwardingMeasurement::Acquire(pattern);
+  if (resumed_first) {
+    const double own_s = capture_clock_() - clock_before;
+    if (std::isfinite(own_s) && own_s >= 0) cap.simulated_s = own_s;
+  }
   cap.value = AsStored(cap.value);
   cap.variance = AsStored(cap.variance);
   WriteExr(FramePath(k, false), ImageFile{width(), height(), cap.value});

@@ -1,6 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,10 +15,80 @@ namespace sp::core {
 struct JournalIdentity {
   std::string scene;    // scene name or .npy path
   std::string setup;    // method and options that decide the pattern sequence, as text
+                        // (space-separated key=value tokens, compared token by token)
   int width = 0;
   int height = 0;
   int channels = 0;
   uint64_t seed = 0;
+};
+
+// Another process holds the session's lock: it is acquiring into the same directory.
+class SessionInUse : public std::runtime_error {
+ public:
+  // `holder_pid`: the process id written in the lock file, when it could be read.
+  SessionInUse(const std::string& directory, std::optional<int64_t> holder_pid);
+  const std::string& directory() const { return directory_; }
+  std::optional<int64_t> holder_pid() const { return holder_pid_; }
+
+ private:
+  std::string directory_;
+  std::optional<int64_t> holder_pid_;
+};
+
+// One way in which an existing session differs from the run that would resume it.
+struct IdentityDifference {
+  // "format" (another format or version of the session files), "scene", "size" (WxH),
+  // "channels", "seed", or a key of JournalIdentity::setup ("tolerance", ...).
+  std::string field;
+  std::string started;    // its value in the session; empty when the session has no such key
+  std::string requested;  // its value in this run; empty when this run has no such key
+};
+
+// An existing session was started with another identity; what() lists the differences as
+// key=value text, differences() says which fields they are so a caller can name its options.
+class SessionMismatch : public std::runtime_error {
+ public:
+  SessionMismatch(const std::string& directory, std::vector<IdentityDifference> differences);
+  const std::string& directory() const { return directory_; }
+  const std::vector<IdentityDifference>& differences() const { return differences_; }
+
+ private:
+  std::string directory_;
+  std::vector<IdentityDifference> differences_;
+};
+
+// The differences between a session's identity and a run's: scene, size, channels, seed, then
+// the setup's tokens in the run's order (when a setup is not key=value tokens, the whole text,
+// as field "setup"). Empty when they are the same.
+std::vector<IdentityDifference> CompareIdentities(const JournalIdentity& started,
+                                                  const JournalIdentity& requested);
+
+// An exclusive lock on a session directory, held while the object lives, so that two
+// processes never journal into one session. The lock is flock(2) on DIR/lock, which holds the
+// holder's process id; the kernel drops it when the process ends, however it ends, so a crash
+// never leaves a stale lock (the file stays, unlocked).
+//
+//   SessionLock lock("session/");                       // throws SessionInUse if taken
+//   JournaledMeasurement j(lab, std::move(lock), identity);
+//
+// Any thread; not shared between threads.
+class SessionLock {
+ public:
+  // Creates the directory if needed and takes the lock without waiting. Throws SessionInUse
+  // when another process (or another SessionLock of this one) holds it, std::runtime_error
+  // naming the directory when it cannot be created or the lock file cannot be opened.
+  explicit SessionLock(std::string directory);
+  ~SessionLock();
+  SessionLock(SessionLock&& other) noexcept;
+  SessionLock& operator=(SessionLock&& other) noexcept;
+  SessionLock(const SessionLock&) = delete;
+  SessionLock& operator=(const SessionLock&) = delete;
+
+  const std::string& directory() const { return directory_; }
+
+ private:
+  std::string directory_;
+  int fd_ = -1;
 };
 
 // A crash-safe capture journal: every capture is written to a session directory as EXR
@@ -23,21 +96,24 @@ struct JournalIdentity {
 // frames on disk instead of capturing them again. The engine is deterministic, so a resumed
 // run asks for the same patterns in the same order; the journal checks each one.
 //
-//   JournaledMeasurement j(lab, "session/", identity);   // starts or resumes
+//   JournaledMeasurement j(lab, "session/", identity);   // locks, then starts or resumes
 //   AcquisitionResult r = Acquire(j, options);           // replays, then captures
 //
-// On disk: session.json (identity, format version), frames/NNNNNN.exr and NNNNNN_var.exr
-// (written to a temporary file, fsynced, renamed), and journal.jsonl: one line per frame
-// (index, pattern key, simulated seconds), appended and fsynced after the frame files are in
-// place. A line cut short by a crash is ignored and that frame captured again, so nothing
-// that was fully written is ever lost. Frames are stored as float32 and every capture, live
-// or replayed, is returned as stored, so a resumed run equals an uninterrupted one exactly.
-// Not thread-safe; used from the engine's thread.
+// On disk: lock (see SessionLock), session.json (identity, format version),
+// frames/NNNNNN.exr and NNNNNN_var.exr (written to a temporary file, fsynced, renamed), and
+// journal.jsonl: one line per frame (index, pattern key, simulated seconds), appended and
+// fsynced after the frame files are in place. A line cut short by a crash is ignored and that
+// frame captured again, so nothing that was fully written is ever lost. Frames are stored as
+// float32 and every capture, live or replayed, is returned as stored, so a resumed run equals
+// an uninterrupted one exactly. Not thread-safe; used from the engine's thread.
 class JournaledMeasurement : public ForwardingMeasurement {
  public:
-  // Opens (or creates) the session. Throws std::runtime_error naming the directory when it
-  // cannot be created, or when an existing session was started with another identity.
+  // Locks the session directory (SessionLock), then opens (or creates) the session. Throws
+  // SessionInUse when another process holds the session, SessionMismatch when it was started
+  // with another identity, std::runtime_error naming the directory when it cannot be created.
   JournaledMeasurement(Measurement& inner, std::string session_dir, JournalIdentity identity);
+  // The same with a lock the caller took earlier (before opening devices, say).
+  JournaledMeasurement(Measurement& inner, SessionLock lock, JournalIdentity identity);
   ~JournaledMeasurement() override;
   JournaledMeasurement(const JournaledMeasurement&) = delete;
   JournaledMeasurement& operator=(const JournaledMeasurement&) = delete;
@@ -45,6 +121,15 @@ class JournaledMeasurement : public ForwardingMeasurement {
   // Throws std::runtime_error if the pattern differs from the journal's at this position
   // ("the acquisition diverges from the session"); MeasurementError from the device.
   Capture Acquire(const Pattern& pattern) override;
+
+  // The inner measurement's capture clock: simulated seconds of its pattern captures so far,
+  // without the one-time setup its first capture also carries (a virtual lab's black-level
+  // frames). A resumed session's first live capture is the inner measurement's first, so it
+  // carries that setup a second time (the run that took frame 1 counted it already); with a
+  // clock, that capture is recorded and returned with its own time instead, and a resumed
+  // session's capture times equal an uninterrupted run's. Without one, times are as reported.
+  // Call before the first Acquire.
+  void set_capture_clock(std::function<double()> seconds) { capture_clock_ = std::move(seconds); }
 
   int64_t frames_on_disk() const { return int64_t(keys_.size()); }
   int64_t replayed() const { return replayed_; }
@@ -57,8 +142,10 @@ class JournaledMeasurement : public ForwardingMeasurement {
  private:
   std::string FramePath(int64_t index, bool variance) const;
 
+  SessionLock lock_;
   std::string dir_;
   JournalIdentity identity_;
+  std::function<double()> capture_clock_;
   std::vector<std::string> keys_;      // pattern key of each frame on disk
   std::vector<double> seconds_;        // simulated capture time of each frame
   int64_t next_ = 0;

@@ -49,7 +49,7 @@ void ScreenProjectorOptions::Check() const {
         "ScreenProjectorOptions::screen is empty; name the projector's "
         "screen by index (\"1\") or name (\"HDMI-1\")");
   if (!(settle_ms >= 0) || !std::isfinite(settle_ms))
-    throw std::invalid_argument("settle_ms must be a finite value >= 0, got " +
+    throw std::invalid_argument("the projector settle delay must be a finite number of ms >= 0, got " +
                                 std::to_string(settle_ms));
 }
 
@@ -248,7 +248,7 @@ double ScreenProjector::settle_ms() const {
 
 void ScreenProjector::set_settle_ms(double settle_ms) {
   if (!(settle_ms >= 0) || !std::isfinite(settle_ms))
-    throw std::invalid_argument("settle_ms must be a finite value >= 0, got " +
+    throw std::invalid_argument("the projector settle delay must be a finite number of ms >= 0, got " +
                                 std::to_string(settle_ms));
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->settle_ms = settle_ms;

@@ -37,7 +37,7 @@ void VirtualProjector::Show(const core::Image& pattern, int) {
 
 void VirtualProjector::set_settle_ms(double settle_ms) {
   if (!(settle_ms >= 0) || !std::isfinite(settle_ms))
-    throw std::invalid_argument("settle_ms must be a finite value >= 0, got " +
+    throw std::invalid_argument("the projector settle delay must be a finite number of ms >= 0, got " +
                                 std::to_string(settle_ms));
   settle_ms_ = settle_ms;
 }

@@ -58,20 +58,20 @@ int64_t Mismatch(const Frame& grab, const core::Image& pattern) {
 }  // namespace
 
 void LoopbackOptions::Check() const {
-  if (screen.empty()) throw std::invalid_argument("LoopbackOptions::screen is empty");
+  if (screen.empty()) throw std::invalid_argument("no screen given; name the projector's screen by index or name");
   if (patterns < 1 || patterns > 10000)
-    throw std::invalid_argument("LoopbackOptions::patterns must be in [1, 10000], got " +
+    throw std::invalid_argument("the number of patterns must be 1 to 10000, got " +
                                 std::to_string(patterns));
   if (warmup_patterns < 0 || warmup_patterns > 100)
-    throw std::invalid_argument("LoopbackOptions::warmup_patterns must be in [0, 100], got " +
+    throw std::invalid_argument("the number of warm-up patterns must be 0 to 100, got " +
                                 std::to_string(warmup_patterns));
   if (tile_px < 1)
-    throw std::invalid_argument("LoopbackOptions::tile_px must be >= 1, got " +
+    throw std::invalid_argument("the tile size must be at least 1 pixel, got " +
                                 std::to_string(tile_px));
   if (!(settle_ms >= 0) || !std::isfinite(settle_ms))
-    throw std::invalid_argument("LoopbackOptions::settle_ms must be a finite value >= 0");
+    throw std::invalid_argument("the settle delay must be a finite number of ms >= 0");
   if (timeout_ms < 1)
-    throw std::invalid_argument("LoopbackOptions::timeout_ms must be >= 1, got " +
+    throw std::invalid_argument("the timeout must be at least 1 ms, got " +
                                 std::to_string(timeout_ms));
 }
 
@@ -87,8 +87,16 @@ std::string LoopbackReport::Summary() const {
     << " ms (grab " << grab_ms << " ms)\n";
   s << "  presented report: mean " << present_mean_ms << " ms, max " << present_max_ms
     << " ms after the request\n";
-  s << "  recommended settle_ms for the display path: " << recommended_settle_ms
-    << " (add the projector's own latency)\n";
+  // The capture waits for the presented report and then for the settle delay, so the delay
+  // needs to cover only what the report does not: the display-to-capture latency above is
+  // mostly the report's own wait, which every capture pays anyway.
+  s << "  recommended --settle-ms for the display path: " << recommended_settle_ms;
+  if (recommended_settle_ms == 0)
+    s << " (every pattern was on the screen by the time its presented report came; a capture waits for "
+         "that report, so the latency above needs no settle delay)";
+  else
+    s << " (a pattern was still missing from the screen up to that long after its presented report)";
+  s << "; add the projector's own latency, which a screen grab does not see\n";
   return s.str();
 }
 

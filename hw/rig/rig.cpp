@@ -62,10 +62,10 @@ void RigOptions::Check() const {
   if (!std::isfinite(gain))
     throw std::invalid_argument("RigOptions::gain must be finite, got " + core::ShortNumber(gain));
   if (frame_timeout_ms < 1)
-    throw std::invalid_argument("RigOptions::frame_timeout_ms must be >= 1, got " +
+    throw std::invalid_argument("the frame timeout must be at least 1 ms, got " +
                                 std::to_string(frame_timeout_ms));
   if (show_timeout_ms < 1)
-    throw std::invalid_argument("RigOptions::show_timeout_ms must be >= 1, got " +
+    throw std::invalid_argument("the pattern show timeout must be at least 1 ms, got " +
                                 std::to_string(show_timeout_ms));
   if (discard_frames_after_exposure_change < 0 || discard_frames_after_exposure_change > 10)
     throw std::invalid_argument(

@@ -12,13 +12,13 @@ namespace sp::hw {
 
 void RigSetup::Check() const {
   if (camera.empty())
-    throw std::invalid_argument("RigSetup::camera is empty; name the camera by its id");
+    throw std::invalid_argument("no camera given; name the camera by its id");
   if (width < 0 || height < 0 || (width == 0) != (height == 0))
     throw std::invalid_argument("the ray space " + std::to_string(width) + "x" +
                                 std::to_string(height) +
                                 " is not a size; give both, or neither for the projector's size");
   if (!(settle_ms >= 0) || !std::isfinite(settle_ms))
-    throw std::invalid_argument("settle_ms must be a finite value >= 0");
+    throw std::invalid_argument("the projector settle delay must be a finite number of ms >= 0");
   if (!pixel_format.empty() && ParsePixelFormat(pixel_format) == PixelFormat::kUnknown)
     throw std::invalid_argument(
         "pixel format '" + pixel_format +
@@ -28,7 +28,7 @@ void RigSetup::Check() const {
   if (exposures < 0 || exposures > 16)
     throw std::invalid_argument("the HDR bracket must have 1 to 16 exposures, got " +
                                 std::to_string(exposures));
-  if (frame_timeout_ms < 1) throw std::invalid_argument("frame_timeout_ms must be >= 1");
+  if (frame_timeout_ms < 1) throw std::invalid_argument("the frame timeout must be at least 1 ms");
 }
 
 OpenedRig OpenRig(const RigSetup& setup) {

@@ -9,3 +9,11 @@ add_dependencies(test_app_journal symphoto-cli)
 sp_add_test(app bench SOURCES test_bench.cpp DEPS Qt6::Gui LABELS bench TIMEOUT 1200)
 target_compile_definitions(test_app_bench PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_bench symphoto-cli)
+# The documents against the program: synopses, the man page, and every example run.
+sp_add_test(app docs SOURCES test_docs.cpp DEPS Qt6::Gui sp_hw TIMEOUT 1200)
+target_compile_definitions(test_app_docs PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
+add_dependencies(test_app_docs symphoto-cli)
+# What the command line says to a new user: summary, units, checks, suggestions, refusals.
+sp_add_test(app cli_messages SOURCES test_cli_messages.cpp DEPS sp_core_io TIMEOUT 600)
+target_compile_definitions(test_app_cli_messages PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
+add_dependencies(test_app_cli_messages symphoto-cli)

@@ -1,7 +1,12 @@
 // The capture journal: an acquisition killed at random points resumes from its session
-// directory without recapturing what is on disk, and ends with the same tensor as an
-// uninterrupted run with the same seed.
+// directory without recapturing what is on disk, and ends with the same tensor and the same
+// capture time as an uninterrupted run with the same seed. A session is used by one process at
+// a time; Ctrl-C and SIGTERM stop after the capture in progress; a session started with other
+// options is refused naming them; acquire refuses contradictory options before any work.
 
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QProcess>
 #include <QRandomGenerator>
 #include <QThread>
@@ -22,34 +27,102 @@ int64_t JournalLines(const QString& session) {
   return f.readAll().count('\n');
 }
 
-QStringList Args(const QString& session, const QString& tensor) {
+QStringList Args(const QString& session, const QString& tensor, const QString& json = QString()) {
   QStringList a = {"acquire", "--scene", "groove-textured", "--size", "24x20", "--channels", "1",
                    "--seed", "5", "--tensor", tensor, "--quiet"};
+  if (!json.isEmpty()) a << "--json" << json;
   if (!session.isEmpty()) a << "--session" << session << "--pace" << "0.002";
   return a;
 }
+
+struct Run {
+  int code = -1;
+  QString out, err;
+};
+
+Run Cli(const QStringList& args) {
+  QProcess p;
+  p.start(SP_CLI_PATH, args);
+  Run r;
+  if (!p.waitForFinished(120000)) return r;
+  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromLocal8Bit(p.readAllStandardOutput());
+  r.err = QString::fromLocal8Bit(p.readAllStandardError());
+  return r;
+}
+
+// The child gets SIGINT and SIGTERM at their defaults even when this process runs with them
+// ignored (a background job): acquire leaves an ignored signal ignored.
+void DefaultSignals(QProcess& p) {
+  p.setChildProcessModifier([] {
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+  });
+}
+
+QJsonObject ReadJson(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QJsonDocument::fromJson(f.readAll()).object();
+}
+
+// The same tensor, node by node and factor by factor.
+bool SameTensor(const QString& a_path, const QString& b_path) {
+  const HierarchicalTensor a = ReadTensorFile(a_path.toStdString());
+  const HierarchicalTensor b = ReadTensorFile(b_path.toStdString());
+  if (a.nodes().size() != b.nodes().size()) return false;
+  for (size_t i = 0; i < a.nodes().size(); ++i)
+    if (a.nodes()[i].kind != b.nodes()[i].kind || a.nodes()[i].a != b.nodes()[i].a ||
+        a.nodes()[i].b != b.nodes()[i].b)
+      return false;
+  return a.factors() == b.factors();
+}
+
+// Empty when the reports' capture times (total and per level) are exactly equal, else what differs.
+QString CaptureTimeDifference(const QJsonObject& a, const QJsonObject& b) {
+  if (a["capture_s"].toDouble() != b["capture_s"].toDouble() || !a.contains("capture_s"))
+    return QString("capture_s %1 against %2").arg(a["capture_s"].toDouble(), 0, 'g', 17).arg(b["capture_s"].toDouble(), 0, 'g', 17);
+  const QJsonArray la = a["levels"].toArray(), lb = b["levels"].toArray();
+  if (la.size() != lb.size()) return QString("%1 levels against %2").arg(la.size()).arg(lb.size());
+  for (int i = 0; i < la.size(); ++i) {
+    const double x = la[i].toObject()["capture_s"].toDouble(), y = lb[i].toObject()["capture_s"].toDouble();
+    if (x != y) return QString("level %1: capture_s %2 against %3").arg(i).arg(x, 0, 'g', 17).arg(y, 0, 'g', 17);
+  }
+  return QString();
+}
+
+// The uninterrupted, journaled run every resumed one is compared with.
+QString RefTensor() { return Dir() + "/ref.h5"; }
+QString RefJson() { return Dir() + "/ref.json"; }
 
 }  // namespace
 
 class TestJournal : public QObject {
   Q_OBJECT
  private slots:
-  void killedAndResumedEqualsUninterrupted() {
-    const QString ref = Dir() + "/ref.h5", out = Dir() + "/resumed.h5", session = Dir() + "/session";
+  void initTestCase() {
     const QString ref_session = Dir() + "/uninterrupted";
-    QFile::remove(ref);
-    QFile::remove(out);
-    QDir(session).removeRecursively();
+    QFile::remove(RefTensor());
+    QFile::remove(RefJson());
     QDir(ref_session).removeRecursively();
     // The uninterrupted run, journaled too (frames are stored and returned as float32).
-    QCOMPARE(QProcess::execute(SP_CLI_PATH, Args(ref_session, ref)), 0);
+    const Run r = Cli(Args(ref_session, RefTensor(), RefJson()));
+    QVERIFY2(r.code == 0, qPrintable(r.out + r.err));
+    QVERIFY(ReadJson(RefJson())["capture_s"].toDouble() > 0);
+  }
+
+  void killedAndResumedEqualsUninterrupted() {
+    const QString out = Dir() + "/resumed.h5", json = Dir() + "/resumed.json", session = Dir() + "/session";
+    QFile::remove(out);
+    QFile::remove(json);
+    QDir(session).removeRecursively();
 
     QRandomGenerator rng(sp::test::kSeed);
     int kills = 0;
     int64_t before = 0;
     for (int attempt = 0; attempt < 40 && kills < 5; ++attempt) {
       QProcess p;
-      p.start(SP_CLI_PATH, Args(session, out));
+      p.start(SP_CLI_PATH, Args(session, out, json));
       QVERIFY(p.waitForStarted());
       // Let it capture a random number of new frames, then kill it without warning.
       const int64_t target = before + 5 + rng.bounded(25);
@@ -67,37 +140,188 @@ class TestJournal : public QObject {
     }
     QVERIFY2(kills >= 5, qPrintable(QString("only %1 interruptions before the end").arg(kills)));
     QVERIFY(!QFile::exists(out));  // killed runs never wrote a partial tensor
+    QVERIFY(!QFile::exists(json));
 
     // Resume to the end.
-    QProcess last;
-    last.start(SP_CLI_PATH, Args(session, out));
-    QVERIFY(last.waitForFinished(120000));
-    QCOMPARE(last.exitCode(), 0);
-    const QString report = QString::fromLocal8Bit(last.readAllStandardOutput());
-    QVERIFY2(report.contains(QString("%1 frames replayed from disk").arg(before)), qPrintable(report));
+    const Run last = Cli(Args(session, out, json));
+    QCOMPARE(last.code, 0);
+    QVERIFY2(last.out.contains(QString("%1 frames replayed from disk").arg(before)), qPrintable(last.out));
+    QVERIFY(SameTensor(RefTensor(), out));
+    // Each resume took the virtual lab's black-level frames again; they are counted once.
+    const QString differs = CaptureTimeDifference(ReadJson(json), ReadJson(RefJson()));
+    QVERIFY2(differs.isEmpty(), qPrintable(differs));
+  }
 
-    const HierarchicalTensor a = ReadTensorFile(ref.toStdString());
-    const HierarchicalTensor b = ReadTensorFile(out.toStdString());
-    QCOMPARE(b.nodes().size(), a.nodes().size());
-    for (size_t i = 0; i < a.nodes().size(); ++i) {
-      QCOMPARE(int(b.nodes()[i].kind), int(a.nodes()[i].kind));
-      QCOMPARE(b.nodes()[i].a, a.nodes()[i].a);
-      QCOMPARE(b.nodes()[i].b, a.nodes()[i].b);
+  void interruptedBySignalResumes_data() {
+    QTest::addColumn<int>("signal");
+    QTest::addColumn<int>("exit_code");
+    QTest::newRow("SIGINT (Ctrl-C)") << int(SIGINT) << 130;
+    QTest::newRow("SIGTERM") << int(SIGTERM) << 143;
+  }
+
+  void interruptedBySignalResumes() {
+    QFETCH(int, signal);
+    QFETCH(int, exit_code);
+    const QString tag = QString::number(signal);
+    const QString session = Dir() + "/signal" + tag, out = Dir() + "/signal" + tag + ".h5";
+    const QString json = Dir() + "/signal" + tag + ".json";
+    QDir(session).removeRecursively();
+    QFile::remove(out);
+    QFile::remove(json);
+
+    QProcess p;
+    DefaultSignals(p);
+    p.start(SP_CLI_PATH, Args(session, out, json));
+    QVERIFY(p.waitForStarted());
+    while (p.state() == QProcess::Running && JournalLines(session) < 12) QThread::msleep(2);
+    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the signal");
+    ::kill(pid_t(p.processId()), signal);
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(int(p.exitStatus()), int(QProcess::NormalExit));  // it handled the signal
+    QCOMPARE(p.exitCode(), exit_code);
+    const QString err = QString::fromLocal8Bit(p.readAllStandardError());
+    QVERIFY2(err.contains("acquire: interrupted; rerun the same command to resume"), qPrintable(err));
+    QVERIFY(!QFile::exists(out));
+    QVERIFY(!QFile::exists(json));
+    const int64_t on_disk = JournalLines(session);
+    QVERIFY(on_disk >= 12);
+
+    // The same command resumes from every frame on disk and ends as the uninterrupted run.
+    const Run resumed = Cli(Args(session, out, json));
+    QVERIFY2(resumed.code == 0, qPrintable(resumed.out + resumed.err));
+    QVERIFY2(resumed.out.contains(QString("session %1: %2 frames replayed from disk").arg(session).arg(on_disk)),
+             qPrintable(resumed.out));
+    QVERIFY(SameTensor(RefTensor(), out));
+    const QString differs = CaptureTimeDifference(ReadJson(json), ReadJson(RefJson()));
+    QVERIFY2(differs.isEmpty(), qPrintable(differs));
+  }
+
+  void interruptedWithoutSessionWritesNothing() {
+    const QString out = Dir() + "/nosession.h5", json = Dir() + "/nosession.json";
+    QFile::remove(out);
+    QFile::remove(json);
+    QProcess p;
+    DefaultSignals(p);
+    // Not quiet: the first level's line says the acquisition is under way.
+    p.start(SP_CLI_PATH, {"acquire", "--scene", "groove-textured", "--size", "24x20", "--channels", "1", "--seed",
+                          "5", "--pace", "0.002", "--tensor", out, "--json", json});
+    QVERIFY(p.waitForStarted());
+    QByteArray stdout_text;
+    while (p.state() == QProcess::Running && !stdout_text.contains("level  1:")) {
+      p.waitForReadyRead(20);
+      stdout_text += p.readAllStandardOutput();
     }
-    QVERIFY(a.factors() == b.factors());
+    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the signal");
+    ::kill(pid_t(p.processId()), SIGINT);
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(int(p.exitStatus()), int(QProcess::NormalExit));
+    QCOMPARE(p.exitCode(), 130);
+    const QString err = QString::fromLocal8Bit(p.readAllStandardError());
+    QVERIFY2(err.contains("acquire: interrupted; nothing was written (give --session DIR to make a run resumable)"),
+             qPrintable(err));
+    QVERIFY(!QFile::exists(out));
+    QVERIFY(!QFile::exists(json));
+  }
+
+  void secondProcessOnASessionIsRefused() {
+    const QString session = Dir() + "/shared", out = Dir() + "/shared.h5";
+    const QString out2 = Dir() + "/shared2.h5", json2 = Dir() + "/shared2.json";
+    QDir(session).removeRecursively();
+    QFile::remove(out);
+    QFile::remove(out2);
+    QFile::remove(json2);
+    QProcess first;
+    QStringList slow = Args(session, out);
+    slow[slow.indexOf("--pace") + 1] = "0.01";  // seconds of captures left when the second one starts
+    first.start(SP_CLI_PATH, slow);
+    QVERIFY(first.waitForStarted());
+    while (first.state() == QProcess::Running && JournalLines(session) < 3) QThread::msleep(2);
+    QVERIFY2(first.state() == QProcess::Running, "the first acquisition ended too soon");
+
+    const Run second = Cli(Args(session, out2, json2));
+    QVERIFY(second.code != 0);
+    const QString want = QString("session %1 is in use by process %2; wait for it to finish or give another "
+                                 "--session directory")
+                             .arg(session)
+                             .arg(first.processId());
+    QVERIFY2(second.err.contains(want), qPrintable(second.err));
+    QVERIFY(!QFile::exists(out2));
+    QVERIFY(!QFile::exists(json2));
+
+    // The first one was not disturbed: it ends with the uninterrupted run's tensor, and its
+    // journal has every index once, in order.
+    QVERIFY(first.waitForFinished(120000));
+    QCOMPARE(first.exitCode(), 0);
+    QVERIFY(SameTensor(RefTensor(), out));
+    QFile f(session + "/journal.jsonl");
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    int64_t index = 0;
+    for (const QByteArray& line : f.readAll().split('\n')) {
+      if (line.isEmpty()) continue;
+      QCOMPARE(int64_t(QJsonDocument::fromJson(line).object()["index"].toInteger()), index);
+      ++index;
+    }
+    QVERIFY(index > 3);
+    // Released at the end: the next run resumes (and replays everything).
+    const Run again = Cli(Args(session, out2));
+    QVERIFY2(again.code == 0, qPrintable(again.err));
+    QVERIFY2(again.out.contains(QString("%1 frames replayed from disk, 0 captured").arg(index)), qPrintable(again.out));
+  }
+
+  void refusesAnotherSetup_data() {
+    QTest::addColumn<QStringList>("change");
+    QTest::addColumn<QString>("message");
+    const QString s = "session " + Dir() + "/other";
+    QTest::newRow("tolerance") << QStringList{"--tolerance", "0.3"}
+                               << s + " was started with --tolerance 0.25; this run has --tolerance 0.3: rerun with "
+                                      "--tolerance 0.25, or give another --session directory";
+    QTest::newRow("seed") << QStringList{"--seed", "9"}
+                          << s + " was started with --seed 1; this run has --seed 9: rerun with --seed 1, or give "
+                                 "another --session directory";
+    QTest::newRow("size and method")
+        << QStringList{"--size", "8x6", "--method", "dual"}
+        << s + " was started with --size 8x8 and --method symmetric; this run has --size 8x6 and --method dual: "
+               "rerun with --size 8x8 and --method symmetric, or give another --session directory";
+    QTest::newRow("three and a flag")
+        << QStringList{"--seed", "3", "--tolerance", "0.1", "--max-levels", "2", "--count-only"}
+        << s + " was started with --seed 1, --tolerance 0.25 and --max-levels -1, and without --count-only; this run "
+               "has --seed 3, --tolerance 0.1, --max-levels 2 and --count-only: rerun with --seed 1, --tolerance 0.25 "
+               "and --max-levels -1, and without --count-only, or give another --session directory";
+    QTest::newRow("a flag") << QStringList{"--count-only"}
+                            << s + " was started without --count-only; this run has --count-only: rerun without "
+                                   "--count-only, or give another --session directory";
+    QTest::newRow("scene") << QStringList{"--scene", "groove-white"}
+                           << s + " was started with --scene plane; this run has --scene groove-white: rerun with "
+                                  "--scene plane, or give another --session directory";
   }
 
   void refusesAnotherSetup() {
-    const QString session = Dir() + "/other";
-    QDir(session).removeRecursively();
-    QStringList a = {"acquire", "--scene", "plane", "--size", "8x8", "--session", session, "--quiet"};
-    QCOMPARE(QProcess::execute(SP_CLI_PATH, a), 0);
-    QProcess p;
-    p.start(SP_CLI_PATH, {"acquire", "--scene", "plane", "--size", "8x8", "--tolerance", "0.3", "--session", session});
-    QVERIFY(p.waitForFinished());
-    QVERIFY(p.exitCode() != 0);
-    const QString err = QString::fromLocal8Bit(p.readAllStandardError());
-    QVERIFY2(err.contains("was started as") && err.contains("tolerance=0.3"), qPrintable(err));
+    QFETCH(QStringList, change);
+    QFETCH(QString, message);
+    const QString session = Dir() + "/other", tensor = Dir() + "/other.h5", json = Dir() + "/other.json";
+    const QStringList a = {"acquire", "--scene", "plane", "--size", "8x8", "--session", session, "--quiet"};
+    if (!other_started_) {
+      QDir(session).removeRecursively();
+      QCOMPARE(Cli(a).code, 0);
+      other_started_ = true;
+    }
+    QFile::remove(tensor);
+    QFile::remove(json);
+    QStringList b = QStringList(a) << "--tensor" << tensor << "--json" << json;
+    for (int i = 0; i < change.size(); ++i) {
+      const int at = b.indexOf(change[i]);
+      const bool valued = i + 1 < change.size() && !change[i + 1].startsWith("--");
+      if (at >= 0 && valued)
+        b[at + 1] = change[i + 1];
+      else
+        b << change[i] << (valued ? QStringList{change[i + 1]} : QStringList{});
+      if (valued) ++i;
+    }
+    const Run r = Cli(b);
+    QVERIFY(r.code != 0);
+    QVERIFY2(r.err.contains(message), qPrintable(r.err));
+    QVERIFY(!QFile::exists(tensor));
+    QVERIFY(!QFile::exists(json));
   }
 
   void truncatedJournalLineIsRecaptured() {
@@ -120,6 +344,69 @@ class TestJournal : public QObject {
     QVERIFY2(out.contains(QString("%1 frames replayed from disk, 1 captured").arg(lines - 1)), qPrintable(out));
     QVERIFY(ReadTensorFile(t1.toStdString()).factors() == ReadTensorFile(t2.toStdString()).factors());
   }
+
+  void refusesContradictoryOptions_data() {
+    QTest::addColumn<QStringList>("options");
+    QTest::addColumn<QString>("message");
+    QTest::newRow("negative symmetry tolerance")
+        << QStringList{"--symmetry-tolerance", "-1"}
+        << "--symmetry-tolerance -1: give a finite value >= 0, the largest accepted |T_ij - T_ji| relative to max |T|";
+    QTest::newRow("both noise levels")
+        << QStringList{"--noise-sigma", "0.01", "--noise-relative", "0.001"}
+        << "--noise-sigma and --noise-relative: give one, the noise's standard deviation in units of T "
+           "(--noise-sigma S) or as a fraction of the brightest floodlit pixel (--noise-relative F)";
+    QTest::newRow("rms test without its threshold")
+        << QStringList{"--test", "rms"} << "--test rms needs --rms-threshold T, the accepted RMS misfit in units of T";
+    QTest::newRow("rms test with threshold 0")
+        << QStringList{"--test", "rms", "--rms-threshold", "0"}
+        << "--rms-threshold 0: the RMS test needs a threshold > 0 (the accepted RMS misfit, in units of T)";
+    QTest::newRow("rms threshold with the noise-aware test")
+        << QStringList{"--rms-threshold", "0.01"}
+        << "--rms-threshold applies to --test rms; the noise-aware test accepts a misfit relative to the signal, "
+           "set by --tolerance";
+  }
+
+  void refusesContradictoryOptions() {
+    QFETCH(QStringList, options);
+    QFETCH(QString, message);
+    const QString tensor = Dir() + "/refused.h5", json = Dir() + "/refused.json", session = Dir() + "/refused";
+    QFile::remove(tensor);
+    QFile::remove(json);
+    QDir(session).removeRecursively();
+    const Run r = Cli(QStringList{"acquire", "--scene", "plane", "--size", "8x8", "--tensor", tensor, "--json", json,
+                                  "--session", session}
+                      << options);
+    QVERIFY(r.code != 0);
+    QVERIFY2(r.err.contains(message), qPrintable(r.err));
+    QVERIFY(!QFile::exists(tensor));
+    QVERIFY(!QFile::exists(json));
+    QVERIFY(!QDir(session).exists());  // refused before the session is touched
+  }
+
+  void quietPrintsOnlyTheSummary() {
+    const QString npy = Dir() + "/quiet.npy", session = Dir() + "/quiet";
+    QDir(session).removeRecursively();
+    const Run e = Cli({"export-scene", "--scene", "groove-white", "--size", "8x8", "--channels", "1", "--out", npy});
+    QVERIFY2(e.code == 0, qPrintable(e.err));
+    const QStringList a = {"acquire", "--scene", npy, "--size", "8x8", "--noise-relative", "1e-4", "--session", session};
+    // Without --quiet: the noise level, the session, the levels, the summary.
+    const Run loud = Cli(a);
+    QVERIFY2(loud.code == 0, qPrintable(loud.err));
+    QVERIFY2(loud.out.contains("noise sigma ") && loud.out.contains("session " + session + ": new"),
+             qPrintable(loud.out));
+    QVERIFY(loud.out.contains("level  0:"));
+    // With it: the summary, the validation and the session's count only.
+    QDir(session).removeRecursively();
+    const Run quiet = Cli(QStringList(a) << "--quiet");
+    QVERIFY2(quiet.code == 0, qPrintable(quiet.err));
+    QVERIFY2(quiet.out.startsWith("8x8 rays, symmetric: "), qPrintable(quiet.out));
+    QVERIFY2(!quiet.out.contains("noise sigma") && !quiet.out.contains(": new;") && !quiet.out.contains("level "),
+             qPrintable(quiet.out));
+    QVERIFY2(quiet.out.contains("session " + session + ": 0 frames replayed from disk"), qPrintable(quiet.out));
+  }
+
+ private:
+  bool other_started_ = false;  // refusesAnotherSetup's session exists
 };
 
 SP_TEST_MAIN(TestJournal)

@@ -39,6 +39,11 @@ class TestLoopback : public QObject {
     QVERIFY(r.present_mean_ms > 0);
     QVERIFY(r.grab_ms > 0);
     QVERIFY(r.recommended_settle_ms >= 0);
+    // The summary names the option and says why its figure can be below the latency.
+    const std::string summary = r.Summary();
+    QVERIFY2(summary.find("recommended --settle-ms for the display path: ") != std::string::npos, summary.c_str());
+    if (r.recommended_settle_ms == 0)
+      QVERIFY2(summary.find("a capture waits for that report") != std::string::npos, summary.c_str());
   }
 
   void missingScreenRefused() {

@@ -140,6 +140,8 @@ expected=(
   usr/share/doc/symphoto/ENGINE.md
   usr/share/doc/symphoto/TENSOR_FORMAT.md
   usr/share/doc/symphoto/RESULTS.md
+  usr/share/doc/symphoto/CALIBRATION.md
+  usr/share/doc/symphoto/ERROR_BY_CLASS.md
 )
 for f in "${expected[@]}"; do
   [[ -f $root/$f ]] || fail "missing $f"
@@ -178,13 +180,12 @@ if [[ -f $changelog ]]; then
   [[ $top == "$version" ]] || fail "changelog.gz's top entry is $top, not $version (packaging/changelog)"
 fi
 
-# Images the installed guides link to are installed beside them.
+# Every file the installed guides link to (images, other guides) is installed beside them.
 doc=$root/usr/share/doc/symphoto
-for guide in USER_GUIDE.md RESULTS.md; do
-  [[ -f $doc/$guide ]] || continue
+for guide in "$doc"/*.md; do
   while read -r link; do
-    [[ -f $doc/$link ]] || fail "$guide links $link, which is not installed"
-  done < <(grep -oE '\]\((screenshots|results)/[^) ]+\.png\)' "$doc/$guide" | sed 's/^](//; s/)$//' | sort -u)
+    [[ -f $doc/$link ]] || fail "$(basename "$guide") links $link, which is not installed"
+  done < <(grep -oE '\]\([^)# ]+(#[^) ]*)?\)' "$guide" | sed 's/^](//; s/)$//; s/#.*//' | grep -vE '^[a-z]+:' | sort -u)
 done
 
 # ---- running the installed programs ------------------------------------------------------

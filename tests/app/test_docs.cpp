@@ -1,0 +1,224 @@
+// The documents against the program: every option of every command is in README.md's synopsis
+// and in the man page, no synopsis names an option that is gone, and every command example in
+// README.md and docs/USER_GUIDE.md runs, in order, in one directory, under the substitutions
+// that the user guide's "Examples" paragraph states (sizes, device ids, the display).
+
+#include <QDir>
+#include <QFile>
+#include <QProcess>
+#include <QRegularExpression>
+
+#include "tests/hw/hw_test_util.h"
+#include "tests/test_main.h"
+
+namespace {
+
+QString SourceDir() { return QString::fromLocal8Bit(qgetenv("SP_SOURCE_DIR")); }
+
+QString Read(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QString::fromUtf8(f.readAll());
+}
+
+struct Run {
+  int code = -1;
+  QString out;
+};
+
+Run Cli(const QStringList& args, const QString& dir = {}, const QString& display = {}) {
+  QProcess p;
+  if (!dir.isEmpty()) p.setWorkingDirectory(dir);
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  if (!display.isEmpty()) {
+    env.insert("DISPLAY", display);
+    env.remove("QT_QPA_PLATFORM");  // the projector window needs the X server
+  }
+  p.setProcessEnvironment(env);
+  p.setProcessChannelMode(QProcess::MergedChannels);
+  p.start(QStringLiteral(SP_CLI_PATH), args);
+  p.closeWriteChannel();  // a prompt for Enter reads end of file
+  p.waitForFinished(900000);
+  Run r;
+  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromLocal8Bit(p.readAll());
+  return r;
+}
+
+// The long options a command's --help lists (without --help).
+QStringList HelpOptions(const QString& command) {
+  const Run r = Cli({command, "--help"});
+  QStringList options;
+  static const QRegularExpression re(QStringLiteral("^\\s+(?:-\\w, )?(--[a-z][a-z0-9-]*)"));
+  for (const QString& line : r.out.split('\n')) {
+    const auto m = re.match(line);
+    if (m.hasMatch() && m.captured(1) != "--help" && !options.contains(m.captured(1))) options << m.captured(1);
+  }
+  return options;
+}
+
+QStringList Commands() {
+  const Run r = Cli({"--help"});
+  QStringList commands;
+  bool in = false;
+  for (const QString& line : r.out.split('\n')) {
+    if (line.startsWith("Subcommands:")) in = true;
+    else if (in && line.startsWith("  ") && !line.trimmed().isEmpty()) commands << line.trimmed().split(' ').first();
+  }
+  return commands;
+}
+
+// Fenced code blocks of a Markdown file, each with the line its first line is on.
+struct Block {
+  int line = 0;
+  QStringList lines;
+};
+
+QList<Block> FencedBlocks(const QString& text) {
+  QList<Block> blocks;
+  bool in = false;
+  int n = 0;
+  for (const QString& line : text.split('\n')) {
+    ++n;
+    if (line.startsWith("```")) {
+      in = !in;
+      if (in) blocks.append(Block{n + 1, {}});
+      continue;
+    }
+    if (in) blocks.last().lines << line;
+  }
+  return blocks;
+}
+
+// README.md's synopsis of `command`: the lines from "symphoto-cli <command>" up to the next
+// synopsis.
+QString Synopsis(const QString& readme, const QString& command) {
+  for (const Block& b : FencedBlocks(readme)) {
+    if (!b.lines.join('\n').contains("[--")) continue;  // examples, not synopses
+    QString text;
+    bool in = false;
+    for (const QString& line : b.lines) {
+      if (line.startsWith("symphoto-cli ")) in = line.startsWith("symphoto-cli " + command + " ") ||
+                                                line == "symphoto-cli " + command;
+      if (in) text += line + "\n";
+    }
+    if (!text.isEmpty()) return text;
+  }
+  return {};
+}
+
+// The man page's section of `command`, with roff's \- as -.
+QString ManSection(const QString& man, const QString& command) {
+  QString roff = man;
+  roff.replace("\\-", "-");
+  const int start = roff.indexOf(".SS " + command + "\n");
+  if (start < 0) return {};
+  const int next = roff.indexOf(QRegularExpression("\\n\\.S[SH] "), start + 4);
+  return roff.mid(start, next < 0 ? -1 : next - start);
+}
+
+// One example: a command line of a document, continuation lines joined.
+struct Example {
+  QString where;  // "docs/USER_GUIDE.md:190"
+  QStringList argv;
+};
+
+QList<Example> Examples(const QString& name) {
+  QList<Example> examples;
+  for (const Block& b : FencedBlocks(Read(SourceDir() + "/" + name))) {
+    for (int i = 0; i < b.lines.size(); ++i) {
+      QString line = b.lines[i];
+      const int at = b.line + i;
+      while (line.endsWith('\\') && i + 1 < b.lines.size()) line = line.chopped(1) + " " + b.lines[++i];
+      QStringList words = line.split(' ', Qt::SkipEmptyParts);
+      Example e{name + ":" + QString::number(at), {}};
+      if (!words.isEmpty() && words.first().startsWith("DISPLAY=")) words.removeFirst();
+      if (words.isEmpty() || words.first() != "symphoto-cli" || line.contains("[--") || line.contains('|'))
+        continue;
+      words.removeFirst();
+      e.argv = words;
+      examples << e;
+    }
+  }
+  return examples;
+}
+
+// The substitutions of the user guide's "Examples" paragraph: a ray image above 32x32 is run at
+// 16x16 (a calibration's at 30x30, the smallest its steps resolve); a named camera is the
+// virtual lab's (virtual:plane), which brings its own projector, so its projector screen is
+// dropped; the desktop is the test's own two-screen Xvfb.
+QStringList Substituted(QStringList argv) {
+  const bool calibrate = !argv.isEmpty() && argv.first() == "calibrate";
+  bool device = false;
+  for (int i = 0; i + 1 < argv.size(); ++i) {
+    if (argv[i] == "--size") {
+      const QStringList wh = argv[i + 1].split('x');
+      if (wh.size() == 2 && wh[0].toInt() * wh[1].toInt() > 32 * 32) argv[i + 1] = calibrate ? "30x30" : "16x16";
+    }
+    if (argv[i] == "--camera" && !argv[i + 1].startsWith("screen:") && !argv[i + 1].startsWith("virtual:")) {
+      argv[i + 1] = "virtual:plane";
+      device = true;
+    }
+  }
+  const int k = argv.indexOf("--projector-screen");
+  if (device && k >= 0 && k + 1 < argv.size()) argv.remove(k, 2);
+  return argv;
+}
+
+}  // namespace
+
+class TestDocs : public QObject {
+  Q_OBJECT
+ private slots:
+  void synopsesAndManPageListEveryOption() {
+    const QString readme = Read(SourceDir() + "/README.md");
+    const QString man = Read(SourceDir() + "/packaging/symphoto-cli.1.in");
+    QVERIFY(!readme.isEmpty() && !man.isEmpty());
+    const QStringList commands = Commands();
+    QVERIFY2(commands.size() >= 7, qPrintable(commands.join(' ')));
+    QStringList problems;
+    for (const QString& command : commands) {
+      const QStringList options = HelpOptions(command);
+      const QString synopsis = Synopsis(readme, command);
+      const QString section = ManSection(man, command);
+      if (synopsis.isEmpty()) problems << "README.md has no synopsis of " + command;
+      if (section.isEmpty()) problems << "the man page has no section .SS " + command;
+      for (const QString& o : options) {
+        const QRegularExpression word(QRegularExpression::escape(o) + "(?![a-z0-9-])");
+        if (!synopsis.contains(word)) problems << "README.md's synopsis of " + command + " lacks " + o;
+        if (!section.contains(word)) problems << "the man page's " + command + " section lacks " + o;
+      }
+      static const QRegularExpression named(QStringLiteral("--[a-z][a-z0-9-]*"));
+      for (auto it = named.globalMatch(synopsis); it.hasNext();) {
+        const QString o = it.next().captured(0);
+        if (!options.contains(o))
+          problems << "README.md's synopsis of " + command + " names " + o + ", which `" + command +
+                          " --help` does not list";
+      }
+    }
+    QVERIFY2(problems.isEmpty(), qPrintable(problems.join('\n')));
+  }
+
+  void everyExampleRuns() {
+    const QString dir = QString::fromStdString(sp::test::ScratchDir("doc_examples"));
+    QDir(dir).removeRecursively();
+    QDir().mkpath(dir);
+    sp::test::XvfbServer x;
+    std::string why;
+    QVERIFY2(x.Start(&why), why.c_str());
+    int ran = 0;
+    for (const QString& doc : {QStringLiteral("README.md"), QStringLiteral("docs/USER_GUIDE.md")}) {
+      for (const Example& e : Examples(doc)) {
+        const QStringList argv = Substituted(e.argv);
+        const Run r = Cli(argv, dir, QString::fromStdString(x.display()));
+        qInfo("%s: symphoto-cli %s -> exit %d", qPrintable(e.where), qPrintable(argv.join(' ')), r.code);
+        QVERIFY2(r.code == 0, qPrintable(e.where + ": symphoto-cli " + argv.join(' ') + " failed:\n" + r.out.right(3000)));
+        ++ran;
+      }
+    }
+    QVERIFY2(ran >= 12, qPrintable(QString("only %1 examples found").arg(ran)));
+  }
+};
+
+SP_TEST_MAIN(TestDocs)
+#include "test_docs.moc"
