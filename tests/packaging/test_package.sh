@@ -184,7 +184,7 @@ fi
 doc=$root/usr/share/doc/symphoto
 for guide in "$doc"/*.md; do
   while read -r link; do
-    [[ -f $doc/$link ]] || fail "$(basename "$guide") links $link, which is not installed"
+    [[ -e $doc/$link ]] || fail "$(basename "$guide") links $link, which is not installed"
   done < <(grep -oE '\]\([^)# ]+(#[^) ]*)?\)' "$guide" | sed 's/^](//; s/)$//; s/#.*//' | grep -vE '^[a-z]+:' | sort -u)
 done
 
