@@ -44,5 +44,7 @@ function(sp_add_test module name)
   endif()
   set_tests_properties(${module}/${name} PROPERTIES
     LABELS "${module};${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    # A Qt Test skip (QSKIP, "SKIP   : Class::test() reason") is reported as skipped, not passed.
+    SKIP_REGULAR_EXPRESSION "SKIP   : "
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;SP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SP_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()

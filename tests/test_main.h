@@ -31,7 +31,24 @@ inline std::string SourceDir() {
   return src ? src : ".";
 }
 
+// True when the suite runs in CI (CI=true or CI=1), where every prerequisite that ./symphoto
+// installs (Xvfb, the fake GigE camera, Qt's xcb platform) must be there.
+inline bool InCi() {
+  const char* ci = std::getenv("CI");
+  return ci && (std::string(ci) == "true" || std::string(ci) == "1");
+}
+
 }  // namespace sp::test
+
+// Skips the test for a missing prerequisite (`reason`, a std::string or const char*), or under
+// CI, where ./symphoto has installed it, fails: a skip there would hide a broken set-up. CTest
+// reports a Qt Test skip as skipped, not passed (SKIP_REGULAR_EXPRESSION in sp_add_test).
+#define SP_SKIP_UNLESS_CI(reason)                                                     \
+  do {                                                                                \
+    const std::string sp_skip_reason_ = (reason);                                     \
+    if (sp::test::InCi()) QFAIL(("prerequisite missing under CI: " + sp_skip_reason_).c_str()); \
+    QSKIP(sp_skip_reason_.c_str());                                                   \
+  } while (false)
 
 #define SP_TEST_MAIN(TestClass)                                   \
   int main(int argc, char** argv) {                               \

@@ -205,7 +205,7 @@ class TestDocs : public QObject {
     QDir().mkpath(dir);
     sp::test::XvfbServer x;
     std::string why;
-    QVERIFY2(x.Start(&why), why.c_str());
+    if (!x.Start(&why)) SP_SKIP_UNLESS_CI(why);
     int ran = 0;
     for (const QString& doc : {QStringLiteral("README.md"), QStringLiteral("docs/USER_GUIDE.md")}) {
       for (const Example& e : Examples(doc)) {

@@ -1,6 +1,8 @@
 # Tests of the core library (numerics and the acquisition engine). Names: core/<test>.
 sp_add_test(core tensor SOURCES test_tensor.cpp DEPS sp_core)
 sp_add_test(core scheduler SOURCES test_scheduler.cpp DEPS sp_core)
+# The suite's own skip policy: skipped outside CI, failed under CI=true.
+sp_add_test(core skip_policy SOURCES test_skip_policy.cpp)
 sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core sp_lab LABELS stability)
 sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core sp_lab)
 sp_add_test(core faults SOURCES test_faults.cpp DEPS sp_core sp_core_io sp_lab)

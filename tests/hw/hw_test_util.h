@@ -161,8 +161,8 @@ inline std::string& X11SkipReason() {
 
 // The main of a test that needs a real X server: starts a two-screen Xvfb (stopped by its PID
 // when the test ends), points Qt's xcb platform at it and runs the tests under a
-// QGuiApplication. Without Xvfb the tests run on the offscreen platform and should QSKIP with
-// sp::test::X11SkipReason().
+// QGuiApplication. Without Xvfb the tests run on the offscreen platform and should skip with
+// SP_SKIP_UNLESS_CI(sp::test::X11SkipReason()) (a failure under CI).
 #define SP_X11_TEST_MAIN(TestClass)            \
   int main(int argc, char** argv) {            \
     sp::test::XvfbServer xvfb;                 \

@@ -168,7 +168,7 @@ class TestAravisGige : public QObject {
 
  private slots:
   void initTestCase() {
-    if (!fake_.Start(&skip_)) QSKIP(skip_.c_str());
+    if (!fake_.Start(&skip_)) SP_SKIP_UNLESS_CI(skip_);
   }
 
   void listedAsGige() {

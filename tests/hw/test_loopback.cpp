@@ -18,7 +18,7 @@ class TestLoopback : public QObject {
 
  private slots:
   void initTestCase() {
-    if (!sp::test::X11SkipReason().empty()) QSKIP(sp::test::X11SkipReason().c_str());
+    if (!sp::test::X11SkipReason().empty()) SP_SKIP_UNLESS_CI(sp::test::X11SkipReason());
   }
 
   void patternsArrivePixelExact() {

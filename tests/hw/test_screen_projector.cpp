@@ -121,7 +121,7 @@ class TestScreenProjector : public QObject {
 
  private slots:
   void initTestCase() {
-    if (!sp::test::X11SkipReason().empty()) QSKIP(sp::test::X11SkipReason().c_str());
+    if (!sp::test::X11SkipReason().empty()) SP_SKIP_UNLESS_CI(sp::test::X11SkipReason());
     QCOMPARE(QGuiApplication::platformName(), QStringLiteral("xcb"));
     QCOMPARE(QGuiApplication::screens().size(), 2);
   }
@@ -136,7 +136,7 @@ class TestScreenProjector : public QObject {
     QCOMPARE(projector->patterns_shown(), uint64_t(1));
     std::string why;
     const QImage shot = Screenshot(1, &why);
-    if (shot.isNull()) QSKIP(why.c_str());
+    if (shot.isNull()) SP_SKIP_UNLESS_CI(why);
     QCOMPARE(shot.width(), 1024);
     QCOMPARE(shot.height(), 768);
     QCOMPARE(Mismatch(shot, pattern), int64_t(0));
@@ -247,7 +247,7 @@ class TestScreenProjector : public QObject {
   // when the screen is back, projector and grab are reopened on it, by index, on the GUI
   // thread, and the acquisition continues: the same tensor as without the fault.
   void screenUnpluggedMidAcquisition() {
-    if (!sp::test::X11SkipReason().empty()) QSKIP(sp::test::X11SkipReason().c_str());
+    if (!sp::test::X11SkipReason().empty()) SP_SKIP_UNLESS_CI(sp::test::X11SkipReason());
     const PixelMap map = PixelMap::Identity(16, 16);
     // White saturates the 8-bit grab (a lower bound with a wide variance), so the RMS test
     // decides: T is the identity, resolved down to its pixels.

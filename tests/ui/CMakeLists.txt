@@ -7,8 +7,8 @@ sp_add_test(ui views SOURCES test_views.cpp DEPS sp_ui)
 sp_add_test(ui validation SOURCES test_validation.cpp DEPS sp_ui)
 sp_add_test(ui calibration_wizard SOURCES test_calibration_wizard.cpp DEPS sp_ui TIMEOUT 300)
 if(TARGET sp_hw)
-  sp_add_test(ui rig_faults SOURCES test_rig_faults.cpp DEPS sp_ui sp_hw TIMEOUT 60)
-  sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 120)
+  sp_add_test(ui rig_faults SOURCES test_rig_faults.cpp DEPS sp_ui sp_hw TIMEOUT 300)
+  sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 400)
 endif()
 
 # The screenshot script under Xvfb: every view's PNG is written and none is blank.

@@ -226,8 +226,7 @@ class TestViews : public QObject {
     const QModelIndexList hits =
         d.model()->match(d.model()->index(0, 0), Qt::UserRole, QStringLiteral("virtual"), -1,
                          Qt::MatchExactly | Qt::MatchRecursive);
-    if (hits.size() < 2) QSKIP("the hardware layer is not part of this build");
-    QCOMPARE(hits.size(), 2);  // the camera, and the virtual lab's projector
+    QCOMPARE(hits.size(), 2);  // the hardware layer's virtual camera, and the virtual lab's projector
     QStandardItem* camera = nullptr;
     for (const QModelIndex& i : hits)
       if (i.parent() == d.model()->index(0, 0)) camera = d.model()->itemFromIndex(i);
