@@ -117,6 +117,7 @@ std::vector<IdentityDifference> CompareIdentities(const JournalIdentity& started
 SessionLock::SessionLock(std::string directory) : directory_(std::move(directory)) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  created_ = !fs::exists(directory_, ec);
   fs::create_directories(directory_, ec);
   if (!fs::is_directory(directory_))
     throw std::runtime_error("session " + directory_ + ": cannot create the directory (" + ec.message() + ")");
@@ -148,18 +149,33 @@ SessionLock::SessionLock(std::string directory) : directory_(std::move(directory
   }
 }
 
-SessionLock::~SessionLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the lock
+SessionLock::~SessionLock() { Release(); }
+
+void SessionLock::Release() {
+  if (fd_ < 0) return;
+  // A lock that never became a session (the run was refused before its first frame, say)
+  // leaves nothing behind: its lock file, and the directory if the lock created it.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(directory_ + "/session.json", ec)) {
+    ::unlink((directory_ + "/lock").c_str());
+    if (created_) ::rmdir(directory_.c_str());  // only if empty
+  }
+  ::close(fd_);  // releases the lock
+  fd_ = -1;
 }
 
 SessionLock::SessionLock(SessionLock&& other) noexcept
-    : directory_(std::move(other.directory_)), fd_(std::exchange(other.fd_, -1)) {}
+    : directory_(std::move(other.directory_)),
+      fd_(std::exchange(other.fd_, -1)),
+      created_(std::exchange(other.created_, false)) {}
 
 SessionLock& SessionLock::operator=(SessionLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0) ::close(fd_);
+    Release();
     directory_ = std::move(other.directory_);
     fd_ = std::exchange(other.fd_, -1);
+    created_ = std::exchange(other.created_, false);
   }
   return *this;
 }

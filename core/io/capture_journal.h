@@ -66,7 +66,9 @@ std::vector<IdentityDifference> CompareIdentities(const JournalIdentity& started
 // An exclusive lock on a session directory, held while the object lives, so that two
 // processes never journal into one session. The lock is flock(2) on DIR/lock, which holds the
 // holder's process id; the kernel drops it when the process ends, however it ends, so a crash
-// never leaves a stale lock (the file stays, unlocked).
+// never leaves a stale lock (the file stays, unlocked). Released before a session was written
+// in the directory (no session.json: a refused run), it removes its lock file, and the
+// directory if it created it, so a refusal leaves nothing.
 //
 //   SessionLock lock("session/");                       // throws SessionInUse if taken
 //   JournaledMeasurement j(lab, std::move(lock), identity);
@@ -87,8 +89,11 @@ class SessionLock {
   const std::string& directory() const { return directory_; }
 
  private:
+  void Release();
+
   std::string directory_;
   int fd_ = -1;
+  bool created_ = false;  // the directory did not exist before this lock
 };
 
 // A crash-safe capture journal: every capture is written to a session directory as EXR

@@ -180,9 +180,13 @@ class TestCli : public QObject {
       scene = WriteScene("ok8.npy", t);
     }
     QString json = Dir() + "/refused.json";
+    const QString tensor = Dir() + "/refused.h5", session = Dir() + "/refused.session";
     if (fault == "json-dir") json = Dir() + "/no/such/dir/out.json";
     QFile::remove(json);
-    QStringList args = {"acquire", "--scene", scene, "--size", fault == "size" ? "8x9" : "8x8", "--json", json};
+    QFile::remove(tensor);
+    QDir(session).removeRecursively();
+    QStringList args = {"acquire", "--scene", scene, "--size", fault == "size" ? "8x9" : "8x8", "--json", json,
+                        "--tensor", tensor, "--session", session};
     if (fault == "tolerance") args << "--tolerance" << "-1";
     if (fault == "validate") args << "--validate" << "65";
     if (fault == "class") args << "--validate-classes" << "point,spot";
@@ -191,6 +195,8 @@ class TestCli : public QObject {
     QVERIFY2(r.code != 0, qPrintable(r.out));
     QVERIFY2(r.err.contains(message), qPrintable(r.err));
     QVERIFY(!QFile::exists(json));
+    QVERIFY(!QFile::exists(tensor));
+    QVERIFY2(!QFileInfo::exists(session), "a refused run left a session directory");
     QDir dir(Dir());
     QVERIFY2(dir.entryList({"*.tmp-*"}).isEmpty(), "a temporary file was left behind");
   }
