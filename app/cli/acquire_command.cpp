@@ -420,7 +420,9 @@ void RunAcquire(const AcquireArgs& args) {
     hw::RigSetup setup = args.rig;
     if (!args.scene.size.empty()) {
       if (!args.calibration.empty())
-        throw std::runtime_error("--size " + args.scene.size + ": with --calibration the ray space is the calibration's");
+        throw std::runtime_error("--size " + args.scene.size +
+                                 ": with --calibration the ray space is the calibration's; leave out --size "
+                                 "(the calibration sets the rays)");
       ParseSize(args.scene.size, &setup.width, &setup.height);
     }
     gui = GuiForProjector(setup);

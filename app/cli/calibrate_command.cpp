@@ -2,6 +2,8 @@
 // devices of a rig, and writes the calibration file; and the virtual lab's calibrated measurement
 // that `acquire --calibration --scene lightfield-3x3` uses.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -12,6 +14,7 @@
 #include "app/cli/scene_source.h"
 #include "core/calib/calibration_file.h"
 #include "core/calib/calibration_session.h"
+#include "core/eval/format.h"
 #include "core/lab/mirror_rig.h"
 #include "core/lab/scenes.h"
 #include "hw/rig/device_raw_rig.h"
@@ -22,6 +25,8 @@ namespace sp::app {
 namespace {
 
 constexpr const char* kMirrorScene = "lightfield-3x3";
+// The smallest ray space side the virtual lab's mirror rig calibrates at (CheckMirrorRigSize).
+constexpr int kSmallestMirrorRays = 28;
 
 struct CalibrateArgs {
   std::string scene = kMirrorScene;
@@ -78,15 +83,66 @@ void Calibrate(core::RawRig& rig, const core::CalibrationOptions& options, const
               simulated ? " (simulated)" : "");
 }
 
+std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// Refuses a ray space the virtual lab's mirror rig cannot be calibrated at, before anything
+// runs. Its projector and camera have a fixed number of pixels per ray (2 and 2.5 along a view's
+// side), so a small ray space is also a small image of each view: below 28 rays a side (9 per
+// view), the residual error of the camera-to-projector mapping (a few tenths of a projector
+// pixel) is too large a share of the symmetry check's blocks (a third of a view), and the
+// calibrated transport of even the ideal rig is more than 5% asymmetric. Found by calibrating
+// every size from 19 to 40 with seeds 1 to 5, and 28 with seeds 1 to 12: from 28 every size
+// passes with every seed, 22 to 26 fail with every seed, 27 with some (docs/CALIBRATION.md).
+void CheckMirrorRigSize(const std::string& size, int w, int h) {
+  if (w >= kSmallestMirrorRays && h >= kSmallestMirrorRays) return;
+  throw std::runtime_error(
+      "--size " + size + ": the virtual lab's mirror rig calibrates at " +
+      SizeText(kSmallestMirrorRays, kSmallestMirrorRays) +
+      " rays or more; the smallest size that works here is --size " +
+      SizeText(std::max(w, kSmallestMirrorRays), std::max(h, kSmallestMirrorRays)) +
+      " (its 3x3 views then have 9 or more rays a side; in smaller ones the calibration's "
+      "mapping error, a few tenths of a projector pixel, makes the calibrated transport more "
+      "than 5% asymmetric at the symmetry check's blocks)");
+}
+
 void RunCalibrate(const CalibrateArgs& args) {
   CheckWritable(args.out, "--out");
   int w = 0, h = 0, vx = 0, vy = 0;
-  ParseSize(args.size, &w, &h);
-  ParseSize(args.views, &vx, &vy);
-  if (vx > 8 || vy > 8) throw std::runtime_error("--views " + args.views + ": at most 8x8 views");
-  if (w < 3 * vx || h < 3 * vy)
-    throw std::runtime_error("--size " + args.size + ": " + args.views +
-                             " views need at least 3x3 rays each");
+  ParseSize(args.size, &w, &h, "--size");
+  try {
+    ParseSize(args.views, &vx, &vy, "--views");
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("--views '" + args.views +
+                             "' is not of the form WxH: give 3x3 for a mirror array, 1x1 for a "
+                             "plain coaxial rig");
+  }
+  const bool virtual_lab = args.rig.camera.empty();
+  if (virtual_lab) {
+    RequireMirrorScene(args.scene);
+    if (vx != 3 || vy != 3)
+      throw std::runtime_error("--views " + args.views +
+                               ": the virtual lab's mirror array has 3x3 views; give --views 3x3 "
+                               "(or leave it out), or --camera for a rig of other views");
+    auto check_offset = [](const std::string& option, double px) {
+      if (!(std::abs(px) <= 50))
+        throw std::runtime_error(option + " " + core::Format("%g", px) +
+                                 ": the simulated camera moves at most 50 camera pixels either "
+                                 "way; give a value in [-50, 50]");
+    };
+    check_offset("--misalignment-x", args.misalignment_x);
+    check_offset("--misalignment-y", args.misalignment_y);
+    CheckMirrorRigSize(args.size, w, h);
+  } else {
+    if (vx > 8 || vy > 8)
+      throw std::runtime_error("--views " + args.views +
+                               ": at most 8x8 views; give --views 3x3 "
+                               "for a mirror array or 1x1 for a plain coaxial rig");
+    if (w < 3 * vx || h < 3 * vy)
+      throw std::runtime_error("--size " + args.size + ": " + args.views +
+                               " views need at least 3x3 rays each (the symmetry check's blocks "
+                               "are a third of a view); the smallest size that works is --size " +
+                               SizeText(std::max(w, 3 * vx), std::max(h, 3 * vy)));
+  }
   core::CalibrationOptions co;
   co.ray_width = w;
   co.ray_height = h;
@@ -95,7 +151,8 @@ void RunCalibrate(const CalibrateArgs& args) {
   if (!args.rig.camera.empty()) {
     if (args.misalignment_x != 0 || args.misalignment_y != 0)
       throw std::runtime_error(
-          "--misalignment-x/-y simulate the virtual lab's rig; a real rig's is measured");
+          "--misalignment-x/-y simulate the virtual lab's rig; a real rig's is measured (the "
+          "alignment step): leave them out with --camera");
     std::unique_ptr<QGuiApplication> gui = GuiForProjector(args.rig);
     hw::DeviceRawRigOptions ro;
     if (args.prompt_projector_off) ro.switch_projector = PromptProjector;
@@ -117,9 +174,6 @@ void RunCalibrate(const CalibrateArgs& args) {
       run();
     return;
   }
-  RequireMirrorScene(args.scene);
-  if (vx != 3 || vy != 3)
-    throw std::runtime_error("--views " + args.views + ": the virtual lab's mirror array has 3x3 views");
   core::MirrorRigOptions ro = RigOptions(args.seed);
   ro.misalignment_x_px = args.misalignment_x;
   ro.misalignment_y_px = args.misalignment_y;
@@ -141,8 +195,48 @@ std::function<std::unique_ptr<core::Measurement>()> CalibratedMeasurementFactory
   RequireMirrorScene(spec.scene);
   // Read once, up front, so that a bad file is refused before any work.
   auto calib = std::make_shared<core::Calibration>(core::ReadCalibration(calibration));
-  int w = calib->ray_width, h = calib->ray_height;
-  if (!spec.size.empty()) ParseSize(spec.size, &w, &h);
+  const int w = calib->ray_width, h = calib->ray_height;
+  // The rig's projector and camera are sized by the ray space, so a calibration measures only the
+  // ray space it was made at: another one is refused here, in rays, before the rig is built
+  // (CheckFits would see another camera resolution).
+  int asked_w = spec.width > 0 ? spec.width : w, asked_h = spec.height > 0 ? spec.height : h;
+  std::string option = spec.width > 0 || spec.height > 0 ? "--width/--height" : "";
+  if (!spec.size.empty()) {
+    ParseSize(spec.size, &asked_w, &asked_h, "--size");
+    option = "--size";
+  }
+  if (asked_w != w || asked_h != h) {
+    const core::MirrorRigOptions made = core::MirrorRig::Resolve(RigOptions(seed), w, h);
+    const core::MirrorRigOptions asked =
+        core::MirrorRig::Resolve(RigOptions(seed), asked_w, asked_h);
+    const bool other_pixels = made.camera_width != asked.camera_width ||
+                              made.camera_height != asked.camera_height ||
+                              made.projector_width != asked.projector_width ||
+                              made.projector_height != asked.projector_height;
+    const std::string at = SizeText(asked_w, asked_h);
+    const bool calibratable = asked_w >= kSmallestMirrorRays && asked_h >= kSmallestMirrorRays;
+    throw std::runtime_error(
+        option + " " + at + ": " + calibration + " was made for " + SizeText(w, h) +
+        " rays, and a calibration measures only the ray space it was made for" +
+        (other_pixels
+             ? " (the virtual lab's mirror rig sizes its devices by the rays: a " +
+                   SizeText(made.projector_width, made.projector_height) + " projector and a " +
+                   SizeText(made.camera_width, made.camera_height) + " camera at " +
+                   SizeText(w, h) + ", " + SizeText(asked.projector_width, asked.projector_height) +
+                   " and " + SizeText(asked.camera_width, asked.camera_height) + " at " + at + ")"
+             : std::string()) +
+        ". Leave out " + option + " to measure at " + SizeText(w, h) +
+        (calibratable ? ", or calibrate at " + at + " first (symphoto-cli calibrate --size " + at +
+                            " --out FILE)"
+                      : " (the virtual lab calibrates at " +
+                            SizeText(kSmallestMirrorRays, kSmallestMirrorRays) + " rays or more)"));
+  }
+  if (spec.channels != calib->rig.camera_channels)
+    throw std::runtime_error(
+        "--channels " + std::to_string(spec.channels) + ": " + calibration +
+        " was made with the virtual lab's " + std::to_string(calib->rig.camera_channels) +
+        "-channel camera, which measures every scene in " +
+        std::to_string(calib->rig.camera_channels) + " channels; leave out --channels");
   core::SceneOptions so;
   so.width = w;
   so.height = h;

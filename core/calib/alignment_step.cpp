@@ -17,7 +17,7 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
   const RigIdentity id = rig.identity();
   const int pw = id.projector_width, ph = id.projector_height;
   const int cw = id.camera_width, ch = id.camera_height;
-  const int spacing = o.spacing_px > 0 ? o.spacing_px : std::max(8, pw / 12);
+  const int spacing = o.spacing_px > 0 ? o.spacing_px : std::max(12, pw / 12);
   const int dot = std::clamp(o.dot_px, 1, std::max(1, spacing - 2));
   const double sx = double(cw) / pw, sy = double(ch) / ph;
   const double half = 0.5 * spacing * std::min(sx, sy);
@@ -37,32 +37,94 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
   std::vector<double> dx, dy;
   Image preview = Image::Zero(int64_t(cw) * ch, exposure.white.cols());
   for (int view = 0; view < views; ++view) {
-    // This view's dots: nominally well inside its camera region (by the tolerance and the dot).
     std::vector<int> label_in(exposure.view.size());
     for (size_t i = 0; i < label_in.size(); ++i) label_in[i] = exposure.view[i] == view ? -1 : 0;
     const std::vector<double> inside =
         DistanceTo(label_in, 0, cw, ch);  // distance to the region's outside
-    Image drive = Image::Zero(int64_t(pw) * ph, 1);
-    std::vector<Eigen::Vector2d> mine;
-    for (const Eigen::Vector2d& q : centres) {
-      const Eigen::Vector2d e = NominalCamera(q, pw, ph, cw, ch, {0, 0});
-      const int ex = int(e.x()), ey = int(e.y());
-      if (ex < 0 || ey < 0 || ex >= cw || ey >= ch) continue;
-      if (inside[size_t(ey) * size_t(cw) + size_t(ex)] < reach + o.tolerance_px) continue;
-      mine.push_back(q);
-      for (int y = int(q.y() - dot / 2.0); y < int(q.y() - dot / 2.0) + dot; ++y)
-        for (int x = int(q.x() - dot / 2.0); x < int(q.x() - dot / 2.0) + dot; ++x)
-          drive(int64_t(y) * pw + x) = 1;
+    auto inside_at = [&](const Eigen::Vector2d& c) {
+      const int x = int(std::floor(c.x())), y = int(std::floor(c.y()));
+      return x < 0 || y < 0 || x >= cw || y >= ch ? 0.0
+                                                  : inside[size_t(y) * size_t(cw) + size_t(x)];
+    };
+    auto show_dots = [&](const std::vector<Eigen::Vector2d>& dots) {
+      Image drive = Image::Zero(int64_t(pw) * ph, 1);
+      for (const Eigen::Vector2d& q : dots)
+        for (int y = int(q.y() - dot / 2.0); y < int(q.y() - dot / 2.0) + dot; ++y)
+          for (int x = int(q.x() - dot / 2.0); x < int(q.x() - dot / 2.0) + dot; ++x)
+            drive(int64_t(y) * pw + x) = 1;
+      rig.Show(drive);
+    };
+
+    // A coarse offset first, from one dot at the view's nominal centre (the projector pixel whose
+    // nominal camera position lies deepest inside the region), looked for over the whole region:
+    // the grid's dots are periodic, so on their own they measure a displacement only up to half
+    // their spacing, and a larger one would be read as a small one (matched to the neighbouring
+    // dot). Without a dot seen (a region too small for one, or the dot off its view) the offset
+    // stays at 0.
+    Eigen::Vector2d coarse(0, 0);
+    Eigen::Vector2d best(0, 0);
+    {
+      double deepest = -1;
+      const double h = dot / 2.0;
+      for (int y = 0; y + dot <= ph; ++y)
+        for (int x = 0; x + dot <= pw; ++x) {
+          const Eigen::Vector2d q(x + h, y + h);
+          const double d = inside_at(NominalCamera(q, pw, ph, cw, ch, {0, 0}));
+          if (d > deepest) deepest = d, best = q;
+        }
+      if (deepest >= reach) {
+        show_dots({best});
+        const Eigen::VectorXd lum =
+            Luminance(CaptureRaw(rig, exposure.exposure_us, exposure.dark_level_dn).value);
+        // The dot is seen when its peak stands 10 noise deviations (robust: from the median
+        // absolute deviation over the region, which the dot hardly touches) above the rest; its
+        // centroid is taken over the pixels above a fifth of its peak.
+        std::vector<double> values;
+        for (size_t i = 0; i < exposure.view.size(); ++i)
+          if (exposure.view[i] == view) values.push_back(lum(Eigen::Index(i)) - b(Eigen::Index(i)));
+        const double median = Quantile(values, 0.5);
+        std::vector<double> deviation;
+        for (double v : values) deviation.push_back(std::abs(v - median));
+        const double sigma = 1.4826 * Quantile(deviation, 0.5);
+        double peak = 0;
+        for (double v : values) peak = std::max(peak, v - median);
+        if (peak > 10 * sigma && peak > 0) {
+          double sw = 0, swx = 0, swy = 0;
+          for (size_t i = 0; i < exposure.view.size(); ++i) {
+            if (exposure.view[i] != view) continue;
+            const double v = lum(Eigen::Index(i)) - b(Eigen::Index(i)) - median;
+            if (v < 0.2 * peak) continue;
+            sw += v;
+            swx += v * (double(i % size_t(cw)) + 0.5);
+            swy += v * (double(i / size_t(cw)) + 0.5);
+          }
+          if (sw > 0)
+            coarse =
+                Eigen::Vector2d(swx / sw, swy / sw) - NominalCamera(best, pw, ph, cw, ch, {0, 0});
+        }
+      }
     }
+
+    // This view's dots: where the coarse offset puts them, well inside its camera region (by the
+    // dot's reach and the tolerance).
+    std::vector<Eigen::Vector2d> mine;
+    for (const Eigen::Vector2d& q : centres)
+      if (inside_at(NominalCamera(q, pw, ph, cw, ch, coarse)) >= reach + o.tolerance_px)
+        mine.push_back(q);
+    // A view too small for the grid to meet its interior is measured at its centre.
+    if (mine.empty() &&
+        inside_at(NominalCamera(best, pw, ph, cw, ch, coarse)) >= reach + o.tolerance_px)
+      mine.push_back(best);
     if (mine.empty()) continue;
     r.dots += int(mine.size());
-    // This view's own white: its projector pixels lit (nominally within the tolerance of its
-    // region), without the light the other views' pixels send to the same surface.
+    // This view's own white: its projector pixels lit (where the coarse offset puts them within
+    // the tolerance of its region), without the light the other views' pixels send to the same
+    // surface.
     const std::vector<double> grow = DistanceTo(exposure.view, view, cw, ch);
     Image own = Image::Zero(int64_t(pw) * ph, 1);
     for (int y = 0; y < ph; ++y)
       for (int x = 0; x < pw; ++x) {
-        const Eigen::Vector2d c = NominalCamera({x + 0.5, y + 0.5}, pw, ph, cw, ch, {0, 0});
+        const Eigen::Vector2d c = NominalCamera({x + 0.5, y + 0.5}, pw, ph, cw, ch, coarse);
         const int gx = int(std::floor(c.x())), gy = int(std::floor(c.y()));
         if (gx >= 0 && gy >= 0 && gx < cw && gy < ch &&
             grow[size_t(gy) * size_t(cw) + size_t(gx)] <= o.tolerance_px + 1)
@@ -71,17 +133,17 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
     rig.Show(own);
     const Eigen::VectorXd w =
         Luminance(CaptureRaw(rig, exposure.exposure_us, exposure.dark_level_dn).value);
-    rig.Show(drive);
+    show_dots(mine);
     const RawImage image = CaptureRaw(rig, exposure.exposure_us, exposure.dark_level_dn);
     const Eigen::VectorXd lum = Luminance(image.value);
     for (size_t i = 0; i < exposure.view.size(); ++i)
       if (exposure.view[i] == view) preview.row(Eigen::Index(i)) = image.value.row(Eigen::Index(i));
     for (const Eigen::Vector2d& q : mine) {
       const Eigen::Vector2d e = NominalCamera(q, pw, ph, cw, ch, {0, 0});
-      // The dot's centroid in a window around the expected position, then around the centroid
-      // found until it moves less than 0.01 px, so that a displaced dot's blurred tails are not
-      // cut by the window.
-      Eigen::Vector2d c = e;
+      // The dot's centroid in a window around where the coarse offset puts it, then around the
+      // centroid found until it moves less than 0.01 px, so that a displaced dot's blurred tails
+      // are not cut by the window.
+      Eigen::Vector2d c = e + coarse;
       double sw = 0;
       for (int pass = 0; pass < 20; ++pass) {
         const int x0 = std::max(0, int(std::floor(c.x() - half))),
@@ -132,10 +194,16 @@ AlignmentResult RunAlignmentStep(RawRig& rig, const ExposureResult& exposure,
     r.has_truth = true;
   }
   std::string why;
-  if (r.found < std::max(4, r.dots / 2))
+  if (r.dots < 4)
     why = Format(
-        "only %d of %d dots were found in their views (misaligned beyond %.1f px, or too dark?)",
-        r.found, r.dots, half);
+        "only %d dot%s fit%s in the views, 4 are needed: the views are too small on the camera "
+        "(a dot needs %.1f px inside a view's outline)",
+        r.dots, r.dots == 1 ? "" : "s", r.dots == 1 ? "s" : "", reach + o.tolerance_px);
+  else if (r.found < std::max(4, r.dots / 2))
+    why = Format(
+        "only %d of %d dots were found in their views (misaligned by more than half a view, or "
+        "too dark?)",
+        r.found, r.dots);
   else if (r.misalignment_px > o.tolerance_px)
     why = Format(
         "misaligned by more than %.1f px: adjust the camera (or the beam splitter) and redo this "

@@ -31,19 +31,46 @@ void Calibration::CheckFits(const RigIdentity& r, const std::string& source) con
     throw CalibrationError(source + " is a calibration of format version " +
                            std::to_string(version) + "; this build reads version " +
                            std::to_string(kVersion) + redo);
-  if (r.camera != rig.camera || r.camera_width != rig.camera_width ||
-      r.camera_height != rig.camera_height || r.camera_channels != rig.camera_channels)
+  const std::string rays =
+      " (its ray space: " + std::to_string(ray_width) + "x" + std::to_string(ray_height) + " rays)";
+  if (r.camera != rig.camera)
     throw CalibrationError(
         source + " was made for the camera " +
         Describe(rig.camera, rig.camera_width, rig.camera_height, rig.camera_channels) +
         ", but this rig's camera is " +
-        Describe(r.camera, r.camera_width, r.camera_height, r.camera_channels) + redo);
-  if (r.projector != rig.projector || r.projector_width != rig.projector_width ||
-      r.projector_height != rig.projector_height)
+        Describe(r.camera, r.camera_width, r.camera_height, r.camera_channels) +
+        ": use the camera it was made for, or calibrate this one (symphoto-cli calibrate, or the "
+        "calibration wizard)");
+  // The same camera in another mode: say what differs, in its pixels, and how to get back.
+  if (r.camera_width != rig.camera_width || r.camera_height != rig.camera_height)
+    throw CalibrationError(
+        source + " was made for the camera '" + rig.camera + "' at " +
+        std::to_string(rig.camera_width) + "x" + std::to_string(rig.camera_height) + " pixels" +
+        rays + ", but that camera now gives " + std::to_string(r.camera_width) + "x" +
+        std::to_string(r.camera_height) +
+        " pixels: set its image back to that size (region of interest, binning), or calibrate "
+        "again at this one");
+  if (r.camera_channels != rig.camera_channels)
+    throw CalibrationError(
+        source + " was made for the camera '" + rig.camera + "' with " +
+        std::to_string(rig.camera_channels) +
+        (rig.camera_channels == 1 ? " channel" : " channels") + ", but that camera now gives " +
+        std::to_string(r.camera_channels) + ": set its pixel format back (" +
+        (rig.camera_channels == 1 ? "monochrome" : "colour") + "), or calibrate again");
+  if (r.projector != rig.projector)
     throw CalibrationError(source + " was made for the projector " +
                            Describe(rig.projector, rig.projector_width, rig.projector_height) +
                            ", but this rig's projector is " +
-                           Describe(r.projector, r.projector_width, r.projector_height) + redo);
+                           Describe(r.projector, r.projector_width, r.projector_height) +
+                           ": use the projector (screen) it was made for, or calibrate this one "
+                           "(symphoto-cli calibrate, or the calibration wizard)");
+  if (r.projector_width != rig.projector_width || r.projector_height != rig.projector_height)
+    throw CalibrationError(source + " was made for the projector '" + rig.projector + "' at " +
+                           std::to_string(rig.projector_width) + "x" +
+                           std::to_string(rig.projector_height) + " pixels" + rays +
+                           ", but that projector is now at " + std::to_string(r.projector_width) +
+                           "x" + std::to_string(r.projector_height) +
+                           ": set the screen's resolution back, or calibrate again at this one");
 }
 
 int Calibration::ViewOf(int x, int y) const {

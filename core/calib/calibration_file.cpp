@@ -124,6 +124,34 @@ class Reader {
   std::string source_;
 };
 
+// The candidate files of the `device` map ("projector", "camera") of the calibration at
+// `json_path`, which recorded it as `stored` (a file name): the stored name in the JSON's own
+// directory, then the name the JSON's stem gives (the maps renamed with it), those that exist.
+// Throws CalibrationError naming the map, where it looked and what to do when neither exists.
+std::vector<std::string> FindMap(const Reader& rd, const std::string& json_path,
+                                 const std::string& stored, const std::string& device) {
+  const std::filesystem::path dir = std::filesystem::path(json_path).parent_path();
+  const std::string beside = (dir / std::filesystem::path(stored).filename()).string();
+  const std::string renamed = MapPath(json_path, device);
+  std::vector<std::string> found;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(beside, ec)) found.push_back(beside);
+  if (renamed != beside && std::filesystem::is_regular_file(renamed, ec)) found.push_back(renamed);
+  if (!found.empty()) return found;
+  const std::string where =
+      dir.empty() ? std::string("the current directory") : "'" + dir.string() + "'";
+  throw CalibrationError(
+      rd.source() + ": cannot read its map: its " + device + " map is missing (looked in " + where +
+      " for '" + std::filesystem::path(beside).filename().string() +
+      "', the name it was written with" +
+      (renamed != beside ? ", and for '" + std::filesystem::path(renamed).filename().string() +
+                               "', the name that goes with " +
+                               std::filesystem::path(json_path).filename().string()
+                         : std::string()) +
+      "); keep the two .exr maps in the directory of the JSON (renamed with it, or under their "
+      "old names), or calibrate again");
+}
+
 void CheckMap(const Reader& rd, const std::string& map_path, const std::string& hash,
               const RayMaps& expected, bool projector) {
   ImageFile f;
@@ -277,12 +305,26 @@ Calibration ReadCalibration(const std::string& path) {
   c.CheckConsistent(path);
 
   const json& maps = rd.At(j, "maps", "");
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   const RayMaps expected = BuildRayMaps(c);
-  CheckMap(rd, (dir / rd.String(maps, "projector", "maps")).string(),
-           rd.String(maps, "projector_hash", "maps"), expected, true);
-  CheckMap(rd, (dir / rd.String(maps, "camera", "maps")).string(),
-           rd.String(maps, "camera_hash", "maps"), expected, false);
+  // Of the candidate files, the first that holds this calibration's map; when none does, the
+  // first one's fault.
+  for (const bool projector : {true, false}) {
+    const std::string device = projector ? "projector" : "camera";
+    const std::vector<std::string> files =
+        FindMap(rd, path, rd.String(maps, device, "maps"), device);
+    const std::string hash = rd.String(maps, device + "_hash", "maps");
+    std::string first_fault;
+    bool fits = false;
+    for (size_t k = 0; k < files.size() && !fits; ++k) {
+      try {
+        CheckMap(rd, files[k], hash, expected, projector);
+        fits = true;
+      } catch (const CalibrationError& e) {
+        if (first_fault.empty()) first_fault = e.what();
+      }
+    }
+    if (!fits) throw CalibrationError(first_fault);
+  }
   return c;
 }
 

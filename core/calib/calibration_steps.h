@@ -71,10 +71,14 @@ ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& options);
 // displacement from where the nominal coaxial alignment puts them (the projector frame mapped
 // onto the camera frame) is the misalignment. With a mirror array every surface point is seen by
 // several views, so the dots are shown one view at a time (those whose nominal position lies
-// well inside that view's camera region) and looked for in that view's region only.
+// well inside that view's camera region) and looked for in that view's region only. A grid of
+// dots measures a displacement only up to half its spacing (beyond, a dot is matched to its
+// neighbour), so each view first shows one dot at its nominal centre, found anywhere in its
+// region: that coarse offset places the grid's windows and the view's dots.
 struct AlignmentOptions {
-  int spacing_px =
-      0;           // dot spacing, projector pixels (0: a twelfth of the projector's width, >= 8)
+  // Dot spacing, projector pixels (0: a twelfth of the projector's width, at least 12, so that
+  // a dot's blurred tails stay out of its neighbours' windows).
+  int spacing_px = 0;
   int dot_px = 3;  // dot side, projector pixels
   double tolerance_px = 2.0;  // largest accepted misalignment, camera pixels
 };
@@ -148,12 +152,18 @@ struct SegmentationOptions {
   // the camera-to-projector fit: the scene's blur mixes the dark outside into them. All are
   // used when fewer than 50 would remain.
   double fit_edge_margin_px = 4;
+  // A coaxial rig has one camera-to-projector map for all views: a view takes the map fitted to
+  // every view's pixels when it departs from the view's own fit by at most this much (RMS over
+  // the view's fitted pixels, projector pixels); beyond (parallax) it keeps its own. 0: always
+  // its own.
+  double shared_map_tolerance_px = 0.4;
 };
 
 // One view found on the camera: its region (from the exposure step), its outline (four edges,
 // each a line fitted to the sub-pixel edge positions along the region's boundary, where a
 // pixel's share of its view's white level is the share of it inside the view; intersected) and
-// the camera-to-projector homography fitted to its decoded pixels.
+// the camera-to-projector homography fitted to its decoded pixels (or to every view's, when one
+// map fits them all: SegmentationOptions::shared_map_tolerance_px).
 struct ViewRegion {
   int64_t pixels = 0;
   Block bbox;                                  // camera pixels
@@ -162,6 +172,7 @@ struct ViewRegion {
   double fit_rms_px = 0;  // RMS residual of the fit, projector pixels
   int64_t points = 0;     // decoded pixels in the fit
   bool adjusted = false;  // the outline was corrected by the user
+  bool shared_map = false;  // camera_to_projector is the map fitted to all views (coaxial)
 };
 
 struct SegmentationResult {
@@ -170,6 +181,7 @@ struct SegmentationResult {
   std::vector<int> label;         // per camera pixel: its view, or -1
   int camera_width = 0;
   int camera_height = 0;
+  int shared_views = 0;  // views on the map fitted to all views (SegmentationOptions)
 };
 SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
                                        const CorrespondenceResult& correspondence, int camera_width,

@@ -89,6 +89,10 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
   };
 
   std::string why;
+  // Per view, the pixels its camera-to-projector map was fitted to, and their projector positions.
+  std::vector<std::vector<Eigen::Vector2d>> fit_from, fit_to;
+  fit_from.resize(size_t(views));
+  fit_to.resize(size_t(views));
   for (int v = 0; v < views; ++v) {
     ViewRegion view;
     int xmin = cw, xmax = -1, ymin = ch, ymax = -1;
@@ -127,6 +131,8 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
     for (size_t k = 0; k < from.size(); ++k)
       s2 += (view.camera_to_projector.Apply(from[k]) - to[k]).squaredNorm();
     view.fit_rms_px = std::sqrt(s2 / double(from.size()));
+    fit_from[size_t(v)] = from;
+    fit_to[size_t(v)] = to;
 
     // Sub-pixel edges. A view's outline cuts the camera pixels sharply (the mirror's edge), and
     // only the outermost lit pixel of a row or column is cut; the optics blur makes the view's
@@ -184,6 +190,44 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
                    v + 1, view.fit_rms_px);
     r.views.push_back(view);
   }
+  // Through a beam splitter the camera and the projector share a centre of projection, so one
+  // camera-to-projector map holds for every view, whatever the scene's depth: fitted to all the
+  // views' pixels at once, it is far better determined than a view's own fit over its small
+  // patch of the frame (whose error, a fraction of a ray, makes the calibrated transport
+  // asymmetric at small ray spaces). A view keeps its own fit when the shared map departs from
+  // it by more than the tolerance (parallax: the rig is not coaxial).
+  int shared = 0;
+  if (views > 1 && o.shared_map_tolerance_px > 0 && int(r.views.size()) == views) {
+    std::vector<Eigen::Vector2d> all_from, all_to;
+    for (int v = 0; v < views; ++v) {
+      all_from.insert(all_from.end(), fit_from[size_t(v)].begin(), fit_from[size_t(v)].end());
+      all_to.insert(all_to.end(), fit_to[size_t(v)].begin(), fit_to[size_t(v)].end());
+    }
+    bool fitted = all_from.size() >= 20;
+    Homography common;
+    if (fitted) {
+      try {
+        common = Homography::Fit(all_from, all_to, corr.stripe_px);
+      } catch (const std::invalid_argument&) {
+        fitted = false;  // degenerate: every view keeps its own fit
+      }
+    }
+    for (int v = 0; v < views && fitted; ++v) {
+      ViewRegion& view = r.views[size_t(v)];
+      const std::vector<Eigen::Vector2d>& from = fit_from[size_t(v)];
+      if (from.size() < 20 ||
+          RmsDistance(common, view.camera_to_projector, from) > o.shared_map_tolerance_px)
+        continue;
+      double s2 = 0;
+      for (size_t k = 0; k < from.size(); ++k)
+        s2 += (common.Apply(from[k]) - fit_to[size_t(v)][k]).squaredNorm();
+      view.camera_to_projector = common;
+      view.fit_rms_px = std::sqrt(s2 / double(from.size()));
+      view.shared_map = true;
+      ++shared;
+    }
+  }
+  r.shared_views = shared;
   double worst = 0;
   for (const ViewRegion& v : r.views) worst = std::max(worst, v.fit_rms_px);
   for (size_t i = 0; i < n; ++i)
@@ -192,6 +236,7 @@ SegmentationResult RunSegmentationStep(const ExposureResult& exposure,
   r.report.summary =
       Format("%d view%s outlined; camera-to-projector fits within %.2f px RMS (worst view)",
              int(r.views.size()), r.views.size() == 1 ? "" : "s", worst) +
+      (shared > 0 ? Format(", %d of %d views on one map (coaxial)", shared, views) : "") +
       (why.empty() ? "" : ": " + why);
   return r;
 }

@@ -29,6 +29,27 @@ double Residual(const Eigen::MatrixXd& a, const std::vector<std::pair<int, int>>
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
+// The mean side of a ray on the camera, camera pixels: over the views, the square root of the
+// outline's area over the tile's.
+double CameraPixelsPerRay(const Calibration& c) {
+  double sum = 0;
+  int views = 0;
+  for (const ViewCalibration& v : c.views) {
+    double area = 0;
+    for (size_t k = 0; k < 4; ++k) {
+      const Eigen::Vector2d& p = v.camera_quad[k];
+      const Eigen::Vector2d& q = v.camera_quad[(k + 1) % 4];
+      area += p.x() * q.y() - q.x() * p.y();
+    }
+    const double rays = double(v.tile.w) * v.tile.h;
+    if (rays > 0 && std::abs(area) > 0) {
+      sum += std::sqrt(0.5 * std::abs(area) / rays);
+      ++views;
+    }
+  }
+  return views > 0 ? sum / views : 0.0;
+}
+
 }  // namespace
 
 SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
@@ -39,9 +60,27 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   // Blocks on each tile's diagonal, and their point reflections through the ray space's centre
   // (a camera ghost couples a ray to its reflection, so both members of such pairs are sampled).
   // A plain coaxial rig has one view, whose reflection is its own diagonal: its blocks are put
-  // on the other diagonal too, so that neighbouring blocks make pairs.
+  // on the other diagonal too, so that neighbouring blocks make pairs. A block that would overlap
+  // one already chosen is left out: with tiles of unequal sides (a ray space not a multiple of
+  // the views) a view's own diagonal blocks and the reflections of its opposite view's fall one
+  // ray apart, and such near twins add pairs that weigh the mapping's residual error (a fraction
+  // of a ray), not the rig's asymmetry.
   const bool single_view = calibration.views.size() == 1;
-  std::set<std::tuple<int, int, int, int>> unique;
+  std::vector<Block> chosen;
+  auto add = [&](const Block& b) {
+    for (const Block& c : chosen)
+      if (c.intersects(b)) return false;
+    chosen.push_back(b);
+    return true;
+  };
+  auto add_with_reflection = [&](const Block& b) {
+    if (!add(b)) return;
+    const Block flip{w - b.x - b.w, h - b.y - b.h, b.w, b.h};
+    if (calibration.ViewOf(flip.x, flip.y) ==
+            calibration.ViewOf(flip.x + b.w - 1, flip.y + b.h - 1) &&
+        calibration.ViewOf(flip.x, flip.y) >= 0)
+      add(flip);
+  };
   for (const ViewCalibration& v : calibration.views) {
     const int side =
         o.block_rays > 0 ? o.block_rays : std::max(1, std::min(v.tile.w, v.tile.h) / 3);
@@ -52,15 +91,13 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
           v.tile.x + std::clamp(int(std::lround(f * v.tile.w - bw / 2.0)), 0, v.tile.w - bw);
       const int y =
           v.tile.y + std::clamp(int(std::lround(f * v.tile.h - bh / 2.0)), 0, v.tile.h - bh);
-      unique.insert({x, y, bw, bh});
-      if (single_view) unique.insert({x, v.tile.y + v.tile.h - bh - (y - v.tile.y), bw, bh});
-      const Block flip{w - x - bw, h - y - bh, bw, bh};
-      if (calibration.ViewOf(flip.x, flip.y) ==
-              calibration.ViewOf(flip.x + bw - 1, flip.y + bh - 1) &&
-          calibration.ViewOf(flip.x, flip.y) >= 0)
-        unique.insert({flip.x, flip.y, bw, bh});
+      add_with_reflection(Block{x, y, bw, bh});
+      if (single_view)
+        add_with_reflection(Block{x, v.tile.y + v.tile.h - bh - (y - v.tile.y), bw, bh});
     }
   }
+  std::set<std::tuple<int, int, int, int>> unique;
+  for (const Block& b : chosen) unique.insert({b.x, b.y, b.w, b.h});
   for (const auto& [x, y, bw, bh] : unique) r.blocks.push_back(Block{x, y, bw, bh});
   const int n = int(r.blocks.size());
   r.transfer = Eigen::MatrixXd::Zero(n, n);
@@ -94,9 +131,22 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   std::string why;
   if (r.pairs < 3)
     why = "fewer than 3 block pairs carry light above the noise: the scene couples too little";
-  else if (r.asymmetry > o.max_asymmetry)
-    why = Format("T is not symmetric within %.0f%%: realign the rig, cover lens flare, and redo",
-                 100 * o.max_asymmetry);
+  else if (r.asymmetry > o.max_asymmetry) {
+    why = Format(
+        "T is not symmetric within %.0f%%: cover any lens flare and check the coaxial alignment, "
+        "then redo",
+        100 * o.max_asymmetry);
+    // Small blocks weigh the mapping's own residual error (a few tenths of a projector pixel)
+    // more: with few camera pixels per ray it alone can exceed the tolerance.
+    int smallest = 0;
+    for (const Block& b : r.blocks) smallest = smallest ? std::min(smallest, b.w) : b.w;
+    if (smallest > 0 && smallest <= 3)
+      why += Format(
+          "; its blocks are %d rays, %.0f camera pixels across: on so few, the calibration's "
+          "mapping error alone can do this (blocks across more camera pixels, from larger views "
+          "or fewer rays over them, lessen it)",
+          smallest, smallest * CameraPixelsPerRay(calibration));
+  }
   r.report.passed = why.empty();
   r.report.summary =
       Format("%d blocks, %d pairs above %.0f sigma; asymmetry residual %.2f%%", n, r.pairs,

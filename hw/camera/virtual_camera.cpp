@@ -122,10 +122,9 @@ std::vector<PixelFormat> VirtualCamera::Formats() const {
 }
 
 CameraInfo VirtualCamera::info() const {
-  return {"virtual", "symphoto",
-          "virtual lab camera, scene '" + scene_->name() + "' " + std::to_string(scene_->width()) +
-              " x " + std::to_string(scene_->height()),
-          "", "virtual"};
+  // One device whatever the scene in front of it: a calibration records the model, so the
+  // scene (which the id virtual:<scene> chose) is not part of it.
+  return {"virtual", "symphoto", "virtual lab camera", "", "virtual"};
 }
 
 CameraCapabilities VirtualCamera::capabilities() const {

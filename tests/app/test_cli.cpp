@@ -248,10 +248,8 @@ class TestCli : public QObject {
     const QJsonObject report = ReadJson(json);
     QCOMPARE(report["width"].toInt(), 32);
     QVERIFY(report["patterns"].toInt() > 0);
-    // Refused: another camera, a size beside the calibration, a simulated misalignment on a rig.
-    const Run other = Cli({"acquire", "--camera", "virtual:plane", "--calibration", calib, "--quiet"});
-    QVERIFY(other.code != 0);
-    QVERIFY2(other.err.contains("was made for the camera"), qPrintable(other.err));
+    // Refused: a size beside the calibration, a simulated misalignment on a rig. (Another scene
+    // before the same virtual camera is accepted: app/cli_calibrate.)
     const Run sized = Cli({"acquire", "--camera", "virtual:subsurface", "--calibration", calib, "--size", "16x16"});
     QVERIFY(sized.code != 0);
     QVERIFY2(sized.err.contains("the ray space is the calibration's"), qPrintable(sized.err));

@@ -144,7 +144,7 @@ QList<Example> Examples(const QString& name) {
 }
 
 // The substitutions of the user guide's "Examples" paragraph: a ray image above 32x32 is run at
-// 16x16 (a calibration's at 30x30, the smallest its steps resolve); a named camera is the
+// 16x16 (a calibration's at 30x30, near the smallest its steps resolve); a named camera is the
 // virtual lab's (virtual:plane), which brings its own projector, so its projector screen is
 // dropped; the desktop is the test's own two-screen Xvfb.
 QStringList Substituted(QStringList argv) {

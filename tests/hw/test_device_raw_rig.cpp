@@ -141,11 +141,11 @@ class TestDeviceRawRig : public QObject {
     QVERIFY(err <= 0.02);
     QVERIFY(error.of(core::LightClass::kPoint).rms <= 0.03);
 
-    // The same calibration on another camera (another scene's virtual camera has another
-    // model name) is refused.
+    // The same calibration with another scene in front of the virtual camera: one device,
+    // whatever it looks at, so the calibration fits.
     auto other = OpenVirtual("plane");
-    QVERIFY_THROWS_EXCEPTION(core::CalibrationError,
-                             core::CalibratedMeasurement(*other, core::ReadCalibration(path), path));
+    core::CalibratedMeasurement same(*other, core::ReadCalibration(path), path);
+    QCOMPARE(same.width(), core::ReadCalibration(path).ray_width);
   }
 
   void getsALostCameraBack() {

@@ -97,14 +97,13 @@ class TestCalibratedRig : public QObject {
     QCOMPARE(o->run.result.tensor->width(), kRays);
     QVERIFY(o->run.result.patterns > 0);
 
-    // The same calibration on another virtual camera: refused, nothing runs.
-    QSignalSpy status(&panel, &AcquisitionPanel::statusMessage);
+    // The same calibration with another scene in front of the virtual camera: the same
+    // device, so it runs (cancelled here).
     panel.setDevices(VirtualRig(QStringLiteral("plane"), calibration));
     panel.start();
-    QVERIFY(!panel.running());
-    QVERIFY(status.count() >= 1);
-    const QString message = status.last().at(0).toString();
-    QVERIFY2(message.contains(QStringLiteral("was made for the camera")), qPrintable(message));
+    QVERIFY2(panel.running(), "the calibration was refused for the same camera before another scene");
+    panel.cancel();
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 2, 60000);
   }
 
   void virtualLabLightFieldThroughTheWizardsCalibration() {

@@ -140,7 +140,8 @@ class TestCalibrationWizard : public QObject {
     w->writeCalibration(QString::fromStdString(path));
     const sp::core::Calibration c = sp::core::ReadCalibration(path);
     QCOMPARE(c.ray_width, 32);
-    QVERIFY(c.rig.camera.find("subsurface") != std::string::npos);
+    QVERIFY(c.rig.camera.find("virtual lab camera") != std::string::npos);
+    QVERIFY(c.rig.camera.find("subsurface") == std::string::npos);  // the device, not its scene
     QVERIFY(std::abs(c.response.gamma - 1.0) < 0.05);  // the virtual projector is linear
 
     // The virtual lab's own camera is not a device: refused with a sentence.
