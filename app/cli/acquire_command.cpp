@@ -592,14 +592,14 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--tolerance", args->tolerance,
                   "Noise-aware test: accepted misfit relative to the measured signal (dimensionless)")
       ->capture_default_str();
-  cmd->add_option("--rms-threshold", args->rms_threshold, "RMS test: accepted RMS misfit, in units of T")
+  cmd->add_option("--rms-threshold", args->rms_threshold, "RMS test (needed with --test rms, refused otherwise): accepted RMS misfit, in units of T")
       ->capture_default_str();
   cmd->add_option("--noise-sigma", args->noise_sigma,
                   ".npy scenes: Gaussian measurement noise added to every capture (standard deviation, "
                   "units of T); the engine is told. Built-in scenes use the virtual camera's noise model")
       ->capture_default_str();
   cmd->add_option("--noise-relative", args->noise_relative,
-                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma)")
+                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma, not with it)")
       ->check(kNonNegative);
   cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   cmd->add_flag("--symmetrize", args->symmetrize, "Accept a non-symmetric matrix by using (T + T^T) / 2");
@@ -616,7 +616,8 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
   cmd->add_option("--session", args->session,
                   "Journal every capture (EXR) into this directory; if it holds an interrupted session "
-                  "with the same scene and options, replay its frames and continue");
+                  "with the same scene and options, replay its frames and continue. One process at a time; "
+                  "Ctrl-C stops after the capture in progress and the same command resumes");
   cmd->add_option("--pace", args->pace,
                   "Sleep after each capture for its simulated time times this factor (0: full speed)")
       ->check(kNonNegative);
