@@ -31,6 +31,7 @@
 #include "core/io/tensor_file.h"
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_file.h"
+#include "core/lab/mirror_rig.h"
 #include "core/lab/virtual_lab.h"
 #include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"
@@ -490,10 +491,14 @@ void RunAcquire(const AcquireArgs& args) {
     } catch (const core::SessionMismatch& e) {
       throw std::runtime_error(MismatchMessage(e));
     }
-    // The virtual lab's first capture carries its black-level frames: a resumed run counts
-    // them once, as the run that started the session did.
+    // The virtual lab's first capture carries its black-level frames, and so does a calibrated
+    // measurement's: a resumed run counts them once, as the run that started the session did.
     if (const auto* lab = dynamic_cast<const core::VirtualLab*>(device.get()))
       journal->set_capture_clock([lab] { return lab->simulated_s(); });
+    const core::CalibratedMeasurement* through = calibrated.get();
+    if (const auto* mirror = dynamic_cast<const core::CalibratedMirrorRig*>(device.get()))
+      through = &mirror->calibrated();
+    if (through) journal->set_capture_clock([through] { return through->pattern_capture_s(); });
     measurement = journal.get();
     if (!args.quiet) {
       if (journal->frames_on_disk() > 0)

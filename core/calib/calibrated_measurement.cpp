@@ -307,6 +307,7 @@ Capture CalibratedMeasurement::Acquire(const Pattern& pattern) {
     throw MeasurementError(
         "calibrated measurement: the capture has a non-finite value or variance");
   cap.simulated_s = seconds + (first ? black_s_ : 0.0);
+  pattern_s_ += seconds;
   exposures_taken_ += taken;
   exposures_skipped_ += std::max(0, o.max_exposures - taken);
   return cap;

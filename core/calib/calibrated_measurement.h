@@ -46,6 +46,9 @@ class CalibratedMeasurement : public Measurement {
   bool has_ground_truth() const override;
   Image Exact(const Image& pattern) const override;
   int64_t exposures_taken() const override { return exposures_taken_; }
+  // Simulated or device seconds of the pattern captures so far, without the black-level frames
+  // that the first capture also carries (a journal's capture clock).
+  double pattern_capture_s() const { return pattern_s_; }
   int64_t exposures_skipped() const override { return exposures_skipped_; }
 
   const Calibration& calibration() const { return calibration_; }
@@ -74,6 +77,7 @@ class CalibratedMeasurement : public Measurement {
   Image exact_black_;        // the rig's noise-free camera image of the black projector (truth)
   double black_s_ = 0;
   int64_t exposures_taken_ = 0;
+  double pattern_s_ = 0;
   int64_t exposures_skipped_ = 0;
 };
 

@@ -12,6 +12,8 @@
 #include <QThread>
 #include <signal.h>
 
+#include <cmath>
+
 #include "core/io/tensor_file.h"
 #include "tests/test_main.h"
 
@@ -194,6 +196,44 @@ class TestJournal : public QObject {
     QVERIFY(SameTensor(RefTensor(), out));
     const QString differs = CaptureTimeDifference(ReadJson(json), ReadJson(RefJson()));
     QVERIFY2(differs.isEmpty(), qPrintable(differs));
+  }
+
+  void calibratedRunResumesWithItsCaptureTimes() {
+    // Through a calibration the first capture also carries the black-level frames: a resumed
+    // run reports the uninterrupted run's capture times, as on the plain virtual lab.
+    const QString calib = Dir() + "/cal28.json";
+    if (!QFile::exists(calib))
+      QCOMPARE(Cli({"calibrate", "--size", "28x28", "--out", calib}).code, 0);
+    auto args = [&](const QString& session, const QString& tensor, const QString& json) {
+      return QStringList{"acquire", "--scene", "lightfield-3x3", "--calibration", calib, "--max-levels", "4",
+                         "--validate", "0", "--tensor", tensor, "--json", json, "--quiet",
+                         "--session", session, "--pace", "0.002"};
+    };
+    const QString ref_session = Dir() + "/cal_ref", ref = Dir() + "/cal_ref.h5", ref_json = Dir() + "/cal_ref.json";
+    const QString session = Dir() + "/cal_resumed", out = Dir() + "/cal_resumed.h5", json = Dir() + "/cal_resumed.json";
+    for (const QString& d : {ref_session, session}) QDir(d).removeRecursively();
+    for (const QString& f : {ref, ref_json, out, json}) QFile::remove(f);
+    const Run r = Cli(args(ref_session, ref, ref_json));
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+
+    QProcess p;
+    DefaultSignals(p);
+    p.start(SP_CLI_PATH, args(session, out, json));
+    QVERIFY(p.waitForStarted());
+    while (p.state() == QProcess::Running && JournalLines(session) < 8) QThread::msleep(2);
+    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the signal");
+    ::kill(pid_t(p.processId()), SIGINT);
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(p.exitCode(), 130);
+    const Run resumed = Cli(args(session, out, json));
+    QVERIFY2(resumed.code == 0, qPrintable(resumed.err));
+    // The mirror rig draws its noise as a stream, so the frames captured after the resume have
+    // other noise than the uninterrupted run's (as on a real rig): the tensor is equal in
+    // distribution, not bit for bit, and so are the exposures they plan: the capture time
+    // agrees within 0.5%, where the black-level frames counted twice were 3% (about 25 s).
+    QVERIFY(QFile::exists(out));
+    const double a = ReadJson(json)["capture_s"].toDouble(), b = ReadJson(ref_json)["capture_s"].toDouble();
+    QVERIFY2(b > 0 && std::abs(a - b) <= 0.005 * b, qPrintable(QString("capture_s %1 against %2").arg(a).arg(b)));
   }
 
   void interruptedWithoutSessionWritesNothing() {
