@@ -198,6 +198,32 @@ class TestJournal : public QObject {
     QVERIFY2(differs.isEmpty(), qPrintable(differs));
   }
 
+  void journaledAgreesWithAPlainRun() {
+    // Frames are journaled as float32 and every journaled capture, live or replayed, is returned
+    // as stored: a journaled run equals a resumed one bit for bit, and a run without --session
+    // up to that rounding. Here the decisions are the same and the factors within 1e-6.
+    const QString plain = Dir() + "/plain.h5";
+    QFile::remove(plain);
+    const Run r = Cli(Args(QString(), plain));
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const HierarchicalTensor a = ReadTensorFile(plain.toStdString());
+    const HierarchicalTensor b = ReadTensorFile(RefTensor().toStdString());
+    QCOMPARE(a.nodes().size(), b.nodes().size());
+    for (size_t i = 0; i < a.nodes().size(); ++i) {
+      QVERIFY(a.nodes()[i].kind == b.nodes()[i].kind);
+      QVERIFY(a.nodes()[i].a == b.nodes()[i].a && a.nodes()[i].b == b.nodes()[i].b);
+    }
+    QCOMPARE(a.factors().size(), b.factors().size());
+    double worst = 0, scale = 0;
+    for (size_t k = 0; k < a.factors().size(); ++k) {
+      worst = std::max(worst, double(std::abs(a.factors()[k] - b.factors()[k])));
+      scale = std::max(scale, double(std::abs(b.factors()[k])));
+    }
+    qInfo("plain against journaled: largest factor difference %.3g of the largest factor", worst / scale);
+    QVERIFY(scale > 0);
+    QVERIFY2(worst <= 1e-6 * scale, qPrintable(QString::number(worst / scale)));
+  }
+
   void calibratedRunResumesWithItsCaptureTimes() {
     // Through a calibration the first capture also carries the black-level frames: a resumed
     // run reports the uninterrupted run's capture times, as on the plain virtual lab.
