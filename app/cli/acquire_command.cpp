@@ -555,6 +555,9 @@ void RunAcquire(const AcquireArgs& args) {
   if (journal)
     std::printf("session %s: %lld frames replayed from disk, %lld captured\n", args.session.c_str(),
                 static_cast<long long>(journal->replayed()), static_cast<long long>(journal->captured()));
+  if (journal && journal->recaptured_from() >= 0)
+    std::fprintf(stderr, "warning: session %s: %s; it and the frames after it were captured again\n",
+                 args.session.c_str(), journal->damaged_frame().c_str());
 
   if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
   if (!args.json_out.empty()) {

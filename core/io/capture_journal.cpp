@@ -252,12 +252,17 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock,
       if (!complete) break;
       try {
         const nlohmann::json j = nlohmann::json::parse(line);
+        // Every field read before anything is kept: a damaged line is dropped whole (and its
+        // frame captured again), never half taken.
         const int64_t index = j.at("index").get<int64_t>();
-        if (index != int64_t(keys_.size())) break;
+        std::string key = j.at("key").get<std::string>();
+        const double seconds = j.at("seconds").get<double>();
+        if (index != int64_t(keys_.size()) || key.empty() || !std::isfinite(seconds) || seconds < 0) break;
         if (!fs::exists(FramePath(index, false)) || !fs::exists(FramePath(index, true))) break;
-        keys_.push_back(j.at("key").get<std::string>());
-        seconds_.push_back(j.at("seconds").get<double>());
+        keys_.push_back(std::move(key));
+        seconds_.push_back(seconds);
         good_bytes = offset;
+        line_ends_.push_back(offset);
       } catch (const std::exception&) {
         break;
       }
@@ -287,13 +292,34 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
                                " but the session holds " + keys_[size_t(k)] +
                                ": the acquisition diverges from the one that started the session");
     }
-    const ImageFile value = ReadImageFile(FramePath(k, false));
-    const ImageFile variance = ReadImageFile(FramePath(k, true));
-    if (value.width != width() || value.height != height() || value.pixels.cols() != channels() ||
-        variance.pixels.rows() != value.pixels.rows() || variance.pixels.cols() != channels())
-      throw std::runtime_error(FramePath(k, false) + ": the frame does not match the session's size");
-    ++replayed_;
-    return Capture{value.pixels, variance.pixels, seconds_[size_t(k)]};
+    // A frame that cannot be replayed as it was captured (damaged on disk, another size, a
+    // value that is not finite, a negative variance) ends the replay: it and the frames after it
+    // are captured again, and the journal is cut back to the frames before it.
+    std::string fault;
+    try {
+      const ImageFile value = ReadImageFile(FramePath(k, false));
+      const ImageFile variance = ReadImageFile(FramePath(k, true));
+      if (value.width != width() || value.height != height() || value.pixels.cols() != channels() ||
+          variance.pixels.rows() != value.pixels.rows() || variance.pixels.cols() != channels())
+        fault = "it does not match the session's size";
+      else if (!value.pixels.allFinite() || !variance.pixels.allFinite() || (variance.pixels.array() < 0).any())
+        fault = "it holds a value that is not finite or a negative variance";
+      if (fault.empty()) {
+        ++replayed_;
+        return Capture{value.pixels, variance.pixels, seconds_[size_t(k)]};
+      }
+    } catch (const std::exception& e) {
+      fault = e.what();
+    }
+    const off_t keep = k > 0 ? off_t(line_ends_[size_t(k - 1)]) : 0;
+    if (::ftruncate(journal_fd_, keep) != 0)
+      throw std::runtime_error(dir_ + "/journal.jsonl: cannot cut back to frame " + std::to_string(k) + " (" +
+                               std::strerror(errno) + ")");
+    recaptured_from_ = k;
+    damaged_ = "frame " + std::to_string(k + 1) + " (" + FramePath(k, false) + "): " + fault;
+    keys_.resize(size_t(k));
+    seconds_.resize(size_t(k));
+    line_ends_.resize(size_t(k));
   }
   // The first live capture after replayed frames is the inner measurement's first: it may
   // carry the device's one-time setup again. Its own time is on the capture clock.
@@ -314,6 +340,7 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
     throw std::runtime_error(dir_ + "/journal.jsonl: cannot append (" + std::string(std::strerror(errno)) + ")");
   keys_.push_back(key);
   seconds_.push_back(cap.simulated_s);
+  line_ends_.push_back((line_ends_.empty() ? 0 : line_ends_.back()) + int64_t(line.size()));
   ++captured_;
   return cap;
 }

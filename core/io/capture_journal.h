@@ -137,6 +137,10 @@ class JournaledMeasurement : public ForwardingMeasurement {
   void set_capture_clock(std::function<double()> seconds) { capture_clock_ = std::move(seconds); }
 
   int64_t frames_on_disk() const { return int64_t(keys_.size()); }
+  // The first frame on disk that could not be replayed (damaged, not finite, another size) and
+  // was captured again with those after it, and why; -1 and "" when none was.
+  int64_t recaptured_from() const { return recaptured_from_; }
+  const std::string& damaged_frame() const { return damaged_; }
   int64_t replayed() const { return replayed_; }
   int64_t captured() const { return captured_; }
   const std::string& directory() const { return dir_; }
@@ -153,6 +157,9 @@ class JournaledMeasurement : public ForwardingMeasurement {
   std::function<double()> capture_clock_;
   std::vector<std::string> keys_;      // pattern key of each frame on disk
   std::vector<double> seconds_;        // simulated capture time of each frame
+  std::vector<int64_t> line_ends_;     // byte offset of the end of each frame's journal line
+  int64_t recaptured_from_ = -1;
+  std::string damaged_;
   int64_t next_ = 0;
   int64_t replayed_ = 0;
   int64_t captured_ = 0;

@@ -198,6 +198,50 @@ class TestJournal : public QObject {
     QVERIFY2(differs.isEmpty(), qPrintable(differs));
   }
 
+  void damagedSessionIsRecapturedNotCrashed_data() {
+    QTest::addColumn<QString>("damage");
+    QTest::newRow("field name of the first line") << "field";
+    QTest::newRow("a line that is not JSON") << "line";
+    QTest::newRow("a frame that is not EXR") << "frame";
+    QTest::newRow("a variance frame cut short") << "variance";
+  }
+  void damagedSessionIsRecapturedNotCrashed() {
+    // A session damaged on disk resumes: what cannot be replayed is captured again, and the
+    // tensor is the uninterrupted run's. Never a crash.
+    QFETCH(QString, damage);
+    const QString session = Dir() + "/damaged", out = Dir() + "/damaged.h5";
+    QDir(session).removeRecursively();
+    QFile::remove(out);
+    QCOMPARE(QProcess::execute(SP_CLI_PATH, Args(session, out)), 0);
+    QFile::remove(out);
+    const int64_t lines = JournalLines(session);
+    QVERIFY(lines > 20);
+    QFile journal(session + "/journal.jsonl");
+    QVERIFY(journal.open(QIODevice::ReadOnly));
+    QList<QByteArray> text = journal.readAll().split('\n');
+    journal.close();
+    if (damage == "field") text[0].replace("\"seconds\"", "\"secunds\"");
+    if (damage == "line") text[10] = "{\"index\": 10, \"key\": ";
+    if (damage == "field" || damage == "line") {
+      QVERIFY(journal.open(QIODevice::WriteOnly | QIODevice::Truncate));
+      journal.write(text.join('\n'));
+      journal.close();
+    }
+    if (damage == "frame" || damage == "variance") {
+      QFile frame(session + (damage == "frame" ? "/frames/000012.exr" : "/frames/000012_var.exr"));
+      QVERIFY(frame.open(QIODevice::ReadWrite));
+      if (damage == "frame") frame.write("not an EXR file at all");
+      else frame.resize(frame.size() / 2);
+      frame.close();
+    }
+    const Run r = Cli(Args(session, out));
+    QVERIFY2(r.code == 0, qPrintable(QString("exit %1: %2").arg(r.code).arg(r.err)));
+    QVERIFY(SameTensor(RefTensor(), out));
+    if (damage == "frame" || damage == "variance")
+      QVERIFY2(r.err.contains("frame 13") && r.err.contains("captured again"), qPrintable(r.err));
+    QCOMPARE(JournalLines(session), lines);  // one line per frame again, nothing twice
+  }
+
   void journaledAgreesWithAPlainRun() {
     // Frames are journaled as float32 and every journaled capture, live or replayed, is returned
     // as stored: a journaled run equals a resumed one bit for bit, and a run without --session
