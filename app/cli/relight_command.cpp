@@ -25,16 +25,12 @@ struct RelightArgs {
   bool display_given = false;      // any of the three given
 };
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 void RunRelight(const RelightArgs& args) {
   if (args.dual)
     throw std::runtime_error(
         "--dual: the tensor is symmetric (Helmholtz reciprocity, T = T^T), so the view from the projector "
         "p^T T is the same image as T p; drop --dual");
-  const bool exr = EndsWith(args.out, ".exr"), png = EndsWith(args.out, ".png");
+  const bool exr = HasExtension(args.out, ".exr"), png = HasExtension(args.out, ".png");
   if (!exr && !png) throw std::runtime_error("--out '" + args.out + "': the output must be .exr or .png");
   if (exr && args.display_given)
     throw std::runtime_error("--tonemap, --exposure and --white apply to PNG output; --out '" + args.out +

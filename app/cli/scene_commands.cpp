@@ -1,5 +1,4 @@
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -22,13 +21,8 @@ struct ExportArgs {
   double psf_sigma_px = core::SceneOptions{}.psf_sigma_px;
 };
 
-bool EndsWith(const std::string& s, const char* suffix) {
-  const size_t n = std::strlen(suffix);
-  return s.size() > n && s.compare(s.size() - n, n, suffix) == 0;
-}
-
 void RunExport(const ExportArgs& args) {
-  if (!EndsWith(args.out, ".npy"))
+  if (!HasExtension(args.out, ".npy"))
     throw std::runtime_error("--out '" + args.out + "': the dense transport is written as NumPy .npy; name it FILE.npy");
   CheckWritable(args.out, "--out");
   core::SceneOptions o;
@@ -56,8 +50,8 @@ struct PatternArgs {
 };
 
 void RunMakePattern(const PatternArgs& args) {
-  const bool exr = EndsWith(args.out, ".exr");
-  if (!exr && !EndsWith(args.out, ".png"))
+  const bool exr = HasExtension(args.out, ".exr");
+  if (!exr && !HasExtension(args.out, ".png"))
     throw std::runtime_error("--out '" + args.out + "': a pattern is written as .png (8-bit drive levels) or .exr (float)");
   CheckWritable(args.out, "--out");
   core::ImageFile img;

@@ -10,7 +10,12 @@
 
 namespace sp::app {
 
-bool IsNpy(const std::string& s) { return s.size() >= 4 && s.compare(s.size() - 4, 4, ".npy") == 0; }
+bool HasExtension(const std::string& path, const std::string& extension) {
+  return path.size() > extension.size() &&
+         path.compare(path.size() - extension.size(), extension.size(), extension) == 0;
+}
+
+bool IsNpy(const std::string& s) { return HasExtension(s, ".npy"); }
 
 void ParseSize(const std::string& text, int* width, int* height, const std::string& option) {
   int w = 0, h = 0;

@@ -30,6 +30,9 @@ struct DenseNoise {
   double symmetry_tolerance = 1e-5;
 };
 
+// True when `path` is a name followed by `extension` (".png"): "a.png" yes, ".png" and "a.jpg" no.
+bool HasExtension(const std::string& path, const std::string& extension);
+
 // True for a .npy path, false for a built-in scene name.
 bool IsNpy(const std::string& scene);
 

@@ -10,26 +10,14 @@
 #include <QRegularExpression>
 
 #include "core/io/image_file.h"
+#include "tests/app/cli_run.h"
 #include "tests/test_main.h"
 
 namespace {
 
-struct Run {
-  int code = -1;
-  QString out, err;
-};
+using Run = sp::test::CliRun;
 
-Run Cli(const QStringList& args) {
-  QProcess p;
-  p.start(QStringLiteral(SP_CLI_PATH), args);
-  p.closeWriteChannel();
-  p.waitForFinished(600000);
-  Run r;
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromLocal8Bit(p.readAllStandardOutput());
-  r.err = QString::fromLocal8Bit(p.readAllStandardError());
-  return r;
-}
+Run Cli(const QStringList& args) { return sp::test::RunCli(args); }
 
 QString Dir() { return QString::fromStdString(sp::test::ScratchDir("cli_messages")); }
 

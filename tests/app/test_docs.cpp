@@ -8,6 +8,7 @@
 #include <QProcess>
 #include <QRegularExpression>
 
+#include "tests/app/cli_run.h"
 #include "tests/hw/hw_test_util.h"
 #include "tests/test_main.h"
 
@@ -21,28 +22,20 @@ QString Read(const QString& path) {
   return QString::fromUtf8(f.readAll());
 }
 
-struct Run {
-  int code = -1;
-  QString out;
-};
+using Run = sp::test::CliRun;
 
+// symphoto-cli in `dir`, on the X server `display` (if given); stdout and stderr together in out.
 Run Cli(const QStringList& args, const QString& dir = {}, const QString& display = {}) {
-  QProcess p;
-  if (!dir.isEmpty()) p.setWorkingDirectory(dir);
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  if (!display.isEmpty()) {
-    env.insert("DISPLAY", display);
-    env.remove("QT_QPA_PLATFORM");  // the projector window needs the X server
-  }
-  p.setProcessEnvironment(env);
-  p.setProcessChannelMode(QProcess::MergedChannels);
-  p.start(QStringLiteral(SP_CLI_PATH), args);
-  p.closeWriteChannel();  // a prompt for Enter reads end of file
-  p.waitForFinished(900000);
-  Run r;
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromLocal8Bit(p.readAll());
-  return r;
+  return sp::test::RunCli(args, 900000, [&](QProcess& p) {
+    if (!dir.isEmpty()) p.setWorkingDirectory(dir);
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    if (!display.isEmpty()) {
+      env.insert("DISPLAY", display);
+      env.remove("QT_QPA_PLATFORM");  // the projector window needs the X server
+    }
+    p.setProcessEnvironment(env);
+    p.setProcessChannelMode(QProcess::MergedChannels);
+  });
 }
 
 // The long options a command's --help lists (without --help).

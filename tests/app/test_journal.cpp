@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "core/io/tensor_file.h"
+#include "tests/app/cli_run.h"
 #include "tests/test_main.h"
 
 using namespace sp::core;
@@ -37,21 +38,9 @@ QStringList Args(const QString& session, const QString& tensor, const QString& j
   return a;
 }
 
-struct Run {
-  int code = -1;
-  QString out, err;
-};
+using Run = sp::test::CliRun;
 
-Run Cli(const QStringList& args) {
-  QProcess p;
-  p.start(SP_CLI_PATH, args);
-  Run r;
-  if (!p.waitForFinished(120000)) return r;
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromLocal8Bit(p.readAllStandardOutput());
-  r.err = QString::fromLocal8Bit(p.readAllStandardError());
-  return r;
-}
+Run Cli(const QStringList& args) { return sp::test::RunCli(args, 120000); }
 
 // The child gets SIGINT and SIGTERM at their defaults even when this process runs with them
 // ignored (a background job): acquire leaves an ignored signal ignored.
@@ -303,6 +292,8 @@ class TestJournal : public QObject {
     // agrees within 0.5%, where the black-level frames counted twice were 3% (about 25 s).
     QVERIFY(QFile::exists(out));
     const double a = ReadJson(json)["capture_s"].toDouble(), b = ReadJson(ref_json)["capture_s"].toDouble();
+    qInfo("calibrated 28x28, resumed against uninterrupted: capture_s %.2f against %.2f (%.3f%%)", a, b,
+          100 * std::abs(a - b) / b);
     QVERIFY2(b > 0 && std::abs(a - b) <= 0.005 * b, qPrintable(QString("capture_s %1 against %2").arg(a).arg(b)));
   }
 
