@@ -13,6 +13,17 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SymphotoHelpers)
 
+# The libFuzzer targets (tests/fuzz, CTest label "fuzz"): clang only, as in the asan preset. Every
+# first-party object then carries libFuzzer's coverage instrumentation.
+option(SYMPHOTO_FUZZ "Build the libFuzzer targets of the file loaders (clang)" OFF)
+if(SYMPHOTO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SYMPHOTO_FUZZ needs clang (libFuzzer); configure with the asan preset")
+  endif()
+  string(APPEND CMAKE_CXX_FLAGS " -fsanitize=fuzzer-no-link")
+  string(APPEND CMAKE_C_FLAGS " -fsanitize=fuzzer-no-link")
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenEXR 3 CONFIG REQUIRED)

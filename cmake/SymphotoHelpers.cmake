@@ -48,3 +48,30 @@ function(sp_add_test module name)
     SKIP_REGULAR_EXPRESSION "SKIP   : "
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;SP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SP_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()
+
+# sp_add_fuzzer(NAME SOURCES ... [DEPS ...] [DICT file]): a libFuzzer target fuzz_NAME whose seed
+# corpus is tests/fuzz/corpus/NAME, registered with CTest as fuzz/NAME (label "fuzz"). The test
+# replays the corpus, then mutates it for SP_FUZZ_SECONDS (30 by default); new inputs go to a
+# scratch corpus in the build tree, and a crashing input to fuzz/NAME-crash-* there.
+set(SP_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz/ test mutates its corpus")
+function(sp_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "DICT" "SOURCES;DEPS" ${ARGN})
+  set(target fuzz_${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  sp_apply_warnings(${target})
+  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch/${name})
+  file(MAKE_DIRECTORY ${scratch})
+  set(args -max_total_time=${SP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560 -print_final_stats=1
+      -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-)
+  if(ARG_DICT)
+    list(APPEND args -dict=${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DICT})
+  endif()
+  add_test(NAME fuzz/${name} COMMAND ${target} ${args} ${scratch} ${seeds})
+  math(EXPR timeout "${SP_FUZZ_SECONDS} + 300")
+  set_tests_properties(fuzz/${name} PROPERTIES LABELS "fuzz" TIMEOUT ${timeout}
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1")
+endfunction()
