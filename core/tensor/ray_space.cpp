@@ -58,7 +58,7 @@ BlockTree::BlockTree(int width, int height) : width_(width), height_(height) {
 std::vector<BlockId> BlockTree::children(BlockId id) const {
   const size_t i = size_t(id);
   if (first_child_[i] < 0) return {id};
-  std::vector<BlockId> out(size_t(child_count_[i]));
+  std::vector<BlockId> out(static_cast<size_t>(child_count_[i]));
   for (size_t k = 0; k < out.size(); ++k) out[k] = first_child_[i] + BlockId(k);
   return out;
 }

@@ -4,8 +4,9 @@ sp_add_test(core scheduler SOURCES test_scheduler.cpp DEPS sp_core)
 # The suite's own skip policy: skipped outside CI, failed under CI=true.
 sp_add_test(core skip_policy SOURCES test_skip_policy.cpp)
 sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core sp_lab LABELS stability)
-sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core sp_lab)
-sp_add_test(core faults SOURCES test_faults.cpp DEPS sp_core sp_core_io sp_lab)
+# tsan: these run threads of their own, and run again under the tsan preset.
+sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core sp_lab LABELS tsan)
+sp_add_test(core faults SOURCES test_faults.cpp DEPS sp_core sp_core_io sp_lab LABELS tsan)
 sp_add_test(core baselines SOURCES test_baselines.cpp DEPS sp_core sp_lab)
 sp_add_test(core light_classes SOURCES test_light_classes.cpp DEPS sp_core)
 add_subdirectory(io)

@@ -1,9 +1,10 @@
 # Tests of the ui layer (widgets offscreen, QApplication mains). Names: ui/<test>.
 sp_add_test(ui level_model SOURCES test_level_model.cpp DEPS sp_ui)
 sp_add_test(ui acquisition_panel SOURCES test_acquisition_panel.cpp DEPS sp_ui)
-sp_add_test(ui relight SOURCES test_relight.cpp DEPS sp_ui)
+# tsan: the relight renderer and the live preview run threads of their own (tsan preset).
+sp_add_test(ui relight SOURCES test_relight.cpp DEPS sp_ui LABELS tsan)
 sp_add_test(ui hierarchy SOURCES test_hierarchy.cpp DEPS sp_ui)
-sp_add_test(ui views SOURCES test_views.cpp DEPS sp_ui)
+sp_add_test(ui views SOURCES test_views.cpp DEPS sp_ui LABELS tsan)
 sp_add_test(ui validation SOURCES test_validation.cpp DEPS sp_ui)
 sp_add_test(ui calibration_wizard SOURCES test_calibration_wizard.cpp DEPS sp_ui TIMEOUT 300)
 if(TARGET sp_hw)
