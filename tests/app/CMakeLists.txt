@@ -20,3 +20,7 @@ add_dependencies(test_app_docs symphoto-cli)
 sp_add_test(app cli_messages SOURCES test_cli_messages.cpp DEPS sp_core_io TIMEOUT 600)
 target_compile_definitions(test_app_cli_messages PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_cli_messages symphoto-cli)
+# Every file the CLI reads, damaged at random: no crash, no hang, no output left by a refusal.
+sp_add_test(app mutated_inputs SOURCES test_mutated_inputs.cpp DEPS sp_core_io TIMEOUT 900)
+target_compile_definitions(test_app_mutated_inputs PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
+add_dependencies(test_app_mutated_inputs symphoto-cli)
