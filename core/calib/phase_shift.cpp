@@ -84,7 +84,7 @@ int64_t PhaseShift::Refine(const std::vector<Image>& images, double min_amplitud
     if (!valid[size_t(i)]) continue;
     double px = 0, py = 0, rx = 0, ry = 0;
     if (!phase(0, i, &px) || !phase(1, i, &py)) continue;
-    if (!unwrap(px, (*x)[size_t(i)], &rx) || !unwrap(py, (*y)[size_t(i)], &ry)) continue;
+    if (!unwrap(px, double((*x)[size_t(i)]), &rx) || !unwrap(py, double((*y)[size_t(i)]), &ry)) continue;
     (*x)[size_t(i)] = float(rx);
     (*y)[size_t(i)] = float(ry);
     if (refined_pixels) (*refined_pixels)[size_t(i)] = 1;

@@ -66,7 +66,7 @@ Image HierarchicalTensor::U(int32_t i) const {
   const int64_t na = tree_.block(n.a).size();
   Image u(na, channels_);
   for (int c = 0; c < channels_; ++c)
-    for (int64_t q = 0; q < na; ++q) u(q, c) = factors_[size_t(n.factor + c * na + q)];
+    for (int64_t q = 0; q < na; ++q) u(q, c) = double(factors_[size_t(n.factor + c * na + q)]);
   return u;
 }
 
@@ -76,14 +76,14 @@ Image HierarchicalTensor::V(int32_t i) const {
   Image v(nb, channels_);
   const int64_t base = n.factor + na * channels_;
   for (int c = 0; c < channels_; ++c)
-    for (int64_t q = 0; q < nb; ++q) v(q, c) = factors_[size_t(base + c * nb + q)];
+    for (int64_t q = 0; q < nb; ++q) v(q, c) = double(factors_[size_t(base + c * nb + q)]);
   return v;
 }
 
 Eigen::RowVectorXd HierarchicalTensor::PixelValue(int32_t i) const {
   const Node& n = node(i);
   Eigen::RowVectorXd v(channels_);
-  for (int c = 0; c < channels_; ++c) v[c] = factors_[size_t(n.factor + c)];
+  for (int c = 0; c < channels_; ++c) v[c] = double(factors_[size_t(n.factor + c)]);
   return v;
 }
 
@@ -257,7 +257,7 @@ void HierarchicalTensor::RenderNode(int32_t i, const Image& p, const Coverage& l
     case NodeKind::kEmpty: return;
     case NodeKind::kPixel:
       for (int c = 0; c < channels_; ++c) {
-        const double t = factors_[size_t(n.factor + c)];
+        const double t = double(factors_[size_t(n.factor + c)]);
         if (forward) out(tree_.ray(a.x, a.y), c) += t * p(tree_.ray(b.x, b.y), c);
         if (mirror) out(tree_.ray(b.x, b.y), c) += t * p(tree_.ray(a.x, a.y), c);
       }

@@ -95,7 +95,7 @@ void PixelMap::ToRays(const core::Image& camera, const core::Image& camera_varia
     }
   } else {
     for (int64_t i = 0; i < n; ++i) {
-      const double x = camera_x[size_t(i)], y = camera_y[size_t(i)];
+      const double x = double(camera_x[size_t(i)]), y = double(camera_y[size_t(i)]);
       const int x0 = std::min(int(std::floor(x)), cw - 1),
                 y0 = std::min(int(std::floor(y)), ch - 1);
       const int x1 = std::min(x0 + 1, cw - 1), y1 = std::min(y0 + 1, ch - 1);

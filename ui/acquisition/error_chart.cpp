@@ -199,7 +199,7 @@ int ErrorChart::seriesCount() const {
 }
 
 void ErrorChart::updateRanges() {
-  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
   for (const Run& r : runs_)
     for (const QLineSeries* s : r.lines) {
       if (!s) continue;

@@ -71,7 +71,7 @@ void WritePlotPng(const std::string& path, const PlotSpec& spec) {
   QAbstractAxis* ay = MakeAxis(spec.log_y, spec.y_label);
   chart->addAxis(ax, Qt::AlignBottom);
   chart->addAxis(ay, Qt::AlignLeft);
-  double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+  double xmin = HUGE_VAL, xmax = -HUGE_VAL, ymin = HUGE_VAL, ymax = -HUGE_VAL;
   for (const PlotSeries& s : spec.series) {
     auto* line = new QLineSeries;
     int dropped = 0;
