@@ -21,6 +21,18 @@ Q_DECLARE_METATYPE(std::shared_ptr<const sp::ui::AcquisitionSource>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::HierarchicalTensor>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::Image>)
 
+#if defined(__SANITIZE_THREAD__)
+#define SP_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define SP_TSAN 1
+#endif
+#endif
+#if SP_TSAN
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
 namespace sp::ui {
 
 // Registers the types above with Qt's meta-type system (idempotent). GUI thread, before the
@@ -28,10 +40,21 @@ namespace sp::ui {
 void RegisterMetaTypes();
 
 // Runs `f` on the thread of `context` through its event queue (a queued call). Dropped if
-// `context` is destroyed first. Any thread.
+// `context` is destroyed first. Any thread. What the posting thread wrote before the call
+// happens before `f` runs; under ThreadSanitizer, which cannot see Qt's event queue lock (a
+// futex inside Qt), that edge is declared on `context` (tests/sanitizers/tsan.supp).
 template <class F>
 void PostTo(QObject* context, F&& f) {
+#if SP_TSAN
+  auto posted = [context, g = std::forward<F>(f)]() mutable {
+    __tsan_acquire(context);
+    g();
+  };
+  __tsan_release(context);
+  QMetaObject::invokeMethod(context, std::move(posted), Qt::QueuedConnection);
+#else
   QMetaObject::invokeMethod(context, std::forward<F>(f), Qt::QueuedConnection);
+#endif
 }
 
 }  // namespace sp::ui
