@@ -2,11 +2,14 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -169,17 +172,18 @@ class StopOnSignal : public core::ForwardingMeasurement {
   }
 };
 
-// While it lives, cancels the fault-tolerant measurement's wait for a device (if any) as soon
-// as a stop signal arrives: that wait is inside a capture and would not end on its own.
+// While it lives, cancels the waits inside a capture as soon as a stop signal arrives: the
+// fault-tolerant measurement's wait for a device and the journal's wait for its session
+// directory (a full disk), which would not end on their own. `cancels` are the waits' Cancel.
 class CancelWaitOnSignal {
  public:
-  explicit CancelWaitOnSignal(core::FaultTolerantMeasurement* faults) {
-    if (!faults) return;
-    watcher_ = std::thread([this, faults] {
+  explicit CancelWaitOnSignal(std::vector<std::function<void()>> cancels) {
+    if (cancels.empty()) return;
+    watcher_ = std::thread([this, cancels = std::move(cancels)] {
       std::unique_lock<std::mutex> lock(mutex_);
       while (!done_) {
         if (StopSignals::received()) {
-          faults->Cancel();
+          for (const auto& cancel : cancels) cancel();
           return;
         }
         wake_.wait_for(lock, std::chrono::milliseconds(50));
@@ -341,6 +345,74 @@ core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& re
   return cb;
 }
 
+// What someone can do about a storage fault's errno.
+const char* StorageRemedy(int error) {
+  switch (error) {
+    case ENOSPC:
+      return "free space on its disk";
+#ifdef EDQUOT
+    case EDQUOT:
+      return "free space or raise the disk quota";
+#endif
+    case EACCES:
+    case EPERM:
+      return "make the directory writable";
+    case EROFS:
+      return "remount its file system read-write";
+    default:
+      return "check the disk";
+  }
+}
+
+// Prints what happens while the session directory refuses frames (a full disk, a directory
+// made read-only): the fault (the directory, the file, the error), that the acquisition waits
+// and what to do, changes of the reason while waiting, and the return.
+core::StorageFaultOptions PrintStorageFaults() {
+  auto last = std::make_shared<std::string>();
+  core::StorageFaultOptions so;  // every second, until the frame is stored or Ctrl-C
+  so.on_status = [last, interval_s = so.retry_interval_ms / 1000.0](core::FaultEvent e,
+                                                                    const core::StorageStatus& s) {
+    if (e == core::FaultEvent::kPaused) {
+      std::printf("acquire: paused: %s\n", s.message.c_str());
+      std::printf("acquire: waiting for session %s to take frames again (%s), retrying every %g s until it does "
+                  "(Ctrl-C to stop; the frame just captured is kept in memory and the journal keeps every frame "
+                  "before it)\n",
+                  s.directory.c_str(), StorageRemedy(s.error), interval_s);
+      *last = s.message;
+    } else if (e == core::FaultEvent::kStillWaiting && s.message != *last) {
+      std::printf("acquire: still waiting (%.0f s): %s\n", s.waited_s, s.message.c_str());
+      *last = s.message;
+    } else if (e == core::FaultEvent::kResumed) {
+      std::printf("acquire: session %s takes frames again after %.1f s; continuing\n", s.directory.c_str(),
+                  s.waited_s);
+    }
+    std::fflush(stdout);
+  };
+  return so;
+}
+
+// Writes one output file of the run (the tensor, the report): a write that fails names the
+// option, the file and the error, says that nothing was left at the path and, with a session,
+// that its frames are kept for a rerun.
+void WriteOutput(const std::string& option, const std::string& session, const std::function<void()>& write) {
+  try {
+    write();
+  } catch (const core::FileWriteError& e) {
+    const bool storage = core::IsStorageError(e.error());
+    std::string remedy = storage ? StorageRemedy(e.error()) : "fix that";
+    // A library's own account of a full disk (HDF5's runs over several lines) says no more
+    // than the error.
+    const std::string what = storage ? e.path() + ": cannot write the file: " + std::strerror(e.error()) : e.what();
+    if (session.empty())
+      throw std::runtime_error(option + " " + what + "; nothing was written there and the acquisition is lost (" +
+                               remedy + "; give --session DIR to keep a run's frames)");
+    remedy[0] = char(std::toupper(static_cast<unsigned char>(remedy[0])));
+    throw std::runtime_error(option + " " + what + "; nothing was written there. " + remedy +
+                             ", then rerun the same command: it replays the frames of session " + session +
+                             " and writes the file without capturing again");
+  }
+}
+
 void RunAcquire(const AcquireArgs& args) {
   CheckWritable(args.tensor_out, "--tensor");
   CheckWritable(args.json_out, "--json");
@@ -499,6 +571,8 @@ void RunAcquire(const AcquireArgs& args) {
     if (const auto* mirror = dynamic_cast<const core::CalibratedMirrorRig*>(device.get()))
       through = &mirror->calibrated();
     if (through) journal->set_capture_clock([through] { return through->pattern_capture_s(); });
+    // A full disk or an unwritable directory pauses the acquisition as a lost device does.
+    journal->WaitOnStorageFaults(PrintStorageFaults());
     measurement = journal.get();
     if (!args.quiet) {
       if (journal->frames_on_disk() > 0)
@@ -536,7 +610,10 @@ void RunAcquire(const AcquireArgs& args) {
   // signal never leaves a partial file); the previous handlers come back at the end.
   StopSignals stop_signals;
   {
-    CancelWaitOnSignal cancel_wait(faults.get());
+    std::vector<std::function<void()>> cancels;
+    if (faults) cancels.push_back([f = faults.get()] { f->Cancel(); });
+    if (journal) cancels.push_back([j = journal.get()] { j->Cancel(); });
+    CancelWaitOnSignal cancel_wait(std::move(cancels));
     try {
       if (window_projector)  // the projector's window lives on this thread: keep it answering
         hw::RunOffGuiThread(acquire);
@@ -559,13 +636,15 @@ void RunAcquire(const AcquireArgs& args) {
     std::fprintf(stderr, "warning: session %s: %s; it and the frames after it were captured again\n",
                  args.session.c_str(), journal->damaged_frame().c_str());
 
-  if (!args.tensor_out.empty()) core::WriteTensorFile(args.tensor_out, *result.tensor);
+  if (!args.tensor_out.empty())
+    WriteOutput("--tensor", args.session, [&] { core::WriteTensorFile(args.tensor_out, *result.tensor); });
   if (!args.json_out.empty()) {
     core::AcquisitionSetup setup{source,           args.method,          args.tolerance,
                                  args.noise_sigma, args.noise_relative, args.seed};
     const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result,
                                                          report.captures > 0 ? &report : nullptr);
-    core::WriteFileAtomically(args.json_out, json.data(), json.size());
+    WriteOutput("--json", args.session,
+                [&] { core::WriteFileAtomically(args.json_out, json.data(), json.size()); });
   }
 }
 

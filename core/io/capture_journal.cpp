@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -332,17 +333,174 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
   }
   cap.value = AsStored(cap.value);
   cap.variance = AsStored(cap.variance);
-  WriteExr(FramePath(k, false), ImageFile{width(), height(), cap.value});
-  WriteExr(FramePath(k, true), ImageFile{width(), height(), cap.variance});
-  const std::string line =
-      nlohmann::json{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}}.dump() + "\n";
-  if (::write(journal_fd_, line.data(), line.size()) != ssize_t(line.size()) || ::fsync(journal_fd_) != 0)
-    throw std::runtime_error(dir_ + "/journal.jsonl: cannot append (" + std::string(std::strerror(errno)) + ")");
-  keys_.push_back(key);
-  seconds_.push_back(cap.simulated_s);
-  line_ends_.push_back((line_ends_.empty() ? 0 : line_ends_.back()) + int64_t(line.size()));
+  Store(k, key, cap);
   ++captured_;
   return cap;
+}
+
+void JournaledMeasurement::WaitOnStorageFaults(StorageFaultOptions options) {
+  if (options.retry_interval_ms < 1 || options.retry_interval_ms > 3600000)
+    throw std::invalid_argument("StorageFaultOptions::retry_interval_ms must be in [1, 3600000], got " +
+                                std::to_string(options.retry_interval_ms));
+  if (std::isnan(options.give_up_after_s))
+    throw std::invalid_argument(
+        "StorageFaultOptions::give_up_after_s is NaN; give seconds, or -1 to wait until cancelled");
+  storage_ = std::move(options);
+  wait_on_storage_ = true;
+}
+
+void JournaledMeasurement::Cancel() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cancelled_ = true;
+  }
+  wake_.notify_all();
+}
+
+StorageStatus JournaledMeasurement::storage_status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  StorageStatus s = status_;
+  if (s.waiting) s.waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - since_).count();
+  return s;
+}
+
+void JournaledMeasurement::Report(FaultEvent event) {
+  if (storage_.on_status) storage_.on_status(event, storage_status());
+}
+
+void JournaledMeasurement::Store(int64_t k, const std::string& key, const Capture& cap) {
+  using Clock = std::chrono::steady_clock;
+  // A frame that is not journaled leaves no files: no journal line names them, but a reader of
+  // the directory should not have to know that.
+  auto forget_frame = [&] {
+    ::unlink(FramePath(k, false).c_str());
+    ::unlink(FramePath(k, true).c_str());
+  };
+  bool faulted = false;
+  for (;;) {
+    if (faulted) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      Clock::time_point deadline = Clock::time_point::max();
+      if (storage_.give_up_after_s >= 0)
+        deadline = since_ + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(storage_.give_up_after_s));
+      const auto wake_at = Clock::now() + std::chrono::milliseconds(storage_.retry_interval_ms);
+      wake_.wait_until(lock, std::min(wake_at, deadline), [&] { return cancelled_; });
+      if (cancelled_) {
+        status_.waited_s = std::chrono::duration<double>(Clock::now() - since_).count();
+        const std::string message = status_.message;
+        lock.unlock();
+        forget_frame();
+        Report(FaultEvent::kCancelled);
+        std::lock_guard<std::mutex> relock(mutex_);
+        status_.waiting = false;
+        throw AcquisitionCancelled("the acquisition was cancelled while waiting for session " + dir_ +
+                                   " to store frame " + std::to_string(k + 1) + " (" + message + ")");
+      }
+      if (Clock::now() >= deadline) {
+        const StorageStatus s = status_;
+        lock.unlock();
+        forget_frame();
+        Report(FaultEvent::kGaveUp);
+        std::lock_guard<std::mutex> relock(mutex_);
+        status_.waiting = false;
+        char waited[32];
+        std::snprintf(waited, sizeof waited, "%g", storage_.give_up_after_s);
+        throw StorageFault(dir_, s.path, s.error,
+                           s.message + " (gave up after waiting " + waited + " s for session " + dir_ + ")");
+      }
+      ++status_.attempts;
+    }
+    try {
+      TryStore(k, key, cap);
+      if (faulted) {
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          status_.waiting = false;
+          status_.waited_s = std::chrono::duration<double>(Clock::now() - since_).count();
+          ++status_.recovered;
+        }
+        Report(FaultEvent::kResumed);
+      }
+      return;
+    } catch (const StorageFault& e) {
+      // While it waits, the directory holds the journaled frames and nothing else.
+      forget_frame();
+      if (!wait_on_storage_) throw;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.directory = dir_;
+        status_.path = e.path();
+        status_.error = e.error();
+        status_.message = e.what();
+        status_.capture = k;
+        if (!faulted) {
+          since_ = Clock::now();
+          status_.waiting = true;
+          status_.attempts = 0;
+          status_.waited_s = 0;
+        }
+      }
+      Report(faulted ? FaultEvent::kStillWaiting : FaultEvent::kPaused);
+      faulted = true;
+    }
+  }
+}
+
+void JournaledMeasurement::TryStore(int64_t k, const std::string& key, const Capture& cap) {
+  const std::string frame = "session " + dir_ + " cannot store frame " + std::to_string(k + 1) + ": ";
+  for (const bool variance : {false, true}) {
+    const std::string path = FramePath(k, variance);
+    try {
+      WriteExr(path, ImageFile{width(), height(), variance ? cap.variance : cap.value});
+    } catch (const FileWriteError& e) {
+      if (!IsStorageError(e.error())) throw;
+      throw StorageFault(dir_, path, e.error(), frame + e.what());
+    }
+  }
+  AppendLine(nlohmann::json{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}}.dump() + "\n");
+  keys_.push_back(key);
+  seconds_.push_back(cap.simulated_s);
+}
+
+void JournaledMeasurement::AppendLine(const std::string& line) {
+  const std::string path = dir_ + "/journal.jsonl";
+  const int64_t frame = int64_t(keys_.size()) + 1;
+  const off_t good = line_ends_.empty() ? 0 : off_t(line_ends_.back());
+  auto fail = [&](const std::string& what, int err) {
+    const std::string message = "session " + dir_ + " cannot store frame " + std::to_string(frame) + ": " + path +
+                                ": " + what + ": " + std::strerror(err);
+    if (IsStorageError(err)) throw StorageFault(dir_, path, err, message);
+    throw std::runtime_error(message);
+  };
+  // A failed attempt may have left part of its line: cut back to the last whole line first, so
+  // that the line appended now follows it directly.
+  struct stat st {};
+  if (::fstat(journal_fd_, &st) != 0) fail("cannot read its size", errno);
+  if (st.st_size != good && ::ftruncate(journal_fd_, good) != 0) fail("cannot cut back a partial line", errno);
+  const int injected = InjectedWriteFault(path);
+  const size_t limit = injected ? line.size() / 2 : line.size();
+  size_t done = 0;
+  int err = 0;
+  while (done < limit) {
+    const ssize_t n = ::write(journal_fd_, line.data() + done, limit - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    done += size_t(n);
+  }
+  if (!err && injected) err = injected;
+  if (!err && ::fsync(journal_fd_) != 0) err = errno;
+  if (err) {
+    // The line is not whole (or not known to be on disk): take it back. If even that fails,
+    // the next attempt cuts it back before appending, and a resume ignores a line without its
+    // newline.
+    if (::ftruncate(journal_fd_, good) == 0) (void)::fsync(journal_fd_);
+    fail("cannot append its line", err);
+  }
+  line_ends_.push_back(int64_t(good) + int64_t(line.size()));
 }
 
 }  // namespace sp::core

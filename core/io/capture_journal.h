@@ -1,7 +1,10 @@
 #pragma once
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -33,6 +36,51 @@ class SessionInUse : public std::runtime_error {
  private:
   std::string directory_;
   std::optional<int64_t> holder_pid_;
+};
+
+// The session directory refused to store a frame or its journal line for a reason that may
+// pass: the disk or the quota is full (ENOSPC, EDQUOT), the directory became unwritable
+// (EACCES, EPERM, EROFS) or the disk reported an error (EIO). Nothing partial is left: a frame
+// file is written whole or not at all, and a journal line that was cut short is cut back to the
+// last whole line. what() names the directory, the file and the error.
+class StorageFault : public MeasurementError {
+ public:
+  StorageFault(std::string directory, std::string path, int error, const std::string& message)
+      : MeasurementError(message), directory_(std::move(directory)), path_(std::move(path)), error_(error) {}
+  const std::string& directory() const { return directory_; }
+  const std::string& path() const { return path_; }  // the file whose write failed
+  int error() const { return error_; }                // its errno
+
+ private:
+  std::string directory_;
+  std::string path_;
+  int error_;
+};
+
+// Where a journal's wait for its session directory stands (see JournaledMeasurement::
+// WaitOnStorageFaults).
+struct StorageStatus {
+  bool waiting = false;   // true while a captured frame waits to be stored
+  std::string directory;  // the session directory
+  std::string path;       // the file whose write failed last
+  int error = 0;          // its errno (ENOSPC, EDQUOT, EACCES, EPERM, EROFS, EIO)
+  std::string message;    // the newest failure's sentence (StorageFault::what())
+  int64_t capture = -1;   // journal index of the waiting frame (0: the first; -1: none)
+  int attempts = 0;       // writes tried again for this fault
+  double waited_s = 0;    // since the write failed, seconds
+  int64_t recovered = 0;  // storage faults this journal recovered from so far
+};
+
+// How a journal waits when its session directory refuses a write.
+struct StorageFaultOptions {
+  int retry_interval_ms = 1000;  // between attempts to store the frame again, ms (1 to 3600000)
+  // Longest wait for one frame, seconds; after it the capture fails with StorageFault (the
+  // acquisition ends, its journal consistent). < 0: until the write succeeds or Cancel().
+  double give_up_after_s = -1;
+  // Told of every FaultEvent (kPaused, kStillWaiting when the reason changes or an attempt
+  // fails, kResumed, kGaveUp, kCancelled), with the status after it; on the engine's thread,
+  // inside Acquire.
+  std::function<void(FaultEvent, const StorageStatus&)> on_status;
 };
 
 // One way in which an existing session differs from the run that would resume it.
@@ -110,7 +158,18 @@ class SessionLock {
 // fsynced after the frame files are in place. A line cut short by a crash is ignored and that
 // frame captured again, so nothing that was fully written is ever lost. Frames are stored as
 // float32 and every capture, live or replayed, is returned as stored, so a resumed run equals
-// an uninterrupted one exactly. Not thread-safe; used from the engine's thread.
+// an uninterrupted one exactly.
+//
+// A full disk or an unwritable directory (StorageFault) either ends the capture (the default:
+// Acquire throws StorageFault) or, after WaitOnStorageFaults, pauses it like a lost device
+// pauses FaultTolerantMeasurement: Acquire keeps the captured frame in memory, reports the
+// fault, tries to store it again every retry interval and returns it once it is on disk; Cancel
+// ends the wait with AcquisitionCancelled. Either way the journal holds whole frames only.
+//
+// The test hook SP_TEST_WRITE_FAULT (core/io/atomic_file.h) fails its frame writes and journal
+// appends on demand; a failed append has written half of its line first, as a full disk can.
+//
+// Acquire and the rest are used from the engine's thread; Cancel and storage_status from any.
 class JournaledMeasurement : public ForwardingMeasurement {
  public:
   // Locks the session directory (SessionLock), then opens (or creates) the session. Throws
@@ -136,6 +195,14 @@ class JournaledMeasurement : public ForwardingMeasurement {
   // Call before the first Acquire.
   void set_capture_clock(std::function<double()> seconds) { capture_clock_ = std::move(seconds); }
 
+  // From now on a StorageFault pauses Acquire instead of ending it (see the class comment).
+  // Throws std::invalid_argument naming a bad option. Call before the first Acquire.
+  void WaitOnStorageFaults(StorageFaultOptions options);
+  // Ends a wait for the session directory (now or later) with AcquisitionCancelled; the frame
+  // that waited is not journaled (its files, if any were written, are removed). Any thread.
+  void Cancel();
+  StorageStatus storage_status() const;
+
   int64_t frames_on_disk() const { return int64_t(keys_.size()); }
   // The first frame on disk that could not be replayed (damaged, not finite, another size) and
   // was captured again with those after it, and why; -1 and "" when none was.
@@ -150,6 +217,13 @@ class JournaledMeasurement : public ForwardingMeasurement {
 
  private:
   std::string FramePath(int64_t index, bool variance) const;
+  // Stores frame k (both files, then its journal line), waiting out storage faults when told to.
+  void Store(int64_t k, const std::string& key, const Capture& capture);
+  // One attempt at it; throws StorageFault when the directory refuses, runtime_error otherwise.
+  void TryStore(int64_t k, const std::string& key, const Capture& capture);
+  // Appends `line` after the last whole line (cutting back what a failed attempt left).
+  void AppendLine(const std::string& line);
+  void Report(FaultEvent event);
 
   SessionLock lock_;
   std::string dir_;
@@ -164,6 +238,15 @@ class JournaledMeasurement : public ForwardingMeasurement {
   int64_t replayed_ = 0;
   int64_t captured_ = 0;
   int journal_fd_ = -1;
+
+  // The storage wait (WaitOnStorageFaults, Cancel); status_ and cancelled_ under mutex_.
+  bool wait_on_storage_ = false;
+  StorageFaultOptions storage_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool cancelled_ = false;
+  StorageStatus status_;
+  std::chrono::steady_clock::time_point since_;
 };
 
 }  // namespace sp::core
