@@ -15,13 +15,16 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <cmath>
 #include <exception>
+#include <stdexcept>
 
 #include "core/io/atomic_file.h"
 #include "core/io/tensor_file.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/calibration/calibration_wizard.h"
+#include "ui/common/file_warning.h"
 #include "ui/devices/devices_panel.h"
 #include "ui/hierarchy/hierarchy_view.h"
 #include "ui/preview/preview_panel.h"
@@ -52,13 +55,35 @@ QByteArray SidecarJson(const TensorSession& s) {
   return QJsonDocument(o).toJson();
 }
 
-// Reads a sidecar; false when there is none or it is not ours.
+// Reads a sidecar; false when there is none. A sidecar that is there but cannot be read (not
+// JSON, not a symphoto session, a field of the wrong type) throws std::runtime_error naming it
+// and the fault: the tensor beside it is not opened with a source it may not have.
 bool ReadSidecar(const QString& path, TensorSession* s) {
   QFile f(path);
-  if (!f.open(QIODevice::ReadOnly)) return false;
-  const QJsonObject o = QJsonDocument::fromJson(f.readAll()).object();
+  if (!f.exists()) return false;
+  auto fail = [&path](const QString& why) {
+    throw std::runtime_error(
+        QObject::tr("the session sidecar %1 %2; repair or remove it to open the tensor without it")
+            .arg(path, why)
+            .toStdString());
+  };
+  if (!f.open(QIODevice::ReadOnly)) fail(QObject::tr("cannot be read (%1)").arg(f.errorString()));
+  QJsonParseError parse{};
+  const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &parse);
+  if (parse.error != QJsonParseError::NoError)
+    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
+  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
+  const QJsonObject o = doc.object();
   if (o.value(QStringLiteral("format")).toString() != QLatin1String("symphoto-session"))
-    return false;
+    fail(QObject::tr("is not a symphoto session (its \"format\" is not \"symphoto-session\")"));
+  for (const char* key : {"source", "scene", "npy", "method"})
+    if (o.contains(QLatin1String(key)) && !o.value(QLatin1String(key)).isString())
+      fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
+  for (const char* key : {"width", "height", "channels", "seed"}) {
+    const QJsonValue v = o.value(QLatin1String(key));
+    if (o.contains(QLatin1String(key)) && (!v.isDouble() || v.toDouble() < 0 || v.toDouble() != std::floor(v.toDouble())))
+      fail(QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
+  }
   s->spec.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
                      ? SourceKind::kNpy
                      : SourceKind::kScene;
@@ -380,7 +405,18 @@ void MainWindow::openTensor(const QString& path) {
     }
     PostTo(this, [this, s, error, path] {
       if (!error.isEmpty()) {
+        // The views keep the tensor they show; the box names the file and the fault.
         showStatus(tr("Cannot open the tensor: %1").arg(error));
+        const QString kept =
+            session_.tensor ? tr("The tensor shown before (%1) is kept.")
+                                  .arg(session_.file.empty()
+                                           ? tr("%1x%2, not from a file")
+                                                 .arg(session_.tensor->width())
+                                                 .arg(session_.tensor->height())
+                                           : QString::fromStdString(session_.file))
+                            : tr("No tensor is open.");
+        ShowFileWarning(this, tr("Cannot open the tensor"),
+                        tr("Cannot open %1:\n\n%2\n\n%3").arg(path, error, kept));
         emit tensorFailed(error);
         return;
       }

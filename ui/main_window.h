@@ -67,8 +67,11 @@ class MainWindow : public QMainWindow {
 
   // Shows a tensor in every view.
   void setTensorSession(const TensorSession& session);
-  // Reads a tensor file (and its session sidecar) on a worker thread; tensorLoaded() or
-  // statusMessage() tells the outcome.
+  // Reads a tensor file (and its session sidecar, TENSOR.session.json, when there is one) on a
+  // worker thread; tensorLoaded() tells that it is shown. A tensor that cannot be read, or a
+  // sidecar beside it that cannot (not JSON, not a symphoto session, a field of the wrong type),
+  // keeps the tensor shown before: a warning box (ShowFileWarning) names the file and the
+  // fault, and tensorFailed() is emitted.
   void openTensor(const QString& path);
   // Writes the current tensor and its sidecar on a worker thread.
   void saveTensor(const QString& path);

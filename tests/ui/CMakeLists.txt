@@ -7,6 +7,8 @@ sp_add_test(ui hierarchy SOURCES test_hierarchy.cpp DEPS sp_ui)
 sp_add_test(ui views SOURCES test_views.cpp DEPS sp_ui LABELS tsan)
 sp_add_test(ui validation SOURCES test_validation.cpp DEPS sp_ui)
 sp_add_test(ui calibration_wizard SOURCES test_calibration_wizard.cpp DEPS sp_ui TIMEOUT 300)
+# A damaged tensor, sidecar, calibration or pattern image: a warning box, and what was in use stays.
+sp_add_test(ui bad_input SOURCES test_bad_input.cpp DEPS sp_ui TIMEOUT 300)
 if(TARGET sp_hw)
   sp_add_test(ui rig_faults SOURCES test_rig_faults.cpp DEPS sp_ui sp_hw TIMEOUT 300)
   sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 400)

@@ -14,6 +14,8 @@
 #include <QVBoxLayout>
 #include <exception>
 
+#include "core/calib/calibration_file.h"
+#include "ui/common/file_warning.h"
 #include "ui/common/metatypes.h"
 
 #if defined(SP_UI_HAVE_HW)
@@ -78,7 +80,7 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent) {
     const QString path = QFileDialog::getOpenFileName(this, tr("Calibration of the rig"),
                                                       choice_.calibration,
                                                       tr("Calibration (*.json)"));
-    if (!path.isEmpty()) setCalibration(path);
+    if (!path.isEmpty()) useCalibration(path);
   });
   uncalibrated_ = new QPushButton(tr("Uncalibrated"), this);
   uncalibrated_->setToolTip(tr("Acquire without a calibration: ray (x, y) is projector pixel "
@@ -180,6 +182,22 @@ void DevicesPanel::setCameraId(const QString& id) {
   choice_.camera = id;
   refresh();
   emit choiceChanged(choice_);
+}
+
+bool DevicesPanel::useCalibration(const QString& path) {
+  try {
+    (void)core::ReadCalibration(path.toStdString());
+  } catch (const std::exception& e) {
+    const QString kept = choice_.calibration.isEmpty()
+                             ? tr("Acquisitions on the devices stay uncalibrated.")
+                             : tr("Acquisitions on the devices keep the calibration %1.").arg(choice_.calibration);
+    ShowFileWarning(this, tr("Cannot use the calibration"),
+                    tr("Cannot use %1 as the calibration of the rig:\n\n%2\n\n%3")
+                        .arg(path, QString::fromStdString(e.what()), kept));
+    return false;
+  }
+  setCalibration(path);
+  return true;
 }
 
 void DevicesPanel::setCalibration(const QString& path) {

@@ -48,6 +48,12 @@ class DevicesPanel : public QWidget {
   // and "Uncalibrated" set it, and so does the wizard when it writes one for these devices.
   QString calibration() const { return choice_.calibration; }
   void setCalibration(const QString& path);
+  // What "Use calibration…" does with the file chosen: reads it (core::ReadCalibration) and
+  // sets it when it is a calibration; when it cannot be read (missing, not JSON, a wrong or
+  // missing field, a damaged map) the calibration in use is kept, a warning box
+  // (ShowFileWarning) names the file and the fault, and false is returned. Reads on the GUI
+  // thread: a calibration file is small (JSON, maps of the rays).
+  bool useCalibration(const QString& path);
   // Cameras listed: the virtual lab's and those found by the last scan.
   int cameraCount() const;
   // True while the hardware scan runs.

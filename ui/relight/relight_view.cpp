@@ -6,6 +6,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QHBoxLayout>
+#include <QImageReader>
 #include <QLabel>
 #include <QPainter>
 #include <QPainterPath>
@@ -19,6 +20,7 @@
 #include <exception>
 
 #include "core/io/image_file.h"
+#include "ui/common/file_warning.h"
 #include "ui/image/image_view.h"
 #include "ui/image/palette.h"
 
@@ -209,9 +211,7 @@ void RelightView::buildUi() {
   connect(load_button, &QToolButton::clicked, this, [this] {
     const QString path = QFileDialog::getOpenFileName(
         this, tr("Load a pattern"), QString(), tr("Images (*.png *.jpg *.jpeg *.bmp *.exr)"));
-    if (path.isEmpty()) return;
-    QString error;
-    if (!loadPattern(path, &error)) status_->setText(error);
+    if (!path.isEmpty()) openPattern(path);
   });
   connect(paint_tile_combo_, &QComboBox::activated, this,
           [this](int i) { setPaintTile(paint_tile_combo_->itemData(i).toInt()); });
@@ -552,12 +552,23 @@ void RelightView::updateControls() {
     w->setEnabled(have);
 }
 
+bool RelightView::openPattern(const QString& path) {
+  QString error;
+  if (loadPattern(path, &error)) return true;
+  status_->setText(error);
+  ShowFileWarning(this, tr("Cannot load the pattern"),
+                  tr("Cannot load %1 as the light pattern:\n\n%2\n\nThe pattern painted before is kept.")
+                      .arg(path, error));
+  return false;
+}
+
 bool RelightView::loadPattern(const QString& path, QString* error) {
   if (!tensor_) {
     if (error) *error = tr("There is no tensor to relight yet.");
     return false;
   }
   QImage img;
+  QString reason;  // the image reader's, when it fails
   try {
     if (path.endsWith(QStringLiteral(".exr"), Qt::CaseInsensitive)) {
       const core::ImageFile f = core::ReadImageFile(path.toStdString());
@@ -565,14 +576,18 @@ bool RelightView::loadPattern(const QString& path, QString* error) {
       drive.srgb = false;
       img = ToQImage(f.pixels, f.width, f.height, drive);
     } else {
-      img = QImage(path);
+      QImageReader reader(path);
+      img = reader.read();
+      if (img.isNull()) reason = reader.errorString();
     }
   } catch (const std::exception& e) {
     if (error) *error = QString::fromStdString(e.what());
     return false;
   }
   if (img.isNull()) {
-    if (error) *error = tr("Cannot read %1 as an image (PNG, JPEG, BMP or EXR).").arg(path);
+    if (error)
+      *error = reason.isEmpty() ? tr("Cannot read %1 as an image (PNG, JPEG, BMP or EXR).").arg(path)
+                                : tr("Cannot read %1 as an image (PNG, JPEG, BMP or EXR): %2.").arg(path, reason);
     return false;
   }
   const core::Block region = paintRegion();

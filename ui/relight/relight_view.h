@@ -71,8 +71,13 @@ class RelightView : public QWidget {
   void setToneCurve(ToneCurve curve);
   void setDual(bool dual);
 
-  // Loads a PNG/JPEG/EXR image as the pattern of the paint tile (resampled to it).
+  // Loads a PNG/JPEG/EXR image as the pattern of the paint tile (resampled to it). An image
+  // that cannot be read (missing, damaged, cut short) leaves the pattern as it was and gives
+  // false with `error` naming the file and the fault.
   bool loadPattern(const QString& path, QString* error);
+  // "Load image…": loadPattern, and when it fails a warning box (ShowFileWarning) with its
+  // error, besides the status line.
+  bool openPattern(const QString& path);
   // Writes the relit image of the current view: EXR linear, PNG as shown (tone-mapped).
   bool exportExr(const QString& path, QString* error) const;
   bool exportPng(const QString& path, QString* error) const;
