@@ -3,6 +3,7 @@
 #include <QMetaType>
 #include <QObject>
 #include <memory>
+#include <type_traits>
 #include <utility>
 
 #include "core/engine/acquisition.h"
@@ -39,6 +40,22 @@ namespace sp::ui {
 // first queued connection that carries them.
 void RegisterMetaTypes();
 
+#if SP_TSAN
+namespace detail {
+// A posted functor that first acquires what its poster released on `context`. A named type, not
+// a lambda inside PostTo, so that the functor's frames do not match tsan.supp's PostTo line.
+template <class G>
+struct PostedCall {
+  QObject* context;
+  G g;
+  void operator()() {
+    __tsan_acquire(context);
+    g();
+  }
+};
+}  // namespace detail
+#endif
+
 // Runs `f` on the thread of `context` through its event queue (a queued call). Dropped if
 // `context` is destroyed first. Any thread. What the posting thread wrote before the call
 // happens before `f` runs; under ThreadSanitizer, which cannot see Qt's event queue lock (a
@@ -46,10 +63,7 @@ void RegisterMetaTypes();
 template <class F>
 void PostTo(QObject* context, F&& f) {
 #if SP_TSAN
-  auto posted = [context, g = std::forward<F>(f)]() mutable {
-    __tsan_acquire(context);
-    g();
-  };
+  detail::PostedCall<std::decay_t<F>> posted{context, std::forward<F>(f)};
   __tsan_release(context);
   QMetaObject::invokeMethod(context, std::move(posted), Qt::QueuedConnection);
 #else
