@@ -16,6 +16,7 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <stdexcept>
 
@@ -81,8 +82,12 @@ bool ReadSidecar(const QString& path, TensorSession* s) {
       fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
   for (const char* key : {"width", "height", "channels", "seed"}) {
     const QJsonValue v = o.value(QLatin1String(key));
-    if (o.contains(QLatin1String(key)) && (!v.isDouble() || v.toDouble() < 0 || v.toDouble() != std::floor(v.toDouble())))
-      fail(QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
+    // The seed is written as a signed 64-bit number (a seed >= 2^63 reads back negative).
+    const bool signed_ok = std::strcmp(key, "seed") == 0;
+    if (o.contains(QLatin1String(key)) &&
+        (!v.isDouble() || (!signed_ok && v.toDouble() < 0) || v.toDouble() != std::floor(v.toDouble())))
+      fail(signed_ok ? QObject::tr("has a \"seed\" that is not a whole number")
+                     : QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
   }
   s->spec.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
                      ? SourceKind::kNpy

@@ -119,12 +119,30 @@ class TestBadInput : public QObject {
     QCOMPARE(w.relightView()->tensor(), before);
     QCOMPARE(loaded.count(), 1);
 
-    // Without the damaged sidecar the same tensor opens.
+    // A field of the wrong type is a damaged sidecar too.
+    QVERIFY(Put(with_sidecar + ".session.json", "{\"format\": \"symphoto-session\", \"width\": \"16\"}"));
+    w.openTensor(with_sidecar);
+    QVERIFY(failed.wait(30000));
+    bad = CheckAndCloseWarning(&w, {with_sidecar + ".session.json", "\"width\" that is not a whole number"});
+    QVERIFY2(bad.isEmpty(), qPrintable(bad));
+    QCOMPARE(w.session().tensor, before);
+
+    // Without the damaged sidecar the same tensor opens, and so it does with a good one (a
+    // seed >= 2^63 is written as a negative number).
     QFile::remove(with_sidecar + ".session.json");
     w.openTensor(with_sidecar);
     QVERIFY(loaded.wait(30000));
     QVERIFY(w.session().tensor != before);
     QCOMPARE(w.session().file, with_sidecar.toStdString());
+    QVERIFY(Put(with_sidecar + ".session.json",
+                "{\"format\": \"symphoto-session\", \"version\": 1, \"source\": \"scene\", \"scene\": "
+                "\"groove-textured\", \"npy\": \"\", \"width\": 16, \"height\": 16, \"channels\": 3, "
+                "\"seed\": -2, \"method\": \"symmetric\"}"));
+    w.openTensor(with_sidecar);
+    QVERIFY(loaded.wait(30000));
+    QVERIFY(w.session().spec_known);
+    QCOMPARE(w.session().method, std::string("symmetric"));
+    QVERIFY(Warnings(&w).isEmpty());
   }
 
   // A calibration whose response lacks "gamma" (misspelt): the box names it and the field, and
