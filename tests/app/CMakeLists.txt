@@ -26,6 +26,6 @@ target_compile_definitions(test_app_mutated_inputs PRIVATE SP_CLI_PATH="$<TARGET
 add_dependencies(test_app_mutated_inputs symphoto-cli)
 # A session directory that refuses writes (full disk, read-only): pause, resume, Ctrl-C, no
 # partial file. Mounts a small tmpfs as root, else uses the SP_TEST_WRITE_FAULT hook.
-sp_add_test(app session_storage SOURCES test_session_storage.cpp DEPS sp_core_io TIMEOUT 300)
+sp_add_test(app session_storage SOURCES test_session_storage.cpp DEPS sp_core_io sp_lab TIMEOUT 300)
 target_compile_definitions(test_app_session_storage PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_session_storage symphoto-cli)

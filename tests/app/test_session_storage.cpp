@@ -22,11 +22,19 @@
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
+#include <thread>
 #include <vector>
 
+#include "core/engine/acquisition.h"
+#include "core/engine/dense_measurement.h"
+#include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
+#include "core/lab/scene_transport.h"
+#include "core/lab/scenes.h"
 #include "tests/app/cli_run.h"
 #include "tests/test_main.h"
 
@@ -359,6 +367,89 @@ class TestSessionStorage : public QObject {
     QVERIFY2(r.code == 0, qPrintable(r.out + r.err));
     QVERIFY2(r.out.contains(QString("%1 frames replayed from disk").arg(on_disk)), qPrintable(r.out));
     QVERIFY(SameTensor(RefTensor(), out));
+  }
+
+  // The journal's interface, in process through the hook: without WaitOnStorageFaults a
+  // refused frame is a StorageFault naming the directory and the errno; with it, the wait
+  // gives up after give_up_after_s or ends on Cancel(), and the session holds no partial frame.
+  void journalStorageFaultInterface() {
+    qputenv("SP_TEST_WRITE_FAULT", Control().toLocal8Bit());
+    SceneOptions so;
+    so.width = so.height = 8;
+    so.channels = 1;
+    const DenseTransport t = ToDense(*MakeScene("groove-textured", so));
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4;
+    const JournalIdentity id{"groove8", "storage", 8, 8, 1, 7};
+    const QString dir = Dir() + "/api";
+    const std::string d = dir.toStdString();
+    QDir(dir).removeRecursively();
+    Inject("ENOSPC /frames/");
+    {
+      DenseMeasurement m(t, mo);
+      JournaledMeasurement j(m, d, id);
+      try {
+        Acquire(j, AcquisitionOptions{});
+        QFAIL("no StorageFault");
+      } catch (const StorageFault& e) {
+        QCOMPARE(e.directory(), d);
+        QCOMPARE(e.error(), ENOSPC);
+        QVERIFY2(QString(e.what()).contains(dir + " cannot store frame 1: " + dir + "/frames/000000.exr"), e.what());
+        QVERIFY2(QString(e.what()).contains("No space left on device"), e.what());
+      }
+      QVERIFY_THROWS_EXCEPTION(std::invalid_argument, j.WaitOnStorageFaults({0, -1, {}}));
+    }
+    QVERIFY(Inconsistency(dir).isEmpty());
+
+    std::mutex mutex;
+    std::vector<FaultEvent> events;
+    auto record = [&](FaultEvent e, const StorageStatus& s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      events.push_back(e);
+      if (e == FaultEvent::kPaused && (s.directory != d || s.error != ENOSPC || s.capture != 0 || !s.waiting))
+        events.push_back(FaultEvent::kGaveUp);  // a wrong status shows as a second give-up
+    };
+    {
+      DenseMeasurement m(t, mo);
+      JournaledMeasurement j(m, d, id);
+      j.WaitOnStorageFaults({20, 0.2, record});
+      QElapsedTimer timer;
+      timer.start();
+      QVERIFY_THROWS_EXCEPTION(StorageFault, Acquire(j, AcquisitionOptions{}));
+      QVERIFY(timer.elapsed() >= 180);
+      std::lock_guard<std::mutex> lock(mutex);
+      QVERIFY(events.size() >= 3);
+      QCOMPARE(events.front(), FaultEvent::kPaused);
+      QCOMPARE(events.back(), FaultEvent::kGaveUp);
+      QCOMPARE(std::count(events.begin(), events.end(), FaultEvent::kGaveUp), 1l);
+      QVERIFY(j.storage_status().attempts >= 2);
+      QVERIFY(!j.storage_status().waiting);
+    }
+    QVERIFY(Inconsistency(dir).isEmpty());
+    events.clear();
+    {
+      DenseMeasurement m(t, mo);
+      JournaledMeasurement j(m, d, id);
+      j.WaitOnStorageFaults({20, -1, record});
+      std::atomic<int> outcome{0};  // 1: cancelled, 2: something else
+      std::thread engine([&] {
+        try {
+          Acquire(j, AcquisitionOptions{});
+          outcome = 2;
+        } catch (const AcquisitionCancelled&) {
+          outcome = 1;
+        } catch (...) {
+          outcome = 2;
+        }
+      });
+      QTRY_VERIFY_WITH_TIMEOUT(j.storage_status().waiting, 10000);
+      j.Cancel();
+      engine.join();
+      QCOMPARE(outcome.load(), 1);
+      QCOMPARE(events.back(), FaultEvent::kCancelled);
+    }
+    QVERIFY(Inconsistency(dir).isEmpty());
+    qunsetenv("SP_TEST_WRITE_FAULT");
   }
 
   // Without --session, a tensor that cannot be written: exit 1, the message names the option,
