@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstddef>
+#include <cstdio>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -479,19 +482,78 @@ void CheckTree(const std::vector<Node>& nodes) {
   }
 }
 
-HierarchicalTensor ReadHdf5(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw std::runtime_error(std::string("cannot open: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw std::runtime_error("is a directory, not a tensor file");
-  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
-  if (is_hdf5 < 0) Hdf5Fail("cannot open");
-  if (is_hdf5 == 0) throw std::runtime_error("not an HDF5 file");
+// --- A guard against a loop in HDF5 ---
 
-  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
-  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
-  H5Handle file = Make(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open");
+// Reads `n` bytes at `offset` of the file into `out`; false when they are not all there.
+using ReadAt = std::function<bool(uint64_t offset, unsigned char* out, size_t n)>;
 
+uint64_t LittleEndian(const unsigned char* p, int bytes) {
+  uint64_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
+  return v;
+}
+
+// HDF5 1.10 loops forever reading a global heap collection (where variable-length strings such
+// as the 'format' attribute are kept) in which an object does not move its walk forward: a
+// free-space object of size 0, or a size that wraps the offset around. Every place HDF5 would
+// read as a collection begins with "GCOL"; this walks each as H5HG__cache_heap_deserialize does
+// (16-byte header: "GCOL", version 1, 3 reserved, 8-byte size; then 16-byte object headers:
+// index, reference count, reserved, 8-byte size, the object padded to 8 bytes) and refuses the
+// file at the first that would not end. Collections that run past the end of the file are
+// skipped: HDF5 cannot load them.
+void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
+  constexpr size_t kChunk = size_t(1) << 20;
+  static const unsigned char kMagic[4] = {'G', 'C', 'O', 'L'};
+  std::vector<unsigned char> buf(kChunk + 3);
+  auto check = [&](uint64_t at) {
+    unsigned char h[16];
+    if (!read(at, h, sizeof h) || h[4] != 1) return;
+    const uint64_t size = LittleEndian(h + 8, 8);
+    if (size > file_size - at) return;
+    for (uint64_t p = 16; p < size && p + 16 <= size;) {
+      unsigned char o[16];
+      if (!read(at + p, o, sizeof o)) return;
+      const uint64_t index = LittleEndian(o, 2), object = LittleEndian(o + 8, 8);
+      const uint64_t need = index > 0 ? 16 + 8 * ((object + 7) / 8) : object;  // wraps as HDF5's
+      if (p + need <= p) {
+        throw std::runtime_error("damaged global heap at byte " + std::to_string(at) +
+                                 " (object at byte " + std::to_string(at + p) +
+                                 " has an impossible size " + std::to_string(object) + ")");
+      }
+      p += need;
+    }
+  };
+  // Scan in chunks that overlap by 3 bytes, so that a signature across a boundary is seen.
+  for (uint64_t start = 0; start < file_size; start += kChunk) {
+    const size_t n = size_t(std::min<uint64_t>(kChunk + 3, file_size - start));
+    if (n < 4 || !read(start, buf.data(), n)) return;
+    for (const unsigned char* q = buf.data();
+         (q = static_cast<const unsigned char*>(std::memchr(q, 'G', size_t(buf.data() + n - q))));
+         ++q) {
+      if (q + 4 <= buf.data() + n && std::memcmp(q, kMagic, 4) == 0) check(start + uint64_t(q - buf.data()));
+    }
+  }
+}
+
+void CheckGlobalHeaps(const std::string& path, uint64_t file_size) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!f) throw std::runtime_error(std::string("cannot open: ") + std::strerror(errno));
+  CheckGlobalHeaps(file_size, [&](uint64_t offset, unsigned char* out, size_t n) {
+    return offset <= uint64_t(INT64_MAX) && ::fseeko(f.get(), off_t(offset), SEEK_SET) == 0 &&
+           std::fread(out, 1, n, f.get()) == n;
+  });
+}
+
+void CheckGlobalHeaps(const unsigned char* data, size_t size) {
+  CheckGlobalHeaps(uint64_t(size), [&](uint64_t offset, unsigned char* out, size_t n) {
+    if (offset > size || n > size - offset) return false;
+    std::memcpy(out, data + offset, n);
+    return true;
+  });
+}
+
+// Reads the tensor from an open file (on disk or an in-memory image) and closes it.
+HierarchicalTensor ReadOpenFile(H5Handle file) {
   if (!HasAttribute(file.get(), "format"))
     throw std::runtime_error("not a symphoto tensor file (no 'format' attribute)");
   const std::string format = ReadStringAttribute(file.get(), "format");
@@ -550,6 +612,45 @@ HierarchicalTensor ReadHdf5(const std::string& path) {
   return t;
 }
 
+HierarchicalTensor ReadHdf5(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw std::runtime_error(std::string("cannot open: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw std::runtime_error("is a directory, not a tensor file");
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 < 0) Hdf5Fail("cannot open");
+  if (is_hdf5 == 0) throw std::runtime_error("not an HDF5 file");
+  CheckGlobalHeaps(path, uint64_t(st.st_size));
+
+  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
+  return ReadOpenFile(
+      Make(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"));
+}
+
+// The HDF5 signature, which a file holds at offset 0, 512, 1024, 2048, ... (a user block may
+// precede the superblock).
+bool HasHdf5Signature(const unsigned char* data, size_t size) {
+  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  for (size_t offset = 0; offset + sizeof kSignature <= size; offset = offset ? offset * 2 : 512) {
+    if (std::memcmp(data + offset, kSignature, sizeof kSignature) == 0) return true;
+  }
+  return false;
+}
+
+HierarchicalTensor ReadHdf5Image(const void* data, size_t size) {
+  if (size == 0 || !HasHdf5Signature(static_cast<const unsigned char*>(data), size))
+    throw std::runtime_error("not an HDF5 file");
+  CheckGlobalHeaps(static_cast<const unsigned char*>(data), size);
+  // The core driver opens a copy of the image, read only, with no backing file.
+  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
+  Ok(H5Pset_fapl_core(fapl.get(), 64 * 1024, 0), "file access properties");
+  Ok(H5Pset_file_image(fapl.get(), const_cast<void*>(data), size), "file access properties");
+  return ReadOpenFile(
+      Make(H5Fopen("memory image", H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"));
+}
+
 }  // namespace
 
 void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor) {
@@ -573,6 +674,16 @@ HierarchicalTensor ReadTensorFile(const std::string& path) {
   } catch (const std::exception& e) {
     H5Eclear2(H5E_DEFAULT);
     throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+HierarchicalTensor ReadTensorFileImage(const void* data, size_t size, const std::string& name) {
+  QuietHdf5Errors quiet;
+  try {
+    return ReadHdf5Image(data, size);
+  } catch (const std::exception& e) {
+    H5Eclear2(H5E_DEFAULT);
+    throw std::runtime_error(name + ": " + e.what());
   }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "core/tensor/hierarchical_tensor.h"
@@ -15,5 +16,9 @@ void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor);
 // or one whose structure fails HierarchicalTensor::Validate(), throws std::runtime_error with a
 // message naming the file and the fault; nothing partial is ever returned.
 HierarchicalTensor ReadTensorFile(const std::string& path);
+
+// The same from a whole file's bytes held in memory (`size` bytes at `data`, copied, not kept);
+// `name` stands for the file in messages. Refuses exactly what ReadTensorFile refuses.
+HierarchicalTensor ReadTensorFileImage(const void* data, size_t size, const std::string& name);
 
 }  // namespace sp::core
