@@ -26,6 +26,7 @@
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/devices/rig_measurement.h"
+#include "ui/session/session_settings.h"
 #include "ui/validation/validation_text.h"
 
 namespace sp::ui {
@@ -688,67 +689,33 @@ void AcquisitionPanel::browseNpy() {
 
 void AcquisitionPanel::loadSettings(QSettings& st) {
   loading_settings_ = true;
-  SourceSpec s;
-  s.kind = st.value(QStringLiteral("session/kind"), 0).toInt() == 1 ? SourceKind::kNpy
-                                                                    : SourceKind::kScene;
-  s.scene = st.value(QStringLiteral("session/scene"), QString::fromStdString(s.scene))
-                .toString()
-                .toStdString();
-  s.npy_path = st.value(QStringLiteral("session/npy"), QString()).toString().toStdString();
-  s.width = st.value(QStringLiteral("session/width"), s.width).toInt();
-  s.height = st.value(QStringLiteral("session/height"), s.height).toInt();
-  s.channels = st.value(QStringLiteral("session/channels"), s.channels).toInt();
-  s.seed = st.value(QStringLiteral("session/seed"), 1).toULongLong();
-  s.npy_noise_relative =
-      st.value(QStringLiteral("session/npy_noise"), s.npy_noise_relative).toDouble();
-  s.npy_symmetrize = st.value(QStringLiteral("session/npy_symmetrize"), false).toBool();
-  setSourceSpec(s);
-  const QString method =
-      st.value(QStringLiteral("session/method"), QStringLiteral("symmetric")).toString();
-  try {
-    setMethod(core::ParseMethod(method.toStdString()));
-  } catch (const std::invalid_argument&) {
-    setMethod(core::Method::kSymmetric);
-  }
-  setTolerance(
-      st.value(QStringLiteral("session/tolerance"), core::Rank1TestOptions{}.tolerance).toDouble());
-  test_combo_->setCurrentIndex(st.value(QStringLiteral("session/test"), 0).toInt() == 1 ? 1 : 0);
-  rms_spin_->setValue(st.value(QStringLiteral("session/rms_threshold"), 0.0).toDouble());
-  max_levels_spin_->setValue(st.value(QStringLiteral("session/max_levels"), -1).toInt());
-  budget_spin_->setValue(
-      st.value(QStringLiteral("session/budget"), int(core::LanczosOptions{}.pattern_budget))
-          .toInt());
-  setValidationCaptures(st.value(QStringLiteral("session/validation_captures"),
-                                 core::ValidationOptions{}.captures)
-                            .toInt());
-  setPace(st.value(QStringLiteral("session/pace"), 0.0).toDouble());
+  const AcquisitionSettings a = ReadAcquisitionSettings(st);
+  setSourceSpec(a.source);
+  setMethod(a.method);
+  setTolerance(a.tolerance);
+  test_combo_->setCurrentIndex(a.rms_test ? 1 : 0);
+  rms_spin_->setValue(a.rms_threshold);
+  max_levels_spin_->setValue(a.max_levels);
+  budget_spin_->setValue(a.budget);
+  setValidationCaptures(a.validation_captures);
+  setPace(a.pace);
   loading_settings_ = false;
   rebuildSource();
 }
 
 void AcquisitionPanel::saveSettings(QSettings& st) const {
-  const SourceSpec s = sourceSpec();
-  st.setValue(QStringLiteral("session/kind"), s.kind == SourceKind::kNpy ? 1 : 0);
-  st.setValue(QStringLiteral("session/scene"), QString::fromStdString(s.scene));
-  st.setValue(QStringLiteral("session/npy"), QString::fromStdString(s.npy_path));
-  st.setValue(QStringLiteral("session/width"), s.width);
-  st.setValue(QStringLiteral("session/height"), s.height);
-  st.setValue(QStringLiteral("session/channels"), s.channels);
-  st.setValue(QStringLiteral("session/seed"), static_cast<qulonglong>(s.seed));
-  st.setValue(QStringLiteral("session/npy_noise"), s.npy_noise_relative);
-  st.setValue(QStringLiteral("session/npy_symmetrize"), s.npy_symmetrize);
+  AcquisitionSettings a;
+  a.source = sourceSpec();
   const RunOptions o = runOptions();
-  st.setValue(QStringLiteral("session/method"),
-              QString::fromLatin1(core::MethodName(o.method.method)));
-  st.setValue(QStringLiteral("session/tolerance"), o.method.hierarchical.test.tolerance);
-  st.setValue(QStringLiteral("session/test"),
-              o.method.hierarchical.test.kind == core::Rank1TestKind::kRms ? 1 : 0);
-  st.setValue(QStringLiteral("session/rms_threshold"), o.method.hierarchical.test.rms_threshold);
-  st.setValue(QStringLiteral("session/max_levels"), o.method.hierarchical.max_levels);
-  st.setValue(QStringLiteral("session/budget"),
-              static_cast<qlonglong>(o.method.lanczos.pattern_budget));
-  st.setValue(QStringLiteral("session/validation_captures"), o.validation.captures);
-  st.setValue(QStringLiteral("session/pace"), o.pace);
+  a.method = o.method.method;
+  a.tolerance = o.method.hierarchical.test.tolerance;
+  a.rms_test = o.method.hierarchical.test.kind == core::Rank1TestKind::kRms;
+  a.rms_threshold = o.method.hierarchical.test.rms_threshold;
+  a.max_levels = o.method.hierarchical.max_levels;
+  a.budget = int(o.method.lanczos.pattern_budget);
+  a.validation_captures = o.validation.captures;
+  a.pace = o.pace;
+  WriteAcquisitionSettings(a, st);
 }
 
 }  // namespace sp::ui

@@ -1,0 +1,143 @@
+#include "ui/session/session_settings.h"
+
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QJsonParseError>
+#include <QJsonValue>
+#include <QObject>
+#include <QSettings>
+#include <QString>
+#include <QVariant>
+#include <cmath>
+#include <stdexcept>
+
+namespace sp::ui {
+
+namespace {
+
+// The setting as a finite double, or `fallback`.
+double FiniteDouble(const QSettings& st, const QString& key, double fallback) {
+  bool ok = false;
+  const double v = st.value(key, fallback).toDouble(&ok);
+  return ok && std::isfinite(v) ? v : fallback;
+}
+
+int Int(const QSettings& st, const QString& key, int fallback) {
+  bool ok = false;
+  const int v = st.value(key, fallback).toInt(&ok);
+  return ok ? v : fallback;
+}
+
+}  // namespace
+
+AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
+  AcquisitionSettings a;
+  SourceSpec& s = a.source;
+  s.kind = Int(st, QStringLiteral("session/kind"), 0) == 1 ? SourceKind::kNpy : SourceKind::kScene;
+  s.scene = st.value(QStringLiteral("session/scene"), QString::fromStdString(s.scene))
+                .toString()
+                .toStdString();
+  s.npy_path = st.value(QStringLiteral("session/npy"), QString()).toString().toStdString();
+  s.width = Int(st, QStringLiteral("session/width"), s.width);
+  s.height = Int(st, QStringLiteral("session/height"), s.height);
+  s.channels = Int(st, QStringLiteral("session/channels"), s.channels);
+  bool ok = false;
+  const qulonglong seed = st.value(QStringLiteral("session/seed"), 1).toULongLong(&ok);
+  s.seed = ok ? uint64_t(seed) : 1;
+  s.npy_noise_relative = FiniteDouble(st, QStringLiteral("session/npy_noise"), s.npy_noise_relative);
+  s.npy_symmetrize = st.value(QStringLiteral("session/npy_symmetrize"), false).toBool();
+  const QString method =
+      st.value(QStringLiteral("session/method"), QStringLiteral("symmetric")).toString();
+  try {
+    a.method = core::ParseMethod(method.toStdString());
+  } catch (const std::invalid_argument&) {
+    a.method = core::Method::kSymmetric;
+  }
+  a.tolerance = FiniteDouble(st, QStringLiteral("session/tolerance"), a.tolerance);
+  a.rms_test = Int(st, QStringLiteral("session/test"), 0) == 1;
+  a.rms_threshold = FiniteDouble(st, QStringLiteral("session/rms_threshold"), a.rms_threshold);
+  a.max_levels = Int(st, QStringLiteral("session/max_levels"), a.max_levels);
+  a.budget = Int(st, QStringLiteral("session/budget"), a.budget);
+  a.validation_captures =
+      Int(st, QStringLiteral("session/validation_captures"), a.validation_captures);
+  a.pace = FiniteDouble(st, QStringLiteral("session/pace"), a.pace);
+  return a;
+}
+
+void WriteAcquisitionSettings(const AcquisitionSettings& a, QSettings& st) {
+  const SourceSpec& s = a.source;
+  st.setValue(QStringLiteral("session/kind"), s.kind == SourceKind::kNpy ? 1 : 0);
+  st.setValue(QStringLiteral("session/scene"), QString::fromStdString(s.scene));
+  st.setValue(QStringLiteral("session/npy"), QString::fromStdString(s.npy_path));
+  st.setValue(QStringLiteral("session/width"), s.width);
+  st.setValue(QStringLiteral("session/height"), s.height);
+  st.setValue(QStringLiteral("session/channels"), s.channels);
+  st.setValue(QStringLiteral("session/seed"), static_cast<qulonglong>(s.seed));
+  st.setValue(QStringLiteral("session/npy_noise"), s.npy_noise_relative);
+  st.setValue(QStringLiteral("session/npy_symmetrize"), s.npy_symmetrize);
+  st.setValue(QStringLiteral("session/method"), QString::fromLatin1(core::MethodName(a.method)));
+  st.setValue(QStringLiteral("session/tolerance"), a.tolerance);
+  st.setValue(QStringLiteral("session/test"), a.rms_test ? 1 : 0);
+  st.setValue(QStringLiteral("session/rms_threshold"), a.rms_threshold);
+  st.setValue(QStringLiteral("session/max_levels"), a.max_levels);
+  st.setValue(QStringLiteral("session/budget"), static_cast<qlonglong>(a.budget));
+  st.setValue(QStringLiteral("session/validation_captures"), a.validation_captures);
+  st.setValue(QStringLiteral("session/pace"), a.pace);
+}
+
+TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name) {
+  auto fail = [&name](const QString& why) {
+    throw std::runtime_error(
+        QObject::tr("the session sidecar %1 %2; repair or remove it to open the tensor without it")
+            .arg(name, why)
+            .toStdString());
+  };
+  QJsonParseError parse{};
+  const QJsonDocument doc = QJsonDocument::fromJson(json, &parse);
+  if (parse.error != QJsonParseError::NoError)
+    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
+  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
+  const QJsonObject o = doc.object();
+  if (o.value(QStringLiteral("format")).toString() != QLatin1String("symphoto-session"))
+    fail(QObject::tr("is not a symphoto session (its \"format\" is not \"symphoto-session\")"));
+  for (const char* key : {"source", "scene", "npy", "method"})
+    if (o.contains(QLatin1String(key)) && !o.value(QLatin1String(key)).isString())
+      fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
+  for (const char* key : {"width", "height", "channels", "seed"}) {
+    const QJsonValue v = o.value(QLatin1String(key));
+    if (o.contains(QLatin1String(key)) &&
+        (!v.isDouble() || v.toDouble() < 0 || v.toDouble() != std::floor(v.toDouble())))
+      fail(QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
+  }
+  TensorSidecar t;
+  SourceSpec& s = t.spec;
+  s.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy") ? SourceKind::kNpy
+                                                                                : SourceKind::kScene;
+  s.scene = o.value(QStringLiteral("scene")).toString().toStdString();
+  s.npy_path = o.value(QStringLiteral("npy")).toString().toStdString();
+  s.width = o.value(QStringLiteral("width")).toInt();
+  s.height = o.value(QStringLiteral("height")).toInt();
+  s.channels = o.value(QStringLiteral("channels")).toInt(3);
+  s.seed = uint64_t(o.value(QStringLiteral("seed")).toInteger(1));
+  t.method = o.value(QStringLiteral("method")).toString().toStdString();
+  return t;
+}
+
+QByteArray WriteTensorSidecar(const TensorSidecar& t) {
+  const SourceSpec& s = t.spec;
+  QJsonObject o;
+  o[QStringLiteral("format")] = QStringLiteral("symphoto-session");
+  o[QStringLiteral("version")] = 1;
+  o[QStringLiteral("source")] =
+      s.kind == SourceKind::kNpy ? QStringLiteral("npy") : QStringLiteral("scene");
+  o[QStringLiteral("scene")] = QString::fromStdString(s.scene);
+  o[QStringLiteral("npy")] = QString::fromStdString(s.npy_path);
+  o[QStringLiteral("width")] = s.width;
+  o[QStringLiteral("height")] = s.height;
+  o[QStringLiteral("channels")] = s.channels;
+  o[QStringLiteral("seed")] = static_cast<qint64>(s.seed);
+  o[QStringLiteral("method")] = QString::fromStdString(t.method);
+  return QJsonDocument(o).toJson();
+}
+
+}  // namespace sp::ui
