@@ -704,7 +704,8 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--session", args->session,
                   "Journal every capture (EXR) into this directory; if it holds an interrupted session "
                   "with the same scene and options, replay its frames and continue. One process at a time; "
-                  "Ctrl-C stops after the capture in progress and the same command resumes");
+                  "Ctrl-C stops after the capture in progress and the same command resumes; a full or "
+                  "unwritable disk pauses the run until the directory takes frames again");
   cmd->add_option("--pace", args->pace,
                   "Sleep after each capture for its simulated time times this factor (0: full speed)")
       ->check(kNonNegative);
