@@ -1,5 +1,6 @@
 #include "core/io/image_file.h"
 
+#include <Iex.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -29,6 +30,10 @@ namespace {
 
 // Sanity bound on the pixels of an image read from a file (a 16k x 16k image).
 constexpr int64_t kMaxPixels = int64_t(1) << 28;
+// How many times its compressed size a file's image data can be: deflate (PNG, OpenEXR's ZIP and
+// PXR24) packs at most 1032:1, RLE 64:1, PIZ and B44 less. A header that claims more pixels than
+// that is damaged (or hostile), and is refused before anything of that size is allocated.
+constexpr int64_t kMaxCompression = 1100;
 
 // An error whose message already names the file.
 class FileError : public std::runtime_error {
@@ -86,7 +91,118 @@ void CheckSize(const std::string& path, int64_t width, int64_t height) {
     Fail(path, "implausible image size " + std::to_string(width) + "x" + std::to_string(height));
 }
 
+// Refuses an image of `width` x `height` whose samples take at least `stored_bytes` uncompressed
+// when the file holds only `file_bytes`.
+void CheckCompressedSize(const std::string& path, int64_t width, int64_t height,
+                         int64_t stored_bytes, int64_t file_bytes) {
+  if (stored_bytes / kMaxCompression > file_bytes)
+    Fail(path, "claims " + std::to_string(width) + "x" + std::to_string(height) +
+                   " pixels, more than its " + std::to_string(file_bytes) +
+                   " bytes can hold (the file is damaged)");
+}
+
+std::vector<unsigned char> ReadWholeFile(const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!f) Fail(path, std::string("cannot open: ") + std::strerror(errno));
+  std::vector<unsigned char> data;
+  unsigned char buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) data.insert(data.end(), buf, buf + n);
+  if (std::ferror(f.get())) Fail(path, std::string("cannot read: ") + std::strerror(errno));
+  return data;
+}
+
 // --- OpenEXR ---
+
+uint32_t LittleEndian32(const unsigned char* p) {
+  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+
+// Checks, before OpenEXR sees the file, what OpenEXR would trust and allocate for: every
+// attribute of every header lies inside the file; each data window is of a plausible size for
+// the file's length; a preview image, a string vector and a chunk count fit in their attribute
+// or the file. (OpenEXR 3.1 allocates what an attribute declares before reading it.)
+void CheckExrHeaders(const std::string& path, const std::vector<unsigned char>& d) {
+  auto bad = [&path](const std::string& what) { Fail(path, "cannot read OpenEXR: " + what); };
+  const int64_t size = int64_t(d.size());
+  if (d.size() < 8 || LittleEndian32(d.data()) != 20000630u)
+    bad("not an OpenEXR file (bad magic number)");
+  const uint32_t flags = LittleEndian32(&d[4]);
+  const bool multipart = (flags & 0x1000u) != 0;
+  const size_t max_name = (flags & 0x400u) ? 255 : 31;
+  size_t pos = 8;
+  auto truncated = [&]() { bad("the header is truncated or damaged"); };
+  auto text = [&]() {
+    const size_t start = pos;
+    while (pos < d.size() && d[pos] != 0 && pos - start <= max_name) ++pos;
+    if (pos >= d.size() || d[pos] != 0) truncated();
+    return std::string(reinterpret_cast<const char*>(&d[start]), pos++ - start);
+  };
+  for (int headers = 0;; ++headers) {
+    for (;;) {  // the attributes of one header, up to a null byte
+      if (pos >= d.size()) truncated();
+      if (d[pos] == 0) {
+        ++pos;
+        break;
+      }
+      const std::string name = text(), type = text();
+      if (pos + 4 > d.size()) truncated();
+      const int64_t len = int32_t(LittleEndian32(&d[pos]));
+      pos += 4;
+      if (len < 0 || len > size - int64_t(pos))
+        bad("attribute '" + name + "' claims " + std::to_string(len) +
+            " bytes, more than the file holds (the file is damaged)");
+      const unsigned char* v = &d[pos];
+      if (name == "dataWindow" && type == "box2i" && len == 16) {
+        const int64_t w = int64_t(int32_t(LittleEndian32(v + 8))) - int32_t(LittleEndian32(v)) + 1;
+        const int64_t h =
+            int64_t(int32_t(LittleEndian32(v + 12))) - int32_t(LittleEndian32(v + 4)) + 1;
+        CheckSize(path, w, h);
+        CheckCompressedSize(path, w, h, w * h * 2, size);  // at least one half channel
+      } else if (type == "preview") {
+        if (len < 8 || (int64_t(LittleEndian32(v)) * LittleEndian32(v + 4)) * 4 > len - 8)
+          bad("preview image '" + name + "' is larger than its attribute");
+      } else if (type == "stringvector") {
+        for (int64_t at = 0; at < len;) {
+          if (len - at < 4) bad("attribute '" + name + "' is damaged");
+          const int64_t n = int32_t(LittleEndian32(v + at));
+          at += 4;
+          if (n < 0 || n > len - at) bad("attribute '" + name + "' is damaged");
+          at += n;
+        }
+      } else if (name == "chunkCount" && type == "int" && len == 4) {
+        const int64_t chunks = int32_t(LittleEndian32(v));
+        if (chunks < 0 || chunks > size / 8)
+          bad("chunk count " + std::to_string(chunks) +
+              " is more than the file can hold (the file is damaged)");
+      }
+      pos += size_t(len);
+    }
+    if (!multipart) break;
+    if (pos >= d.size()) truncated();
+    if (d[pos] == 0) break;  // the empty header that ends a multi-part file's headers
+  }
+}
+
+// An input stream over a file's bytes in memory, so that OpenEXR reads exactly what was checked.
+class MemoryIStream : public Imf::IStream {
+ public:
+  MemoryIStream(const std::string& path, const std::vector<unsigned char>& data)
+      : Imf::IStream(path.c_str()), data_(data) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || uint64_t(n) > data_.size() - pos_)
+      throw Iex::InputExc("unexpected end of file");
+    std::memcpy(c, data_.data() + pos_, size_t(n));
+    pos_ += uint64_t(n);
+    return pos_ < data_.size();
+  }
+  uint64_t tellg() override { return pos_; }
+  void seekg(uint64_t pos) override { pos_ = std::min<uint64_t>(pos, data_.size()); }
+
+ private:
+  const std::vector<unsigned char>& data_;
+  uint64_t pos_ = 0;
+};
 
 // An in-memory output stream, so that every byte of the file goes through WriteFileAtomically
 // (whose write errors are reported) rather than through the OpenEXR file destructor.
@@ -109,13 +225,11 @@ class MemoryOStream : public Imf::OStream {
 };
 
 ImageFile ReadExr(const std::string& path) {
-  // Checked first for a plain message (OpenEXR's repeats the path).
-  if (std::FILE* f = std::fopen(path.c_str(), "rb"))
-    std::fclose(f);
-  else
-    Fail(path, std::string("cannot open: ") + std::strerror(errno));
+  const std::vector<unsigned char> bytes = ReadWholeFile(path);
+  CheckExrHeaders(path, bytes);
   try {
-    Imf::InputFile in(path.c_str());
+    MemoryIStream stream(path, bytes);
+    Imf::InputFile in(stream);
     const Imf::Header& header = in.header();
     const Imath::Box2i dw = header.dataWindow();
     const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
@@ -142,13 +256,13 @@ ImageFile ReadExr(const std::string& path) {
         Fail(path, "channel " + name + " is subsampled; expected full resolution");
     }
     const size_t nc = names.size();
+    if (!in.isComplete()) Fail(path, "the OpenEXR file is incomplete (truncated?)");
     std::vector<float> buf(size_t(w * h) * nc);
     Imf::FrameBuffer fb;
     for (size_t k = 0; k < nc; ++k)
       fb.insert(names[k], Imf::Slice::Make(Imf::FLOAT, buf.data() + k, dw, sizeof(float) * nc,
                                            sizeof(float) * nc * size_t(w)));
     in.setFrameBuffer(fb);
-    if (!in.isComplete()) Fail(path, "the OpenEXR file is incomplete (truncated?)");
     in.readPixels(dw.min.y, dw.max.y);
 
     ImageFile out;
@@ -205,17 +319,6 @@ void StripColourChunks(std::vector<unsigned char>& png) {
   png.resize(out + rest);
 }
 
-std::vector<unsigned char> ReadWholeFile(const std::string& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
-  if (!f) Fail(path, std::string("cannot open: ") + std::strerror(errno));
-  std::vector<unsigned char> data;
-  unsigned char buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) data.insert(data.end(), buf, buf + n);
-  if (std::ferror(f.get())) Fail(path, std::string("cannot read: ") + std::strerror(errno));
-  return data;
-}
-
 // Frees libpng's state on every path (png_image_free is a no-op once it is freed).
 struct PngImageGuard {
   png_image* image;
@@ -236,6 +339,15 @@ ImageFile ReadPng(const std::string& path) {
   if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()))
     Fail(path, std::string("cannot read PNG: ") + image.message);
   CheckSize(path, image.width, image.height);
+  {
+    // IHDR (first, as libpng checked): bit depth and colour type give the filtered data's size.
+    const int depth = bytes[24], colour_type = bytes[25];
+    const int samples_per_pixel =
+        colour_type == 2 ? 3 : colour_type == 4 ? 2 : colour_type == 6 ? 4 : 1;
+    const int64_t row_bytes = (int64_t(image.width) * depth * samples_per_pixel + 7) / 8 + 1;
+    CheckCompressedSize(path, image.width, image.height, row_bytes * image.height,
+                        int64_t(bytes.size()));
+  }
   const bool sixteen = (image.format & PNG_FORMAT_FLAG_LINEAR) != 0;  // a 16-bit file
   const bool colour = (image.format & PNG_FORMAT_FLAG_COLOR) != 0;
   const bool alpha = (image.format & PNG_FORMAT_FLAG_ALPHA) != 0;  // alpha channel or tRNS
