@@ -97,7 +97,8 @@ void Calibration::CheckConsistent(const std::string& source) const {
     const ViewCalibration& vc = views[v];
     const Block& t = vc.tile;
     const std::string where = source + ": view " + std::to_string(v + 1);
-    if (t.w < 1 || t.h < 1 || t.x < 0 || t.y < 0 || t.x + t.w > ray_width || t.y + t.h > ray_height)
+    if (t.w < 1 || t.h < 1 || t.x < 0 || t.y < 0 || int64_t(t.x) + t.w > ray_width ||
+        int64_t(t.y) + t.h > ray_height)
       throw CalibrationError(where + ": tile (" + std::to_string(t.x) + ", " + std::to_string(t.y) +
                              ", " + std::to_string(t.w) + " x " + std::to_string(t.h) +
                              ") leaves the " + std::to_string(ray_width) + " x " +

@@ -1,11 +1,13 @@
 #include "core/calib/calibration_file.h"
 
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -87,6 +89,10 @@ class Reader {
   int Int(const json& j, const std::string& key, const std::string& path) const {
     const json& v = At(j, key, path);
     if (!v.is_number_integer()) Fail(Name(key, path), "is not an integer");
+    const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(INT_MAX)
+                                                 : v.get<int64_t>() >= INT_MIN &&
+                                                       v.get<int64_t>() <= INT_MAX;
+    if (!in_range) Fail(Name(key, path), "is out of range");
     return v.get<int>();
   }
   std::string String(const json& j, const std::string& key, const std::string& path) const {
@@ -152,30 +158,34 @@ std::vector<std::string> FindMap(const Reader& rd, const std::string& json_path,
       "old names), or calibrate again");
 }
 
+// `expected`: the calibration's ray maps, built (into it) once a map of the ray space's size has
+// been read, so that a damaged ray space is refused before anything of its size is allocated.
 void CheckMap(const Reader& rd, const std::string& map_path, const std::string& hash,
-              const RayMaps& expected, bool projector) {
+              const Calibration& c, std::optional<RayMaps>& expected, bool projector) {
   ImageFile f;
   try {
     f = ReadImageFile(map_path);
   } catch (const std::exception& e) {
     throw CalibrationError(rd.source() + ": cannot read its map: " + e.what());
   }
-  if (f.width != expected.width || f.height != expected.height || f.pixels.cols() != 3)
+  if (f.width != c.ray_width || f.height != c.ray_height || f.pixels.cols() != 3)
     throw CalibrationError(map_path + " is " + std::to_string(f.width) + " x " +
                            std::to_string(f.height) + " with " + std::to_string(f.pixels.cols()) +
                            " channels; the calibration " + rd.source() + " needs " +
-                           std::to_string(expected.width) + " x " +
-                           std::to_string(expected.height) + " with 3 (x, y, view)");
+                           std::to_string(c.ray_width) + " x " + std::to_string(c.ray_height) +
+                           " with 3 (x, y, view)");
   if (HashMap(f.pixels) != hash)
     throw CalibrationError(map_path + " does not match the hash recorded in " + rd.source() +
                            " (damaged, edited, or from another calibration); calibrate again");
-  for (size_t r = 0; r < expected.view.size(); ++r) {
-    const double x = projector ? expected.projector_x[r] : expected.camera_x[r];
-    const double y = projector ? expected.projector_y[r] : expected.camera_y[r];
+  if (!expected) expected = BuildRayMaps(c);
+  const RayMaps& m = *expected;
+  for (size_t r = 0; r < m.view.size(); ++r) {
+    const double x = projector ? m.projector_x[r] : m.camera_x[r];
+    const double y = projector ? m.projector_y[r] : m.camera_y[r];
     const double d = std::hypot(f.pixels(Eigen::Index(r), 0) - x, f.pixels(Eigen::Index(r), 1) - y);
-    if (!(d <= kMapTolerancePx) || int(f.pixels(Eigen::Index(r), 2)) != expected.view[r] + 1)
-      throw CalibrationError(map_path + ": ray (" + std::to_string(r % size_t(expected.width)) +
-                             ", " + std::to_string(r / size_t(expected.width)) + ") is " +
+    if (!(d <= kMapTolerancePx) || f.pixels(Eigen::Index(r), 2) != double(m.view[r] + 1))
+      throw CalibrationError(map_path + ": ray (" + std::to_string(r % size_t(m.width)) +
+                             ", " + std::to_string(r / size_t(m.width)) + ") is " +
                              Format("%.3g", d) + " px from where the homographies of " +
                              rd.source() + " put it");
   }
@@ -252,6 +262,8 @@ Calibration ReadCalibration(const std::string& path) {
   } catch (const json::parse_error& e) {
     throw CalibrationError(path + ": not a calibration file (JSON error at byte " +
                            std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // a number beyond double's range, say
+    throw CalibrationError(path + ": not a calibration file (" + e.what() + ")");
   }
   Reader rd(path);
   if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
@@ -290,6 +302,9 @@ Calibration ReadCalibration(const std::string& path) {
     const std::string at = "views[" + std::to_string(k) + "]";
     ViewCalibration v;
     const std::vector<double> t = rd.Numbers(views[k], "tile", at, 4);
+    for (const double x : t)
+      if (x != std::floor(x) || std::abs(x) > double(INT_MAX))
+        rd.Fail(at + ".tile", "holds a value that is not an integer in range");
     v.tile = Block{int(t[0]), int(t[1]), int(t[2]), int(t[3])};
     v.projector = rd.Matrix(views[k], "projector_homography", at);
     v.camera = rd.Matrix(views[k], "camera_homography", at);
@@ -305,7 +320,7 @@ Calibration ReadCalibration(const std::string& path) {
   c.CheckConsistent(path);
 
   const json& maps = rd.At(j, "maps", "");
-  const RayMaps expected = BuildRayMaps(c);
+  std::optional<RayMaps> expected;
   // Of the candidate files, the first that holds this calibration's map; when none does, the
   // first one's fault.
   for (const bool projector : {true, false}) {
@@ -317,7 +332,7 @@ Calibration ReadCalibration(const std::string& path) {
     bool fits = false;
     for (size_t k = 0; k < files.size() && !fits; ++k) {
       try {
-        CheckMap(rd, files[k], hash, expected, projector);
+        CheckMap(rd, files[k], hash, c, expected, projector);
         fits = true;
       } catch (const CalibrationError& e) {
         if (first_fault.empty()) first_fault = e.what();
