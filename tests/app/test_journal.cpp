@@ -16,6 +16,7 @@
 
 #include "core/io/tensor_file.h"
 #include "tests/app/cli_run.h"
+#include "tests/app/same_tensor.h"
 #include "tests/test_main.h"
 
 using namespace sp::core;
@@ -57,17 +58,6 @@ QJsonObject ReadJson(const QString& path) {
   return QJsonDocument::fromJson(f.readAll()).object();
 }
 
-// The same tensor, node by node and factor by factor.
-bool SameTensor(const QString& a_path, const QString& b_path) {
-  const HierarchicalTensor a = ReadTensorFile(a_path.toStdString());
-  const HierarchicalTensor b = ReadTensorFile(b_path.toStdString());
-  if (a.nodes().size() != b.nodes().size()) return false;
-  for (size_t i = 0; i < a.nodes().size(); ++i)
-    if (a.nodes()[i].kind != b.nodes()[i].kind || a.nodes()[i].a != b.nodes()[i].a ||
-        a.nodes()[i].b != b.nodes()[i].b)
-      return false;
-  return a.factors() == b.factors();
-}
 
 // Empty when the reports' capture times (total and per level) are exactly equal, else what differs.
 QString CaptureTimeDifference(const QJsonObject& a, const QJsonObject& b) {
@@ -137,7 +127,7 @@ class TestJournal : public QObject {
     const Run last = Cli(Args(session, out, json));
     QCOMPARE(last.code, 0);
     QVERIFY2(last.out.contains(QString("%1 frames replayed from disk").arg(before)), qPrintable(last.out));
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     // Each resume took the virtual lab's black-level frames again; they are counted once.
     const QString differs = CaptureTimeDifference(ReadJson(json), ReadJson(RefJson()));
     QVERIFY2(differs.isEmpty(), qPrintable(differs));
@@ -182,7 +172,7 @@ class TestJournal : public QObject {
     QVERIFY2(resumed.code == 0, qPrintable(resumed.out + resumed.err));
     QVERIFY2(resumed.out.contains(QString("session %1: %2 frames replayed from disk").arg(session).arg(on_disk)),
              qPrintable(resumed.out));
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     const QString differs = CaptureTimeDifference(ReadJson(json), ReadJson(RefJson()));
     QVERIFY2(differs.isEmpty(), qPrintable(differs));
   }
@@ -225,7 +215,7 @@ class TestJournal : public QObject {
     }
     const Run r = Cli(Args(session, out));
     QVERIFY2(r.code == 0, qPrintable(QString("exit %1: %2").arg(r.code).arg(r.err)));
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     if (damage == "frame" || damage == "variance")
       QVERIFY2(r.err.contains("frame 13") && r.err.contains("captured again"), qPrintable(r.err));
     QCOMPARE(JournalLines(session), lines);  // one line per frame again, nothing twice
@@ -353,7 +343,7 @@ class TestJournal : public QObject {
     // journal has every index once, in order.
     QVERIFY(first.waitForFinished(120000));
     QCOMPARE(first.exitCode(), 0);
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     QFile f(session + "/journal.jsonl");
     QVERIFY(f.open(QIODevice::ReadOnly));
     int64_t index = 0;

@@ -11,12 +11,9 @@
 #include <QtTest>
 #include <random>
 
-#include "core/io/tensor_file.h"
 #include "tests/app/cli_run.h"
+#include "tests/app/same_tensor.h"
 #include "tests/test_main.h"
-
-using sp::core::HierarchicalTensor;
-using sp::core::ReadTensorFile;
 
 namespace {
 
@@ -123,15 +120,6 @@ QString Misbehaviour(const sp::test::CliRun& r, const QString& out_dir) {
   return {};
 }
 
-bool SameTensor(const QString& a_path, const QString& b_path) {
-  const HierarchicalTensor a = ReadTensorFile(a_path.toStdString());
-  const HierarchicalTensor b = ReadTensorFile(b_path.toStdString());
-  if (a.nodes().size() != b.nodes().size()) return false;
-  for (size_t i = 0; i < a.nodes().size(); ++i)
-    if (a.nodes()[i].kind != b.nodes()[i].kind || a.nodes()[i].a != b.nodes()[i].a || a.nodes()[i].b != b.nodes()[i].b)
-      return false;
-  return a.factors() == b.factors();
-}
 
 }  // namespace
 
@@ -250,7 +238,7 @@ class TestMutatedInputs : public QObject {
                {"acquire", "--scene", "plane", "--size", "8x8", "--session", "{in}", "--tensor", "{out}/t.h5",
                 "--quiet"},
                [ref](const QString& out) {
-                 return SameTensor(out + "/t.h5", ref) ? QString() : QString("resumed to another tensor");
+                 return sp::test::SameTensor(out + "/t.h5", ref) ? QString() : QString("resumed to another tensor");
                });
   }
 };

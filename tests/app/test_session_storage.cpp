@@ -36,6 +36,7 @@
 #include "core/lab/scene_transport.h"
 #include "core/lab/scenes.h"
 #include "tests/app/cli_run.h"
+#include "tests/app/same_tensor.h"
 #include "tests/test_main.h"
 
 using namespace sp::core;
@@ -173,16 +174,6 @@ QString Inconsistency(const QString& session) {
   return QString();
 }
 
-bool SameTensor(const QString& a_path, const QString& b_path) {
-  const HierarchicalTensor a = ReadTensorFile(a_path.toStdString());
-  const HierarchicalTensor b = ReadTensorFile(b_path.toStdString());
-  if (a.nodes().size() != b.nodes().size()) return false;
-  for (size_t i = 0; i < a.nodes().size(); ++i)
-    if (a.nodes()[i].kind != b.nodes()[i].kind || a.nodes()[i].a != b.nodes()[i].a ||
-        a.nodes()[i].b != b.nodes()[i].b)
-      return false;
-  return a.factors() == b.factors();
-}
 
 }  // namespace
 
@@ -241,7 +232,7 @@ class TestSessionStorage : public QObject {
     text += QString::fromLocal8Bit(p.readAllStandardOutput());
     QVERIFY2(p.exitCode() == 0, qPrintable(text + p.readAllStandardError()));
     QVERIFY2(text.contains("0 frames replayed from disk, 309 captured"), qPrintable(text));
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     const QString bad_end = Inconsistency(session);
     QVERIFY2(bad_end.isEmpty(), qPrintable(bad_end));
   }
@@ -270,7 +261,7 @@ class TestSessionStorage : public QObject {
     QVERIFY2(WaitForOutput(p, &text, "takes frames again"), qPrintable(text));
     QVERIFY(p.waitForFinished(60000));
     QCOMPARE(p.exitCode(), 0);
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     QVERIFY(Inconsistency(session).isEmpty());
   }
 
@@ -321,7 +312,7 @@ class TestSessionStorage : public QObject {
     QVERIFY2(WaitForOutput(p, &text, "takes frames again"), qPrintable(text));
     QVERIFY(p.waitForFinished(60000));
     QCOMPARE(p.exitCode(), 0);
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
     QVERIFY(Inconsistency(session).isEmpty());
   }
 
@@ -366,7 +357,7 @@ class TestSessionStorage : public QObject {
     const sp::test::CliRun r = sp::test::RunCli(Args(session, out, "0"), 60000, Setup);
     QVERIFY2(r.code == 0, qPrintable(r.out + r.err));
     QVERIFY2(r.out.contains(QString("%1 frames replayed from disk").arg(on_disk)), qPrintable(r.out));
-    QVERIFY(SameTensor(RefTensor(), out));
+    QVERIFY(sp::test::SameTensor(RefTensor(), out));
   }
 
   // The journal's interface, in process through the hook: without WaitOnStorageFaults a
