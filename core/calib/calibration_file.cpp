@@ -7,8 +7,8 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "core/eval/format.h"
@@ -89,9 +89,9 @@ class Reader {
   int Int(const json& j, const std::string& key, const std::string& path) const {
     const json& v = At(j, key, path);
     if (!v.is_number_integer()) Fail(Name(key, path), "is not an integer");
-    const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(INT_MAX)
-                                                 : v.get<int64_t>() >= INT_MIN &&
-                                                       v.get<int64_t>() <= INT_MAX;
+    const bool in_range = v.is_number_unsigned()
+                              ? v.get<uint64_t>() <= uint64_t(INT_MAX)
+                              : v.get<int64_t>() >= INT_MIN && v.get<int64_t>() <= INT_MAX;
     if (!in_range) Fail(Name(key, path), "is out of range");
     return v.get<int>();
   }
@@ -184,10 +184,9 @@ void CheckMap(const Reader& rd, const std::string& map_path, const std::string& 
     const double y = projector ? m.projector_y[r] : m.camera_y[r];
     const double d = std::hypot(f.pixels(Eigen::Index(r), 0) - x, f.pixels(Eigen::Index(r), 1) - y);
     if (!(d <= kMapTolerancePx) || f.pixels(Eigen::Index(r), 2) != double(m.view[r] + 1))
-      throw CalibrationError(map_path + ": ray (" + std::to_string(r % size_t(m.width)) +
-                             ", " + std::to_string(r / size_t(m.width)) + ") is " +
-                             Format("%.3g", d) + " px from where the homographies of " +
-                             rd.source() + " put it");
+      throw CalibrationError(map_path + ": ray (" + std::to_string(r % size_t(m.width)) + ", " +
+                             std::to_string(r / size_t(m.width)) + ") is " + Format("%.3g", d) +
+                             " px from where the homographies of " + rd.source() + " put it");
   }
 }
 

@@ -190,8 +190,7 @@ class MemoryIStream : public Imf::IStream {
   MemoryIStream(const std::string& path, const std::vector<unsigned char>& data)
       : Imf::IStream(path.c_str()), data_(data) {}
   bool read(char c[], int n) override {
-    if (n < 0 || uint64_t(n) > data_.size() - pos_)
-      throw Iex::InputExc("unexpected end of file");
+    if (n < 0 || uint64_t(n) > data_.size() - pos_) throw Iex::InputExc("unexpected end of file");
     std::memcpy(c, data_.data() + pos_, size_t(n));
     pos_ += uint64_t(n);
     return pos_ < data_.size();
@@ -342,8 +341,10 @@ ImageFile ReadPng(const std::string& path) {
   {
     // IHDR (first, as libpng checked): bit depth and colour type give the filtered data's size.
     const int depth = bytes[24], colour_type = bytes[25];
-    const int samples_per_pixel =
-        colour_type == 2 ? 3 : colour_type == 4 ? 2 : colour_type == 6 ? 4 : 1;
+    const int samples_per_pixel = colour_type == 2   ? 3
+                                  : colour_type == 4 ? 2
+                                  : colour_type == 6 ? 4
+                                                     : 1;
     const int64_t row_bytes = (int64_t(image.width) * depth * samples_per_pixel + 7) / 8 + 1;
     CheckCompressedSize(path, image.width, image.height, row_bytes * image.height,
                         int64_t(bytes.size()));

@@ -530,7 +530,8 @@ void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
     for (const unsigned char* q = buf.data();
          (q = static_cast<const unsigned char*>(std::memchr(q, 'G', size_t(buf.data() + n - q))));
          ++q) {
-      if (q + 4 <= buf.data() + n && std::memcmp(q, kMagic, 4) == 0) check(start + uint64_t(q - buf.data()));
+      if (q + 4 <= buf.data() + n && std::memcmp(q, kMagic, 4) == 0)
+        check(start + uint64_t(q - buf.data()));
     }
   }
 }

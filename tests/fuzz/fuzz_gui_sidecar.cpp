@@ -20,10 +20,10 @@ namespace {
 
 // Field by field (SourceSpec::operator== lives in the widget library).
 bool SameSpec(const sp::ui::SourceSpec& a, const sp::ui::SourceSpec& b) {
-  return a.kind == b.kind && a.scene == b.scene && a.npy_path == b.npy_path &&
-         a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         a.seed == b.seed && a.npy_noise_relative == b.npy_noise_relative &&
-         a.npy_symmetrize == b.npy_symmetrize && a.calibration == b.calibration;
+  return a.kind == b.kind && a.scene == b.scene && a.npy_path == b.npy_path && a.width == b.width &&
+         a.height == b.height && a.channels == b.channels && a.seed == b.seed &&
+         a.npy_noise_relative == b.npy_noise_relative && a.npy_symmetrize == b.npy_symmetrize &&
+         a.calibration == b.calibration;
 }
 
 bool Same(const sp::ui::AcquisitionSettings& a, const sp::ui::AcquisitionSettings& b) {

@@ -52,7 +52,8 @@ inline void WriteBytes(const std::string& path, std::string_view bytes) {
 }
 
 // The input cut at each kPartSeparator, at most `max_parts` parts (the last takes the rest).
-inline std::vector<std::string_view> SplitParts(const uint8_t* data, size_t size, size_t max_parts) {
+inline std::vector<std::string_view> SplitParts(const uint8_t* data, size_t size,
+                                                size_t max_parts) {
   std::string_view rest(reinterpret_cast<const char*>(data), size);
   std::vector<std::string_view> parts;
   while (parts.size() + 1 < max_parts) {

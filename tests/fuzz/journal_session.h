@@ -14,17 +14,17 @@ namespace sp::fuzz {
 
 inline constexpr int kJournalCaptures = 3;
 // The files of a session, in the order of the input's parts (a missing part: no such file).
-inline const char* const kJournalFiles[] = {"session.json",         "journal.jsonl",
-                                            "frames/000000.exr",    "frames/000000_var.exr",
-                                            "frames/000001.exr",    "frames/000001_var.exr"};
+inline const char* const kJournalFiles[] = {"session.json",      "journal.jsonl",
+                                            "frames/000000.exr", "frames/000000_var.exr",
+                                            "frames/000001.exr", "frames/000001_var.exr"};
 
 inline core::DenseTransport JournalTransport() {
   core::DenseTransport t;
   t.width = 2;
   t.height = 2;
   Eigen::MatrixXf m(4, 4);
-  m << 1.0f, 0.5f, 0.25f, 0.0f, 0.5f, 2.0f, 0.0f, 0.25f, 0.25f, 0.0f, 3.0f, 0.5f, 0.0f, 0.25f,
-      0.5f, 4.0f;
+  m << 1.0f, 0.5f, 0.25f, 0.0f, 0.5f, 2.0f, 0.0f, 0.25f, 0.25f, 0.0f, 3.0f, 0.5f, 0.0f, 0.25f, 0.5f,
+      4.0f;
   t.channel = {m};
   return t;
 }

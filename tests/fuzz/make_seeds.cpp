@@ -92,7 +92,8 @@ void NpySeeds() {
         std::to_string(k.w) + "x" + std::to_string(k.h) + (k.c == 3 ? "-rgb" : "-grey");
     Seed("npy", "seed-" + name + ".npy", SizeByte(k.w, k.h) + file);
     if (k.w == 2 && k.h == 1) {
-      Seed("npy", "damaged-truncated-payload.npy", SizeByte(2, 1) + file.substr(0, file.size() - 5));
+      Seed("npy", "damaged-truncated-payload.npy",
+           SizeByte(2, 1) + file.substr(0, file.size() - 5));
       std::string nan = file;
       const float q = std::nanf("");
       std::memcpy(&nan[nan.size() - 4], &q, 4);
@@ -126,8 +127,8 @@ void TensorSeeds() {
     core::WriteTensorFile(p.string(), *r.tensor);
     const std::string file = Bytes(p);
     const std::string name = std::to_string(k.w) + "x" + std::to_string(k.h) + "-" +
-                             std::to_string(k.c) + "ch-" + std::to_string(r.tensor->nodes().size()) +
-                             "nodes";
+                             std::to_string(k.c) + "ch-" +
+                             std::to_string(r.tensor->nodes().size()) + "nodes";
     Seed("tensor", "seed-" + name + ".h5", file);
     if (k.w == 4 && k.h == 4) {
       Seed("tensor", "damaged-truncated.h5", file.substr(0, file.size() / 2));
@@ -171,9 +172,10 @@ void ImageSeeds() {
   core::WritePng(png.string(), rgb);
   const std::string rgb_png = Bytes(png);
   Seed("image", "seed-rgb8-2x2.png", std::string(1, '\0') + rgb_png);
-  Seed("image", "damaged-truncated.png", std::string(1, '\0') + rgb_png.substr(0, rgb_png.size() - 20));
-  const uint16_t rgba16[16] = {0, 1000, 65535, 65535, 300, 0, 0, 65535,
-                               5, 6, 7, 65535, 65535, 65535, 65535, 32768};
+  Seed("image", "damaged-truncated.png",
+       std::string(1, '\0') + rgb_png.substr(0, rgb_png.size() - 20));
+  const uint16_t rgba16[16] = {0, 1000, 65535, 65535, 300,   0,     0,     65535,
+                               5, 6,    7,     65535, 65535, 65535, 65535, 32768};
   Seed("image", "seed-rgba16-2x2.png",
        std::string(1, '\0') + PngOf(2, 2, PNG_FORMAT_RGBA | PNG_FORMAT_FLAG_LINEAR, rgba16));
   const uint8_t index[4] = {0, 1, 2, 1};
@@ -185,10 +187,12 @@ void ImageSeeds() {
   core::WriteExr(exr.string(), rgb);
   const std::string rgb_exr = Bytes(exr);
   Seed("image", "seed-rgb32-2x2.exr", std::string(1, '\1') + rgb_exr);
-  Seed("image", "damaged-truncated.exr", std::string(1, '\1') + rgb_exr.substr(0, rgb_exr.size() - 9));
+  Seed("image", "damaged-truncated.exr",
+       std::string(1, '\1') + rgb_exr.substr(0, rgb_exr.size() - 9));
   {
     Imf::Rgba px[6];
-    for (int i = 0; i < 6; ++i) px[i] = Imf::Rgba(half(i * 0.1f), half(0.5f), half(1.0f), half(1.0f));
+    for (int i = 0; i < 6; ++i)
+      px[i] = Imf::Rgba(half(i * 0.1f), half(0.5f), half(1.0f), half(1.0f));
     Imf::RgbaOutputFile out(exr.c_str(), 3, 2, Imf::WRITE_RGBA);
     out.setFrameBuffer(px, 1, 3);
     out.writePixels(2);
@@ -283,8 +287,8 @@ void JournalSeeds() {
     Seed("journal", "seed-" + std::to_string(captures) + "-captures", input);
     if (captures == 3) {
       // The journal's last line cut short, and frame 1 cut short.
-      std::vector<std::string_view> parts = sp::fuzz::SplitParts(
-          reinterpret_cast<const uint8_t*>(input.data()), input.size(), 6);
+      std::vector<std::string_view> parts =
+          sp::fuzz::SplitParts(reinterpret_cast<const uint8_t*>(input.data()), input.size(), 6);
       std::string cut;
       for (size_t k = 0; k < parts.size(); ++k) {
         if (k > 0) cut += sp::fuzz::kPartSeparator;
@@ -306,7 +310,8 @@ void JournalSeeds() {
 void GuiSeeds() {
   ui::TensorSidecar s;
   s.method = "symmetric";
-  Seed("gui_sidecar", "seed-sidecar-scene.json", std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString());
+  Seed("gui_sidecar", "seed-sidecar-scene.json",
+       std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString());
   s.spec.kind = ui::SourceKind::kNpy;
   s.spec.npy_path = "/data/transport.npy";
   s.spec.width = 32;
@@ -314,7 +319,8 @@ void GuiSeeds() {
   s.spec.channels = 1;
   s.spec.seed = 123456789012345ull;
   s.method = "dual";
-  Seed("gui_sidecar", "seed-sidecar-npy.json", std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString());
+  Seed("gui_sidecar", "seed-sidecar-npy.json",
+       std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString());
   Seed("gui_sidecar", "damaged-sidecar-truncated.json",
        std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString().substr(0, 60));
   for (const bool npy : {false, true}) {

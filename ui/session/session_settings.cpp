@@ -9,6 +9,7 @@
 #include <QString>
 #include <QVariant>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace sp::ui {
@@ -44,7 +45,8 @@ AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
   bool ok = false;
   const qulonglong seed = st.value(QStringLiteral("session/seed"), 1).toULongLong(&ok);
   s.seed = ok ? uint64_t(seed) : 1;
-  s.npy_noise_relative = FiniteDouble(st, QStringLiteral("session/npy_noise"), s.npy_noise_relative);
+  s.npy_noise_relative =
+      FiniteDouble(st, QStringLiteral("session/npy_noise"), s.npy_noise_relative);
   s.npy_symmetrize = st.value(QStringLiteral("session/npy_symmetrize"), false).toBool();
   const QString method =
       st.value(QStringLiteral("session/method"), QStringLiteral("symmetric")).toString();
@@ -105,14 +107,19 @@ TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name) {
       fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
   for (const char* key : {"width", "height", "channels", "seed"}) {
     const QJsonValue v = o.value(QLatin1String(key));
-    if (o.contains(QLatin1String(key)) &&
-        (!v.isDouble() || v.toDouble() < 0 || v.toDouble() != std::floor(v.toDouble())))
-      fail(QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
+    // The seed is written as a signed 64-bit number (a seed >= 2^63 reads back negative).
+    const bool signed_ok = std::strcmp(key, "seed") == 0;
+    if (o.contains(QLatin1String(key)) && (!v.isDouble() || (!signed_ok && v.toDouble() < 0) ||
+                                           v.toDouble() != std::floor(v.toDouble())))
+      fail(signed_ok ? QObject::tr("has a \"seed\" that is not a whole number")
+                     : QObject::tr("has a \"%1\" that is not a whole number >= 0")
+                           .arg(QLatin1String(key)));
   }
   TensorSidecar t;
   SourceSpec& s = t.spec;
-  s.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy") ? SourceKind::kNpy
-                                                                                : SourceKind::kScene;
+  s.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
+               ? SourceKind::kNpy
+               : SourceKind::kScene;
   s.scene = o.value(QStringLiteral("scene")).toString().toStdString();
   s.npy_path = o.value(QStringLiteral("npy")).toString().toStdString();
   s.width = o.value(QStringLiteral("width")).toInt();

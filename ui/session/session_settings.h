@@ -24,12 +24,12 @@ struct AcquisitionSettings {
   SourceSpec source;  // what to measure (its calibration is not kept)
   core::Method method = core::Method::kSymmetric;
   double tolerance = core::Rank1TestOptions{}.tolerance;  // rank-1 test tolerance (fraction)
-  bool rms_test = false;        // the RMS rank-1 test instead of the noise-aware one
-  double rms_threshold = 0;     // the RMS test's threshold, units of T
-  int max_levels = -1;          // deepest level measured; -1: no limit
-  int budget = int(core::LanczosOptions{}.pattern_budget);  // baselines' captures
+  bool rms_test = false;     // the RMS rank-1 test instead of the noise-aware one
+  double rms_threshold = 0;  // the RMS test's threshold, units of T
+  int max_levels = -1;       // deepest level measured; -1: no limit
+  int budget = int(core::LanczosOptions{}.pattern_budget);       // baselines' captures
   int validation_captures = core::ValidationOptions{}.captures;  // K self-validation patterns
-  double pace = 0;              // capture pacing of the virtual lab, seconds (0: none)
+  double pace = 0;  // capture pacing of the virtual lab, seconds (0: none)
 };
 
 // Reads the settings written by WriteAcquisitionSettings. A missing key, a value of another
@@ -47,10 +47,11 @@ struct TensorSidecar {
 
 // Decodes a sidecar (`name`: its path, for messages). Throws std::runtime_error with a sentence
 // naming it and the fault when it is not JSON, not an object, not a symphoto session ("format"
-// is not "symphoto-session"), or has a "source", "scene", "npy" or "method" that is not a text or
-// a "width", "height", "channels" or "seed" that is not a whole number >= 0. A missing field
-// reads as "" (texts), 0 (width, height), 3 (channels) or 1 (seed). The same decoding as
-// ReadSidecar in ui/main_window.cpp, which can call it. Any thread.
+// is not "symphoto-session"), or has a "source", "scene", "npy" or "method" that is not a text,
+// a "width", "height" or "channels" that is not a whole number >= 0, or a "seed" that is not a
+// whole number (written signed: a seed >= 2^63 reads back negative). A missing field reads as ""
+// (texts), 0 (width, height), 3 (channels) or 1 (seed). MainWindow reads sidecars with it. Any
+// thread.
 TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name);
 QByteArray WriteTensorSidecar(const TensorSidecar& sidecar);
 
