@@ -30,6 +30,7 @@
 #include "ui/hierarchy/hierarchy_view.h"
 #include "ui/preview/preview_panel.h"
 #include "ui/relight/relight_view.h"
+#include "ui/session/session_settings.h"
 #include "ui/validation/validation_view.h"
 
 namespace sp::ui {
@@ -40,21 +41,7 @@ QString SidecarPath(const QString& tensor_path) {
   return tensor_path + QStringLiteral(".session.json");
 }
 
-QByteArray SidecarJson(const TensorSession& s) {
-  QJsonObject o;
-  o[QStringLiteral("format")] = QStringLiteral("symphoto-session");
-  o[QStringLiteral("version")] = 1;
-  o[QStringLiteral("source")] =
-      s.spec.kind == SourceKind::kNpy ? QStringLiteral("npy") : QStringLiteral("scene");
-  o[QStringLiteral("scene")] = QString::fromStdString(s.spec.scene);
-  o[QStringLiteral("npy")] = QString::fromStdString(s.spec.npy_path);
-  o[QStringLiteral("width")] = s.spec.width;
-  o[QStringLiteral("height")] = s.spec.height;
-  o[QStringLiteral("channels")] = s.spec.channels;
-  o[QStringLiteral("seed")] = static_cast<qint64>(s.spec.seed);
-  o[QStringLiteral("method")] = QString::fromStdString(s.method);
-  return QJsonDocument(o).toJson();
-}
+QByteArray SidecarJson(const TensorSession& s) { return WriteTensorSidecar({s.spec, s.method}); }
 
 // Reads a sidecar; false when there is none. A sidecar that is there but cannot be read (not
 // JSON, not a symphoto session, a field of the wrong type) throws std::runtime_error naming it
@@ -69,36 +56,9 @@ bool ReadSidecar(const QString& path, TensorSession* s) {
             .toStdString());
   };
   if (!f.open(QIODevice::ReadOnly)) fail(QObject::tr("cannot be read (%1)").arg(f.errorString()));
-  QJsonParseError parse{};
-  const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &parse);
-  if (parse.error != QJsonParseError::NoError)
-    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
-  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
-  const QJsonObject o = doc.object();
-  if (o.value(QStringLiteral("format")).toString() != QLatin1String("symphoto-session"))
-    fail(QObject::tr("is not a symphoto session (its \"format\" is not \"symphoto-session\")"));
-  for (const char* key : {"source", "scene", "npy", "method"})
-    if (o.contains(QLatin1String(key)) && !o.value(QLatin1String(key)).isString())
-      fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
-  for (const char* key : {"width", "height", "channels", "seed"}) {
-    const QJsonValue v = o.value(QLatin1String(key));
-    // The seed is written as a signed 64-bit number (a seed >= 2^63 reads back negative).
-    const bool signed_ok = std::strcmp(key, "seed") == 0;
-    if (o.contains(QLatin1String(key)) &&
-        (!v.isDouble() || (!signed_ok && v.toDouble() < 0) || v.toDouble() != std::floor(v.toDouble())))
-      fail(signed_ok ? QObject::tr("has a \"seed\" that is not a whole number")
-                     : QObject::tr("has a \"%1\" that is not a whole number >= 0").arg(QLatin1String(key)));
-  }
-  s->spec.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
-                     ? SourceKind::kNpy
-                     : SourceKind::kScene;
-  s->spec.scene = o.value(QStringLiteral("scene")).toString().toStdString();
-  s->spec.npy_path = o.value(QStringLiteral("npy")).toString().toStdString();
-  s->spec.width = o.value(QStringLiteral("width")).toInt();
-  s->spec.height = o.value(QStringLiteral("height")).toInt();
-  s->spec.channels = o.value(QStringLiteral("channels")).toInt(3);
-  s->spec.seed = uint64_t(o.value(QStringLiteral("seed")).toInteger(1));
-  s->method = o.value(QStringLiteral("method")).toString().toStdString();
+  const TensorSidecar t = ReadTensorSidecar(f.readAll(), path);
+  s->spec = t.spec;
+  s->method = t.method;
   s->spec_known = true;
   return true;
 }
