@@ -499,7 +499,8 @@ uint64_t LittleEndian(const unsigned char* p, int bytes) {
 // read as a collection begins with "GCOL"; this walks each as H5HG__cache_heap_deserialize does
 // (16-byte header: "GCOL", version 1, 3 reserved, 8-byte size; then 16-byte object headers:
 // index, reference count, reserved, 8-byte size, the object padded to 8 bytes) and refuses the
-// file at the first that would not end. Collections that run past the end of the file are
+// file at the first that would not end, or whose object runs past the collection's end (HDF5
+// then copies from beyond its buffer). Collections that run past the end of the file are
 // skipped: HDF5 cannot load them.
 void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
   constexpr size_t kChunk = size_t(1) << 20;
@@ -515,6 +516,12 @@ void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
       if (!read(at + p, o, sizeof o)) return;
       const uint64_t index = LittleEndian(o, 2), object = LittleEndian(o + 8, 8);
       const uint64_t need = index > 0 ? 16 + 8 * ((object + 7) / 8) : object;  // wraps as HDF5's
+      // HDF5 copies an object of this size from the collection when it is read.
+      if (index > 0 && object > size - p - 16) {
+        throw std::runtime_error("damaged global heap at byte " + std::to_string(at) +
+                                 " (object at byte " + std::to_string(at + p) + " of " +
+                                 std::to_string(object) + " bytes runs past its collection)");
+      }
       if (p + need <= p) {
         throw std::runtime_error("damaged global heap at byte " + std::to_string(at) +
                                  " (object at byte " + std::to_string(at + p) +
