@@ -2,7 +2,8 @@
 // tensors, PNG and EXR patterns, calibrations with their maps, session journals and frames) is
 // mutated with a seeded generator (bits flipped, bytes overwritten, cut short, chunks repeated,
 // numbers replaced by extreme ones), and each run must end by itself within its time, without a
-// signal, either succeeding or refusing with a message; a refused run leaves no output behind.
+// signal, either succeeding or refusing with a message; a refused run leaves no output behind,
+// and a damaged session that is captured again from the damage gives the uninterrupted tensor.
 
 #include <QCryptographicHash>
 #include <QDir>
@@ -134,8 +135,12 @@ class TestMutatedInputs : public QObject {
   // given, judges a successful run further.
   void RunMutants(const QString& name, const QString& pristine_dir, const QString& victim, int count,
                   const QStringList& args, const std::function<QString(const QString&)>& check = {}) {
-    std::mt19937 rng(uint32_t(qHash(name)));
-    int refused = 0, accepted = 0;
+    // The same mutants in every run: the generator is seeded from the kind's name (FNV-1a; qHash
+    // is seeded per process).
+    uint32_t seed = 2166136261u ^ uint32_t(sp::test::kSeed);
+    for (const char c : name.toStdString()) seed = (seed ^ uint8_t(c)) * 16777619u;
+    std::mt19937 rng(seed);
+    int refused = 0, recaptured = 0, accepted = 0;
     for (int i = 0; i < count; ++i) {
       const QString input = FreshDir(name + "_in");
       for (const QString& f : Files(pristine_dir)) QVERIFY(QFile::copy(pristine_dir + "/" + f, input + "/" + f));
@@ -159,10 +164,16 @@ class TestMutatedInputs : public QObject {
         QFile::copy(input + "/" + victim, keep);
         QFAIL(qPrintable(QString("%1 mutant %2 (%3; kept as %4): %5").arg(name).arg(i).arg(what, keep, bad)));
       }
-      (r.code == 0 ? accepted : refused)++;
+      if (r.code != 0)
+        ++refused;
+      else if (r.err.contains("captured again"))
+        ++recaptured;
+      else
+        ++accepted;
     }
-    qInfo("%s: %d mutants, %d refused with a message, %d accepted", qPrintable(name), count, refused, accepted);
-    QVERIFY2(refused > 0, "no mutant was refused: the mutations do not reach the loader");
+    qInfo("%s: %d mutants, %d refused with a message, %d recaptured from the damage, %d accepted", qPrintable(name),
+          count, refused, recaptured, accepted);
+    QVERIFY2(refused + recaptured > 0, "no mutant was refused or recaptured: the mutations do not reach the loader");
   }
 
  private slots:
