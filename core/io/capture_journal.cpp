@@ -13,8 +13,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "core/io/atomic_file.h"
@@ -30,6 +32,24 @@ constexpr int kVersion = 1;
 nlohmann::json IdentityJson(const JournalIdentity& id) {
   return {{"format", kFormat}, {"version", kVersion}, {"scene", id.scene}, {"setup", id.setup},
           {"width", id.width},  {"height", id.height}, {"channels", id.channels}, {"seed", id.seed}};
+}
+
+// The whole number `key` of `o`, which must be written as one (not 1e300, not 2.5) and fit in
+// Int; throws std::runtime_error naming the key otherwise. nlohmann's get<int>() would cast a
+// double out of range, which is undefined.
+template <class Int>
+Int WholeNumber(const nlohmann::json& o, const char* key) {
+  const nlohmann::json& v = o.at(key);
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    if (u <= uint64_t(std::numeric_limits<Int>::max())) return Int(u);
+  } else if (v.is_number_integer()) {
+    const int64_t i = v.get<int64_t>();
+    if (std::is_signed_v<Int> && i >= int64_t(std::numeric_limits<Int>::min()) &&
+        i <= int64_t(std::numeric_limits<Int>::max()))
+      return Int(i);
+  }
+  throw std::runtime_error(std::string("\"") + key + "\" is not a whole number in range: " + v.dump());
 }
 
 uint64_t Fnv(uint64_t h, const void* data, size_t n) {
@@ -219,14 +239,14 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock,
     try {
       std::ifstream in(manifest);
       have = nlohmann::json::parse(in);
-      format = have.at("format").get<std::string>() + " version " + std::to_string(have.at("version").get<int>());
+      format = have.at("format").get<std::string>() + " version " + std::to_string(WholeNumber<int>(have, "version"));
       if (have.at("format") == kFormat && have.at("version") == kVersion) {
         started.scene = have.at("scene").get<std::string>();
         started.setup = have.at("setup").get<std::string>();
-        started.width = have.at("width").get<int>();
-        started.height = have.at("height").get<int>();
-        started.channels = have.at("channels").get<int>();
-        started.seed = have.at("seed").get<uint64_t>();
+        started.width = WholeNumber<int>(have, "width");
+        started.height = WholeNumber<int>(have, "height");
+        started.channels = WholeNumber<int>(have, "channels");
+        started.seed = WholeNumber<uint64_t>(have, "seed");
       }
     } catch (const std::exception& e) {
       throw std::runtime_error(manifest + ": unreadable session manifest (" + e.what() + ")");
@@ -255,7 +275,7 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock,
         const nlohmann::json j = nlohmann::json::parse(line);
         // Every field read before anything is kept: a damaged line is dropped whole (and its
         // frame captured again), never half taken.
-        const int64_t index = j.at("index").get<int64_t>();
+        const int64_t index = WholeNumber<int64_t>(j, "index");
         std::string key = j.at("key").get<std::string>();
         const double seconds = j.at("seconds").get<double>();
         if (index != int64_t(keys_.size()) || key.empty() || !std::isfinite(seconds) || seconds < 0) break;
