@@ -180,8 +180,8 @@ void CheckMap(const Reader& rd, const std::string& map_path, const std::string& 
   if (!expected) expected = BuildRayMaps(c);
   const RayMaps& m = *expected;
   for (size_t r = 0; r < m.view.size(); ++r) {
-    const double x = projector ? m.projector_x[r] : m.camera_x[r];
-    const double y = projector ? m.projector_y[r] : m.camera_y[r];
+    const double x = double(projector ? m.projector_x[r] : m.camera_x[r]);
+    const double y = double(projector ? m.projector_y[r] : m.camera_y[r]);
     const double d = std::hypot(f.pixels(Eigen::Index(r), 0) - x, f.pixels(Eigen::Index(r), 1) - y);
     if (!(d <= kMapTolerancePx) || f.pixels(Eigen::Index(r), 2) != double(m.view[r] + 1))
       throw CalibrationError(map_path + ": ray (" + std::to_string(r % size_t(m.width)) + ", " +

@@ -342,7 +342,7 @@ DenseTransport ReadNpyTransport(const std::string& path, int width, int height) 
       float v;
       if (item == 4) {
         v = DecodeF4(&buf[q * 4]);
-        if (!std::isfinite(v)) Fail(path, NonFiniteName(v) + " at " + EntryText(i, j, k, width));
+        if (!std::isfinite(v)) Fail(path, NonFiniteName(double(v)) + " at " + EntryText(i, j, k, width));
       } else {
         const double d = DecodeF8(&buf[q * 8]);
         if (!std::isfinite(d)) Fail(path, NonFiniteName(d) + " at " + EntryText(i, j, k, width));

@@ -57,9 +57,9 @@ class VirtualLab : public Measurement {
 
   // Counters over the pattern captures (the black-level frames are not included).
   int64_t captures() const { return captures_; }
-  int64_t exposures_taken() const { return exposures_taken_; }
+  int64_t exposures_taken() const override { return exposures_taken_; }
   // Exposures of the full bracket that patterns did not need, summed over the captures.
-  int64_t exposures_skipped() const { return exposures_skipped_; }
+  int64_t exposures_skipped() const override { return exposures_skipped_; }
   // Exposures added because a capture was brighter than its prediction.
   int64_t exposures_extended() const { return exposures_extended_; }
   // Pixel channels saturated at every exposure (reported as lower bounds), summed.
