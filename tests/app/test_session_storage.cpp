@@ -174,6 +174,28 @@ QString Inconsistency(const QString& session) {
   return QString();
 }
 
+// Starts the journaled acquisition of Args(session, out) and waits until 40 of its frames are
+// journaled; false when it ended before that.
+bool StartAndWaitForFrames(QProcess& p, const QString& session, const QString& out) {
+  Setup(p);
+  p.start(SP_CLI_PATH, Args(session, out));
+  if (!p.waitForStarted()) return false;
+  WaitForLines(p, session, 40);
+  return p.state() == QProcess::Running;
+}
+
+// Empty when the paused run resumes ("takes frames again"), ends with exit code 0 and leaves
+// the uninterrupted run's tensor at `out` and whole frames only in `session`; else what failed.
+// `text` gathers the run's standard output.
+QString EndsAsUninterrupted(QProcess& p, QString* text, const QString& session, const QString& out) {
+  if (!WaitForOutput(p, text, "takes frames again")) return "no resume: " + *text;
+  if (!p.waitForFinished(60000)) return "did not finish: " + *text;
+  *text += QString::fromLocal8Bit(p.readAllStandardOutput());
+  if (p.exitCode() != 0) return QString("exit code %1: ").arg(p.exitCode()) + *text + p.readAllStandardError();
+  if (!sp::test::SameTensor(RefTensor(), out)) return "another tensor than the uninterrupted run's";
+  return Inconsistency(session);
+}
+
 
 }  // namespace
 
@@ -200,11 +222,7 @@ class TestSessionStorage : public QObject {
     qInfo("%s", disk.mounted() ? "a 4 MiB tmpfs, filled for real"
                                : qPrintable("the test hook (" + disk.why_not() + ")"));
     QProcess p;
-    Setup(p);
-    p.start(SP_CLI_PATH, Args(session, out));
-    QVERIFY(p.waitForStarted());
-    WaitForLines(p, session, 40);
-    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the disk was full");
+    QVERIFY2(StartAndWaitForFrames(p, session, out), "the acquisition ended before the disk was full");
     if (disk.mounted())
       QVERIFY(disk.Fill());
     else
@@ -226,15 +244,11 @@ class TestSessionStorage : public QObject {
       disk.Free();
     else
       StopInjecting();
-    QVERIFY2(WaitForOutput(p, &text, "acquire: session " + session + " takes frames again after "), qPrintable(text));
+    const QString end = EndsAsUninterrupted(p, &text, session, out);
+    QVERIFY2(end.isEmpty(), qPrintable(end));
+    QVERIFY2(text.contains("acquire: session " + session + " takes frames again after "), qPrintable(text));
     QVERIFY2(text.contains("; continuing"), qPrintable(text));
-    QVERIFY(p.waitForFinished(60000));
-    text += QString::fromLocal8Bit(p.readAllStandardOutput());
-    QVERIFY2(p.exitCode() == 0, qPrintable(text + p.readAllStandardError()));
     QVERIFY2(text.contains("0 frames replayed from disk, 309 captured"), qPrintable(text));
-    QVERIFY(sp::test::SameTensor(RefTensor(), out));
-    const QString bad_end = Inconsistency(session);
-    QVERIFY2(bad_end.isEmpty(), qPrintable(bad_end));
   }
 
   // A journal line that fails half written (the hook writes half of it first) is cut back to
@@ -244,11 +258,7 @@ class TestSessionStorage : public QObject {
     QDir(session).removeRecursively();
     QFile::remove(out);
     QProcess p;
-    Setup(p);
-    p.start(SP_CLI_PATH, Args(session, out));
-    QVERIFY(p.waitForStarted());
-    WaitForLines(p, session, 40);
-    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the fault");
+    QVERIFY2(StartAndWaitForFrames(p, session, out), "the acquisition ended before the fault");
     Inject("EIO journal.jsonl");
     QString text;
     QVERIFY2(WaitForOutput(p, &text, "acquire: paused: session " + session + " cannot store frame "), qPrintable(text));
@@ -258,11 +268,8 @@ class TestSessionStorage : public QObject {
     const QString bad = Inconsistency(session);
     QVERIFY2(bad.isEmpty(), qPrintable(bad));
     StopInjecting();
-    QVERIFY2(WaitForOutput(p, &text, "takes frames again"), qPrintable(text));
-    QVERIFY(p.waitForFinished(60000));
-    QCOMPARE(p.exitCode(), 0);
-    QVERIFY(sp::test::SameTensor(RefTensor(), out));
-    QVERIFY(Inconsistency(session).isEmpty());
+    const QString end = EndsAsUninterrupted(p, &text, session, out);
+    QVERIFY2(end.isEmpty(), qPrintable(end));
   }
 
   // The frames' directory becomes unwritable mid-run: as root (who ignores permissions) a
@@ -278,11 +285,7 @@ class TestSessionStorage : public QObject {
     SmallDisk disk(session + "/frames");
     const bool root = ::geteuid() == 0;
     QProcess p;
-    Setup(p);
-    p.start(SP_CLI_PATH, Args(session, out));
-    QVERIFY(p.waitForStarted());
-    WaitForLines(p, session, 40);
-    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the directory became unwritable");
+    QVERIFY2(StartAndWaitForFrames(p, session, out), "the acquisition ended before the directory became unwritable");
     QString error;
     if (disk.mounted()) {
       QVERIFY(disk.SetReadOnly(true));
@@ -309,11 +312,8 @@ class TestSessionStorage : public QObject {
     }
     const QString bad = Inconsistency(session);
     QVERIFY2(bad.isEmpty(), qPrintable(bad));
-    QVERIFY2(WaitForOutput(p, &text, "takes frames again"), qPrintable(text));
-    QVERIFY(p.waitForFinished(60000));
-    QCOMPARE(p.exitCode(), 0);
-    QVERIFY(sp::test::SameTensor(RefTensor(), out));
-    QVERIFY(Inconsistency(session).isEmpty());
+    const QString end = EndsAsUninterrupted(p, &text, session, out);
+    QVERIFY2(end.isEmpty(), qPrintable(end));
   }
 
   // Ctrl-C while paused for the disk: the wait ends at once, exit 130, the journal holds whole
@@ -324,11 +324,7 @@ class TestSessionStorage : public QObject {
     QDir(session).removeRecursively();
     QFile::remove(out);
     QProcess p;
-    Setup(p);
-    p.start(SP_CLI_PATH, Args(session, out));
-    QVERIFY(p.waitForStarted());
-    WaitForLines(p, session, 40);
-    QVERIFY2(p.state() == QProcess::Running, "the acquisition ended before the disk was full");
+    QVERIFY2(StartAndWaitForFrames(p, session, out), "the acquisition ended before the disk was full");
     if (disk.mounted())
       QVERIFY(disk.Fill());
     else
