@@ -76,7 +76,8 @@ function(sp_add_fuzzer name)
   set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch/${name})
   file(MAKE_DIRECTORY ${scratch})
-  set(args -max_total_time=${SP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560 -print_final_stats=1
+  set(args -max_total_time=${SP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2560 -malloc_limit_mb=256
+      -print_final_stats=1
       -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-)
   if(ARG_DICT)
     list(APPEND args -dict=${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DICT})

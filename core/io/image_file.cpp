@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -118,10 +119,27 @@ uint32_t LittleEndian32(const unsigned char* p) {
   return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
 }
 
+// The size of an attribute type that OpenEXR 3.1 reads with a fixed layout, whatever size the
+// file declares for it; 0 for the types read by their declared size or of variable layout.
+int64_t FixedExrAttributeSize(const std::string& type) {
+  static const std::map<std::string, int64_t> kSizes = {
+      {"box2i", 16},  {"box2f", 16},   {"chromaticities", 32}, {"compression", 1},
+      {"double", 8},  {"envmap", 1},   {"float", 4},           {"int", 4},
+      {"keycode", 28}, {"lineOrder", 1}, {"m33f", 36},         {"m33d", 72},
+      {"m44f", 64},   {"m44d", 128},   {"rational", 8},        {"timecode", 8},
+      {"tiledesc", 9}, {"v2i", 8},     {"v2f", 8},             {"v2d", 16},
+      {"v3i", 12},    {"v3f", 12},     {"v3d", 24},            {"deepImageState", 1}};
+  const auto it = kSizes.find(type);
+  return it == kSizes.end() ? 0 : it->second;
+}
+
 // Checks, before OpenEXR sees the file, what OpenEXR would trust and allocate for: every
-// attribute of every header lies inside the file; each data window is of a plausible size for
-// the file's length; a preview image, a string vector and a chunk count fit in their attribute
-// or the file. (OpenEXR 3.1 allocates what an attribute declares before reading it.)
+// attribute of every header lies inside the file and takes exactly its declared bytes as
+// OpenEXR reads it (a fixed-layout type has its size; a channel list ends on its last byte, as
+// OpenEXR reads channels up to the empty name, past the declared size); each data window is of
+// a plausible size for the file's length; a preview image, a string vector and a chunk count
+// fit in their attribute or the file. (OpenEXR 3.1 allocates what an attribute declares before
+// reading it, so an attribute read out of step allocates whatever the next bytes say.)
 void CheckExrHeaders(const std::string& path, const std::vector<unsigned char>& d) {
   auto bad = [&path](const std::string& what) { Fail(path, "cannot read OpenEXR: " + what); };
   const int64_t size = int64_t(d.size());
@@ -153,6 +171,21 @@ void CheckExrHeaders(const std::string& path, const std::vector<unsigned char>& 
         bad("attribute '" + name + "' claims " + std::to_string(len) +
             " bytes, more than the file holds (the file is damaged)");
       const unsigned char* v = &d[pos];
+      const int64_t fixed = FixedExrAttributeSize(type);
+      if (fixed > 0 && len != fixed)
+        bad("attribute '" + name + "' of type " + type + " takes " + std::to_string(len) +
+            " bytes, not " + std::to_string(fixed) + " (the file is damaged)");
+      if (type == "chlist") {
+        int64_t at = 0;
+        while (at < len && v[at] != 0) {  // a channel: its name, then 16 bytes
+          const int64_t start = at;
+          while (at < len && v[at] != 0 && at - start < 255) ++at;
+          if (at >= len || v[at] != 0 || len - at - 1 < 16)
+            bad("channel list '" + name + "' is damaged");
+          at += 1 + 16;
+        }
+        if (at != len - 1) bad("channel list '" + name + "' is damaged");
+      }
       if (name == "dataWindow" && type == "box2i" && len == 16) {
         const int64_t w = int64_t(int32_t(LittleEndian32(v + 8))) - int32_t(LittleEndian32(v)) + 1;
         const int64_t h =
@@ -160,8 +193,10 @@ void CheckExrHeaders(const std::string& path, const std::vector<unsigned char>& 
         CheckSize(path, w, h);
         CheckCompressedSize(path, w, h, w * h * 2, size);  // at least one half channel
       } else if (type == "preview") {
-        if (len < 8 || (int64_t(LittleEndian32(v)) * LittleEndian32(v + 4)) * 4 > len - 8)
-          bad("preview image '" + name + "' is larger than its attribute");
+        // OpenEXR reads the width, the height and then exactly 4 bytes per preview pixel.
+        if (len < 8 || (len - 8) % 4 != 0 ||
+            uint64_t(LittleEndian32(v)) * LittleEndian32(v + 4) != uint64_t(len - 8) / 4)
+          bad("preview image '" + name + "' does not fill its attribute");
       } else if (type == "stringvector") {
         for (int64_t at = 0; at < len;) {
           if (len - at < 4) bad("attribute '" + name + "' is damaged");

@@ -505,7 +505,8 @@ uint64_t LittleEndian(const unsigned char* p, int bytes) {
 void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
   constexpr size_t kChunk = size_t(1) << 20;
   static const unsigned char kMagic[4] = {'G', 'C', 'O', 'L'};
-  std::vector<unsigned char> buf(kChunk + 3);
+  // No larger than the file: a small file (or a fuzzed one) should not cost a 1 MiB buffer.
+  std::vector<unsigned char> buf(size_t(std::min<uint64_t>(kChunk + 3, file_size)));
   auto check = [&](uint64_t at) {
     unsigned char h[16];
     if (!read(at, h, sizeof h) || h[4] != 1) return;

@@ -144,6 +144,8 @@ class TestImageFile : public QObject {
   void exrHalfWithOffsetWindow();
   void exrRefusals_data();
   void exrRefusals();
+  void exrAttributesOutOfStep_data();
+  void exrAttributesOutOfStep();
   void pngRoundTrip_data();
   void pngRoundTrip();
   void png16Bit();
@@ -246,6 +248,52 @@ void TestImageFile::exrRefusals() {
   }
   const std::string msg = ErrorOfRead(path);
   QVERIFY2(msg.rfind(path + ": ", 0) == 0, msg.c_str());
+  QVERIFY2(msg.find(fault.toStdString()) != std::string::npos, msg.c_str());
+}
+
+// An attribute whose declared size differs from what OpenEXR reads for its type puts OpenEXR's
+// parse out of step with the file: it then takes the next bytes as an attribute and allocates
+// what they say (1.6 GB for a 133-byte file found by fuzz/image). Each is refused by name.
+void TestImageFile::exrAttributesOutOfStep_data() {
+  QTest::addColumn<QString>("attribute");  // "name\0type\0" of the attribute to damage
+  QTest::addColumn<int>("delta");          // added to its declared size
+  QTest::addColumn<QString>("fault");
+  QTest::newRow("channel list shorter than its channels")
+      << "channels/chlist" << -1 << "channel list 'channels' is damaged";
+  QTest::newRow("channel list longer than its channels")
+      << "channels/chlist" << 3 << "channel list 'channels' is damaged";
+  QTest::newRow("compression of 4 bytes")
+      << "compression/compression" << 3
+      << "attribute 'compression' of type compression takes 4 bytes, not 1";
+  QTest::newRow("data window of 12 bytes")
+      << "dataWindow/box2i" << -4 << "attribute 'dataWindow' of type box2i takes 12 bytes, not 16";
+}
+
+void TestImageFile::exrAttributesOutOfStep() {
+  QFETCH(QString, attribute);
+  QFETCH(int, delta);
+  QFETCH(QString, fault);
+  const std::string path = dir_ + "/out_of_step.exr";
+  WriteExr(path, FloatImage(4, 3, 3));
+  QFile file(QString::fromStdString(path));
+  QVERIFY(file.open(QIODevice::ReadOnly));
+  QByteArray bytes = file.readAll();
+  file.close();
+  QByteArray key = attribute.toLatin1();
+  key.replace('/', '\0');
+  key.append('\0');
+  const qsizetype at = bytes.indexOf(key);
+  QVERIFY2(at > 0, "the attribute is in the file");
+  char* size = bytes.data() + at + key.size();
+  int32_t declared;
+  std::memcpy(&declared, size, 4);  // little-endian, as on this machine
+  declared += delta;
+  std::memcpy(size, &declared, 4);
+  QVERIFY(file.open(QIODevice::WriteOnly | QIODevice::Truncate));
+  QCOMPARE(file.write(bytes), bytes.size());
+  file.close();
+  const std::string msg = ErrorOfRead(path);
+  QVERIFY2(msg.rfind(path + ": cannot read OpenEXR: ", 0) == 0, msg.c_str());
   QVERIFY2(msg.find(fault.toStdString()) != std::string::npos, msg.c_str());
 }
 
