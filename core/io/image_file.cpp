@@ -329,13 +329,18 @@ uint32_t BigEndian32(const unsigned char* p) {
 // Removes the chunks that declare a colour encoding (gAMA, sRGB, iCCP, cHRM). libpng's simplified
 // API converts samples whose declared encoding differs from the requested format (8-bit formats
 // are sRGB, 16-bit formats linear); without these chunks it assumes 8-bit files are sRGB and
-// 16-bit files linear, so the stored values arrive unchanged. A damaged chunk list is passed on
-// as it is, for libpng to report.
-void StripColourChunks(std::vector<unsigned char>& png) {
+// 16-bit files linear, so the stored values arrive unchanged. A chunk longer than the rest of the
+// file is refused here; the rest of a damaged chunk list is passed on for libpng to report.
+void StripColourChunks(const std::string& path, std::vector<unsigned char>& png) {
   size_t in = 8, out = 8;
   while (in + 12 <= png.size()) {
     const uint32_t len = BigEndian32(&png[in]);
-    if (len > png.size() - in - 12) break;
+    // libpng allocates what a chunk declares before it reads the chunk.
+    if (len > png.size() - in - 12)
+      Fail(path, "cannot read PNG: the chunk at byte " + std::to_string(in) + " claims " +
+                     std::to_string(len) + " bytes, more than the file holds (" +
+                     std::to_string(png.size() - in - 12) +
+                     " after its header; the file is truncated or damaged)");
     const size_t total = 12 + size_t(len);
     const unsigned char* type = &png[in + 4];
     const bool drop = std::memcmp(type, "gAMA", 4) == 0 || std::memcmp(type, "sRGB", 4) == 0 ||
@@ -364,7 +369,7 @@ ImageFile ReadPng(const std::string& path) {
   static const unsigned char kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
     Fail(path, "not a PNG file (bad signature)");
-  StripColourChunks(bytes);
+  StripColourChunks(path, bytes);
 
   png_image image;
   std::memset(&image, 0, sizeof image);

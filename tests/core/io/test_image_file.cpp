@@ -146,6 +146,7 @@ class TestImageFile : public QObject {
   void exrRefusals();
   void exrAttributesOutOfStep_data();
   void exrAttributesOutOfStep();
+  void pngChunkPastTheEnd();
   void pngRoundTrip_data();
   void pngRoundTrip();
   void png16Bit();
@@ -295,6 +296,28 @@ void TestImageFile::exrAttributesOutOfStep() {
   const std::string msg = ErrorOfRead(path);
   QVERIFY2(msg.rfind(path + ": cannot read OpenEXR: ", 0) == 0, msg.c_str());
   QVERIFY2(msg.find(fault.toStdString()) != std::string::npos, msg.c_str());
+}
+
+// libpng allocates what a chunk declares before reading it (1.3 GB for a 100-byte file found by
+// fuzz/image); a chunk longer than the rest of the file is refused first.
+void TestImageFile::pngChunkPastTheEnd() {
+  const std::string path = dir_ + "/long_chunk.png";
+  ImageFile img = FloatImage(4, 3, 3);
+  img.pixels = img.pixels.cwiseAbs().cwiseMin(1.0);
+  WritePng(path, img);
+  QFile file(QString::fromStdString(path));
+  QVERIFY(file.open(QIODevice::ReadWrite));
+  QByteArray bytes = file.readAll();
+  const qsizetype at = bytes.indexOf("IDAT") - 4;
+  QVERIFY(at > 8);
+  const unsigned char huge[4] = {0x4d, 0x00, 0x00, 0x00};  // 1,291,845,632 bytes
+  QVERIFY(file.seek(at));
+  QCOMPARE(file.write(reinterpret_cast<const char*>(huge), 4), qint64(4));
+  file.close();
+  const std::string msg = ErrorOfRead(path);
+  const std::string expected = path + ": cannot read PNG: the chunk at byte " +
+                               std::to_string(at) + " claims 1291845632 bytes, more than the file holds";
+  QVERIFY2(msg.rfind(expected, 0) == 0, msg.c_str());
 }
 
 void TestImageFile::pngRoundTrip_data() {
