@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstddef>
 #include <cstdio>
@@ -266,19 +267,13 @@ FileContent Compact(const HierarchicalTensor& t) {
   return fc;
 }
 
-void WriteHdf5(const std::string& file_path, const FileContent& fc) {
-  H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
-  // The 1.8 object formats carry checksums on the file's metadata too, and every HDF5 >= 1.8
-  // (h5py, MATLAB, ...) reads them.
-  Ok(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "file access properties");
-  Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
-  H5Handle file = Make(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
-                       H5Fclose, "cannot create the file");
-  WriteStringAttribute(file.get(), "format", kFormatName);
-  WriteIntAttribute(file.get(), "version", kFormatVersion);
-  WriteIntAttribute(file.get(), "width", fc.width);
-  WriteIntAttribute(file.get(), "height", fc.height);
-  WriteIntAttribute(file.get(), "channels", fc.channels);
+// Writes the attributes and datasets of the tensor into an open file.
+void WriteContent(hid_t file_id, const FileContent& fc) {
+  WriteStringAttribute(file_id, "format", kFormatName);
+  WriteIntAttribute(file_id, "version", kFormatVersion);
+  WriteIntAttribute(file_id, "width", fc.width);
+  WriteIntAttribute(file_id, "height", fc.height);
+  WriteIntAttribute(file_id, "channels", fc.channels);
 
   const hsize_t n = fc.nodes.size();
   const hsize_t f = fc.factors.size();
@@ -286,22 +281,108 @@ void WriteHdf5(const std::string& file_path, const FileContent& fc) {
     H5Handle mem_type = MemoryNodeType();
     H5Handle file_type = FileNodeType();
     const hsize_t dims[1] = {n}, chunk[1] = {std::max<hsize_t>(1, std::min(n, kNodeChunk))};
-    WriteDataset(file.get(), "nodes", file_type.get(), mem_type.get(), 1, dims, chunk,
+    WriteDataset(file_id, "nodes", file_type.get(), mem_type.get(), 1, dims, chunk,
                  fc.nodes.data());
   }
   {
     const hsize_t dims[2] = {n, 8}, chunk[2] = {std::max<hsize_t>(1, std::min(n, kNodeChunk)), 8};
-    H5Handle ds = WriteDataset(file.get(), "blocks", H5T_STD_I32LE, H5T_NATIVE_INT32, 2, dims,
+    H5Handle ds = WriteDataset(file_id, "blocks", H5T_STD_I32LE, H5T_NATIVE_INT32, 2, dims,
                                chunk, fc.blocks.data());
     WriteStringAttribute(ds.get(), "columns", "a.x a.y a.w a.h b.x b.y b.w b.h");
   }
   {
     const hsize_t dims[1] = {f}, chunk[1] = {std::max<hsize_t>(1, std::min(f, kFactorChunk))};
-    WriteDataset(file.get(), "factors", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 1, dims, chunk,
+    WriteDataset(file_id, "factors", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, 1, dims, chunk,
                  fc.factors.data());
   }
-  if (!file.Close()) Hdf5Fail("cannot finish writing the file");
 }
+
+// The unsigned little-endian number in `bytes` bytes at `p`.
+uint64_t LittleEndian(const unsigned char* p, int bytes) {
+  uint64_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
+  return v;
+}
+
+// The memory of an HDF5 file held by the core driver, kept when the driver closes the file
+// (image_free with FILE_CLOSE) instead of freed, so that the bytes are those of a closed file.
+struct KeptImage {
+  void* buffer = nullptr;        // the driver's current buffer
+  size_t size = 0;               // its size
+  unsigned char* kept = nullptr;  // the buffer at close, owned from then on
+  size_t kept_size = 0;           // its size; then the file's
+  KeptImage() = default;
+  KeptImage(const KeptImage&) = delete;
+  KeptImage& operator=(const KeptImage&) = delete;
+  ~KeptImage() { std::free(kept); }  // not `buffer`: the driver frees its own
+};
+
+void* KeptImageMalloc(size_t size, H5FD_file_image_op_t, void* udata) {
+  auto* k = static_cast<KeptImage*>(udata);
+  void* p = std::malloc(size);
+  if (p) k->buffer = p, k->size = size;
+  return p;
+}
+void* KeptImageRealloc(void* ptr, size_t size, H5FD_file_image_op_t, void* udata) {
+  auto* k = static_cast<KeptImage*>(udata);
+  void* p = std::realloc(ptr, size);
+  if (p) k->buffer = p, k->size = size;
+  return p;
+}
+void* KeptImageMemcpy(void* dest, const void* src, size_t size, H5FD_file_image_op_t, void*) {
+  return std::memcpy(dest, src, size);
+}
+herr_t KeptImageFree(void* ptr, H5FD_file_image_op_t op, void* udata) {
+  auto* k = static_cast<KeptImage*>(udata);
+  if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr != nullptr && ptr == k->buffer && !k->kept) {
+    k->kept = static_cast<unsigned char*>(ptr);
+    k->kept_size = k->size;
+    k->buffer = nullptr;
+    return 0;
+  }
+  std::free(ptr);
+  return 0;
+}
+void* KeptImageUdataCopy(void* udata) { return udata; }
+herr_t KeptImageUdataFree(void*) { return 0; }
+
+// Encodes the file in memory (HDF5's core driver, no backing file) into `image`: its bytes as
+// the driver leaves them when the file is closed, which the caller writes with its own checked
+// writes. HDF5 itself never writes to a disk: on a disk that fills up during a write, HDF5 1.10
+// leaves the file half closed and crashes in its exit handler when the library shuts down.
+void WriteHdf5Image(const FileContent& fc, KeptImage& image) {
+  {
+    H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+    // The 1.8 object formats carry checksums on the file's metadata too, and every HDF5 >= 1.8
+    // (h5py, MATLAB, ...) reads them.
+    Ok(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18),
+       "file access properties");
+    Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
+    // The memory grows by an eighth of the data at a time (at least 1 MiB).
+    const size_t data_bytes = fc.nodes.size() * (sizeof(NodeRecord) + 32) + fc.factors.size() * 4;
+    Ok(H5Pset_fapl_core(fapl.get(), std::max<size_t>(size_t(1) << 20, data_bytes / 8), 0),
+       "file access properties");
+    H5FD_file_image_callbacks_t callbacks = {
+        KeptImageMalloc, KeptImageMemcpy,    KeptImageRealloc, KeptImageFree,
+        KeptImageUdataCopy, KeptImageUdataFree, &image};
+    Ok(H5Pset_file_image_callbacks(fapl.get(), &callbacks), "file access properties");
+    // A name of its own per call: HDF5 refuses to create a file while one of that name is open.
+    static std::atomic<uint64_t> serial{0};
+    const std::string name = "tensor image " + std::to_string(serial.fetch_add(1));
+    H5Handle file = Make(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                         H5Fclose, "cannot create the file in memory");
+    WriteContent(file.get(), fc);
+    if (!file.Close()) Hdf5Fail("cannot finish writing the file");
+  }
+  // The driver's buffer grows in steps; the file ends at the end-of-file address of its
+  // superblock (version 2, 8-byte addresses, as the 1.8 format bounds make it).
+  if (!image.kept || image.kept_size < 48 || image.kept[8] != 2 || image.kept[9] != 8)
+    Hdf5Fail("cannot finish writing the file");
+  const uint64_t eof = LittleEndian(image.kept + 28, 8);
+  if (eof < 48 || eof > image.kept_size) Hdf5Fail("cannot finish writing the file");
+  image.kept_size = size_t(eof);
+}
+
 
 // --- Reading ---
 
@@ -487,12 +568,6 @@ void CheckTree(const std::vector<Node>& nodes) {
 // Reads `n` bytes at `offset` of the file into `out`; false when they are not all there.
 using ReadAt = std::function<bool(uint64_t offset, unsigned char* out, size_t n)>;
 
-uint64_t LittleEndian(const unsigned char* p, int bytes) {
-  uint64_t v = 0;
-  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
-  return v;
-}
-
 // HDF5 1.10 loops forever reading a global heap collection (where variable-length strings such
 // as the 'format' attribute are kept) in which an object does not move its walk forward: a
 // free-space object of size 0, or a size that wraps the offset around. Every place HDF5 would
@@ -670,10 +745,16 @@ void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor) 
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": cannot write an invalid tensor: " + e.what());
   }
-  WriteFileAtomically(path, [&](const std::string& temp) {
+  KeptImage image;
+  try {
     QuietHdf5Errors quiet;
-    WriteHdf5(temp, content);
-  });
+    WriteHdf5Image(content, image);
+  } catch (const std::exception& e) {
+    H5Eclear2(H5E_DEFAULT);
+    throw FileWriteError(path, 0, path + ": " + e.what());
+  }
+  content = FileContent();  // the image holds it all now
+  WriteFileAtomically(path, image.kept, image.kept_size);
 }
 
 HierarchicalTensor ReadTensorFile(const std::string& path) {

@@ -8,8 +8,9 @@
 namespace sp::core {
 
 // Writes a hierarchical tensor to an HDF5 file (layout in docs/TENSOR_FORMAT.md), atomically:
-// written to a temporary file beside `path`, then renamed. Datasets are chunked with Fletcher32
-// checksums, so corruption is detected on reading. Throws std::runtime_error on failure.
+// encoded in memory, written to a temporary file beside `path`, then renamed
+// (WriteFileAtomically). Datasets are chunked with Fletcher32 checksums, so corruption is
+// detected on reading. Throws FileWriteError (a std::runtime_error) on failure.
 void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor);
 
 // Reads a tensor written by WriteTensorFile. A missing, truncated, corrupted or foreign file,

@@ -110,6 +110,11 @@ class SmallDisk {
     return err == ENOSPC;
   }
   void Free() { QFile::remove(path_ + "/filler"); }
+  // After Fill: frees `bytes` at the end of the filler, so that a write of more runs out midway.
+  bool Leave(qint64 bytes) {
+    QFile filler(path_ + "/filler");
+    return filler.size() > bytes && filler.resize(filler.size() - bytes);
+  }
   // A file system with a file open for writing cannot be made read-only (EBUSY): tried again
   // while a frame is being written.
   bool SetReadOnly(bool read_only) {
@@ -440,8 +445,16 @@ class TestSessionStorage : public QObject {
   }
 
   // Without --session, a tensor that cannot be written: exit 1, the message names the option,
-  // the file and the error, and nothing is left at the path or beside it.
+  // the file and the error, and nothing is left at the path or beside it; also when the disk
+  // fills during the write (the tensor is about 120 kB). HDF5 1.10 crashed at exit (SIGSEGV
+  // in its library shutdown) after a file write of its own ran out of space midway.
+  void tensorWriteFailsWithoutSession_data() {
+    QTest::addColumn<qint64>("room");  // bytes left free on the small disk
+    QTest::newRow("disk full") << qint64(0);
+    QTest::newRow("disk fills during the write") << qint64(48 * 1024);
+  }
   void tensorWriteFailsWithoutSession() {
+    QFETCH(qint64, room);
     SmallDisk disk(Dir() + "/out");
     const QString dir = Dir() + "/out", out = dir + "/t.h5";
     QFile::remove(out);
@@ -449,6 +462,7 @@ class TestSessionStorage : public QObject {
     QString error = "No space left on device";
     if (disk.mounted()) {
       QVERIFY(disk.Fill());
+      if (room > 0) QVERIFY(disk.Leave(room));
     } else if (!root) {
       QVERIFY(QFile::setPermissions(dir, QFile::ReadOwner | QFile::ExeOwner));
       error = "Permission denied";
