@@ -460,13 +460,73 @@ H5T_class_t DatasetClass(hid_t ds, const char* name) {
   return H5Tget_class(type.get());
 }
 
+// Deflate stores at most about 1032 input bytes per output byte, so a file of `file_size` bytes
+// holds at most this many bytes of dataset values (with a margin for the metadata).
+constexpr uint64_t kMaxExpansion = 1100;
+
+// Checks, before HDF5 reads a dataset of `count` values of `value_bytes` each (as stored), what
+// HDF5 and the reader would allocate for: the values must fit in a file of `file_size` bytes
+// (a damaged dimension would make the reader allocate for it), and each stored chunk must lie
+// in the file and be no larger than a chunk's values can be after the filters (HDF5 allocates
+// a chunk's stored size, as the chunk index declares it, before it reads the chunk).
+void CheckStorage(hid_t ds, const char* name, uint64_t count, uint64_t value_bytes,
+                  uint64_t file_size) {
+  const std::string what = std::string("dataset /") + name;
+  if (value_bytes == 0 || count > (file_size + 4096) * kMaxExpansion / value_bytes)
+    throw std::runtime_error(what + " claims " + std::to_string(count) +
+                             " values, more than the file's " + std::to_string(file_size) +
+                             " bytes can hold (the file is damaged)");
+  H5Handle dcpl = Make(H5Dget_create_plist(ds), H5Pclose, "cannot open " + what);
+  if (H5Pget_layout(dcpl.get()) != H5D_CHUNKED) return;  // read in place, into the reader's buffer
+  hsize_t chunk[H5S_MAX_RANK], dims[H5S_MAX_RANK];
+  const int rank = H5Pget_chunk(dcpl.get(), H5S_MAX_RANK, chunk);
+  H5Handle space = Make(H5Dget_space(ds), H5Sclose, "cannot open " + what);
+  if (rank < 1 || H5Sget_simple_extent_ndims(space.get()) != rank ||
+      H5Sget_simple_extent_dims(space.get(), dims, nullptr) != rank)
+    throw std::runtime_error(what + " has a damaged chunk layout");
+  uint64_t chunk_bytes = value_bytes;
+  for (int k = 0; k < rank; ++k) {
+    if (chunk[k] < 1 || chunk[k] > (uint64_t(1) << 26) / chunk_bytes)
+      throw std::runtime_error(what + " has chunks larger than 64 MiB (the file is damaged)");
+    chunk_bytes *= chunk[k];
+  }
+  const uint64_t most_stored = chunk_bytes + chunk_bytes / 1000 + 64;  // deflate's worst, checksum
+  hsize_t offset[H5S_MAX_RANK] = {};
+  for (;;) {  // every chunk, by its first coordinate
+    unsigned mask = 0;
+    haddr_t address = HADDR_UNDEF;
+    hsize_t stored = 0;
+    if (H5Dget_chunk_info_by_coord(ds, offset, &mask, &address, &stored) < 0)
+      Hdf5Fail("cannot read the chunk index of " + what);
+    if (address != HADDR_UNDEF &&
+        (stored > most_stored || address > file_size || stored > file_size - address))
+      throw std::runtime_error(what + " has a chunk of " + std::to_string(stored) +
+                               " bytes at byte " + std::to_string(address) +
+                               ", outside the file or larger than a chunk can be (the file is "
+                               "damaged)");
+    int k = rank - 1;
+    for (; k >= 0; --k) {
+      offset[k] += chunk[k];
+      if (offset[k] < dims[k]) break;
+      offset[k] = 0;
+    }
+    if (k < 0) break;
+  }
+}
+
+// The size of one value of the dataset as stored.
+uint64_t StoredValueBytes(hid_t ds, const char* name) {
+  H5Handle type = Make(H5Dget_type(ds), H5Tclose, std::string("cannot read dataset /") + name);
+  return H5Tget_size(type.get());
+}
+
 void ReadAll(hid_t ds, const char* name, hid_t mem_type, void* out, hsize_t count) {
   if (count == 0) return;
   Ok(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out),
      std::string("cannot read dataset /") + name);
 }
 
-std::vector<NodeRecord> ReadNodes(hid_t file) {
+std::vector<NodeRecord> ReadNodes(hid_t file, uint64_t file_size) {
   hsize_t dims[1];
   H5Handle ds = OpenDataset(file, "nodes", 1, dims);
   {
@@ -484,24 +544,26 @@ std::vector<NodeRecord> ReadNodes(hid_t file) {
   }
   if (dims[0] < 1) throw std::runtime_error("dataset /nodes is empty (a tensor has a root node)");
   if (dims[0] > hsize_t(INT32_MAX)) throw std::runtime_error("dataset /nodes is too large");
+  CheckStorage(ds.get(), "nodes", dims[0], StoredValueBytes(ds.get(), "nodes"), file_size);
   std::vector<NodeRecord> nodes(dims[0]);
   H5Handle mem_type = MemoryNodeType();
   ReadAll(ds.get(), "nodes", mem_type.get(), nodes.data(), dims[0]);
   return nodes;
 }
 
-std::vector<float> ReadFactors(hid_t file) {
+std::vector<float> ReadFactors(hid_t file, uint64_t file_size) {
   hsize_t dims[1];
   H5Handle ds = OpenDataset(file, "factors", 1, dims);
   if (DatasetClass(ds.get(), "factors") != H5T_FLOAT)
     throw std::runtime_error("dataset /factors is not floating point");
+  CheckStorage(ds.get(), "factors", dims[0], StoredValueBytes(ds.get(), "factors"), file_size);
   std::vector<float> factors(dims[0]);
   ReadAll(ds.get(), "factors", H5T_NATIVE_FLOAT, factors.data(), dims[0]);
   return factors;
 }
 
 // The optional /blocks table (empty if absent); must have one row of 8 per node.
-std::vector<int32_t> ReadBlocks(hid_t file, size_t node_count) {
+std::vector<int32_t> ReadBlocks(hid_t file, size_t node_count, uint64_t file_size) {
   const htri_t e = H5Lexists(file, "blocks", H5P_DEFAULT);
   if (e < 0) Hdf5Fail("cannot look up dataset /blocks");
   if (e == 0) return {};
@@ -514,6 +576,7 @@ std::vector<int32_t> ReadBlocks(hid_t file, size_t node_count) {
   }
   if (DatasetClass(ds.get(), "blocks") != H5T_INTEGER)
     throw std::runtime_error("dataset /blocks is not integer");
+  CheckStorage(ds.get(), "blocks", node_count * 8, StoredValueBytes(ds.get(), "blocks"), file_size);
   std::vector<int32_t> blocks(node_count * 8);
   ReadAll(ds.get(), "blocks", H5T_NATIVE_INT32, blocks.data(), node_count * 8);
   return blocks;
@@ -637,7 +700,7 @@ void CheckGlobalHeaps(const unsigned char* data, size_t size) {
 }
 
 // Reads the tensor from an open file (on disk or an in-memory image) and closes it.
-HierarchicalTensor ReadOpenFile(H5Handle file) {
+HierarchicalTensor ReadOpenFile(H5Handle file, uint64_t file_size) {
   if (!HasAttribute(file.get(), "format"))
     throw std::runtime_error("not a symphoto tensor file (no 'format' attribute)");
   const std::string format = ReadStringAttribute(file.get(), "format");
@@ -661,9 +724,9 @@ HierarchicalTensor ReadOpenFile(H5Handle file) {
   if (channels != 1 && channels != 3)
     throw std::runtime_error("channels is " + std::to_string(channels) + ", expected 1 or 3");
 
-  const std::vector<NodeRecord> records = ReadNodes(file.get());
-  std::vector<float> factors = ReadFactors(file.get());
-  const std::vector<int32_t> blocks = ReadBlocks(file.get(), records.size());
+  const std::vector<NodeRecord> records = ReadNodes(file.get(), file_size);
+  std::vector<float> factors = ReadFactors(file.get(), file_size);
+  const std::vector<int32_t> blocks = ReadBlocks(file.get(), records.size(), file_size);
   if (!file.Close()) Hdf5Fail("cannot close");
 
   std::vector<Node> nodes = ToNodes(records);
@@ -709,7 +772,8 @@ HierarchicalTensor ReadHdf5(const std::string& path) {
   H5Handle fapl = Make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
   Ok(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "file access properties");
   return ReadOpenFile(
-      Make(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"));
+      Make(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"),
+      uint64_t(st.st_size));
 }
 
 // The HDF5 signature, which a file holds at offset 0, 512, 1024, 2048, ... (a user block may
@@ -732,7 +796,8 @@ HierarchicalTensor ReadHdf5Image(const void* data, size_t size) {
   Ok(H5Pset_fapl_core(fapl.get(), 64 * 1024, 0), "file access properties");
   Ok(H5Pset_file_image(fapl.get(), const_cast<void*>(data), size), "file access properties");
   return ReadOpenFile(
-      Make(H5Fopen("memory image", H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"));
+      Make(H5Fopen("memory image", H5F_ACC_RDONLY, fapl.get()), H5Fclose, "cannot open"),
+      uint64_t(size));
 }
 
 }  // namespace

@@ -418,6 +418,11 @@ void TestTensorFile::damaged_data() {
                              << "node 4: unknown kind 9";
   QTest::newRow("directory") << "directory"
                              << "is a directory";
+  // Unwritten chunks read as fill values, so a dataset extended without data is valid HDF5;
+  // its 2^30 node records (43 GB in memory) must be refused before anything is allocated.
+  QTest::newRow("node count beyond the file") << "extend nodes"
+                                              << "dataset /nodes claims 1073741824 values, "
+                                                 "more than the file's";
 }
 
 void TestTensorFile::damaged() {
@@ -467,6 +472,14 @@ void TestTensorFile::damaged() {
     QVERIFY(Edit(path, [](hid_t f) { return PatchNode(f, 4, "kind", 9); }));
   } else if (d == "directory") {
     QVERIFY(QDir().mkdir(qpath));
+  } else if (d == "extend nodes") {
+    QVERIFY(Edit(path, [](hid_t f) {
+      const hid_t ds = H5Dopen2(f, "nodes", H5P_DEFAULT);
+      const hsize_t dims[1] = {hsize_t(1) << 30};
+      const bool ok = ds >= 0 && H5Dset_extent(ds, dims) >= 0;
+      if (ds >= 0) H5Dclose(ds);
+      return ok;
+    }));
   }
   if (d == "flip middle") {  // the middle of this file is factor data
     QVERIFY(ChunkLocation(path, "factors", &addr, &chunk));
