@@ -383,7 +383,6 @@ void WriteHdf5Image(const FileContent& fc, KeptImage& image) {
   image.kept_size = size_t(eof);
 }
 
-
 // --- Reading ---
 
 bool HasAttribute(hid_t obj, const char* name) {

@@ -316,7 +316,8 @@ void TestImageFile::pngChunkPastTheEnd() {
   file.close();
   const std::string msg = ErrorOfRead(path);
   const std::string expected = path + ": cannot read PNG: the chunk at byte " +
-                               std::to_string(at) + " claims 1291845632 bytes, more than the file holds";
+                               std::to_string(at) +
+                               " claims 1291845632 bytes, more than the file holds";
   QVERIFY2(msg.rfind(expected, 0) == 0, msg.c_str());
 }
 
