@@ -722,7 +722,7 @@ void AddAcquireCommand(CLI::App& app) {
                   "Comma-separated classes the validation patterns are drawn from, in turn: point, line, "
                   "edge, block2, block4, block8, block16, smooth")
       ->capture_default_str();
-  cmd->add_flag("--quiet", args->quiet, "Print only the summary and validation lines");
+  cmd->add_flag("--quiet", args->quiet, "Print only the summary and validation lines (and, on devices, the rig line)");
   AddRigOptions(cmd, &args->rig,
                 "Acquire on a rig instead of --scene (with --calibration: in its ray space); --size WxH "
                 "sets the rays of an uncalibrated rig (default: the projector's size)");
