@@ -490,6 +490,18 @@ void CheckStorage(hid_t ds, const char* name, uint64_t count, uint64_t value_byt
     chunk_bytes *= chunk[k];
   }
   const uint64_t most_stored = chunk_bytes + chunk_bytes / 1000 + 64;  // deflate's worst, checksum
+  // The place of deflate in the filter pipeline (-1: none). A chunk that did not go through it
+  // holds at least its values (shuffle keeps the size, the checksum adds 4 bytes): HDF5 copies
+  // a whole chunk's values out of such a chunk's stored bytes, however few there are.
+  int deflate = -1;
+  const int filters = H5Pget_nfilters(dcpl.get());
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0, config = 0;
+    size_t values = 0;
+    if (H5Pget_filter2(dcpl.get(), unsigned(i), &flags, &values, nullptr, 0, nullptr, &config) ==
+        H5Z_FILTER_DEFLATE)
+      deflate = i;
+  }
   hsize_t offset[H5S_MAX_RANK] = {};
   for (;;) {  // every chunk, by its first coordinate
     unsigned mask = 0;
@@ -502,6 +514,12 @@ void CheckStorage(hid_t ds, const char* name, uint64_t count, uint64_t value_byt
       throw std::runtime_error(what + " has a chunk of " + std::to_string(stored) +
                                " bytes at byte " + std::to_string(address) +
                                ", outside the file or larger than a chunk can be (the file is "
+                               "damaged)");
+    const bool inflated = deflate >= 0 && deflate < 32 && !(mask & (1u << deflate));
+    if (address != HADDR_UNDEF && !inflated && stored < chunk_bytes)
+      throw std::runtime_error(what + " has an uncompressed chunk of " + std::to_string(stored) +
+                               " bytes at byte " + std::to_string(address) + ", fewer than its " +
+                               std::to_string(chunk_bytes) + " bytes of values (the file is "
                                "damaged)");
     int k = rank - 1;
     for (; k >= 0; --k) {

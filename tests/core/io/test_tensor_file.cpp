@@ -420,6 +420,11 @@ void TestTensorFile::damaged_data() {
                              << "is a directory";
   // Unwritten chunks read as fill values, so a dataset extended without data is valid HDF5;
   // its 2^30 node records (43 GB in memory) must be refused before anything is allocated.
+  // A chunk stored with its filters skipped is copied out whole: HDF5 1.10 reads a chunk's
+  // values past the end of a shorter stored chunk (found by fuzz/tensor under ASan).
+  QTest::newRow("short uncompressed chunk") << "raw chunk"
+                                            << "dataset /nodes has an uncompressed chunk of 16 "
+                                               "bytes";
   QTest::newRow("node count beyond the file") << "extend nodes"
                                               << "dataset /nodes claims 1073741824 values, "
                                                  "more than the file's";
@@ -472,6 +477,17 @@ void TestTensorFile::damaged() {
     QVERIFY(Edit(path, [](hid_t f) { return PatchNode(f, 4, "kind", 9); }));
   } else if (d == "directory") {
     QVERIFY(QDir().mkdir(qpath));
+  } else if (d == "raw chunk") {
+    QVERIFY(Edit(path, [](hid_t f) {
+      const hid_t ds = H5Dopen2(f, "nodes", H5P_DEFAULT);
+      const hsize_t offset[1] = {0};
+      const unsigned char bytes[16] = {1, 2, 3, 4};
+      // Every filter of the pipeline marked as skipped for this chunk.
+      const bool ok = ds >= 0 && H5Dwrite_chunk(ds, H5P_DEFAULT, 0xffffffffu, offset,
+                                                sizeof bytes, bytes) >= 0;
+      if (ds >= 0) H5Dclose(ds);
+      return ok;
+    }));
   } else if (d == "extend nodes") {
     QVERIFY(Edit(path, [](hid_t f) {
       const hid_t ds = H5Dopen2(f, "nodes", H5P_DEFAULT);
