@@ -655,7 +655,8 @@ using ReadAt = std::function<bool(uint64_t offset, unsigned char* out, size_t n)
 // (16-byte header: "GCOL", version 1, 3 reserved, 8-byte size; then 16-byte object headers:
 // index, reference count, reserved, 8-byte size, the object padded to 8 bytes) and refuses the
 // file at the first that would not end, or whose object runs past the collection's end (HDF5
-// then copies from beyond its buffer). Collections that run past the end of the file are
+// then copies from beyond its buffer, or, for the free space, moves its pointer around the
+// address space and reads wherever it lands). Collections that run past the end of the file are
 // skipped: HDF5 cannot load them.
 void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
   constexpr size_t kChunk = size_t(1) << 20;
@@ -676,6 +677,13 @@ void CheckGlobalHeaps(uint64_t file_size, const ReadAt& read) {
       if (index > 0 && object > size - p - 16) {
         throw std::runtime_error("damaged global heap at byte " + std::to_string(at) +
                                  " (object at byte " + std::to_string(at + p) + " of " +
+                                 std::to_string(object) + " bytes runs past its collection)");
+      }
+      // The free-space object (index 0) ends the walk at its end: HDF5 moves its pointer by its
+      // size, which past the collection's end wraps the pointer around the address space.
+      if (index == 0 && object > size - p) {
+        throw std::runtime_error("damaged global heap at byte " + std::to_string(at) +
+                                 " (free space at byte " + std::to_string(at + p) + " of " +
                                  std::to_string(object) + " bytes runs past its collection)");
       }
       if (p + need <= p) {
