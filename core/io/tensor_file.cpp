@@ -2,6 +2,7 @@
 
 // HDF5's C API; the layout written here is documented in docs/TENSOR_FORMAT.md.
 #include <hdf5.h>
+#include <zlib.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -459,6 +460,61 @@ H5T_class_t DatasetClass(hid_t ds, const char* name) {
   return H5Tget_class(type.get());
 }
 
+// The Fletcher-32 checksum of HDF5's filter (H5Z_FILTER_FLETCHER32): 16-bit big-endian words,
+// an odd last byte as the high half of a word, the two sums folded to 16 bits.
+uint32_t Fletcher32(const unsigned char* p, size_t n) {
+  uint32_t a = 0, b = 0;
+  for (size_t words = n / 2; words > 0;) {
+    const size_t run = std::min<size_t>(words, 360);  // the sums cannot overflow in a run
+    words -= run;
+    for (size_t k = 0; k < run; ++k, p += 2) {
+      a += (uint32_t(p[0]) << 8) | p[1];
+      b += a;
+    }
+    a = (a & 0xffff) + (a >> 16);
+    b = (b & 0xffff) + (b >> 16);
+  }
+  if (n % 2) {
+    a += uint32_t(p[0]) << 8;
+    b += a;
+    a = (a & 0xffff) + (a >> 16);
+    b = (b & 0xffff) + (b >> 16);
+  }
+  a = (a & 0xffff) + (a >> 16);
+  b = (b & 0xffff) + (b >> 16);
+  return (b << 16) | a;
+}
+
+// True when the last 4 bytes of a stored chunk are the checksum of the rest, as HDF5 checks it
+// (little-endian; HDF5 also accepts the checksum with the bytes of each half swapped).
+bool ChecksumMatches(const unsigned char* p, size_t n) {
+  if (n < 4) return false;
+  const uint32_t stored = uint32_t(LittleEndian(p + n - 4, 4));
+  const uint32_t sum = Fletcher32(p, n - 4);
+  const uint32_t swapped = ((sum & 0x00ff00ffu) << 8) | ((sum & 0xff00ff00u) >> 8);
+  return stored == sum || stored == swapped;
+}
+
+// The number of bytes the zlib stream `in` inflates to, counting at most `limit` + 1 of them
+// (through `scratch`); 0 when it is not a whole, valid stream.
+uint64_t InflatedSize(const unsigned char* in, size_t size, uint64_t limit,
+                      std::vector<unsigned char>& scratch) {
+  z_stream z{};
+  if (inflateInit(&z) != Z_OK) return 0;
+  z.next_in = const_cast<unsigned char*>(in);
+  z.avail_in = uInt(std::min<size_t>(size, UINT32_MAX));
+  uint64_t total = 0;
+  int rc = Z_OK;
+  while (rc == Z_OK && total <= limit) {
+    z.next_out = scratch.data();
+    z.avail_out = uInt(scratch.size());
+    rc = inflate(&z, Z_NO_FLUSH);
+    total += scratch.size() - z.avail_out;
+  }
+  inflateEnd(&z);
+  return rc == Z_STREAM_END ? total : 0;
+}
+
 // Deflate stores at most about 1032 input bytes per output byte, so a file of `file_size` bytes
 // holds at most this many bytes of dataset values (with a margin for the metadata).
 constexpr uint64_t kMaxExpansion = 1100;
@@ -490,18 +546,30 @@ void CheckStorage(hid_t ds, const char* name, uint64_t count, uint64_t value_byt
     chunk_bytes *= chunk[k];
   }
   const uint64_t most_stored = chunk_bytes + chunk_bytes / 1000 + 64;  // deflate's worst, checksum
-  // The place of deflate in the filter pipeline (-1: none). A chunk that did not go through it
-  // holds at least its values (shuffle keeps the size, the checksum adds 4 bytes): HDF5 copies
-  // a whole chunk's values out of such a chunk's stored bytes, however few there are.
-  int deflate = -1;
+  // The place of deflate in the filter pipeline (-1: none). HDF5 1.10 copies a whole chunk's
+  // values out of what it got back from the filters, however few bytes that is: a chunk that
+  // did not go through deflate must hold at least its values (shuffle keeps the size, the
+  // checksum adds 4 bytes), and one that did must inflate to exactly its values, which is
+  // checked here by inflating it. Only a Fletcher32 checksum may follow deflate (the order this
+  // program writes: shuffle, deflate, checksum).
+  int deflate = -1, checksum_after_deflate = -1;
   const int filters = H5Pget_nfilters(dcpl.get());
   for (int i = 0; i < filters; ++i) {
     unsigned flags = 0, config = 0;
     size_t values = 0;
-    if (H5Pget_filter2(dcpl.get(), unsigned(i), &flags, &values, nullptr, 0, nullptr, &config) ==
-        H5Z_FILTER_DEFLATE)
+    const H5Z_filter_t id =
+        H5Pget_filter2(dcpl.get(), unsigned(i), &flags, &values, nullptr, 0, nullptr, &config);
+    if (id == H5Z_FILTER_DEFLATE) {
       deflate = i;
+    } else if (deflate >= 0) {
+      if (id != H5Z_FILTER_FLETCHER32 || checksum_after_deflate >= 0)
+        throw std::runtime_error(what + " has a filter after deflate other than its checksum " +
+                                 "(this program reads shuffle, deflate, Fletcher32)");
+      checksum_after_deflate = i;
+    }
   }
+  if (deflate >= 32) throw std::runtime_error(what + " has a damaged filter pipeline");
+  std::vector<unsigned char> stored_bytes, inflated(size_t(1) << 16);
   hsize_t offset[H5S_MAX_RANK] = {};
   for (;;) {  // every chunk, by its first coordinate
     unsigned mask = 0;
@@ -515,12 +583,29 @@ void CheckStorage(hid_t ds, const char* name, uint64_t count, uint64_t value_byt
                                " bytes at byte " + std::to_string(address) +
                                ", outside the file or larger than a chunk can be (the file is "
                                "damaged)");
-    const bool inflated = deflate >= 0 && deflate < 32 && !(mask & (1u << deflate));
-    if (address != HADDR_UNDEF && !inflated && stored < chunk_bytes)
+    const bool compressed = deflate >= 0 && !(mask & (1u << deflate));
+    if (address != HADDR_UNDEF && !compressed && stored < chunk_bytes)
       throw std::runtime_error(what + " has an uncompressed chunk of " + std::to_string(stored) +
                                " bytes at byte " + std::to_string(address) + ", fewer than its " +
                                std::to_string(chunk_bytes) + " bytes of values (the file is "
                                "damaged)");
+    if (address != HADDR_UNDEF && compressed) {
+      stored_bytes.resize(size_t(stored));
+      uint32_t read_mask = 0;
+      if (H5Dread_chunk(ds, H5P_DEFAULT, offset, &read_mask, stored_bytes.data()) < 0)
+        Hdf5Fail("cannot read a chunk of " + what);
+      const bool has_checksum =
+          checksum_after_deflate >= 0 && !(mask & (1u << checksum_after_deflate));
+      // A damaged chunk with a checksum is refused as HDF5 would refuse it.
+      if (has_checksum && !ChecksumMatches(stored_bytes.data(), stored_bytes.size()))
+        throw std::runtime_error(what + ": checksum failure in the chunk at byte " +
+                                 std::to_string(address) + " (the file is corrupted)");
+      const size_t deflated = size_t(stored) - (has_checksum ? 4 : 0);
+      if (InflatedSize(stored_bytes.data(), deflated, chunk_bytes, inflated) != chunk_bytes)
+        throw std::runtime_error(what + " has a chunk at byte " + std::to_string(address) +
+                                 " that does not inflate to its " + std::to_string(chunk_bytes) +
+                                 " bytes of values (the file is damaged)");
+    }
     int k = rank - 1;
     for (; k >= 0; --k) {
       offset[k] += chunk[k];

@@ -2,6 +2,7 @@
 // factor pool, and refusal of damaged or foreign files.
 
 #include <hdf5.h>
+#include <zlib.h>
 
 #include <QDir>
 #include <QFile>
@@ -425,6 +426,10 @@ void TestTensorFile::damaged_data() {
   QTest::newRow("short uncompressed chunk") << "raw chunk"
                                             << "dataset /nodes has an uncompressed chunk of 16 "
                                                "bytes";
+  // Likewise out of what inflates from a chunk: a valid zlib stream of too few bytes, with the
+  // checksum skipped for that chunk (found by fuzz/tensor under ASan).
+  QTest::newRow("chunk inflating short") << "short stream"
+                                         << "dataset /nodes has a chunk at byte";
   QTest::newRow("node count beyond the file") << "extend nodes"
                                               << "dataset /nodes claims 1073741824 values, "
                                                  "more than the file's";
@@ -485,6 +490,19 @@ void TestTensorFile::damaged() {
       // Every filter of the pipeline marked as skipped for this chunk.
       const bool ok = ds >= 0 && H5Dwrite_chunk(ds, H5P_DEFAULT, 0xffffffffu, offset,
                                                 sizeof bytes, bytes) >= 0;
+      if (ds >= 0) H5Dclose(ds);
+      return ok;
+    }));
+  } else if (d == "short stream") {
+    QVERIFY(Edit(path, [](hid_t f) {
+      const hid_t ds = H5Dopen2(f, "nodes", H5P_DEFAULT);
+      const hsize_t offset[1] = {0};
+      const unsigned char values[16] = {1, 2, 3, 4};
+      unsigned char stream[64];
+      uLongf stream_size = sizeof stream;
+      // Shuffle and deflate applied, the checksum (the third filter) skipped.
+      const bool ok = ds >= 0 && compress(stream, &stream_size, values, sizeof values) == Z_OK &&
+                      H5Dwrite_chunk(ds, H5P_DEFAULT, 1u << 2, offset, stream_size, stream) >= 0;
       if (ds >= 0) H5Dclose(ds);
       return ok;
     }));
