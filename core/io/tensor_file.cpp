@@ -194,6 +194,7 @@ H5Handle WriteDataset(hid_t file, const char* name, hid_t file_type, hid_t mem_t
   H5Handle space = Make(H5Screate_simple(rank, dims, unlimited), H5Sclose, what);
   H5Handle dcpl = Make(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, what);
   Ok(H5Pset_chunk(dcpl.get(), rank, chunk), what);
+  Ok(H5Pset_obj_track_times(dcpl.get(), false), what);
   // Filters run in this order on writing, reversed on reading: the checksum covers the stored
   // (compressed) bytes and is verified first.
   if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
@@ -370,7 +371,10 @@ void WriteHdf5Image(const FileContent& fc, KeptImage& image) {
     // A name of its own per call: HDF5 refuses to create a file while one of that name is open.
     static std::atomic<uint64_t> serial{0};
     const std::string name = "tensor image " + std::to_string(serial.fetch_add(1));
-    H5Handle file = Make(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+    // No times in the object headers: the same tensor gives the same bytes.
+    H5Handle fcpl = Make(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "file creation properties");
+    Ok(H5Pset_obj_track_times(fcpl.get(), false), "file creation properties");
+    H5Handle file = Make(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
                          H5Fclose, "cannot create the file in memory");
     WriteContent(file.get(), fc);
     if (!file.Close()) Hdf5Fail("cannot finish writing the file");

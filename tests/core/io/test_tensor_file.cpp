@@ -7,6 +7,7 @@
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
+#include <QThread>
 #include <cstdint>
 #include <random>
 #include <stdexcept>
@@ -308,6 +309,7 @@ class TestTensorFile : public QObject {
   void roundTrip();
   void compactsTheFactorPool();
   void rootOnly();
+  void sameTensorSameBytes();
   void damaged_data();
   void damaged();
   void failedWriteLeavesNothing();
@@ -366,6 +368,23 @@ void TestTensorFile::compactsTheFactorPool() {
   QVERIFY2(file_bytes < pool_bytes,
            (std::to_string(file_bytes) + " >= " + std::to_string(pool_bytes)).c_str());
   CompareTensors(big, ReadTensorFile(big_path));
+}
+
+// The file carries no times (HDF5 object headers would otherwise hold their creation time), so
+// one tensor written twice, a second apart, gives the same bytes.
+void TestTensorFile::sameTensorSameBytes() {
+  const HierarchicalTensor t = BigTensor();
+  const QString first = QString::fromStdString(dir_ + "/same_1.h5");
+  const QString second = QString::fromStdString(dir_ + "/same_2.h5");
+  WriteTensorFile(first.toStdString(), t);
+  QThread::msleep(1100);
+  WriteTensorFile(second.toStdString(), t);
+  QFile a(first), b(second);
+  QVERIFY(a.open(QIODevice::ReadOnly));
+  QVERIFY(b.open(QIODevice::ReadOnly));
+  const QByteArray bytes = a.readAll();
+  QVERIFY(bytes.size() > 1000);
+  QVERIFY2(bytes == b.readAll(), "the two files differ");
 }
 
 void TestTensorFile::rootOnly() {
