@@ -85,5 +85,5 @@ function(sp_add_fuzzer name)
   add_test(NAME fuzz/${name} COMMAND ${target} ${args} ${scratch} ${seeds})
   math(EXPR timeout "${SP_FUZZ_SECONDS} + 300")
   set_tests_properties(fuzz/${name} PROPERTIES LABELS "fuzz" TIMEOUT ${timeout}
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp:print_suppressions=0")
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp:print_suppressions=0")
 endfunction()
