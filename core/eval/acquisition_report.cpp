@@ -41,6 +41,7 @@ nlohmann::json ValidationJson(const ValidationReport& v) {
   for (const ClassEstimate& c : v.classes)
     classes[LightClassName(c.cls)] = {{"captures", c.captures},
                                       {"below_noise", c.below_noise},
+                                      {"unscored_share", c.unscored_share},
                                       {"estimate", ErrorValue(c.estimate)},
                                       {"low", ErrorValue(c.low)},
                                       {"high", ErrorValue(c.high)},
@@ -135,7 +136,9 @@ std::string ValidationLines(const ValidationReport& v) {
     s += Format(" %s %s", LightClassName(c.cls), Pct(c.estimate).c_str());
     if (c.truth >= 0) s += Format(" (true %s)", Pct(c.truth).c_str());
     s += Format(" n=%lld", static_cast<long long>(c.captures));
-    if (c.below_noise > 0) s += Format(" (+%lld below the noise, not scored)", static_cast<long long>(c.below_noise));
+    if (c.below_noise > 0)
+      s += Format(" (+%lld below the noise, standing for %.1f%% of the class, not scored)", static_cast<long long>(c.below_noise),
+                  100 * c.unscored_share);
     s += ";";
   }
   return s;

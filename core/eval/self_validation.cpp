@@ -25,36 +25,47 @@ void ValidationOptions::Check(int64_t rays) const {
 namespace {
 
 // One validation pattern's figures: relative error squared (noise removed), and the noise
-// floor squared, both relative to the capture's signal energy.
+// floor squared, both relative to the capture's signal energy; the share of its class that the
+// pattern stands for, and its stratum.
 struct Sample {
   double error2 = 0;
   double floor2 = 0;
+  double weight = 1;
+  int stratum = 0;
 };
 
-double Rms(const std::vector<Sample>& s, const std::vector<size_t>& pick) {
-  double sum = 0;
-  for (size_t i : pick) sum += s[i].error2;
-  return std::sqrt(sum / double(pick.size()));
+// The weighted RMS of the picked samples' errors (or floors).
+double Rms(const std::vector<Sample>& s, const std::vector<size_t>& pick, double Sample::*field) {
+  double sum = 0, weights = 0;
+  for (size_t i : pick) {
+    sum += s[i].weight * s[i].*field;
+    weights += s[i].weight;
+  }
+  return weights > 0 ? std::sqrt(sum / weights) : -1;
 }
 
-// The estimate over the samples with a 5%-95% bootstrap interval (fixed seed: repeatable).
+// The estimate over the samples with a 5%-95% bootstrap interval that resamples within each
+// stratum (fixed seed: repeatable).
 void Summarise(const std::vector<Sample>& s, ClassEstimate& e) {
   e.captures = int64_t(s.size());
   if (s.empty()) return;
   std::vector<size_t> all(s.size());
-  double floor2 = 0;
+  std::map<int, std::vector<size_t>> strata;
   for (size_t i = 0; i < s.size(); ++i) {
     all[i] = i;
-    floor2 += s[i].floor2;
+    strata[s[i].stratum].push_back(i);
   }
-  e.estimate = Rms(s, all);
-  e.noise_floor = std::sqrt(floor2 / double(s.size()));
+  e.estimate = Rms(s, all, &Sample::error2);
+  e.noise_floor = Rms(s, all, &Sample::floor2);
   std::mt19937_64 rng(7);
   std::vector<double> boot(1000);
-  std::vector<size_t> pick(s.size());
+  std::vector<size_t> pick;
+  pick.reserve(s.size());
   for (double& b : boot) {
-    for (size_t& p : pick) p = size_t(rng() % s.size());
-    b = Rms(s, pick);
+    pick.clear();
+    for (const auto& [stratum, members] : strata)
+      for (size_t k = 0; k < members.size(); ++k) pick.push_back(members[size_t(rng() % members.size())]);
+    b = Rms(s, pick, &Sample::error2);
   }
   std::sort(boot.begin(), boot.end());
   e.low = boot[size_t(0.05 * double(boot.size()))];
@@ -64,6 +75,109 @@ void Summarise(const std::vector<Sample>& s, ClassEstimate& e) {
 // Point and line probes go out as one lit block, the others as their image.
 Pattern ToPattern(const ClassPattern& probe) {
   return probe.image.size() == 0 ? Pattern::Blocks({probe.lit}) : Pattern::Full(probe.image);
+}
+
+// A validation probe with the share of its class it stands for and its stratum.
+struct Draw {
+  ClassPattern probe;
+  double weight = 1;
+  int stratum = 0;
+};
+
+// `count` point or line probes drawn by brightness strata. The candidates (rays, or rows and
+// columns) are ranked by the light they send out, from the model's floodlit image; the brightest
+// half forms one stratum, the next quarter another, and so on down to the dimmest, each with the
+// same number of draws (two, so that each has a spread), drawn without replacement. Dim light is
+// where a tensor's relative error is largest (its noise is relative to the brightest pixel of
+// the patterns it was measured with), and a uniform draw of a few probes misses it when it is a
+// few percent of the rays; each probe's weight (its stratum's share over the stratum's draws)
+// keeps the estimate that of a uniform draw.
+std::vector<Draw> StratifiedDraws(LightClass cls, int count, const Image& floodlit, int W, int H,
+                                  std::mt19937_64& rng) {
+  std::vector<Block> candidates;
+  std::vector<double> light;
+  auto ray_light = [&](int x, int y) { return double(floodlit.row(int64_t(y) * W + x).sum()); };
+  if (cls == LightClass::kPoint) {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        candidates.push_back({x, y, 1, 1});
+        light.push_back(ray_light(x, y));
+      }
+  } else {
+    for (int y = 0; y < H; ++y) {
+      candidates.push_back({0, y, W, 1});
+      double sum = 0;
+      for (int x = 0; x < W; ++x) sum += ray_light(x, y);
+      light.push_back(sum);
+    }
+    for (int x = 0; x < W; ++x) {
+      candidates.push_back({x, 0, 1, H});
+      double sum = 0;
+      for (int y = 0; y < H; ++y) sum += ray_light(x, y);
+      light.push_back(sum);
+    }
+  }
+  const int64_t n = int64_t(candidates.size());
+  std::vector<int64_t> order(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) order[size_t(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return light[size_t(a)] > light[size_t(b)]; });
+  // Strata from the brightest: [0, n/2), [n/2, 3n/4), ...; the last takes the rest. Each holds
+  // at least as many candidates as it has draws.
+  const int per_stratum = 2;
+  int strata = std::max(1, count / per_stratum);
+  std::vector<int64_t> edges{0};
+  while (int(edges.size()) < strata) {
+    const int64_t left = n - edges.back();
+    const int64_t take = left / 2;
+    const int64_t draws_after = int64_t(strata - int(edges.size())) * per_stratum;
+    if (take < per_stratum || left - take < draws_after) break;
+    edges.push_back(edges.back() + take);
+  }
+  edges.push_back(n);
+  strata = int(edges.size()) - 1;
+  std::vector<Draw> out;
+  for (int k = 0; k < strata; ++k) {
+    // The brightest stratum takes the draws that do not divide evenly.
+    const int draws = count / strata + (k == 0 ? count % strata : 0);
+    std::vector<int64_t> members(order.begin() + edges[size_t(k)], order.begin() + edges[size_t(k) + 1]);
+    const int64_t size = int64_t(members.size());
+    const int taken = int(std::min<int64_t>(draws, size));
+    for (int d = 0; d < taken; ++d) {
+      const size_t j = size_t(d) + size_t(rng() % uint64_t(size - d));
+      std::swap(members[size_t(d)], members[j]);
+      Draw draw;
+      draw.probe.cls = cls;
+      draw.probe.lit = candidates[size_t(members[size_t(d)])];
+      draw.weight = double(size) / double(n) / double(taken);
+      draw.stratum = k;
+      out.push_back(std::move(draw));
+    }
+  }
+  return out;
+}
+
+// The validation probes in capture order (the classes round robin, as DrawProbes), point and
+// line light drawn by brightness strata, the other classes uniformly at random.
+std::vector<Draw> ValidationDraws(const ValidationOptions& o, const Image& floodlit, int W, int H) {
+  std::map<LightClass, int> counts;
+  for (int k = 0; k < o.captures; ++k) ++counts[o.classes[size_t(k) % o.classes.size()]];
+  std::mt19937_64 rng(o.seed);
+  std::map<LightClass, std::vector<Draw>> drawn;
+  for (const auto& [cls, count] : counts) {
+    if (cls == LightClass::kPoint || cls == LightClass::kLine) {
+      drawn[cls] = StratifiedDraws(cls, count, floodlit, W, H, rng);
+    } else {
+      for (ClassPattern& p : DrawProbes(W, H, {cls}, count, rng())) drawn[cls].push_back({std::move(p), 1.0 / count, 0});
+    }
+  }
+  std::map<LightClass, size_t> next;
+  std::vector<Draw> out;
+  for (int k = 0; k < o.captures; ++k) {
+    const LightClass cls = o.classes[size_t(k) % o.classes.size()];
+    std::vector<Draw>& d = drawn[cls];
+    if (next[cls] < d.size()) out.push_back(std::move(d[next[cls]++]));
+  }
+  return out;
 }
 
 }  // namespace
@@ -83,12 +197,14 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
   const int64_t n = int64_t(W) * H;
   o.Check(n);
   ValidationReport report;
-  const std::vector<ClassPattern> probes = DrawProbes(W, H, o.classes, o.captures, o.seed);
+  const std::vector<Draw> draws =
+      o.captures > 0 ? ValidationDraws(o, render(Image::Ones(n, 1)), W, H) : std::vector<Draw>{};
   std::map<LightClass, std::vector<Sample>> samples;
   std::map<LightClass, int64_t> below_noise;
+  std::map<LightClass, double> weight_drawn, weight_unscored;
   for (LightClass c : o.classes) samples[c];
-  for (size_t k = 0; k < probes.size(); ++k) {
-    const ClassPattern& probe = probes[k];
+  for (size_t k = 0; k < draws.size(); ++k) {
+    const ClassPattern& probe = draws[k].probe;
     const Image lit = probe.Rasterize(W, H);
     Pattern pattern = ToPattern(probe);
     pattern.sequence = o.first_sequence + int64_t(k);
@@ -96,7 +212,7 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
     if (prediction.rows() != n || prediction.cols() != C)
       throw std::invalid_argument("the model's image has the wrong size for the measurement");
     if (m.wants_prediction()) pattern.predicted = prediction;
-    ValidationSample vs{probe, m.Acquire(pattern), std::move(prediction)};
+    ValidationSample vs{probe, m.Acquire(pattern), std::move(prediction), draws[k].weight};
     const std::string where = "validation capture " + std::to_string(k + 1);
     if (vs.capture.value.rows() != n || vs.capture.value.cols() != C ||
         vs.capture.variance.rows() != n || vs.capture.variance.cols() != C)
@@ -113,10 +229,14 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
     // Only patterns whose light stands clear of the noise (3 sigma of the energy) are scored.
     const double sigma_energy = std::sqrt(2 * vs.capture.variance.array().square().sum() +
                                           4 * (vs.capture.value.array().square() * vs.capture.variance.array()).sum());
+    weight_drawn[probe.cls] += draws[k].weight;
     if (signal > 3 * sigma_energy && signal > 0)
-      samples[probe.cls].push_back({std::max(0.0, raw - noise) / signal, noise / signal});
-    else
+      samples[probe.cls].push_back(
+          {std::max(0.0, raw - noise) / signal, noise / signal, draws[k].weight, draws[k].stratum});
+    else {
       ++below_noise[probe.cls];
+      weight_unscored[probe.cls] += draws[k].weight;
+    }
     if (on_sample) on_sample(vs);
   }
   for (auto& [cls, s] : samples) {
@@ -124,6 +244,7 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
     e.cls = cls;
     Summarise(s, e);
     e.below_noise = below_noise[cls];
+    if (weight_drawn[cls] > 0) e.unscored_share = weight_unscored[cls] / weight_drawn[cls];
     if (truth && truth->valid()) e.truth = truth->of(cls).rms;
     if (e.estimate >= 0 && e.estimate > report.estimate) {
       report.estimate = e.estimate;

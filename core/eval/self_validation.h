@@ -16,7 +16,10 @@ namespace sp::core {
 // only the captures and their noise variances.
 struct ValidationOptions {
   int captures = 32;  // K validation patterns (0: none)
-  // The classes the K patterns are drawn from, round robin.
+  // The classes the K patterns are drawn from, round robin. Point and line light are drawn by
+  // brightness strata of the model's floodlit image (the brightest half of the rays, or of the
+  // rows and columns, the next quarter, and so on down to the dimmest, two patterns each), and
+  // each pattern is weighted by the share it stands for; the other classes uniformly.
   std::vector<LightClass> classes = {LightClass::kPoint, LightClass::kLine, LightClass::kPoint,
                                      LightClass::kEdge,  LightClass::kPoint, LightClass::kLine,
                                      LightClass::kBlock4, LightClass::kSmooth};
@@ -35,6 +38,10 @@ struct ClassEstimate {
   // Patterns of this class whose light was within 3 sigma of the capture's noise: not scored, so
   // the estimate says nothing of such dim light (the truth, where known, counts it).
   int64_t below_noise = 0;
+  // The share of the class's light those patterns stand for (point and line light are drawn by
+  // brightness strata, so a below-noise pattern may stand for fewer rays than a scored one):
+  // the part of the class the estimate does not cover.
+  double unscored_share = 0;
   // Estimated relative error sqrt(mean over patterns of max(0, ||q - m||^2 - noise) / ||m||^2),
   // q the prediction, m the capture, noise the sum of the capture's variances. -1: no data.
   double estimate = -1;
@@ -66,6 +73,9 @@ struct ValidationSample {
   ClassPattern probe;
   Capture capture;
   Image prediction;
+  // The share of its class the pattern stands for, over the other drawn patterns of the class
+  // (class estimates are the weighted RMS of the scored patterns' errors).
+  double weight = 1;
 };
 
 // Captures `options.captures` validation patterns through `measurement`, predicts them from

@@ -185,6 +185,50 @@ class TestLightClasses : public QObject {
     QVERIFY(v.classes[0].below_noise >= 7);
   }
 
+  void validationSeesAFewDimRays() {
+    // A 32x32 diagonal scene whose column 20 (32 of 1,024 rays, 3%) is 100x dimmer than the rest,
+    // and a model that is exact except 50% too bright there. The true point error is
+    // sqrt(0.03 * 0.25) = 8.8%, all of it in the dim column; 12 uniformly drawn rays miss that
+    // column seven times in ten. The brightness strata draw two of the dimmest 2% of rays.
+    DenseTransport t;
+    t.width = t.height = 32;
+    Eigen::VectorXf diagonal = Eigen::VectorXf::Ones(t.rays());
+    for (int y = 0; y < 32; ++y) diagonal(y * 32 + 20) = 0.01f;
+    t.channel.push_back(Eigen::MatrixXf(diagonal.asDiagonal()));
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-5;
+    Eigen::VectorXd model = diagonal.cast<double>();
+    for (int y = 0; y < 32; ++y) model(y * 32 + 20) *= 1.5;
+    auto render = [&](const Image& p) { return Image(model.asDiagonal() * p); };
+    const double truth = std::sqrt(32.0 / 1024.0 * 0.25);
+    for (uint64_t seed : {1, 2, 3, 4, 5}) {
+      DenseMeasurement m(t, mo);
+      ValidationOptions vo;
+      vo.captures = 12;
+      vo.classes = {LightClass::kPoint};
+      vo.seed = seed;
+      const ValidationReport v = SelfValidate(m, render, vo);
+      QCOMPARE(int(v.classes.size()), 1);
+      const ClassEstimate& c = v.classes[0];
+      qInfo("seed %llu: estimate %.4f [%.4f, %.4f], truth %.4f", static_cast<unsigned long long>(seed), c.estimate,
+            c.low, c.high, truth);
+      QCOMPARE(c.below_noise, int64_t(0));
+      QVERIFY2(c.estimate < 1.5 * truth && truth < 1.5 * c.estimate, qPrintable(QString::number(c.estimate)));
+      QVERIFY(c.low <= c.estimate && c.estimate <= c.high);
+    }
+    // With noise over the dim rays' light, their captures are not scored, and the estimate says
+    // which share of the point light it leaves out: the dimmest stratum, a few percent.
+    mo.noise_sigma = 0.01;
+    DenseMeasurement noisy(t, mo);
+    ValidationOptions vo;
+    vo.captures = 12;
+    vo.classes = {LightClass::kPoint};
+    const ValidationReport v = SelfValidate(noisy, render, vo);
+    const ClassEstimate& c = v.classes[0];
+    QVERIFY(c.below_noise >= 2);
+    QVERIFY2(c.unscored_share > 0 && c.unscored_share < 0.1, qPrintable(QString::number(c.unscored_share)));
+  }
+
   void badValidationOptionsAreRefused() {
     DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
     HierarchicalTensor t(4, 4, 1);

@@ -177,22 +177,27 @@ class TestValidation : public QObject {
     }
     QCOMPARE(v.truth, worst);
     // Each sample: a capture of a probe of the drawn classes, predicted by the tensor.
-    std::map<LightClass, std::vector<double>> errors;
+    std::map<LightClass, std::vector<std::pair<double, double>>> errors;  // (error, weight)
     for (const sp::core::ValidationSample& s : out.validation_samples) {
       QVERIFY(drawn.count(s.probe.cls) == 1);
       QCOMPARE(s.capture.value.rows(), int64_t(256));
       QCOMPARE(MaxAbs(s.prediction, r.tensor->Render(s.probe.Rasterize(16, 16))), 0.0);
       const SampleScore score = ScoreValidationSample(s);
-      if (score.scored) errors[s.probe.cls].push_back(score.error);
+      if (score.scored) errors[s.probe.cls].push_back({score.error, s.weight});
     }
-    // The view's per-sample errors are the report's: their RMS per class is its estimate.
+    // The view's per-sample errors are the report's: their RMS per class, weighted by the share
+    // of the class each sample stands for, is its estimate.
     for (const sp::core::ClassEstimate& e : v.classes) {
       const auto& list = errors[e.cls];
       QCOMPARE(e.captures, int64_t(list.size()));
       if (list.empty()) continue;
-      double sum = 0;
-      for (double x : list) sum += x * x;
-      QVERIFY(std::abs(std::sqrt(sum / double(list.size())) - e.estimate) <= 1e-12 * e.estimate);
+      double sum = 0, weights = 0;
+      for (const auto& [x, w] : list) {
+        QVERIFY(w > 0 && w <= 1);
+        sum += w * x * x;
+        weights += w;
+      }
+      QVERIFY(std::abs(std::sqrt(sum / weights) - e.estimate) <= 1e-12 * e.estimate);
     }
     // The validation captures went through the same measurement, after the acquisition's own,
     // numbered on from its last.

@@ -305,7 +305,15 @@ void ValidationView::fillRunTables() {
   for (int row = 0; row < int(v.classes.size()); ++row) {
     const core::ClassEstimate& c = v.classes[size_t(row)];
     class_table_->setItem(row, 0, Cell(LightClassLabel(c.cls), int(c.cls), false));
-    class_table_->setItem(row, 1, Cell(QString::number(c.captures), qlonglong(c.captures)));
+    QTableWidgetItem* scored = Cell(c.below_noise > 0 ? tr("%1 (+%2 below noise)").arg(c.captures).arg(c.below_noise)
+                                                      : QString::number(c.captures),
+                                    qlonglong(c.captures));
+    if (c.below_noise > 0)
+      scored->setToolTip(tr("%1 captures of this class were within 3 sigma of the capture noise. They stand for "
+                            "%2 % of the class (its dimmest light), which the estimate does not cover.")
+                             .arg(c.below_noise)
+                             .arg(100 * c.unscored_share, 0, 'f', 1));
+    class_table_->setItem(row, 1, scored);
     class_table_->setItem(row, 2, Cell(PercentText(c.estimate), c.estimate));
     class_table_->setItem(
         row, 3,
