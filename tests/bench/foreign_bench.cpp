@@ -117,10 +117,19 @@ int main(int argc, char** argv) {
             e.of(LightClass::kFloodlit).rms, e.entrywise, e.indirect, double(r.patterns),
             double(r.brute_force_patterns) / double(r.patterns), v.estimate, v.truth};
     rows.push_back(row);
-    std::printf("%-58s %8lld %6.2fx %7.2f%% %7.2f%% %7.2f%% %7.2f%% %7.2f%% %8.2f%% %8.2f%% %8.2f%%\n",
+    // Percent, or "-" for a figure the run does not have (no validation, no ground truth).
+    auto pct = [](double x) {
+      char buf[32];
+      if (x < 0)
+        std::snprintf(buf, sizeof buf, "%9s", "-");
+      else
+        std::snprintf(buf, sizeof buf, "%8.2f%%", 100 * x);
+      return std::string(buf);
+    };
+    std::printf("%-58s %8lld %6.2fx %7.2f%% %7.2f%% %7.2f%% %7.2f%% %7.2f%% %s %s %s\n",
                 sp::foreign::Describe(p).c_str(), static_cast<long long>(r.patterns), row.ratio, 100 * row.point,
-                100 * row.line, 100 * row.edge, 100 * row.broad, 100 * row.floodlit, 100 * row.entrywise,
-                100 * row.estimate, 100 * row.truth);
+                100 * row.line, 100 * row.edge, 100 * row.broad, 100 * row.floodlit, pct(row.entrywise).c_str(),
+                pct(row.estimate).c_str(), pct(row.truth).c_str());
     std::fflush(stdout);
   }
   std::printf("distribution over %d members:\n", members);
