@@ -57,6 +57,17 @@ void Summarise(const std::vector<Sample>& s, ClassEstimate& e) {
   }
   e.estimate = Rms(s, all, &Sample::error2);
   e.noise_floor = Rms(s, all, &Sample::floor2);
+  // One pattern has no spread to resample: no interval.
+  if (s.size() < 2) return;
+  // A stratum with one scored pattern is resampled together with the next brighter one (or,
+  // the brightest, with the next dimmer), so that its pattern's uncertainty shows.
+  while (strata.size() > 1) {
+    auto lone = std::find_if(strata.begin(), strata.end(), [](const auto& st) { return st.second.size() < 2; });
+    if (lone == strata.end()) break;
+    auto with = lone == strata.begin() ? std::next(lone) : std::prev(lone);
+    with->second.insert(with->second.end(), lone->second.begin(), lone->second.end());
+    strata.erase(lone);
+  }
   std::mt19937_64 rng(7);
   std::vector<double> boot(1000);
   std::vector<size_t> pick;

@@ -45,7 +45,8 @@ struct ClassEstimate {
   // Estimated relative error sqrt(mean over patterns of max(0, ||q - m||^2 - noise) / ||m||^2),
   // q the prediction, m the capture, noise the sum of the capture's variances. -1: no data.
   double estimate = -1;
-  // An interval for the estimate (a bootstrap over the patterns, 5% and 95%).
+  // An interval for the estimate (a bootstrap over the patterns within their strata, 5% and
+  // 95%); -1 when a single pattern was scored.
   double low = -1;
   double high = -1;
   // The error a perfect tensor would show on these captures: sqrt(noise / ||m||^2), RMS.

@@ -229,6 +229,20 @@ class TestLightClasses : public QObject {
     QVERIFY2(c.unscored_share > 0 && c.unscored_share < 0.1, qPrintable(QString::number(c.unscored_share)));
   }
 
+  void oneScoredPatternHasNoInterval() {
+    DenseMeasurement m(sp::test::Diagonal(8, 8, 3), {});
+    auto render = [&m](const Image& p) { return Image(0.5 * m.Exact(p)); };  // 50% too dark
+    ValidationOptions vo;
+    vo.captures = 1;
+    vo.classes = {LightClass::kPoint};
+    const ValidationReport v = SelfValidate(m, render, vo);
+    QCOMPARE(v.classes[0].captures, int64_t(1));
+    QVERIFY(v.classes[0].estimate > 0.4);
+    QCOMPARE(v.classes[0].low, -1.0);
+    QCOMPARE(v.classes[0].high, -1.0);
+    QCOMPARE(v.low, -1.0);
+  }
+
   void badValidationOptionsAreRefused() {
     DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
     HierarchicalTensor t(4, 4, 1);
