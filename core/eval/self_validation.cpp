@@ -97,13 +97,15 @@ struct Draw {
 
 // `count` point or line probes drawn by brightness strata. The candidates (rays, or rows and
 // columns) are ranked by the light they send out, from the model's floodlit image; the brightest
-// half forms one stratum, the next quarter another, and so on down to the dimmest, each with the
-// same number of draws (two, so that each has a spread), drawn without replacement. Dim light is
-// where a tensor's relative error is largest (its noise is relative to the brightest pixel of
-// the patterns it was measured with), and a uniform draw of a few probes misses it when it is a
-// few percent of the rays; each probe's weight (its stratum's share over the stratum's draws)
-// keeps the estimate that of a uniform draw.
-std::vector<Draw> StratifiedDraws(LightClass cls, int count, const Image& floodlit, int W, int H,
+// half forms one stratum, the next quarter another, and so on down to the dimmest, which holds
+// at most half of what one uniform draw stands for. Each stratum gets one draw and the rest go
+// in proportion to size, without replacement. Dim light is where a tensor's relative error is
+// largest (its noise is relative to the brightest pixel of the patterns it was measured with),
+// and a uniform draw of a few probes misses it when it is a few percent of the rays; each
+// probe's weight (its stratum's share over the stratum's draws) keeps the estimate that of a
+// uniform draw.
+// Without `strata_on`, one stratum: a uniform draw.
+std::vector<Draw> StratifiedDraws(LightClass cls, int count, const Image& floodlit, int W, int H, bool strata_on,
                                   std::mt19937_64& rng) {
   std::vector<Block> candidates;
   std::vector<double> light;
@@ -132,27 +134,39 @@ std::vector<Draw> StratifiedDraws(LightClass cls, int count, const Image& floodl
   std::vector<int64_t> order(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) order[size_t(i)] = i;
   std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return light[size_t(a)] > light[size_t(b)]; });
-  // Strata from the brightest: [0, n/2), [n/2, 3n/4), ...; the last takes the rest. Each holds
-  // at least as many candidates as it has draws.
-  const int per_stratum = 2;
-  int strata = std::max(1, count / per_stratum);
+  // Strata from the brightest: [0, n/2), [n/2, 3n/4), ...; the last takes the rest, and holds
+  // at most 1/(2 count) of the candidates: half what one uniform draw stands for. At most one
+  // stratum per draw.
   std::vector<int64_t> edges{0};
-  while (int(edges.size()) < strata) {
+  while (strata_on && int(edges.size()) < count) {
     const int64_t left = n - edges.back();
-    const int64_t take = left / 2;
-    const int64_t draws_after = int64_t(strata - int(edges.size())) * per_stratum;
-    if (take < per_stratum || left - take < draws_after) break;
-    edges.push_back(edges.back() + take);
+    if (left < 2 || 2 * int64_t(count) * left <= n) break;
+    edges.push_back(edges.back() + left / 2);
   }
   edges.push_back(n);
-  strata = int(edges.size()) - 1;
+  const int strata = int(edges.size()) - 1;
+  // One draw per stratum, the others shared out in proportion to the strata's sizes (largest
+  // remainder), so that where the error does not depend on brightness the estimate is nearly
+  // as steady as a uniform draw's.
+  std::vector<int> draws(size_t(strata), 1);
+  {
+    const int spare = count - strata;
+    std::vector<std::pair<double, int>> remainders;
+    int given = 0;
+    for (int k = 0; k < strata; ++k) {
+      const double quota = double(spare) * double(edges[size_t(k) + 1] - edges[size_t(k)]) / double(n);
+      draws[size_t(k)] += int(quota);
+      given += int(quota);
+      remainders.push_back({-(quota - std::floor(quota)), k});
+    }
+    std::sort(remainders.begin(), remainders.end());
+    for (int r = 0; r < spare - given; ++r) ++draws[size_t(remainders[size_t(r)].second)];
+  }
   std::vector<Draw> out;
   for (int k = 0; k < strata; ++k) {
-    // The brightest stratum takes the draws that do not divide evenly.
-    const int draws = count / strata + (k == 0 ? count % strata : 0);
     std::vector<int64_t> members(order.begin() + edges[size_t(k)], order.begin() + edges[size_t(k) + 1]);
     const int64_t size = int64_t(members.size());
-    const int taken = int(std::min<int64_t>(draws, size));
+    const int taken = int(std::min<int64_t>(draws[size_t(k)], size));
     for (int d = 0; d < taken; ++d) {
       const size_t j = size_t(d) + size_t(rng() % uint64_t(size - d));
       std::swap(members[size_t(d)], members[j]);
@@ -176,7 +190,7 @@ std::vector<Draw> ValidationDraws(const ValidationOptions& o, const Image& flood
   std::map<LightClass, std::vector<Draw>> drawn;
   for (const auto& [cls, count] : counts) {
     if (cls == LightClass::kPoint || cls == LightClass::kLine) {
-      drawn[cls] = StratifiedDraws(cls, count, floodlit, W, H, rng);
+      drawn[cls] = StratifiedDraws(cls, count, floodlit, W, H, o.brightness_strata, rng);
     } else {
       for (ClassPattern& p : DrawProbes(W, H, {cls}, count, rng())) drawn[cls].push_back({std::move(p), 1.0 / count, 0});
     }

@@ -23,6 +23,9 @@ struct ValidationOptions {
   std::vector<LightClass> classes = {LightClass::kPoint, LightClass::kLine, LightClass::kPoint,
                                      LightClass::kEdge,  LightClass::kPoint, LightClass::kLine,
                                      LightClass::kBlock4, LightClass::kSmooth};
+  // false: point and line light drawn uniformly at random, like the other classes (for
+  // comparison: tests/bench/validation_bench).
+  bool brightness_strata = true;
   uint64_t seed = 1988;  // differs from the evaluation probes' seed
   // First capture sequence number (Pattern::sequence) of the validation captures: after the
   // acquisition's own, so simulations draw fresh noise and a journal keeps the order.

@@ -189,7 +189,7 @@ class TestLightClasses : public QObject {
     // A 32x32 diagonal scene whose column 20 (32 of 1,024 rays, 3%) is 100x dimmer than the rest,
     // and a model that is exact except 50% too bright there. The true point error is
     // sqrt(0.03 * 0.25) = 8.8%, all of it in the dim column; 12 uniformly drawn rays miss that
-    // column seven times in ten. The brightness strata draw two of the dimmest 2% of rays.
+    // column seven times in ten. The brightness strata draw one of the dimmest 3% of rays.
     DenseTransport t;
     t.width = t.height = 32;
     Eigen::VectorXf diagonal = Eigen::VectorXf::Ones(t.rays());
@@ -225,7 +225,7 @@ class TestLightClasses : public QObject {
     vo.classes = {LightClass::kPoint};
     const ValidationReport v = SelfValidate(noisy, render, vo);
     const ClassEstimate& c = v.classes[0];
-    QVERIFY(c.below_noise >= 2);
+    QVERIFY(c.below_noise >= 1);
     QVERIFY2(c.unscored_share > 0 && c.unscored_share < 0.1, qPrintable(QString::number(c.unscored_share)));
   }
 
