@@ -2,12 +2,16 @@
 // made by a renderer of their own, drawn at random): prints, per member, the patterns against
 // brute force and the error by class of light, then the distribution (median, 90th percentile,
 // worst) of each class's error, of the patterns, and of the validation estimate against the truth.
-// Not a test: it asserts nothing and prints figures.
+// With --decompose 1, also where each member's point-light error lies: the RMS over all rays of
+// the part of ||T_hat[:,j] - T[:,j]|| / ||T[:,j]|| that each kind of leaf holds (the parts add
+// in quadrature to the whole). Not a test: it asserts nothing and prints figures.
 //
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
-//                 [--tolerance X] [--validate K] [--noise-relative R] [--pooled-test 0|1]
+//                 [--tolerance X] [--significance K] [--validate K] [--noise-relative R]
+//                 [--pooled-test 0|1] [--decompose 0|1]
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -48,10 +52,76 @@ void Distribution(const char* what, const std::vector<Row>& rows, double Row::*f
               higher_is_better ? hi : lo, unit);
 }
 
+// The leaves by kind, for the point-error decomposition.
+constexpr int kLeafKinds = 5;
+constexpr const char* kLeafKindNames[kLeafKinds] = {"pixel", "rank-1 one ray wide", "rank-1 <= 4x4",
+                                                    "rank-1 larger", "empty"};
+
+int LeafKind(const Node& n, int64_t size_a, int64_t size_b) {
+  if (n.kind == NodeKind::kPixel) return 0;
+  if (n.kind == NodeKind::kEmpty) return 4;
+  if (size_a == 1 || size_b == 1) return 1;
+  return size_a <= 16 && size_b <= 16 ? 2 : 3;
+}
+
+// Per kind of leaf: the RMS over all rays j of sqrt(e_kind(j)) / ||T[:,j]||, e_kind(j) the squared
+// error of column j's entries that leaves of that kind hold (mirrors included). Rays whose
+// column is black are left out. Unresolved nodes (a stopped run) count as their kind's estimate.
+std::array<double, kLeafKinds> PointErrorByLeaf(const HierarchicalTensor& t, const DenseTransport& exact) {
+  const int64_t n = t.rays();
+  const int C = t.channels(), w = t.width();
+  std::vector<std::array<double, kLeafKinds>> err(static_cast<size_t>(n));
+  for (auto& e : err) e.fill(0.0);
+  std::vector<double> norm2(static_cast<size_t>(n), 0.0);
+  for (int c = 0; c < C; ++c)
+    for (int64_t j = 0; j < n; ++j) norm2[size_t(j)] += double(exact.channel[size_t(c)].col(j).squaredNorm());
+  auto rays = [w](const Block& b) {
+    std::vector<int64_t> r;
+    for (int y = 0; y < b.h; ++y)
+      for (int x = 0; x < b.w; ++x) r.push_back(int64_t(b.y + y) * w + b.x + x);
+    return r;
+  };
+  const std::vector<float>& f = t.factors();
+  for (const Node& node : t.nodes()) {
+    if (node.kind == NodeKind::kSubdivided) continue;
+    const std::vector<int64_t> ra = rays(t.tree().block(node.a)), rb = rays(t.tree().block(node.b));
+    const int64_t na = int64_t(ra.size()), nb = int64_t(rb.size());
+    const int kind = LeafKind(node, na, nb);
+    for (int c = 0; c < C; ++c) {
+      const Eigen::MatrixXf& x = exact.channel[size_t(c)];
+      for (int64_t i = 0; i < na; ++i)
+        for (int64_t j = 0; j < nb; ++j) {
+          double est = 0;
+          if (node.kind == NodeKind::kPixel)
+            est = double(f[size_t(node.factor + c)]);
+          else if (node.kind != NodeKind::kEmpty && node.factor >= 0)
+            est = double(f[size_t(node.factor + c * na + i)]) * double(f[size_t(node.factor + na * C + c * nb + j)]);
+          const int64_t ri = ra[size_t(i)], rj = rb[size_t(j)];
+          const double d = est - double(x(ri, rj));
+          err[size_t(rj)][size_t(kind)] += d * d;
+          if (node.a != node.b) {
+            const double dm = est - double(x(rj, ri));
+            err[size_t(ri)][size_t(kind)] += dm * dm;
+          }
+        }
+    }
+  }
+  std::array<double, kLeafKinds> out{};
+  int64_t counted = 0;
+  for (int64_t j = 0; j < n; ++j) {
+    if (!(norm2[size_t(j)] > 0)) continue;
+    ++counted;
+    for (int k = 0; k < kLeafKinds; ++k) out[size_t(k)] += err[size_t(j)][size_t(k)] / norm2[size_t(j)];
+  }
+  for (double& v : out) v = counted > 0 ? std::sqrt(v / double(counted)) : 0.0;
+  return out;
+}
+
 int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
-               "          [--validate K] [--noise-relative R] [--pooled-test 0|1]\n",
+               "          [--significance K] [--validate K] [--noise-relative R] [--pooled-test 0|1]\n"
+               "          [--decompose 0|1]\n",
                argv0);
   return 2;
 }
@@ -62,6 +132,7 @@ int main(int argc, char** argv) {
   int width = 64, height = 64, members = 12, channels = 3, validate = 32;
   uint64_t family_seed = 1;
   double noise_relative = -1;  // -1: each member's drawn noise
+  bool decompose = false;
   AcquisitionOptions options;
   for (int i = 1; i < argc; i += 2) {
     if (i + 1 >= argc) return Usage(argv[0]);
@@ -77,6 +148,10 @@ int main(int argc, char** argv) {
         channels = std::stoi(value);
       } else if (key == "--tolerance") {
         options.test.tolerance = std::stod(value);
+      } else if (key == "--significance") {
+        options.test.significance = std::stod(value);
+      } else if (key == "--decompose") {
+        decompose = value == "1";
       } else if (key == "--validate") {
         validate = std::stoi(value);
       } else if (key == "--pooled-test") {
@@ -90,9 +165,15 @@ int main(int argc, char** argv) {
       return Usage(argv[0]);
     }
   }
-  std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, %s rank-1 test\n",
+  try {
+    options.Check();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return Usage(argv[0]);
+  }
+  std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, significance %g, %s rank-1 test\n",
               static_cast<unsigned long long>(family_seed), members, width, height, channels,
-              options.test.tolerance, options.test.per_child ? "per-child" : "pooled");
+              options.test.tolerance, options.test.significance, options.test.per_child ? "per-child" : "pooled");
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;
@@ -130,6 +211,14 @@ int main(int argc, char** argv) {
                 sp::foreign::Describe(p).c_str(), static_cast<long long>(r.patterns), row.ratio, 100 * row.point,
                 100 * row.line, 100 * row.edge, 100 * row.broad, 100 * row.floodlit, pct(row.entrywise).c_str(),
                 pct(row.estimate).c_str(), pct(row.truth).c_str());
+    if (decompose) {
+      const std::array<double, kLeafKinds> parts = PointErrorByLeaf(*r.tensor, m.transport());
+      std::printf("  point error by leaf:");
+      for (int i = 0; i < kLeafKinds; ++i) std::printf(" %s %.2f%%%s", kLeafKindNames[i], 100 * parts[size_t(i)], i + 1 < kLeafKinds ? "," : "");
+      const TensorCounts counts = r.tensor->counts();
+      std::printf(" (leaves: %lld pixel, %lld rank-1, %lld empty)\n", static_cast<long long>(counts.pixel),
+                  static_cast<long long>(counts.rank1), static_cast<long long>(counts.empty));
+    }
     std::fflush(stdout);
   }
   std::printf("distribution over %d members:\n", members);
