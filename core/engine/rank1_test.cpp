@@ -31,7 +31,29 @@ void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Ima
   count += measured.size();
 }
 
-Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& o) {
+double ChiSquareBound(int64_t count, double z, bool corrected) {
+  const double nu = double(count);
+  if (!corrected) return nu * (1.0 + z * std::sqrt(2.0 / nu));
+  const double h = 2.0 / (9.0 * nu);
+  const double c = 1.0 - h + z * std::sqrt(h);
+  return c > 0 ? nu * c * c * c : 0.0;
+}
+
+double SharedSignificance(double significance, int64_t images) {
+  if (images <= 1) return significance;
+  // Q(z) = erfc(z / sqrt 2) / 2 is decreasing: bisect for Q(z) = Q(significance) / images.
+  const double target = 0.5 * std::erfc(significance / std::sqrt(2.0)) / double(images);
+  double lo = significance, hi = significance + 10.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+namespace {
+
+Rank1Verdict Judge(const Rank1Evidence& e, const Rank1TestOptions& o, double z) {
   Rank1Verdict v;
   if (e.count == 0) return v;
   if (o.kind == Rank1TestKind::kRms) {
@@ -40,10 +62,14 @@ Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& o) {
     return v;
   }
   v.misfit = e.signal2 > 0 ? std::sqrt(e.misfit2 / e.signal2) : (e.misfit2 > 0 ? HUGE_VAL : 0.0);
-  v.within_noise = e.chi2 <= double(e.count) * (1.0 + o.significance * std::sqrt(2.0 / double(e.count)));
+  v.within_noise = e.chi2 <= ChiSquareBound(e.count, z, o.corrected);
   v.accept = v.misfit <= o.tolerance || v.within_noise;
   return v;
 }
+
+}  // namespace
+
+Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& o) { return Judge(e, o, o.significance); }
 
 Rank1Verdict Rank1JudgeAll(const std::vector<Rank1Evidence>& per_image, const Rank1TestOptions& o) {
   if (!o.per_child || o.kind != Rank1TestKind::kNoiseAware) {
@@ -59,8 +85,9 @@ Rank1Verdict Rank1JudgeAll(const std::vector<Rank1Evidence>& per_image, const Ra
   Rank1Verdict all;
   all.accept = !per_image.empty();
   all.within_noise = all.accept;
+  const double z = o.corrected ? SharedSignificance(o.significance, int64_t(per_image.size())) : o.significance;
   for (const Rank1Evidence& e : per_image) {
-    const Rank1Verdict v = Rank1Judge(e, o);
+    const Rank1Verdict v = Judge(e, o, z);
     all.accept = all.accept && v.accept;
     all.within_noise = all.within_noise && v.within_noise;
     all.misfit = std::max(all.misfit, v.misfit);

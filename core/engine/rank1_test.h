@@ -22,6 +22,11 @@ struct Rank1TestOptions {
   double rms_threshold = 0;
   // Significance, in standard deviations, of the noise allowance (chi-square bound).
   double significance = 3.0;
+  // The noise allowance as a chi-square quantile (Wilson-Hilferty) whose false-alarm rate is
+  // that of one test at `significance` per node, however many images the node is judged on
+  // (each of m images at the upper-tail probability Q(significance) / m); false: each image at
+  // count * (1 + significance * sqrt(2 / count)), the normal approximation without correction.
+  bool corrected = true;
   // Noise-aware: judge every observed image (one per lit child) on its own, so that a child
   // whose light the estimate misses is not averaged away by the children it fits; false: pool
   // all of a node's images into one test.
@@ -45,7 +50,8 @@ struct Rank1Evidence {
 
 // The verdict of the test on one piece of evidence. Noise-aware test: accepts when
 //   misfit2 <= tolerance^2 * signal2                          (a small fraction of the signal)
-//   or chi2 <= count * (1 + significance * sqrt(2 / count))    (indistinguishable from noise).
+//   or chi2 <= ChiSquareBound(count, z)                        (indistinguishable from noise),
+// z = significance for evidence judged alone (see Rank1TestOptions::corrected).
 // The engine weighs each pixel by 1 / (its floodlit value)^2, so that misfit and signal are
 // compared as contrasts: a bright specular spot cannot hide the misfit of the dim pixels, and
 // the noise test weighs every pixel by its own variance for the same reason. The verdict says
@@ -58,6 +64,13 @@ struct Rank1Verdict {
   double misfit = 0;
 };
 Rank1Verdict Rank1Judge(const Rank1Evidence& e, const Rank1TestOptions& options);
+// The noise allowance on chi2 for `count` values at `z` standard deviations: the chi-square
+// quantile of upper tail Q(z) by Wilson-Hilferty, or (corrected = false) count * (1 + z *
+// sqrt(2 / count)).
+double ChiSquareBound(int64_t count, double z, bool corrected);
+// The z whose upper tail is Q(significance) / images: one test's false-alarm rate shared out
+// over `images` tests. images <= 1 gives significance.
+double SharedSignificance(double significance, int64_t images);
 // The verdict on a node from the evidence of each of its observed images: with per_child (and
 // the noise-aware test), every image must pass on its own (misfit: the largest; within noise:
 // every image passed by the noise bound); otherwise the evidence is pooled.

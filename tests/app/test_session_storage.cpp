@@ -253,7 +253,9 @@ class TestSessionStorage : public QObject {
     QVERIFY2(end.isEmpty(), qPrintable(end));
     QVERIFY2(text.contains("acquire: session " + session + " takes frames again after "), qPrintable(text));
     QVERIFY2(text.contains("; continuing"), qPrintable(text));
-    QVERIFY2(text.contains("0 frames replayed from disk, 309 captured"), qPrintable(text));
+    // Every frame in the journal was captured by this one run, none replayed.
+    const QString counts = QString("0 frames replayed from disk, %1 captured").arg(JournalLines(session));
+    QVERIFY2(text.contains(counts), qPrintable(counts + " in: " + text.right(600)));
   }
 
   // A journal line that fails half written (the hook writes half of it first) is cut back to

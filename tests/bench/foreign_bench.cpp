@@ -7,8 +7,8 @@
 // in quadrature to the whole). Not a test: it asserts nothing and prints figures.
 //
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
-//                 [--tolerance X] [--significance K] [--validate K] [--noise-relative R]
-//                 [--pooled-test 0|1] [--decompose 0|1]
+//                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
+//                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
 
 #include <algorithm>
 #include <array>
@@ -120,8 +120,8 @@ std::array<double, kLeafKinds> PointErrorByLeaf(const HierarchicalTensor& t, con
 int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
-               "          [--significance K] [--validate K] [--noise-relative R] [--pooled-test 0|1]\n"
-               "          [--decompose 0|1]\n",
+               "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
+               "          [--pooled-test 0|1] [--decompose 0|1]\n",
                argv0);
   return 2;
 }
@@ -148,6 +148,8 @@ int main(int argc, char** argv) {
         channels = std::stoi(value);
       } else if (key == "--tolerance") {
         options.test.tolerance = std::stod(value);
+      } else if (key == "--corrected") {
+        options.test.corrected = value == "1";
       } else if (key == "--significance") {
         options.test.significance = std::stod(value);
       } else if (key == "--decompose") {
@@ -171,9 +173,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return Usage(argv[0]);
   }
-  std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, significance %g, %s rank-1 test\n",
-              static_cast<unsigned long long>(family_seed), members, width, height, channels,
-              options.test.tolerance, options.test.significance, options.test.per_child ? "per-child" : "pooled");
+  std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, significance %g%s, %s rank-1 "
+              "test\n",
+              static_cast<unsigned long long>(family_seed), members, width, height, channels, options.test.tolerance,
+              options.test.significance, options.test.corrected ? " (shared over images)" : "",
+              options.test.per_child ? "per-child" : "pooled");
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;

@@ -115,6 +115,45 @@ class TestEngine : public QObject {
     QVERIFY(Rank1JudgeAll(quiet, o).accept && Rank1JudgeAll(quiet, o).within_noise);
   }
 
+  void noiseAllowanceIsOneTestPerNode() {
+    // The chi-square bound is the quantile (Wilson-Hilferty): chi2 at 99.9% for 10 values is
+    // 29.588 (tables); the normal approximation gives 10 (1 + 3.09 sqrt(0.2)) = 23.8.
+    QVERIFY(std::abs(ChiSquareBound(10, 3.0902, true) - 29.588) < 0.3);
+    QVERIFY(std::abs(ChiSquareBound(10, 3.0902, false) - 23.82) < 0.01);
+    // Large counts: the two agree.
+    QVERIFY(std::abs(ChiSquareBound(100000, 3, true) / ChiSquareBound(100000, 3, false) - 1) < 1e-4);
+    // m images share one test's false-alarm rate Q(3) = 0.00135.
+    QCOMPARE(SharedSignificance(3, 1), 3.0);
+    for (int m : {2, 8, 16}) {
+      const double z = SharedSignificance(3, m);
+      QVERIFY(z > 3);
+      QVERIFY(std::abs(0.5 * std::erfc(z / std::sqrt(2.0)) * m / (0.5 * std::erfc(3 / std::sqrt(2.0))) - 1) < 1e-9);
+    }
+    // A node judged on 8 images of 12 values each, its estimate exact and the noise Gaussian:
+    // at the corrected bound it is split for noise alone about as often as one 3-sigma test
+    // fails (0.135%), at the uncorrected one about ten times as often as that.
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    Rank1TestOptions corrected, plain;
+    plain.corrected = false;
+    corrected.tolerance = plain.tolerance = 0;
+    int split_corrected = 0, split_plain = 0;
+    const int nodes = 20000;
+    for (int k = 0; k < nodes; ++k) {
+      std::vector<Rank1Evidence> images(8);
+      for (Rank1Evidence& e : images) {
+        Image m(12, 1);
+        for (Eigen::Index i = 0; i < m.rows(); ++i) m(i, 0) = 1.0 + noise(rng);
+        e.Add(m, Image::Constant(12, 1, 1.0), Image::Constant(12, 1, 1.0));
+      }
+      split_corrected += !Rank1JudgeAll(images, corrected).accept;
+      split_plain += !Rank1JudgeAll(images, plain).accept;
+    }
+    qInfo("split for noise alone: %d corrected, %d uncorrected, of %d", split_corrected, split_plain, nodes);
+    QVERIFY(split_corrected < 0.003 * nodes);
+    QVERIFY(split_plain > 0.03 * nodes);
+  }
+
   void rankOneBlocksRecoveredToFloatPrecision_data() {
     QTest::addColumn<int>("channels");
     QTest::newRow("grey") << 1;
