@@ -22,6 +22,7 @@
 #include "core/engine/dense_measurement.h"
 #include "core/eval/light_classes.h"
 #include "core/eval/self_validation.h"
+#include "tests/bench/bench_args.h"
 #include "tests/support/foreign_scenes.h"
 
 namespace {
@@ -134,39 +135,20 @@ int main(int argc, char** argv) {
   double noise_relative = -1;  // -1: each member's drawn noise
   bool decompose = false;
   AcquisitionOptions options;
-  for (int i = 1; i < argc; i += 2) {
-    if (i + 1 >= argc) return Usage(argv[0]);
-    const std::string key = argv[i], value = argv[i + 1];
-    try {
-      if (key == "--size") {
-        if (std::sscanf(value.c_str(), "%dx%d", &width, &height) != 2) return Usage(argv[0]);
-      } else if (key == "--members") {
-        members = std::stoi(value);
-      } else if (key == "--family-seed") {
-        family_seed = std::stoull(value);
-      } else if (key == "--channels") {
-        channels = std::stoi(value);
-      } else if (key == "--tolerance") {
-        options.test.tolerance = std::stod(value);
-      } else if (key == "--corrected") {
-        options.test.corrected = value == "1";
-      } else if (key == "--significance") {
-        options.test.significance = std::stod(value);
-      } else if (key == "--decompose") {
-        decompose = value == "1";
-      } else if (key == "--validate") {
-        validate = std::stoi(value);
-      } else if (key == "--pooled-test") {
-        options.test.per_child = value == "0";
-      } else if (key == "--noise-relative") {
-        noise_relative = std::stod(value);
-      } else {
-        return Usage(argv[0]);
-      }
-    } catch (const std::exception&) {
-      return Usage(argv[0]);
-    }
-  }
+  const bool parsed = sp::bench::ParseArgs(
+      argc, argv,
+      {{"--size", [&](const std::string& v) { sp::bench::ParseSize(v, width, height); }},
+       {"--members", [&](const std::string& v) { members = std::stoi(v); }},
+       {"--family-seed", [&](const std::string& v) { family_seed = std::stoull(v); }},
+       {"--channels", [&](const std::string& v) { channels = std::stoi(v); }},
+       {"--tolerance", [&](const std::string& v) { options.test.tolerance = std::stod(v); }},
+       {"--corrected", [&](const std::string& v) { options.test.corrected = v == "1"; }},
+       {"--significance", [&](const std::string& v) { options.test.significance = std::stod(v); }},
+       {"--decompose", [&](const std::string& v) { decompose = v == "1"; }},
+       {"--validate", [&](const std::string& v) { validate = std::stoi(v); }},
+       {"--pooled-test", [&](const std::string& v) { options.test.per_child = v == "0"; }},
+       {"--noise-relative", [&](const std::string& v) { noise_relative = std::stod(v); }}});
+  if (!parsed) return Usage(argv[0]);
   try {
     options.Check();
   } catch (const std::exception& e) {
@@ -184,11 +166,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < members; ++k) {
     sp::foreign::ForeignSceneParams p = sp::foreign::Draw(family_seed, k, width, height, channels);
     if (noise_relative >= 0) p.noise_relative = noise_relative;
-    DenseTransport t = sp::foreign::MakeForeignScene(p);
-    DenseMeasurementOptions mo;
-    mo.noise_sigma = sp::foreign::NoiseSigma(t, p.noise_relative);
-    mo.seed = p.seed;
-    DenseMeasurement m(std::move(t), mo);
+    DenseMeasurement m = sp::foreign::MakeForeignMeasurement(p);
     const AcquisitionResult r = Acquire(m, options);
     ValidationReport v;
     if (validate > 0) {

@@ -16,6 +16,7 @@
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/eval/self_validation.h"
+#include "tests/bench/bench_args.h"
 #include "tests/support/foreign_scenes.h"
 
 namespace {
@@ -23,10 +24,11 @@ namespace {
 using namespace sp::core;
 
 int Usage(const char* argv0) {
-  std::fprintf(stderr,
-               "usage: %s [--size WxH] [--members N] [--family-seed S] [--noise-relative R] [--seeds K]\n"
-               "          [--captures C]\n",
-               argv0);
+  std::fprintf(
+      stderr,
+      "usage: %s [--size WxH] [--members N] [--family-seed S] [--noise-relative R] [--seeds K]\n"
+      "          [--captures C]\n",
+      argv0);
   return 2;
 }
 
@@ -52,43 +54,26 @@ int main(int argc, char** argv) {
   int width = 64, height = 64, members = 6, seeds = 16, captures = 12;
   uint64_t family_seed = 101;
   double noise_relative = -1;  // -1: each member's drawn noise
-  for (int i = 1; i < argc; i += 2) {
-    if (i + 1 >= argc) return Usage(argv[0]);
-    const std::string key = argv[i], value = argv[i + 1];
-    try {
-      if (key == "--size") {
-        if (std::sscanf(value.c_str(), "%dx%d", &width, &height) != 2) return Usage(argv[0]);
-      } else if (key == "--members") {
-        members = std::stoi(value);
-      } else if (key == "--family-seed") {
-        family_seed = std::stoull(value);
-      } else if (key == "--noise-relative") {
-        noise_relative = std::stod(value);
-      } else if (key == "--seeds") {
-        seeds = std::stoi(value);
-      } else if (key == "--captures") {
-        captures = std::stoi(value);
-      } else {
-        return Usage(argv[0]);
-      }
-    } catch (const std::exception&) {
-      return Usage(argv[0]);
-    }
-  }
+  const bool parsed = sp::bench::ParseArgs(
+      argc, argv,
+      {{"--size", [&](const std::string& v) { sp::bench::ParseSize(v, width, height); }},
+       {"--members", [&](const std::string& v) { members = std::stoi(v); }},
+       {"--family-seed", [&](const std::string& v) { family_seed = std::stoull(v); }},
+       {"--noise-relative", [&](const std::string& v) { noise_relative = std::stod(v); }},
+       {"--seeds", [&](const std::string& v) { seeds = std::stoi(v); }},
+       {"--captures", [&](const std::string& v) { captures = std::stoi(v); }}});
+  if (!parsed) return Usage(argv[0]);
   if (members < 1 || seeds < 1 || captures < 1 || width < 1 || height < 1) return Usage(argv[0]);
   std::printf("foreign family %llu, %d members at %dx%d, %d point captures, %d validation seeds\n",
-              static_cast<unsigned long long>(family_seed), members, width, height, captures, seeds);
-  std::printf("%-6s %9s %10s | %-28s | %-28s\n", "member", "noise", "truth", "uniform: median p90 rms-log",
-              "strata: median p90 rms-log");
+              static_cast<unsigned long long>(family_seed), members, width, height, captures,
+              seeds);
+  std::printf("%-6s %9s %10s | %-28s | %-28s\n", "member", "noise", "truth",
+              "uniform: median p90 rms-log", "strata: median p90 rms-log");
   std::vector<double> all_uniform, all_strata;
   for (int k = 0; k < members; ++k) {
     sp::foreign::ForeignSceneParams p = sp::foreign::Draw(family_seed, k, width, height, 3);
     if (noise_relative >= 0) p.noise_relative = noise_relative;
-    DenseTransport t = sp::foreign::MakeForeignScene(p);
-    DenseMeasurementOptions mo;
-    mo.noise_sigma = sp::foreign::NoiseSigma(t, p.noise_relative);
-    mo.seed = p.seed;
-    DenseMeasurement m(std::move(t), mo);
+    DenseMeasurement m = sp::foreign::MakeForeignMeasurement(p);
     const AcquisitionResult r = Acquire(m, {});
     const double truth = r.error.of(LightClass::kPoint).rms;
     Spread spread[2];
@@ -105,16 +90,17 @@ int main(int argc, char** argv) {
         const double e = v.classes.empty() ? -1 : v.classes[0].estimate;
         logs.push_back(e > 0 && truth > 0 ? std::abs(std::log(e / truth)) : std::log(100.0));
       }
-      (strata ? all_strata : all_uniform).insert((strata ? all_strata : all_uniform).end(), logs.begin(), logs.end());
+      (strata ? all_strata : all_uniform)
+          .insert((strata ? all_strata : all_uniform).end(), logs.begin(), logs.end());
       spread[strata] = Factors(logs);
     }
-    std::printf("%-6d %9.2g %9.2f%% | %8.2f %6.2f %9.2f    | %8.2f %6.2f %9.2f\n", k, p.noise_relative, 100 * truth,
-                spread[0].median, spread[0].p90, spread[0].rms_log, spread[1].median, spread[1].p90,
-                spread[1].rms_log);
+    std::printf("%-6d %9.2g %9.2f%% | %8.2f %6.2f %9.2f    | %8.2f %6.2f %9.2f\n", k,
+                p.noise_relative, 100 * truth, spread[0].median, spread[0].p90, spread[0].rms_log,
+                spread[1].median, spread[1].p90, spread[1].rms_log);
     std::fflush(stdout);
   }
   const Spread u = Factors(all_uniform), s = Factors(all_strata);
-  std::printf("all    %9s %10s | %8.2f %6.2f %9.2f    | %8.2f %6.2f %9.2f\n", "", "", u.median, u.p90, u.rms_log,
-              s.median, s.p90, s.rms_log);
+  std::printf("all    %9s %10s | %8.2f %6.2f %9.2f    | %8.2f %6.2f %9.2f\n", "", "", u.median,
+              u.p90, u.rms_log, s.median, s.p90, s.rms_log);
   return 0;
 }

@@ -27,11 +27,7 @@ struct Outcome {
 Outcome Run(int index, int size) {
   sp::foreign::ForeignSceneParams p = sp::foreign::Draw(kFamily, index, size, size, 3);
   p.noise_relative = 1e-4;
-  DenseTransport t = sp::foreign::MakeForeignScene(p);
-  DenseMeasurementOptions mo;
-  mo.noise_sigma = sp::foreign::NoiseSigma(t, p.noise_relative);
-  mo.seed = p.seed;
-  DenseMeasurement m(std::move(t), mo);
+  DenseMeasurement m = sp::foreign::MakeForeignMeasurement(p);
   Outcome o;
   o.result = Acquire(m, AcquisitionOptions{});
   ValidationOptions vo;

@@ -580,6 +580,14 @@ double NoiseSigma(const sp::core::DenseTransport& t, double noise_relative) {
   return noise_relative * peak;
 }
 
+sp::core::DenseMeasurement MakeForeignMeasurement(const ForeignSceneParams& p) {
+  sp::core::DenseTransport t = MakeForeignScene(p);
+  sp::core::DenseMeasurementOptions o;
+  o.noise_sigma = NoiseSigma(t, p.noise_relative);
+  o.seed = p.seed;
+  return sp::core::DenseMeasurement(std::move(t), o);
+}
+
 std::string Describe(const ForeignSceneParams& p) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "foreign kind=%d (%s) %dx%dx%d blur=%.3fpx noise=%.3g seed=%llu",

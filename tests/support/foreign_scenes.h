@@ -40,6 +40,10 @@ sp::core::DenseTransport MakeForeignScene(const ForeignSceneParams& p);
 // pixels and channels of the floodlit image (the row sums of T).
 double NoiseSigma(const sp::core::DenseTransport& t, double noise_relative);
 
+// The scene of `p` behind a dense measurement whose Gaussian noise is p.noise_relative of the
+// brightest floodlit pixel (NoiseSigma), seeded by p.seed.
+sp::core::DenseMeasurement MakeForeignMeasurement(const ForeignSceneParams& p);
+
 // One line: kind, size, blur, noise and seed.
 std::string Describe(const ForeignSceneParams& p);
 
