@@ -85,7 +85,18 @@ Rank1Verdict Rank1JudgeAll(const std::vector<Rank1Evidence>& per_image, const Ra
   Rank1Verdict all;
   all.accept = !per_image.empty();
   all.within_noise = all.accept;
-  const double z = o.corrected ? SharedSignificance(o.significance, int64_t(per_image.size())) : o.significance;
+  // Called for every tested node with a handful of image counts: the bisection runs once per
+  // (significance, count).
+  thread_local double cached_significance = -1;
+  thread_local std::vector<double> cached_z;
+  if (cached_significance != o.significance) {
+    cached_significance = o.significance;
+    cached_z.clear();
+  }
+  const size_t m = per_image.size();
+  if (cached_z.size() <= m) cached_z.resize(m + 1, -1);
+  if (cached_z[m] < 0) cached_z[m] = SharedSignificance(o.significance, int64_t(m));
+  const double z = o.corrected ? cached_z[m] : o.significance;
   for (const Rank1Evidence& e : per_image) {
     const Rank1Verdict v = Judge(e, o, z);
     all.accept = all.accept && v.accept;

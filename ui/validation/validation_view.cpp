@@ -310,7 +310,7 @@ void ValidationView::fillRunTables() {
                                     qlonglong(c.captures));
     if (c.below_noise > 0)
       scored->setToolTip(tr("%1 captures of this class were within 3 sigma of the capture noise. They stand for "
-                            "%2 % of the class (its dimmest light), which the estimate does not cover.")
+                            "%2 % of the class, which the estimate does not cover.")
                              .arg(c.below_noise)
                              .arg(100 * c.unscored_share, 0, 'f', 1));
     class_table_->setItem(row, 1, scored);
