@@ -36,7 +36,9 @@ struct Estimate {
   Image c, var_c;
   Image r, var_r;
   Eigen::RowVectorXd s;
+  Eigen::RowVectorXd total, var_total;  // the measured total and its noise, before thresholding
 };
+
 
 // One observation: the residual image over region y while block x was lit.
 struct Observation {
@@ -74,7 +76,10 @@ class Engine {
   void Totals(Estimate& e, bool diagonal) const;
   bool Significant(Estimate& e, bool diagonal) const;
   void Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st);
+  void ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
+                      const std::vector<std::pair<BlockId, BlockId>>& pairs, std::vector<Estimate>& kids) const;
   void Finish(LevelStats& st, Clock::time_point start);
+  double MissingLight() const;
 
   Measurement& m_;
   const AcquisitionOptions& o_;
@@ -86,6 +91,7 @@ class Engine {
   Image contrast_;
   bool have_ref_ = false;
   ErrorReference ref_;
+  double floodlit_total_ = 0;  // the floodlit capture's sum over pixels and channels
   double capture_wall_s_ = 0;  // wall time inside the measurement during the current level
   double eval_wall_s_ = 0;
   int64_t patterns_ = 0;
@@ -122,6 +128,8 @@ void Engine::Totals(Estimate& e, bool diagonal) const {
   // The total per channel and its noise; on a diagonal node c and r are one measurement.
   const int C = int(e.c.cols());
   e.s.resize(C);
+  e.total.resize(C);
+  e.var_total.resize(C);
   for (int k = 0; k < C; ++k) {
     const double sc = e.c.col(k).sum(), sr = e.r.col(k).sum();
     const double s = diagonal ? sc : 0.5 * (sc + sr);
@@ -129,6 +137,8 @@ void Engine::Totals(Estimate& e, bool diagonal) const {
         diagonal ? e.var_c.col(k).sum() : 0.25 * (e.var_c.col(k).sum() + e.var_r.col(k).sum());
     const bool significant = s > 0 && s > o_.empty_significance * std::sqrt(var);
     e.s[k] = significant ? s : 0.0;
+    e.total[k] = s;
+    e.var_total[k] = var;
   }
 }
 
@@ -179,6 +189,99 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
   next_.emplace_back(node, std::move(e));
 }
 
+// The children of a split node are measured images with known noise (c over a_i, r over b_j),
+// and the parent's rank-1 estimate predicts each of them from independent, earlier images. Over
+// a group of d measured values, the positive-part James-Stein estimate
+// p + max(0, 1 - (d - 2) / z) (m - p), with z the misfit sum_i (m_i - p_i)^2 / var_i, has a lower
+// expected squared error than the measured values m whatever the truth is (d >= 3, Gaussian
+// noise): noise is pulled toward the prediction, and a misfit far above the noise (an edge the
+// parent could not see) is kept almost whole. The groups: the children that become leaves from
+// this level's images alone (pixels, and in symmetric mode rows one ray wide) together, and
+// each other child on its own (its c and r), so that one child's edge leaves the others shrunk.
+void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
+                            const std::vector<std::pair<BlockId, BlockId>>& pairs,
+                            std::vector<Estimate>& kids) const {
+  const BlockTree& tree = t_->tree();
+  const Block& a = tree.block(n.a);
+  const Block& b = tree.block(n.b);
+  const Image& parent_r = n.diagonal() ? parent.c : parent.r;
+  const bool symmetric = o_.method == AcquisitionMethod::kSymmetric;
+  // One measured vector of a child and the parent's prediction of it. kPixel: the pixel's one
+  // value, the mean of c and r off the diagonal.
+  enum Side { kC, kR, kPixel };
+  struct Part {
+    size_t kid;
+    Side side;
+    Image predicted;
+  };
+  std::vector<std::vector<Part>> groups(1);  // groups[0]: the terminal children
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const Block& ai = tree.block(pairs[k].first);
+    const Block& bj = tree.block(pairs[k].second);
+    const Image ci = CropSubBlock(parent.c, a, ai), rj = CropSubBlock(parent_r, b, bj);
+    // The parent's estimate c[a_i] r[b_j]^T / s, summed over b_j (over a_i) for the child's c (r).
+    Image pc = ci * rj.colwise().sum().cwiseProduct(inv_s).asDiagonal();
+    Image pr = rj * ci.colwise().sum().cwiseProduct(inv_s).asDiagonal();
+    const bool pixel = ai.is_pixel() && bj.is_pixel();
+    if (pixel) {
+      groups[0].push_back({k, kPixel, std::move(pc)});
+    } else if (symmetric && (ai.is_pixel() || bj.is_pixel())) {
+      // The leaf is the image over the wide side (Settle): r over b_j when a_i is one ray.
+      if (ai.is_pixel()) groups[0].push_back({k, kR, std::move(pr)});
+      else groups[0].push_back({k, kC, std::move(pc)});
+    } else {
+      groups.emplace_back();
+      groups.back().push_back({k, kC, std::move(pc)});
+      if (pairs[k].first != pairs[k].second) groups.back().push_back({k, kR, std::move(pr)});
+    }
+  }
+  const int C = t_->channels();
+  auto measured = [&](const Part& part, int64_t i, int ch, double& value, double& var) {
+    const Estimate& e = kids[part.kid];
+    const bool mirror = pairs[part.kid].first != pairs[part.kid].second;
+    if (part.side == kR || (part.side == kPixel && mirror)) {
+      value = part.side == kPixel ? 0.5 * (e.c(0, ch) + e.r(0, ch)) : e.r(i, ch);
+      var = part.side == kPixel ? 0.25 * (e.var_c(0, ch) + e.var_r(0, ch)) : e.var_r(i, ch);
+    } else {
+      value = e.c(i, ch);
+      var = e.var_c(i, ch);
+    }
+  };
+  for (const std::vector<Part>& group : groups)
+    for (int ch = 0; ch < C; ++ch) {
+      double z = 0;
+      int64_t d = 0;
+      for (const Part& part : group)
+        for (int64_t i = 0; i < part.predicted.rows(); ++i) {
+          double m = 0, var = 0;
+          measured(part, i, ch, m, var);
+          if (var > 0) {
+            z += (m - part.predicted(i, ch)) * (m - part.predicted(i, ch)) / var;
+            ++d;
+          }
+        }
+      if (d < 3 || !(z > 0)) continue;
+      const double keep = std::max(0.0, 1.0 - double(d - 2) / z);
+      for (const Part& part : group) {
+        Estimate& e = kids[part.kid];
+        for (int64_t i = 0; i < part.predicted.rows(); ++i) {
+          double m = 0, var = 0;
+          measured(part, i, ch, m, var);
+          const double shrunk = part.predicted(i, ch) + keep * (m - part.predicted(i, ch));
+          if (part.side == kPixel) {
+            e.c(0, ch) = shrunk;
+            e.r(0, ch) = shrunk;
+          } else if (part.side == kR) {
+            e.r(i, ch) = shrunk;
+          } else {
+            e.c(i, ch) = shrunk;
+            if (pairs[part.kid].first == pairs[part.kid].second) e.r(i, ch) = shrunk;
+          }
+        }
+      }
+    }
+}
+
 void Engine::Level0(LevelStats& st) {
   const int64_t n = int64_t(m_.width()) * m_.height();
   Capture f = CaptureChecked(Pattern::Full(Image::Ones(n, 1)), 0);
@@ -189,6 +292,7 @@ void Engine::Level0(LevelStats& st) {
   contrast_ = (f.value.array().square() + eps2).inverse().matrix();
   if (!(fmax > 0)) contrast_.setOnes();
   floor_var_ = (o_.precision_floor * fmax) * (o_.precision_floor * fmax);
+  floodlit_total_ = f.value.sum();
   // By symmetry the floodlit image is both the column sums and the row sums of T.
   Estimate e;
   e.c = f.value;
@@ -358,7 +462,13 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
       e.r = CropSubBlock(orr.value, b, tree.block(bj));
       e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
-      any_significant = any_significant || Significant(e, ai == bj);
+    }
+    // Shrinkage weighs misfit by the noise model; the RMS test is for when that model is not
+    // trusted, and then the images are kept as measured.
+    if (o_.shrink_children && o_.test.kind == Rank1TestKind::kNoiseAware) ShrinkChildren(n, est, inv_s, pairs, kids);
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const bool significant = Significant(kids[k], pairs[k].first == pairs[k].second);  // sets s, total
+      any_significant = any_significant || significant;
     }
     if (!symmetric && !any_significant) {
       // Dual photography below the noise floor: the node's light is real but none of its
@@ -369,12 +479,64 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     }
     const int32_t first = t_->Subdivide(node, pairs);
     ++st.subdivided;
-    for (size_t k = 0; k < pairs.size(); ++k)
-      Settle(first + int32_t(k), std::move(kids[k]), pairs[k].first == pairs[k].second, st);
+    // Children below the noise one by one may hold significant light together: their measured
+    // totals are unbiased, so their sum says how much light culling them all would remove.
+    const int C = t_->channels();
+    Eigen::RowVectorXd dim_total = Eigen::RowVectorXd::Zero(C), dim_var = dim_total,
+                       dim_predicted = dim_total;
+    std::vector<Eigen::RowVectorXd> predicted(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      if ((kids[k].s.array() > 0).any()) continue;
+      const double mirror = pairs[k].first == pairs[k].second ? 1.0 : (n.diagonal() ? 2.0 : 1.0);
+      dim_total += mirror * kids[k].total;
+      dim_var += mirror * mirror * kids[k].var_total;
+      // The parent's estimate of the child: c[a_i] r[b_j]^T / s, summed.
+      predicted[k] = SumSubBlock(est.c, a, tree.block(pairs[k].first))
+                         .cwiseProduct(SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(pairs[k].second)))
+                         .cwiseProduct(inv_s);
+      dim_predicted += mirror * predicted[k];
+    }
+    Eigen::RowVectorXd dim_scale = Eigen::RowVectorXd::Zero(C);  // of the parent's estimate
+    for (int ch = 0; ch < C; ++ch) {
+      const bool significant =
+          dim_total[ch] > 0 && dim_total[ch] > o_.empty_significance * std::sqrt(dim_var[ch]);
+      if (o_.keep_dim_light && significant && dim_predicted[ch] > 0)
+        dim_scale[ch] = dim_total[ch] / dim_predicted[ch];
+    }
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const auto [ai, bj] = pairs[k];
+      const int32_t child = first + int32_t(k);
+      if ((kids[k].s.array() > 0).any() || !(dim_scale.array() > 0).any()) {
+        Settle(child, std::move(kids[k]), ai == bj, st);
+        continue;
+      }
+      // Kept at the parent's shape, scaled so that the dim children together hold their total.
+      Eigen::RowVectorXd g = (dim_scale.cwiseProduct(inv_s).array().max(0.0)).sqrt().matrix();
+      const Image u = CropSubBlock(est.c, a, tree.block(ai)) * g.asDiagonal();
+      const Image v = CropSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)) * g.asDiagonal();
+      if (tree.block(ai).is_pixel() && tree.block(bj).is_pixel()) {
+        t_->SetPixel(child, u.row(0).cwiseProduct(v.row(0)));
+        ++st.pixel;
+      } else {
+        t_->SetRank1(child, u, v, NodeKind::kRank1);
+        ++st.rank1;
+      }
+      ++st.dim_kept;
+    }
   }
   pending_.swap(next_);
   next_.clear();
   return true;
+}
+
+// The share of the floodlit capture's light that the tensor's floodlit rendering lacks. By
+// symmetry the floodlit image is T 1; what empty leaves cut away (and what leaks from them into
+// later residuals, which the leaves' own sums cannot tell) shows here, within the noise of one
+// capture's sum, with no ground truth.
+double Engine::MissingLight() const {
+  if (!(floodlit_total_ > 0)) return 0.0;
+  const Image flood = t_->Render(Image::Ones(t_->rays(), 1), true);
+  return (floodlit_total_ - flood.sum()) / floodlit_total_;
 }
 
 void Engine::Finish(LevelStats& st, Clock::time_point start) {
@@ -386,6 +548,7 @@ void Engine::Finish(LevelStats& st, Clock::time_point start) {
   eval_wall_s_ = Seconds(t0, Clock::now());
   st.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall_s_ - eval_wall_s_);
   st.storage_bytes = t_->storage_bytes();
+  st.missing_light = MissingLight();
   result_.levels.push_back(st);
   result_.engine_s += st.engine_s;
   result_.capture_s += st.capture_s;
@@ -427,6 +590,7 @@ AcquisitionResult Engine::Run() {
   result_.complete = complete && pending_.empty() && !result_.budget_reached;
   result_.patterns = patterns_;  // every image taken, including those of an abandoned level
   result_.storage_bytes = t_->storage_bytes();
+  result_.missing_light = result_.levels.empty() ? 0.0 : result_.levels.back().missing_light;
   if (!result_.levels.empty()) {
     result_.error = result_.levels.back().error;
     result_.relit_error = result_.levels.back().relit_error;

@@ -32,6 +32,16 @@ struct AcquisitionOptions {
   // Relative precision floor: a noise of this fraction of the brightest floodlit value is
   // assumed on every pixel, so noise-free data still has a defined floor (float rounding).
   double precision_floor = 1e-9;
+  // Children of a split node that are below the noise one by one but significant together are
+  // kept at the parent's estimate, scaled to their measured total, instead of being culled.
+  // Off by default: on the foreign family it conserves floodlit light but puts it in the
+  // parent's shape, which is wrong off the diagonal (docs/ENGINE.md, "Culled light").
+  bool keep_dim_light = false;
+  // The children of a split node take their images (c over a_i, r over b_j) shrunk toward the
+  // parent's estimate of them by the James-Stein rule, which lowers their expected squared error
+  // whatever the scene (false: the measured images as they are; docs/ENGINE.md, "Shrinkage").
+  // It weighs misfit by the noise model, so only the noise-aware rank-1 test uses it.
+  bool shrink_children = true;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
@@ -51,6 +61,7 @@ struct LevelStats {
   int64_t tested = 0;            // unresolved nodes tested at this level
   int64_t rank1 = 0;             // nodes that became rank-1 leaves (tested, or one ray wide)
   int64_t empty = 0;             // new nodes found below the noise floor
+  int64_t dim_kept = 0;          // new leaves below the noise one by one but kept together
   int64_t pixel = 0;             // new single-entry leaves
   int64_t subdivided = 0;        // tested nodes that were split
   int64_t coarse = 0;            // nodes kept at their coarse estimate (dual: children below
@@ -63,6 +74,11 @@ struct LevelStats {
   ErrorByClass error;
   double relit_error = -1;
   int64_t storage_bytes = 0;     // leaf storage after this level
+  // The share of the floodlit capture's total light that the tensor's floodlit rendering lacks
+  // after this level (negative: it adds light). Empty leaves cut light away, and a culled
+  // block's light leaks into the residuals of blocks lit with it later; both show here, within
+  // the noise of one capture's sum. Needs no ground truth.
+  double missing_light = 0;
 };
 
 // Progress within a level, reported after every captured pattern.
@@ -104,6 +120,7 @@ struct AcquisitionResult {
   double capture_s = 0;
   bool complete = false;
   bool budget_reached = false;       // stopped by AcquisitionOptions::max_patterns
+  double missing_light = 0;          // LevelStats::missing_light of the last level
 };
 
 // Measures the transport behind `measurement` hierarchically (ALGORITHM.md section 3): level 0

@@ -79,6 +79,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
   j["budget_reached"] = r.budget_reached;
+  j["missing_light"] = r.missing_light;
   // The units of every figure above and in `levels` (the terminal shows errors in percent).
   j["units"] = {{"time", "s (engine_s, capture_s, cumulative_s)"},
                 {"error", "fraction of the relit image's norm (0.01 is 1%)"},
@@ -102,6 +103,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"conflict_edges", l.conflict_edges},
                       {"square_edges", l.square_edges},
                       {"storage_bytes", l.storage_bytes},
+                      {"missing_light", l.missing_light},
                       {"engine_s", l.engine_s},
                       {"capture_s", l.capture_s},
                       {"cumulative_patterns", cumulative_patterns},
@@ -172,11 +174,13 @@ std::string Duration(double s) {
 }  // namespace
 
 std::string SummaryLine(const AcquisitionResult& r) {
-  return Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s",
+  return Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s, "
+                "%s of the floodlit light missing",
                 r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped",
                 static_cast<long long>(r.patterns), r.patterns == 1 ? "" : "s",
                 AgainstBruteForce(r.patterns, r.brute_force_patterns).c_str(), Bytes(r.storage_bytes).c_str(),
-                ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str());
+                ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str(),
+                Format("%.3f%%", 100 * r.missing_light).c_str());
 }
 
 }  // namespace sp::core

@@ -58,6 +58,19 @@ uint64_t Fnv(uint64_t h, const void* data, size_t n) {
   return h;
 }
 
+// A digest of a frame's pixels as stored (float32, value then variance): replay compares it, so
+// a frame file that was changed or damaged but still decodes is captured again, not replayed.
+std::string FrameDigest(const Image& value, const Image& variance) {
+  uint64_t h = 14695981039346656037ull;
+  for (const Image* m : {&value, &variance}) {
+    const Eigen::MatrixXf f = m->cast<float>();
+    h = Fnv(h, f.data(), size_t(f.size()) * sizeof(float));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 // Rounds to float32, as the frame is stored.
 Image AsStored(const Image& m) { return m.cast<float>().cast<double>(); }
 
@@ -280,8 +293,12 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock,
         const double seconds = j.at("seconds").get<double>();
         if (index != int64_t(keys_.size()) || key.empty() || !std::isfinite(seconds) || seconds < 0) break;
         if (!fs::exists(FramePath(index, false)) || !fs::exists(FramePath(index, true))) break;
+        // Journals written before frames carried a digest have none: their frames are replayed
+        // on the checks of size and finiteness alone.
+        std::string digest = j.contains("digest") ? j.at("digest").get<std::string>() : std::string();
         keys_.push_back(std::move(key));
         seconds_.push_back(seconds);
+        digests_.push_back(std::move(digest));
         good_bytes = offset;
         line_ends_.push_back(offset);
       } catch (const std::exception&) {
@@ -325,6 +342,8 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
         fault = "it does not match the session's size";
       else if (!value.pixels.allFinite() || !variance.pixels.allFinite() || (variance.pixels.array() < 0).any())
         fault = "it holds a value that is not finite or a negative variance";
+      else if (!digests_[size_t(k)].empty() && FrameDigest(value.pixels, variance.pixels) != digests_[size_t(k)])
+        fault = "its pixels are not those the journal recorded (the file was changed or damaged)";
       if (fault.empty()) {
         ++replayed_;
         return Capture{value.pixels, variance.pixels, seconds_[size_t(k)]};
@@ -340,6 +359,7 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
     damaged_ = "frame " + std::to_string(k + 1) + " (" + FramePath(k, false) + "): " + fault;
     keys_.resize(size_t(k));
     seconds_.resize(size_t(k));
+    digests_.resize(size_t(k));
     line_ends_.resize(size_t(k));
   }
   // The first live capture after replayed frames is the inner measurement's first: it may
@@ -478,9 +498,11 @@ void JournaledMeasurement::TryStore(int64_t k, const std::string& key, const Cap
       throw StorageFault(dir_, path, e.error(), frame + e.what());
     }
   }
-  AppendLine(nlohmann::json{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}}.dump() + "\n");
+  const std::string digest = FrameDigest(cap.value, cap.variance);
+  AppendLine(nlohmann::json{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}, {"digest", digest}}.dump() + "\n");
   keys_.push_back(key);
   seconds_.push_back(cap.simulated_s);
+  digests_.push_back(digest);
 }
 
 void JournaledMeasurement::AppendLine(const std::string& line) {

@@ -154,9 +154,10 @@ class SessionLock {
 //
 // On disk: lock (see SessionLock), session.json (identity, format version),
 // frames/NNNNNN.exr and NNNNNN_var.exr (written to a temporary file, fsynced, renamed), and
-// journal.jsonl: one line per frame (index, pattern key, simulated seconds), appended and
-// fsynced after the frame files are in place. A line cut short by a crash is ignored and that
-// frame captured again, so nothing that was fully written is ever lost. Frames are stored as
+// journal.jsonl: one line per frame (index, pattern key, simulated seconds, a digest of the
+// frame's pixels), appended and fsynced after the frame files are in place. A line cut short
+// by a crash is ignored and that frame captured again, so nothing that was fully written is
+// ever lost; a frame whose pixels no longer match their digest is captured again. Frames are stored as
 // float32 and every capture, live or replayed, is returned as stored, so a resumed run equals
 // an uninterrupted one exactly.
 //
@@ -231,6 +232,7 @@ class JournaledMeasurement : public ForwardingMeasurement {
   std::function<double()> capture_clock_;
   std::vector<std::string> keys_;      // pattern key of each frame on disk
   std::vector<double> seconds_;        // simulated capture time of each frame
+  std::vector<std::string> digests_;   // FrameDigest of each frame ("" in older journals)
   std::vector<int64_t> line_ends_;     // byte offset of the end of each frame's journal line
   int64_t recaptured_from_ = -1;
   std::string damaged_;

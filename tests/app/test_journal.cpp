@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "core/io/image_file.h"
 #include "core/io/tensor_file.h"
 #include "tests/app/cli_run.h"
 #include "tests/app/same_tensor.h"
@@ -183,6 +184,7 @@ class TestJournal : public QObject {
     QTest::newRow("a line that is not JSON") << "line";
     QTest::newRow("a frame that is not EXR") << "frame";
     QTest::newRow("a variance frame cut short") << "variance";
+    QTest::newRow("a frame whose pixels were changed") << "pixels";
   }
   void damagedSessionIsRecapturedNotCrashed() {
     // A session damaged on disk resumes: what cannot be replayed is captured again, and the
@@ -213,10 +215,17 @@ class TestJournal : public QObject {
       else frame.resize(frame.size() / 2);
       frame.close();
     }
+    if (damage == "pixels") {
+      // Still a valid EXR of the right size, with finite values: only the digest can tell.
+      const std::string path = (session + "/frames/000012.exr").toStdString();
+      sp::core::ImageFile f = sp::core::ReadImageFile(path);
+      f.pixels(f.pixels.rows() / 2, 0) += 0.25;
+      sp::core::WriteExr(path, f);
+    }
     const Run r = Cli(Args(session, out));
     QVERIFY2(r.code == 0, qPrintable(QString("exit %1: %2").arg(r.code).arg(r.err)));
     QVERIFY(sp::test::SameTensor(RefTensor(), out));
-    if (damage == "frame" || damage == "variance")
+    if (damage == "frame" || damage == "variance" || damage == "pixels")
       QVERIFY2(r.err.contains("frame 13") && r.err.contains("captured again"), qPrintable(r.err));
     QCOMPARE(JournalLines(session), lines);  // one line per frame again, nothing twice
   }

@@ -154,6 +154,77 @@ class TestEngine : public QObject {
     QVERIFY(split_plain > 0.03 * nodes);
   }
 
+  void missingLightIsWhatTheTensorLacks() {
+    // A bright diagonal on a dim uniform background whose entries, and the sums of its small
+    // blocks, are below the noise: empty leaves cut part of it away. The report's missing light,
+    // measured against the floodlit capture alone, must be what the tensor lacks against the
+    // truth, within the noise of the floodlit capture's sum (16 sigma over 256 pixels: 0.06%).
+    const int w = 16, h = 16;
+    DenseTransport t;
+    t.width = w;
+    t.height = h;
+    const int64_t n = t.rays();
+    Eigen::MatrixXf m = Eigen::MatrixXf::Constant(n, n, 2e-4f);
+    for (int64_t i = 0; i < n; ++i) m(i, i) = 1.0f;
+    t.channel.push_back(m);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-2;
+    mo.seed = sp::test::kSeed;
+    DenseMeasurement meas(t, mo);
+    const AcquisitionResult r = Acquire(meas, AcquisitionOptions{});
+    QVERIFY(r.complete);
+    const double truth = m.cast<double>().sum();
+    const double lacks = (truth - r.tensor->Render(Image::Ones(n, 1)).sum()) / truth;
+    // The truth the empty leaves hold (mirrors counted) is more than the tensor lacks: part of a
+    // culled block's light leaks into the residuals of the blocks lit with it later, and the
+    // leaves made from those residuals hold it instead.
+    double in_empty = 0;
+    for (const Node& nd : r.tensor->nodes()) {
+      if (nd.kind != NodeKind::kEmpty) continue;
+      const Block a = r.tensor->tree().block(nd.a), b = r.tensor->tree().block(nd.b);
+      in_empty += (nd.a == nd.b ? 1.0 : 2.0) * 2e-4 * double(a.size()) * double(b.size());
+    }
+    qInfo("missing light %.3f%%, the tensor lacks %.3f%% of the truth, its empty leaves hold %.3f%%",
+          100 * r.missing_light, 100 * lacks, 100 * in_empty / truth);
+    QVERIFY(lacks > 0.003);
+    QVERIFY(std::abs(lacks - r.missing_light) < 3 * 16 * mo.noise_sigma / truth);
+    QCOMPARE(r.levels.back().missing_light, r.missing_light);
+    QVERIFY(std::abs(r.levels.front().missing_light) < 1e-6);  // level 0 renders the capture itself
+    // Noise-free, nothing is missing but float rounding.
+    QVERIFY(std::abs(Run(sp::test::Diagonal(16, 16, sp::test::kSeed)).missing_light) < 1e-6);
+  }
+
+  void shrinkingChildrenLowersTheirError() {
+    // A split node's children take measured images; pulled toward the parent's estimate by the
+    // James-Stein rule, their expected squared error falls whatever the scene. Averaged over
+    // noise draws on a scene with many pixel leaves, the entry-wise error must fall.
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
+    const Eigen::MatrixXd exact = t.channel[0].cast<double>();
+    double err[2] = {0, 0};
+    int64_t pixels = 0;
+    for (uint64_t seed = 1; seed <= 4; ++seed)
+      for (int shrink = 0; shrink < 2; ++shrink) {
+        DenseMeasurementOptions mo;
+        mo.noise_sigma = 1e-4 * FloodMax(t);
+        mo.seed = seed;
+        DenseMeasurement meas(t, mo);
+        AcquisitionOptions o;
+        o.shrink_children = shrink == 1;
+        const AcquisitionResult r = Acquire(meas, o);
+        QVERIFY(r.complete && TensorFinite(*r.tensor));
+        for (int64_t j = 0; j < t.rays(); ++j) {
+          Image ray = Image::Zero(t.rays(), 1);
+          ray(j, 0) = 1;
+          err[shrink] += (r.tensor->Render(ray).col(0) - exact.col(j)).squaredNorm();
+        }
+        if (shrink) pixels += r.tensor->counts().pixel;
+      }
+    qInfo("entry-wise squared error: measured %.4g, shrunk %.4g (%lld pixel leaves)", err[0], err[1],
+          static_cast<long long>(pixels));
+    QVERIFY(pixels > 1000);
+    QVERIFY(err[1] < err[0]);
+  }
+
   void rankOneBlocksRecoveredToFloatPrecision_data() {
     QTest::addColumn<int>("channels");
     QTest::newRow("grey") << 1;
