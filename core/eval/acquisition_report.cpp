@@ -30,9 +30,14 @@ nlohmann::json ErrorJson(const ErrorByClass& e) {
           {"broad", ErrorValue(e.broad)},
           {"entrywise", ErrorValue(e.entrywise)},
           {"indirect", ErrorValue(e.indirect)},
+          {"dim_pixels", e.dim_pixels},
+          {"dim", ErrorValue(e.dim)},
+          {"bright", ErrorValue(e.bright)},
           {"definition",
            "headline: the largest RMS relative error over the classes of light but floodlit (the "
-           "acquisition's own first capture); broad: the largest over block2..block16 and smooth"},
+           "acquisition's own first capture); broad: the largest over block2..block16 and smooth; "
+           "dim (bright): under broad and floodlit light, the error over the pixels below (above) "
+           "1e-3 of the brightest floodlit pixel, relative to their own energy"},
           {"classes", classes}};
 }
 

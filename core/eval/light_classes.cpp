@@ -254,6 +254,20 @@ ErrorByClass ErrorReference::Score(const std::function<Image(size_t probe)>& ima
       black[size_t(i)] = 1e-6 * e[e.size() / 2];
     }
   }
+  // The dim region: pixels whose exact floodlit value (brightest channel) is below 1e-3 of the
+  // brightest pixel's, and that see light.
+  std::vector<uint8_t> dim;
+  for (size_t k = 0; k < probes_.size(); ++k) {
+    if (probes_[k].cls != LightClass::kFloodlit) continue;
+    const Eigen::VectorXf v = exact_[k].rowwise().maxCoeff();
+    const float top = v.maxCoeff();
+    dim.assign(size_t(v.size()), 0);
+    for (Eigen::Index r = 0; r < v.size(); ++r) dim[size_t(r)] = v[r] > 0 && v[r] < 1e-3f * top;
+    out.dim_pixels = std::count(dim.begin(), dim.end(), uint8_t(1));
+    break;
+  }
+  double dim_sum2 = 0, bright_sum2 = 0;
+  int64_t dim_count = 0, bright_count = 0;
   std::array<double, kLightClassCount> sum2{};
   double entry_num = 0, entry_den = 0, indirect_num = 0, indirect_den = 0;
   for (size_t k = 0; k < probes_.size(); ++k) {
@@ -274,6 +288,21 @@ ErrorByClass ErrorReference::Score(const std::function<Image(size_t probe)>& ima
           indirect_num += diff.row(r).squaredNorm();
           indirect_den += exact.row(r).squaredNorm();
         }
+    }
+    if (out.dim_pixels > 0 && (IsBroad(p.cls) || p.cls == LightClass::kFloodlit)) {
+      double dn = 0, dd = 0, bn = 0, bd = 0;
+      for (Eigen::Index r = 0; r < exact.rows(); ++r) {
+        (dim[size_t(r)] ? dn : bn) += diff.row(r).squaredNorm();
+        (dim[size_t(r)] ? dd : bd) += exact.row(r).squaredNorm();
+      }
+      if (dd > 0) {
+        dim_sum2 += dn / dd;
+        ++dim_count;
+      }
+      if (bd > 0) {
+        bright_sum2 += bn / bd;
+        ++bright_count;
+      }
     }
     ClassError& e = out.classes[size_t(p.cls)];
     if (!(den > 0) || den < black[size_t(p.cls)]) {
@@ -299,6 +328,8 @@ ErrorByClass ErrorReference::Score(const std::function<Image(size_t probe)>& ima
       stray += image_of(k).squaredNorm();
     out.headline = stray == 0 ? 0.0 : 1.0;
   }
+  if (dim_count > 0) out.dim = std::sqrt(dim_sum2 / double(dim_count));
+  if (bright_count > 0) out.bright = std::sqrt(bright_sum2 / double(bright_count));
   if (all_points_ && entry_den > 0) {
     out.entrywise = std::sqrt(entry_num / entry_den);
     if (indirect_den > 0) out.indirect = std::sqrt(indirect_num / indirect_den);

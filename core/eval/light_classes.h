@@ -94,6 +94,13 @@ struct ErrorByClass {
   // indirect light). -1 when not computed.
   double entrywise = -1;
   double indirect = -1;
+  // Dim light on its own terms: the pixels whose exact floodlit value is below 1e-3 of the
+  // brightest (`dim_pixels` of them). Under broad and floodlit light, the RMS over probes of
+  // the error over those pixels relative to their own energy (`dim`), and over the other pixels
+  // relative to theirs (`bright`). -1 when the scene has no dim pixel with light.
+  int64_t dim_pixels = 0;
+  double dim = -1;
+  double bright = -1;
   bool valid() const { return headline >= 0; }
   const ClassError& of(LightClass c) const { return classes[size_t(c)]; }
 };

@@ -1,10 +1,12 @@
 #include "core/lab/stability_suite.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <tuple>
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
@@ -59,6 +61,16 @@ StabilityOutcome Run(const std::string& name, const std::string& input, Measurem
     o.relit_error = r.relit_error;
     o.broad_error = r.error.broad;
     o.point_error = r.error.of(LightClass::kPoint).rms;
+    o.dim_error = r.error.dim;
+    o.bright_error = r.error.bright;
+    if (!r.levels.empty() && r.levels.front().relit_error >= 0) {
+      o.level0_error = r.levels.front().relit_error;
+      o.largest_rise = 0;
+      for (size_t l = 1; l < r.levels.size(); ++l) {
+        const double before = r.levels[l - 1].relit_error, after = r.levels[l].relit_error;
+        if (before > 0) o.largest_rise = std::max(o.largest_rise, after / before - 1);
+      }
+    }
     if (measure_point_floor && r.tensor && r.complete && r.tensor->rays() >= 16) {
       ValidationOptions vo;
       vo.captures = 16;
@@ -92,6 +104,28 @@ void Judge(StabilityOutcome& o, bool ok, const std::string& criterion) {
   o.criterion = criterion;
 }
 
+// Error against run time, for a case that was acquired with ground truth: the result is never
+// worse than the floodlit image alone (level 0), and, with `falls`, no level is more than 5%
+// worse than the one before it (the progressive estimate improves as patterns are spent).
+void JudgeLevels(StabilityOutcome& o, bool ok, const std::string& criterion, bool falls = true) {
+  std::string c = criterion;
+  if (!o.refused && o.level0_error >= 0) {
+    ok = ok && o.relit_error <= o.level0_error;
+    c += ", never worse than level 0";
+    if (falls) {
+      ok = ok && o.largest_rise <= 0.05;
+      c += ", no level more than 5% worse than the one before";
+    }
+  }
+  Judge(o, ok, c);
+}
+
+std::string Percent(double e) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100 * e);
+  return buf;
+}
+
 }  // namespace
 
 std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
@@ -103,12 +137,16 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     // Broad light is held. Single rays of the dimmest part are not yet: estimates of dim blocks
     // beside bright ones put light where there is none (the note says how far off, beside the
     // noise of one capture of a single ray).
-    char note[160];
-    std::snprintf(note, sizeof note, "; point light %.0f%% off (not held), a single capture of it %.0f%%",
-                  100 * o.point_error, 100 * o.point_floor);
+    char note[320];
+    std::snprintf(note, sizeof note,
+                  "; point light %.0f%% off (not held), a single capture of it %.0f%%; dim pixels %s off against "
+                  "their own light, bright ones %s (not held: 1.5x); largest rise from one level to the next %s "
+                  "(not held)",
+                  100 * o.point_error, 100 * o.point_floor, Percent(o.dim_error).c_str(),
+                  Percent(o.bright_error).c_str(), Percent(o.largest_rise).c_str());
     o.message += note;
-    Judge(o, acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05,
-          "finite tensor, floodlit range >= 10^6, broad light < 5%");
+    JudgeLevels(o, acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05,
+                "finite tensor, floodlit range >= 10^6, broad light < 5%", false);
     out.push_back(o);
   }
   {
@@ -124,29 +162,25 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     char note[160];
     std::snprintf(note, sizeof note, "; one floodlit image alone is %.1f%% off", 100 * one_image);
     o.message += note;
-    Judge(o, acquired_finite(o) && o.relit_error <= 2 * one_image && o.patterns < o.brute_force_patterns,
-          "finite tensor, relit error within twice the noise of a single image, fewer patterns than brute force");
+    JudgeLevels(o, acquired_finite(o) && o.relit_error <= 2 * one_image && o.patterns < o.brute_force_patterns,
+                "finite tensor, relit error within twice the noise of a single image, fewer patterns than brute force");
     out.push_back(o);
   }
   {
     StabilityOutcome o = Lab("a single pixel", "plane", 1, 1);
-    Judge(o, acquired_finite(o) && o.patterns == 1 && o.relit_error < 0.05, "one pattern, finite, error < 5%");
+    JudgeLevels(o, acquired_finite(o) && o.patterns == 1 && o.relit_error < 0.05, "one pattern, finite, error < 5%");
     out.push_back(o);
   }
-  {
-    StabilityOutcome o = Lab("1xN", "groove-textured", 1, 37);
-    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
-    out.push_back(o);
-  }
-  {
-    StabilityOutcome o = Lab("prime sizes", "groove-textured", 31, 37);
-    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
+  for (const auto& [name, w, h] : {std::tuple<const char*, int, int>{"1xN", 1, 37}, {"1xN", 1, 7},
+                                   {"odd sizes", 5, 3}, {"odd sizes", 13, 11}, {"prime sizes", 31, 37}}) {
+    StabilityOutcome o = Lab(name, "groove-textured", w, h);
+    JudgeLevels(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
     out.push_back(o);
   }
   {
     StabilityOutcome o = Lab("asymmetric measurement", "asymmetric", 32, 32);
     o.message += "; the rig cannot see the asymmetry, the error shows its cost";
-    Judge(o, acquired_finite(o) && o.relit_error < 0.2, "finite tensor, error bounded (< 20%)");
+    JudgeLevels(o, acquired_finite(o) && o.relit_error < 0.2, "finite tensor, error bounded (< 20%)");
     out.push_back(o);
   }
   {
@@ -157,7 +191,7 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     mo.noise_sigma = 1e-4;
     DenseMeasurement m(t, mo);
     StabilityOutcome o = Run("all-zero scene", "dense 16x16 zero matrix with noise 1e-4", m);
-    Judge(o, acquired_finite(o) && o.patterns == 1, "the floodlit image shows nothing: 1 pattern, finite");
+    JudgeLevels(o, acquired_finite(o) && o.patterns == 1, "the floodlit image shows nothing: 1 pattern, finite");
     out.push_back(o);
   }
   {
@@ -169,7 +203,7 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     VirtualLab lab(MakeScene("groove-textured", so), camera, 1);
     StabilityOutcome o = Run("saturated sensor", "groove-textured 24x24, camera 10^4 times too sensitive", lab);
     o.message += "; " + std::to_string(lab.saturated_values()) + " pixel values saturated at every exposure";
-    Judge(o, acquired_finite(o) && lab.saturated_values() > 0, "saturation reported, finite tensor");
+    JudgeLevels(o, acquired_finite(o) && lab.saturated_values() > 0, "saturation reported, finite tensor");
     out.push_back(o);
   }
   {
@@ -217,15 +251,17 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     mo.noise_sigma = 1e-3;
     DenseMeasurement meas(t, mo);
     StabilityOutcome o = Run("zero-energy block next to a bright one", "dense 16x16, right half dark, noise 1e-3", meas);
-    Judge(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
+    JudgeLevels(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
     out.push_back(o);
   }
   return out;
 }
 
 std::string StabilityMarkdown(const std::vector<StabilityOutcome>& outcomes) {
-  std::string s = "| case | input | outcome | patterns | relit error | floodlit range | NaN/Inf-free | criterion | passed |\n";
-  s += "|---|---|---|---|---|---|---|---|---|\n";
+  std::string s =
+      "| case | input | outcome | patterns | relit error | at level 0 | largest rise | floodlit range | NaN/Inf-free | "
+      "criterion | passed |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& o : outcomes) {
     char range[32] = "n/a";
     if (o.dynamic_range > 0) std::snprintf(range, sizeof range, "%.3g:1", o.dynamic_range);
@@ -234,7 +270,9 @@ std::string StabilityMarkdown(const std::vector<StabilityOutcome>& outcomes) {
       if (c == '|' || c == '\n') c = ' ';
     s += "| " + o.name + " | " + o.input + " | " + msg + " | " +
          (o.refused ? std::string("-") : std::to_string(o.patterns) + " of " + std::to_string(o.brute_force_patterns)) +
-         " | " + (o.relit_error < 0 ? std::string("-") : Pct(o.relit_error)) + " | " + range + " | " +
+         " | " + (o.relit_error < 0 ? std::string("-") : Pct(o.relit_error)) + " | " +
+         (o.level0_error < 0 ? std::string("-") : Pct(o.level0_error)) + " | " +
+         (o.largest_rise < 0 ? std::string("-") : Pct(o.largest_rise)) + " | " + range + " | " +
          (o.refused ? "nothing entered" : (o.tensor_finite ? "yes" : "NO")) + " | " + o.criterion + " | " +
          (o.passed ? "yes" : "NO") + " |\n";
   }

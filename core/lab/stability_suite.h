@@ -20,6 +20,15 @@ struct StabilityOutcome {
   // error brute force would show on it. Measured where the case reports it, else -1.
   double point_floor = -1;
   double dynamic_range = 0;  // floodlit max / min over non-zero pixels, where measured
+  // The headline after level 0 (the floodlit image alone), and the largest rise of the headline
+  // from one level to the next, relative to the level before (0 when it never rose); -1 where
+  // not measured.
+  double level0_error = -1;
+  double largest_rise = -1;
+  // Dim light on its own terms (ErrorByClass::dim, bright): pixels below 1e-3 of the brightest
+  // floodlit one; -1 where the scene has none.
+  double dim_error = -1;
+  double bright_error = -1;
   bool tensor_finite = false;  // every stored factor finite and the structure valid
   // The case's own criterion, evaluated: what a user would check (see StabilitySuite).
   bool passed = false;
@@ -28,7 +37,7 @@ struct StabilityOutcome {
 
 // Runs the stability cases (the user asked for numerical stability on stiff and extreme
 // cases): a floodlit dynamic range of at least 10^6:1 (hdr-extreme), signal at the noise floor
-// (dark), a single pixel, a 1xN image, prime sizes, an asymmetric measurement (a lens ghost),
+// (dark), a single pixel, 1xN images, odd and prime sizes, an asymmetric measurement (a lens ghost),
 // an all-zero scene, a saturated sensor, NaN in an input .npy file, and a zero-energy block
 // next to a bright one. `scratch_dir` receives the .npy files of the file cases. Deterministic.
 std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch_dir);

@@ -6,6 +6,7 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
+#include "core/eval/light_classes.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -306,32 +307,59 @@ class TestEngine : public QObject {
   void oddAndTinySizes_data() {
     QTest::addColumn<int>("w");
     QTest::addColumn<int>("h");
-    QTest::newRow("1x1") << 1 << 1;
-    QTest::newRow("1x7") << 1 << 7;
-    QTest::newRow("7x1") << 7 << 1;
-    QTest::newRow("5x3") << 5 << 3;
-    QTest::newRow("13x11") << 13 << 11;
+    QTest::addColumn<double>("noise");  // relative to the brightest floodlit value
+    for (const double noise : {0.0, 1e-4}) {
+      const char* tag = noise > 0 ? ", noisy" : "";
+      QTest::newRow(qPrintable(QString("1x1%1").arg(tag))) << 1 << 1 << noise;
+      QTest::newRow(qPrintable(QString("1x7%1").arg(tag))) << 1 << 7 << noise;
+      QTest::newRow(qPrintable(QString("7x1%1").arg(tag))) << 7 << 1 << noise;
+      QTest::newRow(qPrintable(QString("5x3%1").arg(tag))) << 5 << 3 << noise;
+      QTest::newRow(qPrintable(QString("13x11%1").arg(tag))) << 13 << 11 << noise;
+    }
   }
   void oddAndTinySizes() {
     QFETCH(int, w);
     QFETCH(int, h);
+    QFETCH(double, noise);
     const DenseTransport t = sp::test::SmoothGlow(w, h, 1.0, 2.0, sp::test::kSeed);
-    const AcquisitionResult r = Run(t, 0, 0.01);
+    const AcquisitionResult r = Run(t, noise * FloodMax(t), 0.01);
     QVERIFY(r.complete);
     r.tensor->Validate();
     QVERIFY(TensorFinite(*r.tensor));
-    QVERIFY2(r.relit_error < 5e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
     if (w == 1 && h == 1) QCOMPARE(r.patterns, int64_t(1));
-    // One-ray-wide images are exactly rank 1 below the root: exact up to float rounding.
-    if (w == 1 || h == 1) QVERIFY(r.relit_error < 1e-6);
+    if (noise == 0) {
+      QVERIFY2(r.relit_error < 5e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
+      // One-ray-wide images are exactly rank 1 below the root: exact up to float rounding.
+      if (w == 1 || h == 1) QVERIFY(r.relit_error < 1e-6);
+      return;
+    }
+    // With noise: within a few times what one capture of each probe would show (brute force).
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = noise * FloodMax(t);
+    mo.seed = sp::test::kSeed + 1;
+    DenseMeasurement once(t, mo);
+    const ErrorReference ref = ErrorReference::From(once);
+    const ErrorByClass single = ref.Evaluate([&](const Image& p) { return once.Acquire(Pattern::Full(p)).value; });
+    qInfo("%dx%d: relit error %.4f%%, one capture of each probe %.4f%%, %lld patterns", w, h, 100 * r.relit_error,
+          100 * single.headline, static_cast<long long>(r.patterns));
+    QVERIFY2(r.relit_error < 3 * single.headline + 1e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
+    QVERIFY(r.relit_error >= 0);
   }
 
+  void stiffDynamicRange_data() {
+    QTest::addColumn<double>("noise");  // relative to the brightest floodlit value
+    QTest::newRow("noise-free") << 0.0;
+    // A tenth of the largest indirect entry: float32 factors of the bright leaves round at
+    // 6e-8 of their value, about the size of the indirect light itself.
+    QTest::newRow("noisy") << 1e-8;
+  }
   void stiffDynamicRange() {
     // Direct bounce 10^6 times the indirect light. Light the left half and look at the right
     // half, where only indirect light arrives: it must be measured, not buried in rounding.
+    QFETCH(double, noise);
     const int w = 16, h = 16;
     DenseTransport t = sp::test::SmoothGlow(w, h, 1e-6 * w * h, 4.0, sp::test::kSeed);
-    const AcquisitionResult r = Run(t, 0, 0.01);
+    const AcquisitionResult r = Run(t, noise * FloodMax(t), 0.01);
     QVERIFY(r.complete);
     QVERIFY(TensorFinite(*r.tensor));
     Image p = Image::Zero(t.rays(), 1);
@@ -347,8 +375,10 @@ class TestEngine : public QObject {
       }
     QVERIFY(den > 0);
     const double indirect_error = std::sqrt(num / den);
+    qInfo("indirect light error %.4f%%, relit error %.3g, %lld patterns", 100 * indirect_error, r.relit_error,
+          static_cast<long long>(r.patterns));
     QVERIFY2(indirect_error < 0.05, qPrintable(QString("indirect light error %1").arg(indirect_error)));
-    QVERIFY(r.relit_error < 1e-4);
+    if (noise == 0) QVERIFY(r.relit_error < 1e-4);
   }
 
   void noiseAtTheFloor() {

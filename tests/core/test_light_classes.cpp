@@ -123,6 +123,35 @@ class TestLightClasses : public QObject {
     QCOMPARE(e.of(LightClass::kPoint).rms, 1.0);  // a black tensor misses all the light
   }
 
+  void dimLightIsJudgedOnItsOwnLight() {
+    // A diagonal whose left half is 10^4 times dimmer than its right half. A model exact on the
+    // bright pixels and 10% high on the dim ones: pooled, the dim miss is 1e-5 of the error
+    // budget; on its own terms it is 10%.
+    const int w = 8, h = 8;
+    sp::core::DenseTransport t = sp::test::Diagonal(w, h, 2);
+    Eigen::VectorXf gain(w * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) gain[y * w + x] = x < w / 2 ? 1e-4f : 1.0f;
+    t.channel[0] = gain.asDiagonal() * t.channel[0];
+    DenseMeasurement m(t, {});
+    const ErrorReference ref = ErrorReference::From(m);
+    const ErrorByClass e = ref.Evaluate([&](const Image& p) {
+      Image out = m.Exact(p);
+      for (Eigen::Index r = 0; r < out.rows(); ++r)
+        if (gain[r] < 1) out.row(r) *= 1.1;
+      return out;
+    });
+    QCOMPARE(e.dim_pixels, int64_t(w * h / 2));
+    QVERIFY2(std::abs(e.dim - 0.1) < 1e-4, qPrintable(QString::number(e.dim)));
+    QVERIFY(e.bright < 1e-6);
+    QVERIFY(e.broad < 1e-3);  // broad light pools them: the dim miss does not show
+    // Without dim pixels, no figure.
+    const ErrorByClass flat = ErrorReference::From(DenseMeasurement(sp::test::Diagonal(w, h, 2), {}))
+                                  .Evaluate([&](const Image& p) { return Image(p * 0.0); });
+    QCOMPARE(flat.dim_pixels, int64_t(0));
+    QCOMPARE(flat.dim, -1.0);
+  }
+
   void allDarkSceneScoresZero() {
     sp::core::DenseTransport t = sp::test::Diagonal(4, 4, 2);
     t.channel[0].setZero();
