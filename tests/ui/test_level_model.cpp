@@ -29,6 +29,7 @@ LevelStats Level(int l) {
   s.rank1 = 10 * l;
   s.engine_s = 0.002 * l;
   s.storage_bytes = 1500 * l;
+  s.missing_light = 0.001 * l;
   if (l == 0) return s;
   s.error.classes[size_t(LightClass::kPoint)].rms = 0.4 / l;
   s.error.classes[size_t(LightClass::kLine)].rms = 0.25 / l;
@@ -64,6 +65,10 @@ class TestLevelModel : public QObject {
              QStringLiteral("2.0 ms"));
     QCOMPARE(model.data(model.index(2, LevelTableModel::kStorage)).toString(),
              QStringLiteral("2.9 KB"));
+    // Missing light is measured without ground truth: level 0 has it too.
+    QCOMPARE(model.data(model.index(2, LevelTableModel::kMissingLight)).toString(), QStringLiteral("0.200 %"));
+    QCOMPARE(model.data(model.index(0, LevelTableModel::kMissingLight)).toString(), QStringLiteral("0.000 %"));
+    QCOMPARE(model.data(model.index(3, LevelTableModel::kMissingLight), Qt::UserRole).toDouble(), 0.003);
     QVERIFY(!model.headerData(LevelTableModel::kRank1, Qt::Horizontal, Qt::ToolTipRole)
                  .toString()
                  .isEmpty());

@@ -39,6 +39,10 @@ const ColumnInfo kColumns[LevelTableModel::kColumnCount] = {
     {"Broad light",
      "The worst RMS relative error of broad light: random block mosaics (2 to 16 rays) and smooth "
      "light; broad light averages a tensor's errors away"},
+    {"Missing light",
+     "The share of the floodlit image's light that the tensor's floodlit rendering lacks after the "
+     "level (negative: it adds light): what empty leaves cut away, measured against the floodlit "
+     "capture, so also on a rig without ground truth"},
     {"Storage", "Leaf storage after the level (float32 factors)"},
 };
 
@@ -110,6 +114,8 @@ double LevelTableModel::Raw(const core::LevelStats& s, int column) {
       return s.error.valid() ? s.error.of(core::LightClass::kLine).rms : -1;
     case kBroadError:
       return s.error.valid() ? s.error.broad : -1;
+    case kMissingLight:
+      return s.missing_light;
     case kStorage:
       return double(s.storage_bytes);
     default:
@@ -137,6 +143,8 @@ QVariant LevelTableModel::data(const QModelIndex& index, int role) const {
           return e < 0 ? QStringLiteral("\u2013")
                        : QString::number(100 * e, 'f', 2) + QStringLiteral(" %");
         }
+        case kMissingLight:
+          return QString::number(100 * s.missing_light, 'f', 3) + QStringLiteral(" %");
         case kStorage:
           return Bytes(s.storage_bytes);
         default:

@@ -42,6 +42,7 @@ class LevelTableModel : public QAbstractTableModel {
     kPointError,  // point light (one ray lit)
     kLineError,   // line light (one row or column lit)
     kBroadError,  // the worst of the block mosaics and smooth light
+    kMissingLight,  // the floodlit light the tensor lacks (LevelStats::missing_light)
     kStorage,
     kColumnCount
   };
