@@ -180,7 +180,7 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
   {
     StabilityOutcome o = Lab("asymmetric measurement", "asymmetric", 32, 32);
     o.message += "; the rig cannot see the asymmetry, the error shows its cost";
-    JudgeLevels(o, acquired_finite(o) && o.relit_error < 0.2, "finite tensor, error bounded (< 20%)");
+    JudgeLevels(o, acquired_finite(o) && o.relit_error < 0.05, "finite tensor, relit error < 5%");
     out.push_back(o);
   }
   {
@@ -203,7 +203,8 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     VirtualLab lab(MakeScene("groove-textured", so), camera, 1);
     StabilityOutcome o = Run("saturated sensor", "groove-textured 24x24, camera 10^4 times too sensitive", lab);
     o.message += "; " + std::to_string(lab.saturated_values()) + " pixel values saturated at every exposure";
-    JudgeLevels(o, acquired_finite(o) && lab.saturated_values() > 0, "saturation reported, finite tensor");
+    JudgeLevels(o, acquired_finite(o) && lab.saturated_values() > 0 && o.relit_error < 0.05,
+                "saturation reported, finite tensor, relit error < 5%");
     out.push_back(o);
   }
   {
