@@ -39,7 +39,6 @@ struct Estimate {
   Eigen::RowVectorXd total, var_total;  // the measured total and its noise, before thresholding
 };
 
-
 // One observation: the residual image over region y while block x was lit.
 struct Observation {
   Image value;
@@ -479,29 +478,27 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     }
     const int32_t first = t_->Subdivide(node, pairs);
     ++st.subdivided;
-    // Children below the noise one by one may hold significant light together: their measured
-    // totals are unbiased, so their sum says how much light culling them all would remove.
+    // With keep_dim_light, children below the noise one by one may hold significant light
+    // together: the sum of their totals says how much light culling them all would remove.
     const int C = t_->channels();
-    Eigen::RowVectorXd dim_total = Eigen::RowVectorXd::Zero(C), dim_var = dim_total,
-                       dim_predicted = dim_total;
-    std::vector<Eigen::RowVectorXd> predicted(pairs.size());
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      if ((kids[k].s.array() > 0).any()) continue;
-      const double mirror = pairs[k].first == pairs[k].second ? 1.0 : (n.diagonal() ? 2.0 : 1.0);
-      dim_total += mirror * kids[k].total;
-      dim_var += mirror * mirror * kids[k].var_total;
-      // The parent's estimate of the child: c[a_i] r[b_j]^T / s, summed.
-      predicted[k] = SumSubBlock(est.c, a, tree.block(pairs[k].first))
-                         .cwiseProduct(SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(pairs[k].second)))
-                         .cwiseProduct(inv_s);
-      dim_predicted += mirror * predicted[k];
-    }
     Eigen::RowVectorXd dim_scale = Eigen::RowVectorXd::Zero(C);  // of the parent's estimate
-    for (int ch = 0; ch < C; ++ch) {
-      const bool significant =
-          dim_total[ch] > 0 && dim_total[ch] > o_.empty_significance * std::sqrt(dim_var[ch]);
-      if (o_.keep_dim_light && significant && dim_predicted[ch] > 0)
-        dim_scale[ch] = dim_total[ch] / dim_predicted[ch];
+    if (o_.keep_dim_light) {
+      Eigen::RowVectorXd dim_total = Eigen::RowVectorXd::Zero(C), dim_var = dim_total, dim_predicted = dim_total;
+      for (size_t k = 0; k < pairs.size(); ++k) {
+        if ((kids[k].s.array() > 0).any()) continue;
+        const double mirror = pairs[k].first == pairs[k].second ? 1.0 : (n.diagonal() ? 2.0 : 1.0);
+        dim_total += mirror * kids[k].total;
+        dim_var += mirror * mirror * kids[k].var_total;
+        // The parent's estimate of the child, c[a_i] r[b_j]^T / s, summed.
+        dim_predicted += mirror * SumSubBlock(est.c, a, tree.block(pairs[k].first))
+                                      .cwiseProduct(SumSubBlock(n.diagonal() ? est.c : est.r, b,
+                                                                tree.block(pairs[k].second)))
+                                      .cwiseProduct(inv_s);
+      }
+      for (int ch = 0; ch < C; ++ch)
+        if (dim_total[ch] > 0 && dim_total[ch] > o_.empty_significance * std::sqrt(dim_var[ch]) &&
+            dim_predicted[ch] > 0)
+          dim_scale[ch] = dim_total[ch] / dim_predicted[ch];
     }
     for (size_t k = 0; k < pairs.size(); ++k) {
       const auto [ai, bj] = pairs[k];

@@ -101,6 +101,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"tested", l.tested},
                       {"rank1", l.rank1},
                       {"empty", l.empty},
+                      {"dim_kept", l.dim_kept},
                       {"pixel", l.pixel},
                       {"subdivided", l.subdivided},
                       {"coarse", l.coarse},

@@ -193,6 +193,18 @@ class TestEngine : public QObject {
     QVERIFY(std::abs(r.levels.front().missing_light) < 1e-6);  // level 0 renders the capture itself
     // Noise-free, nothing is missing but float rounding.
     QVERIFY(std::abs(Run(sp::test::Diagonal(16, 16, sp::test::kSeed)).missing_light) < 1e-6);
+    // keep_dim_light keeps children that are significant together at the parent's estimate:
+    // less light goes missing (same noise draws).
+    DenseMeasurement again(t, mo);
+    AcquisitionOptions keep;
+    keep.keep_dim_light = true;
+    const AcquisitionResult k = Acquire(again, keep);
+    int64_t dim_kept = 0;
+    for (const LevelStats& l : k.levels) dim_kept += l.dim_kept;
+    qInfo("with dim light kept: %lld leaves, missing light %.3f%%", static_cast<long long>(dim_kept),
+          100 * k.missing_light);
+    QVERIFY(dim_kept > 0);
+    QVERIFY(std::abs(k.missing_light) < std::abs(r.missing_light));
   }
 
   void shrinkingChildrenLowersTheirError() {
