@@ -88,7 +88,8 @@ void CheckWritable(const std::string& path, const ImageFile& image) {
 }
 
 void CheckSize(const std::string& path, int64_t width, int64_t height) {
-  if (width < 1 || height < 1 || width * height > kMaxPixels)
+  // Divided, not multiplied: a header may claim 2^32 x 2^32, whose product overflows.
+  if (width < 1 || height < 1 || width > kMaxPixels / height)
     Fail(path, "implausible image size " + std::to_string(width) + "x" + std::to_string(height));
 }
 
