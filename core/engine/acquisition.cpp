@@ -543,9 +543,9 @@ void Engine::Finish(LevelStats& st, Clock::time_point start) {
     st.relit_error = st.error.headline;
   }
   eval_wall_s_ = Seconds(t0, Clock::now());
+  st.missing_light = MissingLight();  // engine work (it runs on a rig too), so in engine time
   st.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall_s_ - eval_wall_s_);
   st.storage_bytes = t_->storage_bytes();
-  st.missing_light = MissingLight();
   result_.levels.push_back(st);
   result_.engine_s += st.engine_s;
   result_.capture_s += st.capture_s;

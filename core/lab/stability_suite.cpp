@@ -120,12 +120,6 @@ void JudgeLevels(StabilityOutcome& o, bool ok, const std::string& criterion, boo
   Judge(o, ok, c);
 }
 
-std::string Percent(double e) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f%%", 100 * e);
-  return buf;
-}
-
 }  // namespace
 
 std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
@@ -137,14 +131,16 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     // Broad light is held. Single rays of the dimmest part are not yet: estimates of dim blocks
     // beside bright ones put light where there is none (the note says how far off, beside the
     // noise of one capture of a single ray).
-    char note[320];
-    std::snprintf(note, sizeof note,
-                  "; point light %.0f%% off (not held), a single capture of it %.0f%%; dim pixels %s off against "
-                  "their own light, bright ones %s (not held: 1.5x); largest rise from one level to the next %s "
-                  "(not held)",
-                  100 * o.point_error, 100 * o.point_floor, Percent(o.dim_error).c_str(),
-                  Percent(o.bright_error).c_str(), Percent(o.largest_rise).c_str());
+    char note[160];
+    std::snprintf(note, sizeof note, "; point light %.0f%% off (not held), a single capture of it %.0f%%",
+                  100 * o.point_error, 100 * o.point_floor);
     o.message += note;
+    // Reported beside the criterion until they hold: the dim pixels within 1.5x of the bright
+    // ones' error, each on its own light, and no level more than 5% worse than the one before.
+    o.message += "; dim pixels " + Pct(o.dim_error) + " off against their own light, bright ones " +
+                 Pct(o.bright_error) + (o.dim_error <= 1.5 * o.bright_error ? "" : " (not held: 1.5x)") +
+                 "; largest rise from one level to the next " + Pct(o.largest_rise) +
+                 (o.largest_rise <= 0.05 ? "" : " (not held)");
     JudgeLevels(o, acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05,
                 "finite tensor, floodlit range >= 10^6, broad light < 5%", false);
     out.push_back(o);
