@@ -303,6 +303,11 @@ Capture CalibratedMeasurement::Acquire(const Pattern& pattern) {
   Capture cap;
   cap.value = readout_ * value;
   cap.variance = readout_sq_ * variance;
+  if (hdr.saturated_count > 0) {
+    // A ray is saturated when any camera pixel it reads (weights > 0) is.
+    const Image flags = readout_sq_ * Image(hdr.saturated.cast<double>());
+    cap.saturated = (flags.array() > 0).cast<uint8_t>();
+  }
   if (!AllFinite(cap.value) || !AllFinite(cap.variance) || (cap.variance.array() < 0).any())
     throw MeasurementError(
         "calibrated measurement: the capture has a non-finite value or variance");

@@ -37,16 +37,80 @@ struct Estimate {
   Image r, var_r;
   Eigen::RowVectorXd s;
   Eigen::RowVectorXd total, var_total;  // the measured total and its noise, before thresholding
+  // 1 where c (r) holds the parent's prediction in place of a value that saturated; empty when
+  // none did.
+  Image sat_c, sat_r;
 };
 
 // One observation: the residual image over region y while block x was lit.
 struct Observation {
   Image value;
   Image variance;
+  Image saturated;  // 1 where the capture saturated; empty when nothing did
 };
+
+bool Flagged(const Image& mask, Eigen::Index i, Eigen::Index ch) { return mask.size() > 0 && mask(i, ch) != 0; }
 
 uint64_t Key(BlockId lit, BlockId region) {
   return (uint64_t(uint32_t(lit)) << 32) | uint32_t(region);
+}
+
+// Two unbiased measurements of one value (by symmetry, T[i,j] and T[j,i], or the two sums of a
+// block), combined with the least variance: inverse-variance weights. Off the diagonal the two
+// come from different captures and pixels, and their noise can differ by orders of magnitude
+// (a dim pixel lit by a bright one, seen at the bright one, carries the bright pixel's shot
+// noise); an even mean would give the worse one half the weight. A noise-free measurement is
+// taken as it is.
+struct Combined {
+  double value = 0, variance = 0;
+};
+Combined Combine(double x, double var_x, double y, double var_y) {
+  if (var_x > 0 && var_y > 0) {
+    const double wx = 1 / var_x, wy = 1 / var_y;
+    return {(wx * x + wy * y) / (wx + wy), 1 / (wx + wy)};
+  }
+  if (var_x > 0) return {y, 0.0};
+  if (var_y > 0) return {x, 0.0};
+  return {0.5 * (x + y), 0.0};
+}
+// The same, where a flagged side was not measured (it saturated, and holds a prediction): the
+// other side alone, unless both are flagged.
+Combined Combine(double x, double var_x, bool flagged_x, double y, double var_y, bool flagged_y) {
+  if (flagged_x != flagged_y) return flagged_x ? Combined{y, var_y} : Combined{x, var_x};
+  return Combine(x, var_x, y, var_y);
+}
+
+// What a node's rank-1 estimate c r^T / s predicts for the images of its child (a_i, b_j): c
+// over a_i while b_j is lit, c[a_i] (r . 1_{b_j}) / s, and the mirror r over b_j; with the
+// variances the parent's images give them (optional).
+void PredictChild(const BlockTree& tree, const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
+                  BlockId ai, BlockId bj, Image* pc, Image* pr, Image* var_pc = nullptr, Image* var_pr = nullptr) {
+  const Block& a = tree.block(n.a);
+  const Block& b = tree.block(n.b);
+  const Block& a_i = tree.block(ai);
+  const Block& b_j = tree.block(bj);
+  const Image ci = CropSubBlock(parent.c, a, a_i);
+  const Image rj = CropSubBlock(n.diagonal() ? parent.c : parent.r, b, b_j);
+  const Eigen::RowVectorXd frac_c = rj.colwise().sum().cwiseProduct(inv_s);
+  const Eigen::RowVectorXd frac_r = ci.colwise().sum().cwiseProduct(inv_s);
+  *pc = ci * frac_c.asDiagonal();
+  *pr = rj * frac_r.asDiagonal();
+  if (var_pc) *var_pc = CropSubBlock(parent.var_c, a, a_i) * frac_c.cwiseAbs2().asDiagonal();
+  if (var_pr) *var_pr = CropSubBlock(n.diagonal() ? parent.var_c : parent.var_r, b, b_j) * frac_r.cwiseAbs2().asDiagonal();
+}
+
+// Replaces each flagged value by the prediction, or by the value itself where that is higher
+// (a saturated value is a lower bound), with the prediction's variance: the capture's variance
+// of a lower bound says only that the value is unknown, and a block holding one would pass for
+// noise and be culled, although a saturated pixel is bright by definition. Returns the flags,
+// or an empty image when none is set.
+Image FillSaturated(const Image& flags, const Image& predicted, const Image& predicted_var, Image& value,
+                    Image& variance) {
+  if (flags.size() == 0 || !(flags.array() != 0).any()) return Image();
+  const auto set = flags.array() != 0;
+  value = set.select(predicted.cwiseMax(value), value);
+  variance = set.select(predicted_var, variance);
+  return flags;
 }
 
 // True when every child pair of the node has a single ray on a side: the children then become
@@ -119,6 +183,8 @@ Capture Engine::CaptureChecked(Pattern pattern, int level) {
   if (!AllFinite(cap.variance, &row, &ch) || (cap.variance.array() < 0).any()) {
     throw MeasurementError(where + ": the noise variance is negative or non-finite");
   }
+  if (cap.saturated.size() > 0 && (cap.saturated.rows() != n || cap.saturated.cols() != m_.channels()))
+    throw MeasurementError(where + ": the saturation flags have the wrong size");
   ++patterns_;
   return cap;
 }
@@ -130,10 +196,9 @@ void Engine::Totals(Estimate& e, bool diagonal) const {
   e.total.resize(C);
   e.var_total.resize(C);
   for (int k = 0; k < C; ++k) {
-    const double sc = e.c.col(k).sum(), sr = e.r.col(k).sum();
-    const double s = diagonal ? sc : 0.5 * (sc + sr);
-    const double var =
-        diagonal ? e.var_c.col(k).sum() : 0.25 * (e.var_c.col(k).sum() + e.var_r.col(k).sum());
+    const double sc = e.c.col(k).sum(), var_c = e.var_c.col(k).sum();
+    const Combined both = diagonal ? Combined{sc, var_c} : Combine(sc, var_c, e.r.col(k).sum(), e.var_r.col(k).sum());
+    const double s = both.value, var = both.variance;
     const bool significant = s > 0 && s > o_.empty_significance * std::sqrt(var);
     e.s[k] = significant ? s : 0.0;
     e.total[k] = s;
@@ -158,7 +223,10 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
   }
   const Eigen::RowVectorXd keep = (e.s.array() > 0).cast<double>().matrix();
   if (a.is_pixel() && b.is_pixel()) {
-    const Eigen::RowVectorXd v = diagonal ? e.c.row(0) : Eigen::RowVectorXd(0.5 * (e.c.row(0) + e.r.row(0)));
+    Eigen::RowVectorXd v = e.c.row(0);
+    if (!diagonal)
+      for (int k = 0; k < C; ++k)
+        v[k] = Combine(e.c(0, k), e.var_c(0, k), Flagged(e.sat_c, 0, k), e.r(0, k), e.var_r(0, k), Flagged(e.sat_r, 0, k)).value;
     t_->SetPixel(node, v.cwiseProduct(keep));
     ++st.pixel;
     return;
@@ -201,12 +269,9 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
                             const std::vector<std::pair<BlockId, BlockId>>& pairs,
                             std::vector<Estimate>& kids) const {
   const BlockTree& tree = t_->tree();
-  const Block& a = tree.block(n.a);
-  const Block& b = tree.block(n.b);
-  const Image& parent_r = n.diagonal() ? parent.c : parent.r;
   const bool symmetric = o_.method == AcquisitionMethod::kSymmetric;
   // One measured vector of a child and the parent's prediction of it. kPixel: the pixel's one
-  // value, the mean of c and r off the diagonal.
+  // value (off the diagonal, c and r combined by their noise).
   enum Side { kC, kR, kPixel };
   struct Part {
     size_t kid;
@@ -217,10 +282,8 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
   for (size_t k = 0; k < pairs.size(); ++k) {
     const Block& ai = tree.block(pairs[k].first);
     const Block& bj = tree.block(pairs[k].second);
-    const Image ci = CropSubBlock(parent.c, a, ai), rj = CropSubBlock(parent_r, b, bj);
-    // The parent's estimate c[a_i] r[b_j]^T / s, summed over b_j (over a_i) for the child's c (r).
-    Image pc = ci * rj.colwise().sum().cwiseProduct(inv_s).asDiagonal();
-    Image pr = rj * ci.colwise().sum().cwiseProduct(inv_s).asDiagonal();
+    Image pc, pr;
+    PredictChild(tree, n, parent, inv_s, pairs[k].first, pairs[k].second, &pc, &pr);
     const bool pixel = ai.is_pixel() && bj.is_pixel();
     if (pixel) {
       groups[0].push_back({k, kPixel, std::move(pc)});
@@ -235,16 +298,26 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
     }
   }
   const int C = t_->channels();
+  // A child's measured value; false where it was not measured (saturated: it holds the
+  // prediction already, and stays out of the misfit).
   auto measured = [&](const Part& part, int64_t i, int ch, double& value, double& var) {
     const Estimate& e = kids[part.kid];
     const bool mirror = pairs[part.kid].first != pairs[part.kid].second;
-    if (part.side == kR || (part.side == kPixel && mirror)) {
-      value = part.side == kPixel ? 0.5 * (e.c(0, ch) + e.r(0, ch)) : e.r(i, ch);
-      var = part.side == kPixel ? 0.25 * (e.var_c(0, ch) + e.var_r(0, ch)) : e.var_r(i, ch);
-    } else {
-      value = e.c(i, ch);
-      var = e.var_c(i, ch);
+    if (part.side == kPixel && mirror) {
+      const bool fc = Flagged(e.sat_c, 0, ch), fr = Flagged(e.sat_r, 0, ch);
+      const Combined pixel = Combine(e.c(0, ch), e.var_c(0, ch), fc, e.r(0, ch), e.var_r(0, ch), fr);
+      value = pixel.value;
+      var = pixel.variance;
+      return !(fc && fr);
     }
+    if (part.side == kR) {
+      value = e.r(i, ch);
+      var = e.var_r(i, ch);
+      return !Flagged(e.sat_r, i, ch);
+    }
+    value = e.c(i, ch);
+    var = e.var_c(i, ch);
+    return !Flagged(e.sat_c, i, ch);
   };
   for (const std::vector<Part>& group : groups)
     for (int ch = 0; ch < C; ++ch) {
@@ -253,8 +326,7 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
       for (const Part& part : group)
         for (int64_t i = 0; i < part.predicted.rows(); ++i) {
           double m = 0, var = 0;
-          measured(part, i, ch, m, var);
-          if (var > 0) {
+          if (measured(part, i, ch, m, var) && var > 0) {
             z += (m - part.predicted(i, ch)) * (m - part.predicted(i, ch)) / var;
             ++d;
           }
@@ -265,7 +337,7 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
         Estimate& e = kids[part.kid];
         for (int64_t i = 0; i < part.predicted.rows(); ++i) {
           double m = 0, var = 0;
-          measured(part, i, ch, m, var);
+          if (!measured(part, i, ch, m, var)) continue;
           const double shrunk = part.predicted(i, ch) + keep * (m - part.predicted(i, ch));
           if (part.side == kPixel) {
             e.c(0, ch) = shrunk;
@@ -285,6 +357,11 @@ void Engine::Level0(LevelStats& st) {
   const int64_t n = int64_t(m_.width()) * m_.height();
   Capture f = CaptureChecked(Pattern::Full(Image::Ones(n, 1)), 0);
   st.patterns = 1;
+  // Nothing predicts the floodlit image: a value saturated in it stays as its lower bound in the
+  // root's estimate, which predicts too little there, so the test splits the nodes it touches
+  // and the finer, dimmer images measure it again. Its variance is the precision floor, not the
+  // lower bound's: a variance that says "unknown" would let the estimate pass any test.
+  st.saturated = (f.saturated != 0).count();
   st.capture_s += f.simulated_s;
   const double fmax = f.value.cwiseAbs().maxCoeff();
   const double eps2 = (1e-3 * fmax) * (1e-3 * fmax);
@@ -296,6 +373,7 @@ void Engine::Level0(LevelStats& st) {
   Estimate e;
   e.c = f.value;
   e.var_c = f.variance.array() + floor_var_;
+  if (st.saturated > 0) e.var_c = (f.saturated != 0).select(floor_var_, e.var_c.array()).matrix();
   e.r = e.c;
   e.var_r = e.var_c;
   Settle(0, std::move(e), true, st);
@@ -379,6 +457,9 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     const Capture cap = CaptureChecked(std::move(pattern), level);
     st.capture_s += cap.simulated_s;
     ++st.patterns;
+    const int64_t saturated = (cap.saturated != 0).count();
+    st.saturated += saturated;
+    const Image flags = saturated > 0 ? Image(cap.saturated.cast<double>()) : Image();
 
     std::fill(mask.begin(), mask.end(), 0);
     for (int32_t v : members)
@@ -395,6 +476,10 @@ bool Engine::RunLevel(int level, LevelStats& st) {
         Observation o;
         o.value = CropToBlock(cap.value, W, yb) - CropToBlock(known, W, yb);
         o.variance = CropToBlock(cap.variance, W, yb).array() + floor_var_;
+        if (flags.size() > 0) {
+          Image f = CropToBlock(flags, W, yb);
+          if ((f.array() != 0).any()) o.saturated = std::move(f);
+        }
         obs.emplace(Key(lit[size_t(v)], y), std::move(o));
       }
     if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
@@ -421,7 +506,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
         per_child.emplace_back();
         per_child.back().Add(o.value, est.c * frac.asDiagonal(),
                              o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(),
-                             CropToBlock(contrast_, W, a));
+                             CropToBlock(contrast_, W, a), o.saturated);
       }
       if (!n.diagonal()) {
         for (BlockId ai : ca) {
@@ -430,7 +515,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
           per_child.emplace_back();
           per_child.back().Add(o.value, est.r * frac.asDiagonal(),
                                o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
-                               CropToBlock(contrast_, W, b));
+                               CropToBlock(contrast_, W, b), o.saturated);
         }
       }
       Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
@@ -461,6 +546,17 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
       e.r = CropSubBlock(orr.value, b, tree.block(bj));
       e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
+      if (oc.saturated.size() > 0 || orr.saturated.size() > 0) {
+        // A saturated value is a lower bound, not a measurement: it takes the parent's
+        // prediction (at least the bound), and is flagged so that shrinkage and the pixel
+        // leaves' combination leave it out.
+        Image pc, pr, var_pc, var_pr;
+        PredictChild(tree, n, est, inv_s, ai, bj, &pc, &pr, &var_pc, &var_pr);
+        if (oc.saturated.size() > 0)
+          e.sat_c = FillSaturated(CropSubBlock(oc.saturated, a, tree.block(ai)), pc, var_pc, e.c, e.var_c);
+        if (orr.saturated.size() > 0)
+          e.sat_r = FillSaturated(CropSubBlock(orr.saturated, b, tree.block(bj)), pr, var_pr, e.r, e.var_r);
+      }
     }
     // Shrinkage weighs misfit by the noise model; the RMS test is for when that model is not
     // trusted, and then the images are kept as measured.
@@ -549,6 +645,7 @@ void Engine::Finish(LevelStats& st, Clock::time_point start) {
   result_.levels.push_back(st);
   result_.engine_s += st.engine_s;
   result_.capture_s += st.capture_s;
+  result_.saturated += st.saturated;
   if (cb_.on_level) cb_.on_level(st);
 }
 

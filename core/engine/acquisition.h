@@ -67,6 +67,10 @@ struct LevelStats {
   int64_t coarse = 0;            // nodes kept at their coarse estimate (dual: children below
                                  // noise; any method: the pattern budget was reached)
   int64_t unresolved = 0;        // nodes left for the next level
+  // Values of this level's captures that saturated at every exposure (Capture::saturated). In
+  // an observed region each is replaced by what the parent's estimate predicts for it, and it
+  // enters no test, no shrinkage and no leaf as a measurement.
+  int64_t saturated = 0;
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
   double capture_s = 0;          // simulated or real capture time of this level's images
   // After this level, with ground truth: the error by class of light, and its headline (the
@@ -121,6 +125,7 @@ struct AcquisitionResult {
   bool complete = false;
   bool budget_reached = false;       // stopped by AcquisitionOptions::max_patterns
   double missing_light = 0;          // LevelStats::missing_light of the last level
+  int64_t saturated = 0;             // LevelStats::saturated over all levels
 };
 
 // Measures the transport behind `measurement` hierarchically (ALGORITHM.md section 3): level 0

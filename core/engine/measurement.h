@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,6 +34,10 @@ struct Pattern {
 struct Capture {
   Image value;     // rays x channels
   Image variance;  // rays x channels: noise variance estimate of each value (>= 0)
+  // rays x channels, 1 where the value saturated at every exposure taken (it is only a lower
+  // bound), else 0; empty when nothing saturated. The engine keeps flagged values out of its
+  // sums, tests and leaves.
+  Eigen::Array<uint8_t, Eigen::Dynamic, Eigen::Dynamic> saturated;
   double simulated_s = 0;  // time this capture takes on the (real or simulated) rig
 };
 

@@ -18,17 +18,19 @@ void Rank1TestOptions::Check() const {
 }
 
 void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Image& var,
-                        const Image& weight) {
+                        const Image& weight, const Image& exclude) {
   const bool weighted = weight.size() == measured.size();
+  const bool masked = exclude.size() == measured.size();
   for (Eigen::Index i = 0; i < measured.size(); ++i) {
+    if (masked && exclude.data()[i] != 0) continue;
     const double m = measured.data()[i], d = m - predicted.data()[i], v = var.data()[i];
     const double w = weighted ? weight.data()[i] : 1.0;
     misfit2 += w * d * d;
     signal2 += w * m * m;
     // A noise-free value (variance 0) that misses is never "within noise".
     chi2 += v > 0 ? d * d / v : (d != 0 ? std::numeric_limits<double>::infinity() : 0.0);
+    ++count;
   }
-  count += measured.size();
 }
 
 double ChiSquareBound(int64_t count, double z, bool corrected) {

@@ -43,9 +43,10 @@ struct Rank1Evidence {
   int64_t count = 0;   // number of compared values
 
   // Adds an image with its prediction, the noise variance of their difference, and per-pixel
-  // weights w (same size, or empty for w = 1).
+  // weights w (same size, or empty for w = 1). Values where `exclude` (same size, or empty)
+  // is non-zero are left out: they were not measured (saturated).
   void Add(const Image& measured, const Image& predicted, const Image& variance,
-           const Image& weight = Image());
+           const Image& weight = Image(), const Image& exclude = Image());
 };
 
 // The verdict of the test on one piece of evidence. Noise-aware test: accepts when

@@ -85,6 +85,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["complete"] = r.complete;
   j["budget_reached"] = r.budget_reached;
   j["missing_light"] = r.missing_light;
+  j["saturated"] = r.saturated;
   // The units of every figure above and in `levels` (the terminal shows errors in percent).
   j["units"] = {{"time", "s (engine_s, capture_s, cumulative_s)"},
                 {"error", "fraction of the relit image's norm (0.01 is 1%)"},
@@ -110,6 +111,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"square_edges", l.square_edges},
                       {"storage_bytes", l.storage_bytes},
                       {"missing_light", l.missing_light},
+                      {"saturated", l.saturated},
                       {"engine_s", l.engine_s},
                       {"capture_s", l.capture_s},
                       {"cumulative_patterns", cumulative_patterns},
@@ -131,7 +133,8 @@ std::string LevelLine(const LevelStats& l) {
                 l.error.valid() ? Format(" (point %s, line %s, broad %s)", Pct(l.error.of(LightClass::kPoint).rms).c_str(),
                                          Pct(l.error.of(LightClass::kLine).rms).c_str(), Pct(l.error.broad).c_str())
                                       .c_str()
-                                : "");
+                                : "") +
+         (l.saturated > 0 ? Format(" | %lld saturated", static_cast<long long>(l.saturated)) : std::string());
 }
 
 std::string ValidationLines(const ValidationReport& v) {
@@ -180,13 +183,18 @@ std::string Duration(double s) {
 }  // namespace
 
 std::string SummaryLine(const AcquisitionResult& r) {
-  return Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s, "
-                "%s of the floodlit light missing",
-                r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped",
-                static_cast<long long>(r.patterns), r.patterns == 1 ? "" : "s",
-                AgainstBruteForce(r.patterns, r.brute_force_patterns).c_str(), Bytes(r.storage_bytes).c_str(),
-                ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str(),
-                Format("%.3f%%", 100 * r.missing_light).c_str());
+  std::string line =
+      Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s, "
+             "%s of the floodlit light missing",
+             r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped",
+             static_cast<long long>(r.patterns), r.patterns == 1 ? "" : "s",
+             AgainstBruteForce(r.patterns, r.brute_force_patterns).c_str(), Bytes(r.storage_bytes).c_str(),
+             ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str(),
+             Format("%.3f%%", 100 * r.missing_light).c_str());
+  if (r.saturated > 0)
+    line += Format(", %lld pixel value%s saturated at every exposure (each replaced by its estimate)",
+                   static_cast<long long>(r.saturated), r.saturated == 1 ? "" : "s");
+  return line;
 }
 
 }  // namespace sp::core

@@ -34,12 +34,11 @@ nlohmann::json IdentityJson(const JournalIdentity& id) {
           {"width", id.width},  {"height", id.height}, {"channels", id.channels}, {"seed", id.seed}};
 }
 
-// The whole number `key` of `o`, which must be written as one (not 1e300, not 2.5) and fit in
-// Int; throws std::runtime_error naming the key otherwise. nlohmann's get<int>() would cast a
-// double out of range, which is undefined.
+// The whole number `v` (named `key` in messages), which must be written as one (not 1e300, not
+// 2.5) and fit in Int; throws std::runtime_error naming the key otherwise. nlohmann's get<int>()
+// would cast a double out of range, which is undefined.
 template <class Int>
-Int WholeNumber(const nlohmann::json& o, const char* key) {
-  const nlohmann::json& v = o.at(key);
+Int WholeValue(const nlohmann::json& v, const char* key) {
   if (v.is_number_unsigned()) {
     const uint64_t u = v.get<uint64_t>();
     if (u <= uint64_t(std::numeric_limits<Int>::max())) return Int(u);
@@ -50,6 +49,12 @@ Int WholeNumber(const nlohmann::json& o, const char* key) {
       return Int(i);
   }
   throw std::runtime_error(std::string("\"") + key + "\" is not a whole number in range: " + v.dump());
+}
+
+// The same for the field `key` of `o`.
+template <class Int>
+Int WholeNumber(const nlohmann::json& o, const char* key) {
+  return WholeValue<Int>(o.at(key), key);
 }
 
 uint64_t Fnv(uint64_t h, const void* data, size_t n) {
@@ -296,9 +301,21 @@ JournaledMeasurement::JournaledMeasurement(Measurement& inner, SessionLock lock,
         // Journals written before frames carried a digest have none: their frames are replayed
         // on the checks of size and finiteness alone.
         std::string digest = j.contains("digest") ? j.at("digest").get<std::string>() : std::string();
+        // Saturated values, as indices ray * channels + channel (absent: none).
+        std::vector<int64_t> saturated;
+        if (j.contains("saturated")) {
+          const int64_t values = int64_t(width()) * height() * channels();
+          if (!j.at("saturated").is_array()) throw std::runtime_error("\"saturated\" is not a list");
+          for (const auto& v : j.at("saturated")) {
+            const int64_t i = WholeValue<int64_t>(v, "saturated");
+            if (i < 0 || i >= values) throw std::out_of_range("saturated index out of range");
+            saturated.push_back(i);
+          }
+        }
         keys_.push_back(std::move(key));
         seconds_.push_back(seconds);
         digests_.push_back(std::move(digest));
+        saturated_.push_back(std::move(saturated));
         good_bytes = offset;
         line_ends_.push_back(offset);
       } catch (const std::exception&) {
@@ -346,7 +363,12 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
         fault = "its pixels are not those the journal recorded (the file was changed or damaged)";
       if (fault.empty()) {
         ++replayed_;
-        return Capture{value.pixels, variance.pixels, seconds_[size_t(k)]};
+        Capture cap{value.pixels, variance.pixels, {}, seconds_[size_t(k)]};
+        if (!saturated_[size_t(k)].empty()) {
+          cap.saturated.setZero(cap.value.rows(), cap.value.cols());
+          for (const int64_t i : saturated_[size_t(k)]) cap.saturated(i / channels(), i % channels()) = 1;
+        }
+        return cap;
       }
     } catch (const std::exception& e) {
       fault = e.what();
@@ -360,6 +382,7 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
     keys_.resize(size_t(k));
     seconds_.resize(size_t(k));
     digests_.resize(size_t(k));
+    saturated_.resize(size_t(k));
     line_ends_.resize(size_t(k));
   }
   // The first live capture after replayed frames is the inner measurement's first: it may
@@ -499,10 +522,17 @@ void JournaledMeasurement::TryStore(int64_t k, const std::string& key, const Cap
     }
   }
   const std::string digest = FrameDigest(cap.value, cap.variance);
-  AppendLine(nlohmann::json{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}, {"digest", digest}}.dump() + "\n");
+  nlohmann::json line{{"index", k}, {"key", key}, {"seconds", cap.simulated_s}, {"digest", digest}};
+  std::vector<int64_t> saturated;
+  for (Eigen::Index r = 0; r < cap.saturated.rows(); ++r)
+    for (Eigen::Index c = 0; c < cap.saturated.cols(); ++c)
+      if (cap.saturated(r, c) != 0) saturated.push_back(int64_t(r) * channels() + c);
+  if (!saturated.empty()) line["saturated"] = saturated;
+  AppendLine(line.dump() + "\n");
   keys_.push_back(key);
   seconds_.push_back(cap.simulated_s);
   digests_.push_back(digest);
+  saturated_.push_back(std::move(saturated));
 }
 
 void JournaledMeasurement::AppendLine(const std::string& line) {

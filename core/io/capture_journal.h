@@ -233,6 +233,8 @@ class JournaledMeasurement : public ForwardingMeasurement {
   std::vector<std::string> keys_;      // pattern key of each frame on disk
   std::vector<double> seconds_;        // simulated capture time of each frame
   std::vector<std::string> digests_;   // FrameDigest of each frame ("" in older journals)
+  // Saturated values of each frame (Capture::saturated), as indices ray * channels + channel.
+  std::vector<std::vector<int64_t>> saturated_;
   std::vector<int64_t> line_ends_;     // byte offset of the end of each frame's journal line
   int64_t recaptured_from_ = -1;
   std::string damaged_;

@@ -62,6 +62,7 @@ StabilityOutcome Run(const std::string& name, const std::string& input, Measurem
     o.broad_error = r.error.broad;
     o.point_error = r.error.of(LightClass::kPoint).rms;
     o.dim_error = r.error.dim;
+    o.saturated = r.saturated;
     o.bright_error = r.error.bright;
     if (!r.levels.empty() && r.levels.front().relit_error >= 0) {
       o.level0_error = r.levels.front().relit_error;
@@ -198,9 +199,11 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     so.channels = 1;
     VirtualLab lab(MakeScene("groove-textured", so), camera, 1);
     StabilityOutcome o = Run("saturated sensor", "groove-textured 24x24, camera 10^4 times too sensitive", lab);
-    o.message += "; " + std::to_string(lab.saturated_values()) + " pixel values saturated at every exposure";
-    JudgeLevels(o, acquired_finite(o) && lab.saturated_values() > 0 && o.relit_error < 0.05,
-                "saturation reported, finite tensor, relit error < 5%");
+    o.message += "; " + std::to_string(lab.saturated_values()) + " pixel values saturated at every exposure, " +
+                 std::to_string(o.saturated) + " flagged to the engine";
+    JudgeLevels(o, acquired_finite(o) && lab.saturated_values() > 0 && o.saturated >= lab.saturated_values() &&
+                       o.relit_error < 0.05,
+                "saturation flagged to the engine (kept out of its tests and leaves), finite tensor, relit error < 5%");
     out.push_back(o);
   }
   {

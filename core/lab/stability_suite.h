@@ -25,6 +25,7 @@ struct StabilityOutcome {
   // not measured.
   double level0_error = -1;
   double largest_rise = -1;
+  int64_t saturated = 0;  // values the engine was told saturated (AcquisitionResult::saturated)
   // Dim light on its own terms (ErrorByClass::dim, bright): pixels below 1e-3 of the brightest
   // floodlit one; -1 where the scene has none.
   double dim_error = -1;

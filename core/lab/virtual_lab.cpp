@@ -183,6 +183,13 @@ Capture VirtualLab::Acquire(const Pattern& pattern) {
     cap.value = std::move(value);
     cap.variance = std::move(variance);
   }
+  if (h.image.saturated_count > 0) {
+    // Through a mosaic, a colour value is saturated when any sample the demosaic weighs is.
+    const Image sat = h.image.saturated.cast<double>();
+    Image flags = sat;
+    if (mosaic()) BayerDemosaic(sat, sat, width(), height(), &flags, nullptr);
+    cap.saturated = (flags.array() > 0).cast<uint8_t>();
+  }
   if (!AllFinite(cap.value) || !AllFinite(cap.variance) || (cap.variance.array() < 0).any())
     throw MeasurementError(
         "virtual lab: the HDR merge produced a non-finite value or variance (capture " +

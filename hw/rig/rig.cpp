@@ -384,6 +384,19 @@ core::Capture Rig::Acquire(const core::Pattern& pattern) {
     ShowRays(p);
     const Hdr h = TakeHdr(Plan(pattern, p));
     ToRays(h, &cap.value, &cap.variance);
+    if (h.image.saturated_count > 0) {
+      // A ray is saturated when any camera sample it is read from is: the flags go through the
+      // same demosaic and map as the image (their weights are non-negative).
+      core::Image flags = h.image.saturated.cast<double>();
+      if (cfa_ != Cfa::kNone) {
+        core::Image rgb;
+        DemosaicImage(flags, nullptr, camera_width_, camera_height_, cfa_, &rgb, nullptr);
+        flags = std::move(rgb);
+      }
+      core::Image ray_flags;
+      map_.ToRays(flags, flags, camera_width_, camera_height_, &ray_flags, nullptr);
+      cap.saturated = (ray_flags.array() > 0).cast<uint8_t>();
+    }
     if (options_.renormalise_to_floodlit) {
       if (!have_flood_ && flood) {
         flood_ = cap.value;

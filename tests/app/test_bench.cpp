@@ -90,11 +90,15 @@ class TestBench : public QObject {
       // headline is the worst class of light; broad light is held tighter. Single rays are not
       // held yet on the 3x3 light field (19% at this size: every ray has eight cross-view bands)
       // nor on the dimmest part of hdr-extreme (estimates of dim blocks beside bright ones put
-      // light where there is none; the stability suite reports it).
+      // light where there is none; the stability suite reports it). `asymmetric` breaks the
+      // method's premise T = T^T: its broad light is held at 5%, as the stability suite holds it
+      // (the two measurements of each value are combined by their noise, which leans toward one
+      // side of an asymmetric pair, docs/ENGINE.md).
       if (method == "symmetric" && scene != "dark") {
         if (scene != "lightfield-3x3" && scene != "hdr-extreme")
           QVERIFY2(error < 0.05, qPrintable(what + ": relit error " + QString::number(error)));
-        QVERIFY2(Number(row, "broad_error") < 0.03, qPrintable(what + ": broad " + row.at("broad_error")));
+        const double broad_bound = scene == "asymmetric" ? 0.05 : 0.03;
+        QVERIFY2(Number(row, "broad_error") < broad_bound, qPrintable(what + ": broad " + row.at("broad_error")));
       }
       if (method != "brute" && row.at("relit_error") != "") {
         // The headline is the worst of the classes, and validation ran beside it.

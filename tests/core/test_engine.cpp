@@ -6,6 +6,7 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/eval/light_classes.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
@@ -236,6 +237,127 @@ class TestEngine : public QObject {
           static_cast<long long>(pixels));
     QVERIFY(pixels > 1000);
     QVERIFY(err[1] < err[0]);
+  }
+
+  void noisyPixelDoesNotSpoilItsNeighbours() {
+    // Off the diagonal a pixel leaf T[i,j] is measured twice: at i while j is lit, and at j
+    // while i is lit. One ray that is far noisier than the rest (a bright pixel's shot noise)
+    // must not lend its noise to the entries it shares with quiet rays: they are combined by
+    // their noise, and come out at the quiet ray's precision, not at half the noisy one's.
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
+    const Eigen::MatrixXd exact = t.channel[0].cast<double>();
+    const double sigma = 1e-4 * FloodMax(t), loud = 30 * sigma;
+    const int64_t noisy = 7 * 16 + 7;
+    class NoisyRay : public ForwardingMeasurement {
+     public:
+      NoisyRay(Measurement& inner, int64_t ray, double sd) : ForwardingMeasurement(inner), ray_(ray), sd_(sd) {}
+      Capture Acquire(const Pattern& p) override {
+        Capture c = inner().Acquire(p);
+        c.value(ray_, 0) += sd_ * noise_(rng_);
+        c.variance(ray_, 0) += sd_ * sd_;
+        return c;
+      }
+
+     private:
+      int64_t ray_;
+      double sd_;
+      std::mt19937_64 rng_{sp::test::kSeed};
+      std::normal_distribution<double> noise_;
+    };
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = sigma;
+    mo.seed = sp::test::kSeed;
+    DenseMeasurement dense(t, mo);
+    NoisyRay meas(dense, noisy, loud);
+    const AcquisitionResult r = Acquire(meas, AcquisitionOptions{});
+    QVERIFY(r.complete && TensorFinite(*r.tensor));
+    double err2 = 0;
+    int64_t count = 0;
+    const HierarchicalTensor& ht = *r.tensor;
+    for (int32_t i = 0; i < int32_t(ht.nodes().size()); ++i) {
+      const Node& n = ht.node(i);
+      if (n.kind != NodeKind::kPixel || n.diagonal()) continue;
+      const Block& a = ht.tree().block(n.a);
+      const Block& b = ht.tree().block(n.b);
+      const int64_t ra = int64_t(a.y) * 16 + a.x, rb = int64_t(b.y) * 16 + b.x;
+      if (ra != noisy && rb != noisy) continue;
+      const double d = ht.PixelValue(i)[0] - exact(ra, rb);
+      err2 += d * d;
+      ++count;
+    }
+    const double rms = std::sqrt(err2 / double(std::max<int64_t>(count, 1)));
+    qInfo("%lld pixel leaves share the noisy ray: RMS error %.2f sigma (the noisy ray: %.0f sigma)",
+          static_cast<long long>(count), rms / sigma, loud / sigma);
+    QVERIFY(count >= 4);
+    QVERIFY2(rms < 2 * sigma, qPrintable(QString("RMS error %1 sigma").arg(rms / sigma)));
+  }
+
+  void saturatedValuesNeverEnterTheTensor() {
+    // A camera that clips: every value above L comes back as L (a lower bound) with the
+    // variance a merge gives it (L^2 + noise). L is below the floodlit image's brightest
+    // pixels and above every single entry of T, so the floodlit image and the coarse levels
+    // clip, and the fine levels can measure what they clipped. Flagged, the clipped values take what the parent's estimate predicts and
+    // enter no test, sum or leaf as measurements; unflagged they enter as values.
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
+    const Eigen::MatrixXd exact = t.channel[0].cast<double>();
+    // The floodlit image spans 0.35 to 1 of its brightest value here, single entries of T reach
+    // 0.26 of it: at L = 0.3 of it every floodlit value clips, and so do a quarter of the values
+    // of levels 1 to 3, while single rays do not.
+    const double fmax = FloodMax(t), clip = 0.3 * fmax;
+    class Clipping : public ForwardingMeasurement {
+     public:
+      Clipping(Measurement& inner, double clip, bool flag) : ForwardingMeasurement(inner), clip_(clip), flag_(flag) {}
+      Capture Acquire(const Pattern& p) override {
+        Capture c = inner().Acquire(p);
+        const auto over = c.value.array() >= clip_;
+        c.variance = over.select(clip_ * clip_ + c.variance.array(), c.variance.array()).matrix();
+        c.value = c.value.cwiseMin(clip_);
+        if (flag_ && over.any()) c.saturated = over.cast<uint8_t>();
+        return c;
+      }
+
+     private:
+      double clip_;
+      bool flag_;
+    };
+    auto entrywise = [&](const HierarchicalTensor& ht) {
+      double num = 0;
+      for (int64_t j = 0; j < t.rays(); ++j) {
+        Image ray = Image::Zero(t.rays(), 1);
+        ray(j, 0) = 1;
+        num += (ht.Render(ray).col(0) - exact.col(j)).squaredNorm();
+      }
+      return std::sqrt(num) / exact.norm();
+    };
+    double err[3] = {0, 0, 0};
+    int64_t flagged = 0;
+    for (int mode = 0; mode < 3; ++mode) {  // 0: no clipping, 1: clipped and flagged, 2: clipped
+      DenseMeasurementOptions mo;
+      mo.noise_sigma = 1e-4 * fmax;
+      mo.seed = sp::test::kSeed;
+      DenseMeasurement dense(t, mo);
+      Clipping clipping(dense, mode == 0 ? HUGE_VAL : clip, mode == 1);
+      const AcquisitionResult r = Acquire(clipping, AcquisitionOptions{});
+      QVERIFY(r.complete && TensorFinite(*r.tensor));
+      err[mode] = entrywise(*r.tensor);
+      if (mode == 1) {
+        flagged = r.saturated;
+        int64_t per_level = 0;
+        for (const LevelStats& st : r.levels) per_level += st.saturated;
+        QCOMPARE(per_level, r.saturated);
+        QString per;
+        for (const LevelStats& st : r.levels) per += QString(" %1").arg(st.saturated);
+        qInfo("saturated values per level:%s", qPrintable(per));
+        QVERIFY(r.levels.size() > 2 && r.levels[0].saturated > 0 && r.levels[1].saturated > 0);
+      } else {
+        QCOMPARE(r.saturated, int64_t(0));
+      }
+    }
+    qInfo("entry-wise error: unclipped %.3f%%, clipped and flagged %.3f%%, clipped unflagged %.3f%% (%lld values flagged)",
+          100 * err[0], 100 * err[1], 100 * err[2], static_cast<long long>(flagged));
+    QVERIFY(flagged > 0);
+    QVERIFY2(err[1] < 1.5 * err[0], qPrintable(QString("flagged %1 against %2 unclipped").arg(err[1]).arg(err[0])));
+    QVERIFY2(err[2] > 2 * err[1], qPrintable(QString("unflagged %1 against %2 flagged").arg(err[2]).arg(err[1])));
   }
 
   void rankOneBlocksRecoveredToFloatPrecision_data() {

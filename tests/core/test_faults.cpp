@@ -182,6 +182,60 @@ class TestFaults : public QObject {
     CompareTensors(*r.tensor, *Acquire(j2, AcquisitionOptions{}).tensor);
   }
 
+  // Saturation flags are part of a frame: a session replayed from its journal gives the engine
+  // the same flags, so the replayed acquisition ends with the same tensor. Replaying onto a
+  // device that clips without flagging shows they came from the journal: that device alone
+  // gives another tensor.
+  void journalKeepsSaturationFlags() {
+    class Clipping : public ForwardingMeasurement {
+     public:
+      Clipping(Measurement& inner, double clip, bool flag) : ForwardingMeasurement(inner), clip_(clip), flag_(flag) {}
+      Capture Acquire(const Pattern& p) override {
+        Capture c = inner().Acquire(p);
+        const auto over = c.value.array() >= clip_;
+        c.value = c.value.cwiseMin(clip_);
+        if (flag_ && over.any()) c.saturated = over.cast<uint8_t>();
+        return c;
+      }
+
+     private:
+      double clip_;
+      bool flag_;
+    };
+    const std::string dir = sp::test::ScratchDir(
+        "faults-saturation-" + std::to_string(QCoreApplication::applicationPid()));
+    QDir(QString::fromStdString(dir)).removeRecursively();
+    const DenseTransport t = Groove8();
+    const double clip = 0.3 * DenseMeasurement(t, {}).Exact(Image::Ones(t.rays(), 1)).maxCoeff();
+    JournalIdentity id{"groove8", "saturation", 8, 8, 1, 7};
+    DenseMeasurement device(t, Noisy());
+    Clipping flagging(device, clip, true);
+    std::shared_ptr<const HierarchicalTensor> first;
+    int64_t saturated = 0;
+    {
+      JournaledMeasurement j(flagging, dir, id);
+      const AcquisitionResult r = Acquire(j, AcquisitionOptions{});
+      QVERIFY(r.complete && r.saturated > 0);
+      first = r.tensor;
+      saturated = r.saturated;
+    }
+    DenseMeasurement device2(t, Noisy());
+    Clipping unflagged(device2, clip, false);
+    {
+      JournaledMeasurement j(unflagged, dir, id);
+      const AcquisitionResult r = Acquire(j, AcquisitionOptions{});
+      QCOMPARE(j.replayed(), r.patterns);
+      QCOMPARE(r.saturated, saturated);
+      CompareTensors(*first, *r.tensor);
+    }
+    DenseMeasurement device3(t, Noisy());
+    Clipping unflagged_alone(device3, clip, false);
+    const AcquisitionResult alone = Acquire(unflagged_alone, AcquisitionOptions{});
+    QCOMPARE(alone.saturated, int64_t(0));
+    QVERIFY(alone.tensor->factors() != first->factors());
+    QDir(QString::fromStdString(dir)).removeRecursively();
+  }
+
   // Cancel while waiting for a device: the wait ends promptly with AcquisitionCancelled,
   // naming the device, and the status callback hears it.
   void cancelWhilePaused() {

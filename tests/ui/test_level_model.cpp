@@ -30,6 +30,7 @@ LevelStats Level(int l) {
   s.engine_s = 0.002 * l;
   s.storage_bytes = 1500 * l;
   s.missing_light = 0.001 * l;
+  s.saturated = l == 0 ? 1234 : 0;
   if (l == 0) return s;
   s.error.classes[size_t(LightClass::kPoint)].rms = 0.4 / l;
   s.error.classes[size_t(LightClass::kLine)].rms = 0.25 / l;
@@ -69,6 +70,8 @@ class TestLevelModel : public QObject {
     QCOMPARE(model.data(model.index(2, LevelTableModel::kMissingLight)).toString(), QStringLiteral("0.200 %"));
     QCOMPARE(model.data(model.index(0, LevelTableModel::kMissingLight)).toString(), QStringLiteral("0.000 %"));
     QCOMPARE(model.data(model.index(3, LevelTableModel::kMissingLight), Qt::UserRole).toDouble(), 0.003);
+    QCOMPARE(model.data(model.index(0, LevelTableModel::kSaturated)).toString(), QLocale().toString(1234));
+    QCOMPARE(model.data(model.index(1, LevelTableModel::kSaturated)).toString(), QStringLiteral("0"));
     QVERIFY(!model.headerData(LevelTableModel::kRank1, Qt::Horizontal, Qt::ToolTipRole)
                  .toString()
                  .isEmpty());

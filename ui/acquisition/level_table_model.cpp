@@ -43,6 +43,9 @@ const ColumnInfo kColumns[LevelTableModel::kColumnCount] = {
      "The share of the floodlit image's light that the tensor's floodlit rendering lacks after the "
      "level (negative: it adds light): what empty leaves cut away, measured against the floodlit "
      "capture, so also on a rig without ground truth"},
+    {"Saturated",
+     "Pixel values of the level's images that saturated at every exposure: only lower bounds. "
+     "Each takes what the parent block's estimate predicts for it and enters no test or leaf"},
     {"Storage", "Leaf storage after the level (float32 factors)"},
 };
 
@@ -116,6 +119,8 @@ double LevelTableModel::Raw(const core::LevelStats& s, int column) {
       return s.error.valid() ? s.error.broad : -1;
     case kMissingLight:
       return s.missing_light;
+    case kSaturated:
+      return double(s.saturated);
     case kStorage:
       return double(s.storage_bytes);
     default:

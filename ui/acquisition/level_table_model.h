@@ -43,6 +43,7 @@ class LevelTableModel : public QAbstractTableModel {
     kLineError,   // line light (one row or column lit)
     kBroadError,  // the worst of the block mosaics and smooth light
     kMissingLight,  // the floodlit light the tensor lacks (LevelStats::missing_light)
+    kSaturated,     // values saturated at every exposure (LevelStats::saturated)
     kStorage,
     kColumnCount
   };
