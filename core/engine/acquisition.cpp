@@ -137,6 +137,7 @@ class Engine {
   bool RunLevel(int level, LevelStats& st);
   // Sets e.s per channel: the total where it is significantly positive, else 0.
   void Totals(Estimate& e, bool diagonal) const;
+  void RescaleSides(Estimate& e) const;
   bool Significant(Estimate& e, bool diagonal) const;
   void Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st);
   void ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
@@ -187,6 +188,27 @@ Capture Engine::CaptureChecked(Pattern pattern, int level) {
     throw MeasurementError(where + ": the saturation flags have the wrong size");
   ++patterns_;
   return cap;
+}
+
+// Off the diagonal, c r^T / s has the total (sum c)(sum r) / s, which follows the noisier of
+// the two sums, while s combines them by their noise. Each side is scaled so that its sum is s:
+// the estimate becomes s p_a p_b^T with the profiles p_a = c / sum c and p_b = r / sum r. A side
+// whose own sum is not significant has no profile to speak of (its images are noise): it is
+// spread evenly over its block.
+void Engine::RescaleSides(Estimate& e) const {
+  for (int k = 0; k < int(e.s.size()); ++k) {
+    if (!(e.s[k] > 0)) continue;
+    for (auto [side, var] : {std::pair<Image*, Image*>{&e.c, &e.var_c}, {&e.r, &e.var_r}}) {
+      const double sum = side->col(k).sum(), sd = std::sqrt(var->col(k).sum());
+      if (sum > 0 && sum > o_.empty_significance * sd) {
+        const double g = e.s[k] / sum;
+        side->col(k) *= g;
+        var->col(k) *= g * g;
+      } else {
+        side->col(k).setConstant(e.s[k] / double(side->rows()));
+      }
+    }
+  }
 }
 
 void Engine::Totals(Estimate& e, bool diagonal) const {
@@ -246,6 +268,7 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
     ++st.rank1;
     return;
   }
+  if (!diagonal && o_.rescale_sides) RescaleSides(e);
   // Unresolved: the estimate c r^T / s, split evenly as u = c / sqrt(s), v = r / sqrt(s).
   Eigen::RowVectorXd inv = Eigen::RowVectorXd::Zero(C);
   for (int k = 0; k < C; ++k)

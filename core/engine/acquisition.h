@@ -42,6 +42,11 @@ struct AcquisitionOptions {
   // whatever the scene (false: the measured images as they are; docs/ENGINE.md, "Shrinkage").
   // It weighs misfit by the noise model, so only the noise-aware rank-1 test uses it.
   bool shrink_children = true;
+  // Off the diagonal, each side of an unresolved node's estimate (c over a, r over b) is scaled
+  // so that its sum is s, the two sums combined by their noise: the estimate's total then
+  // follows the better-measured side instead of the noisier one, and a side whose own sum is
+  // not significant is spread evenly (docs/ENGINE.md, "Both sides to one total").
+  bool rescale_sides = true;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).

@@ -9,7 +9,7 @@
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
 //                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
 //                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
-//                 [--keep-dim 0|1] [--shrink 0|1]
+//                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]
 
 #include <algorithm>
 #include <array>
@@ -123,7 +123,7 @@ int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
                "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
-               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1]\n",
+               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n",
                argv0);
   return 2;
 }
@@ -147,6 +147,7 @@ int main(int argc, char** argv) {
        {"--significance", [&](const std::string& v) { options.test.significance = std::stod(v); }},
        {"--shrink", [&](const std::string& v) { options.shrink_children = v == "1"; }},
        {"--keep-dim", [&](const std::string& v) { options.keep_dim_light = v == "1"; }},
+       {"--rescale", [&](const std::string& v) { options.rescale_sides = v == "1"; }},
        {"--decompose", [&](const std::string& v) { decompose = v == "1"; }},
        {"--validate", [&](const std::string& v) { validate = std::stoi(v); }},
        {"--pooled-test", [&](const std::string& v) { options.test.per_child = v == "0"; }},
@@ -159,12 +160,13 @@ int main(int argc, char** argv) {
     return Usage(argv[0]);
   }
   std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, significance %g%s, %s rank-1 "
-              "test%s%s\n",
+              "test%s%s%s\n",
               static_cast<unsigned long long>(family_seed), members, width, height, channels, options.test.tolerance,
               options.test.significance, options.test.corrected ? " (shared over images)" : "",
               options.test.per_child ? "per-child" : "pooled",
               options.keep_dim_light ? ", dim children kept together" : ", dim children culled one by one",
-              options.shrink_children ? ", children shrunk toward the parent" : "");
+              options.shrink_children ? ", children shrunk toward the parent" : "",
+              options.rescale_sides ? ", sides scaled to the combined total" : "");
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;

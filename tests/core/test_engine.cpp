@@ -15,6 +15,29 @@ using namespace sp::core;
 
 namespace {
 
+// Adds noise of `sd` (and says so in the variance) to some rays of every capture: a bright
+// pixel's shot noise, or a part of the sensor that is noisier than the rest.
+class NoisyRays : public ForwardingMeasurement {
+ public:
+  NoisyRays(Measurement& inner, std::vector<int64_t> rays, double sd)
+      : ForwardingMeasurement(inner), rays_(std::move(rays)), sd_(sd) {}
+  Capture Acquire(const Pattern& p) override {
+    Capture c = inner().Acquire(p);
+    for (const int64_t ray : rays_)
+      for (Eigen::Index ch = 0; ch < c.value.cols(); ++ch) {
+        c.value(ray, ch) += sd_ * noise_(rng_);
+        c.variance(ray, ch) += sd_ * sd_;
+      }
+    return c;
+  }
+
+ private:
+  std::vector<int64_t> rays_;
+  double sd_;
+  std::mt19937_64 rng_{sp::test::kSeed};
+  std::normal_distribution<double> noise_;
+};
+
 AcquisitionResult Run(const DenseTransport& t, double noise_sigma = 0, double tolerance = 0.1,
                       AcquisitionCallbacks cb = {}) {
   DenseMeasurementOptions mo;
@@ -248,27 +271,11 @@ class TestEngine : public QObject {
     const Eigen::MatrixXd exact = t.channel[0].cast<double>();
     const double sigma = 1e-4 * FloodMax(t), loud = 30 * sigma;
     const int64_t noisy = 7 * 16 + 7;
-    class NoisyRay : public ForwardingMeasurement {
-     public:
-      NoisyRay(Measurement& inner, int64_t ray, double sd) : ForwardingMeasurement(inner), ray_(ray), sd_(sd) {}
-      Capture Acquire(const Pattern& p) override {
-        Capture c = inner().Acquire(p);
-        c.value(ray_, 0) += sd_ * noise_(rng_);
-        c.variance(ray_, 0) += sd_ * sd_;
-        return c;
-      }
-
-     private:
-      int64_t ray_;
-      double sd_;
-      std::mt19937_64 rng_{sp::test::kSeed};
-      std::normal_distribution<double> noise_;
-    };
     DenseMeasurementOptions mo;
     mo.noise_sigma = sigma;
     mo.seed = sp::test::kSeed;
     DenseMeasurement dense(t, mo);
-    NoisyRay meas(dense, noisy, loud);
+    NoisyRays meas(dense, {noisy}, loud);
     const AcquisitionResult r = Acquire(meas, AcquisitionOptions{});
     QVERIFY(r.complete && TensorFinite(*r.tensor));
     double err2 = 0;
@@ -290,6 +297,48 @@ class TestEngine : public QObject {
           static_cast<long long>(count), rms / sigma, loud / sigma);
     QVERIFY(count >= 4);
     QVERIFY2(rms < 2 * sigma, qPrintable(QString("RMS error %1 sigma").arg(rms / sigma)));
+  }
+
+  void noisySideDoesNotSetTheTotal() {
+    // Off the diagonal a block's estimate c r^T / s has the total (sum c)(sum r) / s, which
+    // follows the noisier sum. With each side scaled to s (the sums combined by their noise),
+    // the quiet rays beside a noisy patch keep their light: under broad light, their error
+    // must fall.
+    const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
+    const double sigma = 1e-4 * FloodMax(t);
+    std::vector<int64_t> noisy;
+    for (int y = 4; y < 8; ++y)
+      for (int x = 4; x < 8; ++x) noisy.push_back(int64_t(y) * 16 + x);
+    std::vector<uint8_t> is_noisy(size_t(t.rays()), 0);
+    for (const int64_t r : noisy) is_noisy[size_t(r)] = 1;
+    double err[2] = {0, 0};
+    for (int rescale = 0; rescale < 2; ++rescale)
+      for (uint64_t seed = 1; seed <= 4; ++seed) {
+        DenseMeasurementOptions mo;
+        mo.noise_sigma = sigma;
+        mo.seed = seed;
+        DenseMeasurement dense(t, mo);
+        NoisyRays meas(dense, noisy, 100 * sigma);
+        AcquisitionOptions o;
+        o.rescale_sides = rescale == 1;
+        const AcquisitionResult r = Acquire(meas, o);
+        QVERIFY(r.complete && TensorFinite(*r.tensor));
+        std::mt19937_64 rng(seed);
+        for (int k = 0; k < 8; ++k) {  // random 4x4-block mosaics
+          Image p = Image::Zero(t.rays(), 1);
+          for (int by = 0; by < 16; by += 4)
+            for (int bx = 0; bx < 16; bx += 4)
+              if (rng() & 1)
+                for (int y = by; y < by + 4; ++y)
+                  for (int x = bx; x < bx + 4; ++x) p(y * 16 + x, 0) = 1;
+          const Image d = r.tensor->Render(p) - DenseMeasurement(t, {}).Exact(p);
+          for (int64_t i = 0; i < t.rays(); ++i)
+            if (!is_noisy[size_t(i)]) err[rescale] += d.row(i).squaredNorm();
+        }
+      }
+    qInfo("quiet rays' squared error under block mosaics: sides as measured %.4g, scaled to the total %.4g",
+          err[0], err[1]);
+    QVERIFY(err[1] < 0.8 * err[0]);
   }
 
   void saturatedValuesNeverEnterTheTensor() {
