@@ -66,8 +66,9 @@ struct CameraModelOptions {
   // fraction of the usable range (there shot noise dominates read noise), or the longest.
   double plan_dim_fraction = 0.05;
   // Predicted radiance below this fraction of the brightest predicted pixel is not "of interest"
-  // (rendering round-off, empty regions) and does not lengthen the plan.
-  double plan_ignore_below = 1e-6;
+  // (empty regions, an estimate's noise) and does not lengthen the plan. Two decades below the
+  // 10^6 : 1 a stiff scene spans within one pattern, so that its dim part is exposed for.
+  double plan_ignore_below = 1e-8;
   // A pixel of the shortest exposure taken above this fraction of the usable range means the
   // prediction was too low: one more, shorter, exposure is taken (if the bracket has one).
   double extend_above_fraction = 0.2;

@@ -405,6 +405,40 @@ class TestVirtualLab : public QObject {
     QVERIFY((h.image.variance.array() >= clip * clip).all());
   }
 
+  void captureFlagsSaturatedValues_data() {
+    QTest::addColumn<bool>("bayer");
+    QTest::newRow("monochrome") << false;
+    QTest::newRow("bayer") << true;
+  }
+  void captureFlagsSaturatedValues() {
+    // The capture tells the engine which values are only lower bounds: exactly those the merge
+    // found saturated at every exposure (through a mosaic, every colour value a saturated sample
+    // enters). Half the plane is far brighter than the shortest exposure can take.
+    QFETCH(bool, bayer);
+    CameraModelOptions o;
+    o.bayer = bayer;
+    o.projector_black_level = 0;
+    const int channels = bayer ? 3 : 1;
+    const double albedo = 1e3 * SaturationRadiance(o.max_exposures - 1, o) / kWhite;
+    VirtualLab hot(Flat(8, 8, albedo, 0, channels), o, sp::test::kSeed);
+    // Dark, nothing is flagged.
+    QCOMPARE(hot.Acquire(Pattern::Full(Image::Zero(64, 1))).saturated.size(), Eigen::Index(0));
+    Image p = Image::Zero(64, 1);
+    for (int i = 0; i < 32; ++i) p(i, 0) = 1;
+    const Capture c = hot.Acquire(Pattern::Full(p));
+    QCOMPARE(c.saturated.rows(), Eigen::Index(64));
+    QCOMPARE(c.saturated.cols(), Eigen::Index(channels));
+    const int64_t flagged = (c.saturated != 0).count();
+    QVERIFY(flagged > 0);
+    for (int i = 0; i < 64; ++i)
+      for (int ch = 0; ch < channels; ++ch) {
+        if (i < 32) QVERIFY2(c.saturated(i, ch) == 1, qPrintable(QString("ray %1 channel %2").arg(i).arg(ch)));
+        // Unlit rows two or more away from the lit half (the demosaic reads one row around).
+        if (i >= 48) QVERIFY2(c.saturated(i, ch) == 0, qPrintable(QString("ray %1 channel %2").arg(i).arg(ch)));
+      }
+    if (!bayer) QCOMPARE(flagged, hot.saturated_values());
+  }
+
   void mergeRefusesBadFrames() {
     const CameraModelOptions o;
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, MergeExposures({}, o));
@@ -576,6 +610,29 @@ class TestVirtualLab : public QObject {
               lab.options().FullBracketSeconds() - 4 * lab.options().overhead_per_exposure_s);
       QVERIFY(std::abs(c.value.mean() - albedo) < 5 * std::sqrt(c.variance.mean() / 256));
     }
+  }
+
+  void dimPartOfAStiffPatternIsExposed() {
+    // A pattern predicted to span 10^6 : 1 (one pixel a million times brighter than a dim
+    // plane): the plan reaches the long exposures the dim part needs instead of ignoring it as
+    // negligible, as a plan for the bright pixel alone does not.
+    CameraModelOptions o;
+    o.projector_black_level = 0;
+    VirtualLab lab(Flat(8, 8, 1e-3), o, sp::test::kSeed);
+    Pattern stiff = Pattern::Full(Image::Ones(64, 1));
+    stiff.predicted = lab.Exact(stiff.image);
+    stiff.predicted(0, 0) *= 1e6;
+    Pattern bright_only = stiff;
+    bright_only.predicted.setZero();
+    bright_only.predicted(0, 0) = stiff.predicted(0, 0);
+    lab.Acquire(bright_only);
+    const int64_t bright_exposures = lab.exposures_taken();
+    lab.Acquire(stiff);
+    const int64_t stiff_exposures = lab.exposures_taken() - bright_exposures;
+    const ExposurePlan plan = PlanExposures(stiff.predicted.maxCoeff(), stiff.predicted.minCoeff(), o);
+    QCOMPARE(stiff_exposures, int64_t(plan.bracket_index.size()));
+    QVERIFY2(stiff_exposures > bright_exposures,
+             qPrintable(QString("%1 exposures against %2 for the bright pixel alone").arg(stiff_exposures).arg(bright_exposures)));
   }
 
   void underestimatedPredictionIsExtended() {
