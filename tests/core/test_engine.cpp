@@ -341,6 +341,62 @@ class TestEngine : public QObject {
     QVERIFY(err[1] < 0.8 * err[0]);
   }
 
+  void blockNearTheThresholdIsUnbiased() {
+    // A rank-1 block whose total stands k = 3, 4, 5 noise deviations above zero (the noise of
+    // its two sums combined). It is kept when its measured total passes 3 deviations, and then
+    // held at that total: over many noise draws the kept estimates' mean must be that of the
+    // measured totals that pass (a normal truncated at 3 deviations), with no bias from dividing
+    // by a noisy sum. Four rays in a row, unit diagonal, the block between the two halves t / 4
+    // per entry. The estimate as c r^T / s (sides not scaled) is reported beside it.
+    const double sigma = 1e-3;
+    for (const double k : {3.0, 4.0, 5.0}) {
+      const double t = k * sigma;
+      DenseTransport dt;
+      dt.width = 4;
+      dt.height = 1;
+      Eigen::MatrixXf m = Eigen::MatrixXf::Identity(4, 4);
+      m.block(0, 2, 2, 2).setConstant(float(t / 4));
+      m.block(2, 0, 2, 2).setConstant(float(t / 4));
+      dt.channel = {m};
+      Image lit = Image::Zero(4, 1);
+      lit(2, 0) = lit(3, 0) = 1;
+      double mean[2] = {0, 0}, se[2] = {0, 0};
+      int kept = 0;
+      for (int rescale = 1; rescale >= 0; --rescale) {
+        const int draws = 2000;
+        double sum = 0, sum2 = 0;
+        kept = 0;
+        for (int d = 0; d < draws; ++d) {
+          DenseMeasurementOptions mo;
+          mo.noise_sigma = sigma;
+          mo.seed = uint64_t(d + 1);
+          DenseMeasurement meas(dt, mo);
+          AcquisitionOptions o;
+          o.evaluate_error = false;
+          o.rescale_sides = rescale == 1;
+          const AcquisitionResult r = Acquire(meas, o);
+          const Image out = r.tensor->Render(lit);
+          const double est = (out(0, 0) + out(1, 0)) / t;  // the block's total, in units of t
+          if (est == 0) continue;  // culled
+          sum += est;
+          sum2 += est * est;
+          ++kept;
+        }
+        mean[rescale] = sum / kept;
+        se[rescale] = std::sqrt((sum2 / kept - mean[rescale] * mean[rescale]) / kept);
+      }
+      // The measured total s ~ N(t, sigma^2), kept when s > 3 sigma: its mean given that.
+      const double z = 3 - k, phi = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI);
+      const double pass = 0.5 * std::erfc(z / std::sqrt(2.0));
+      const double truncated = (t + sigma * phi / pass) / t;
+      qInfo("total at %.0f sigma: kept in %d of 2000 draws (expected %.0f); the kept totals' mean should be %.4f t: "
+            "sides scaled %.4f t +- %.4f, as c r^T / s %.4f t",
+            k, kept, 2000 * pass, truncated, mean[1], se[1], mean[0]);
+      QVERIFY2(std::abs(mean[1] - truncated) < 4 * se[1],
+               qPrintable(QString("at %1 sigma: %2 against %3").arg(k).arg(mean[1]).arg(truncated)));
+    }
+  }
+
   void saturatedValuesNeverEnterTheTensor() {
     // A camera that clips: every value above L comes back as L (a lower bound) with the
     // variance a merge gives it (L^2 + noise). L is below the floodlit image's brightest
