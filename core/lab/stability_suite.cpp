@@ -136,14 +136,18 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
     std::snprintf(note, sizeof note, "; point light %.0f%% off (not held), a single capture of it %.0f%%",
                   100 * o.point_error, 100 * o.point_floor);
     o.message += note;
-    // Reported beside the criterion until they hold: the dim pixels within 1.5x of the bright
-    // ones' error, each on its own light, and no level more than 5% worse than the one before.
+    // The dim pixels are held within 1.5x of the bright ones' error, each on its own light. No
+    // level more than 5% worse than the one before is reported beside the criterion until it
+    // holds.
     o.message += "; dim pixels " + Pct(o.dim_error) + " off against their own light, bright ones " +
-                 Pct(o.bright_error) + (o.dim_error <= 1.5 * o.bright_error ? "" : " (not held: 1.5x)") +
-                 "; largest rise from one level to the next " + Pct(o.largest_rise) +
+                 Pct(o.bright_error) + "; largest rise from one level to the next " + Pct(o.largest_rise) +
                  (o.largest_rise <= 0.05 ? "" : " (not held)");
-    JudgeLevels(o, acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05,
-                "finite tensor, floodlit range >= 10^6, broad light < 5%", false);
+    JudgeLevels(o,
+                acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05 && o.dim_error >= 0 &&
+                    o.dim_error <= 1.5 * o.bright_error,
+                "finite tensor, floodlit range >= 10^6, broad light < 5%, dim pixels within 1.5x of the bright "
+                "ones' error",
+                false);
     out.push_back(o);
   }
   {
