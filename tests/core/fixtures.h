@@ -7,10 +7,32 @@
 #include <random>
 
 #include "core/engine/dense_measurement.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/lab/scenes.h"
 #include "core/tensor/ray_space.h"
 
 namespace sp::test {
+
+// A camera that clips: every value at or above `clip` comes back as `clip` (a lower bound) with
+// the variance a merge gives such a value (clip^2 + noise), flagged in Capture::saturated when
+// `flag` is set.
+class ClippingMeasurement : public core::ForwardingMeasurement {
+ public:
+  ClippingMeasurement(core::Measurement& inner, double clip, bool flag)
+      : ForwardingMeasurement(inner), clip_(clip), flag_(flag) {}
+  core::Capture Acquire(const core::Pattern& p) override {
+    core::Capture c = inner().Acquire(p);
+    const auto over = c.value.array() >= clip_;
+    c.variance = over.select(clip_ * clip_ + c.variance.array(), c.variance.array()).matrix();
+    c.value = c.value.cwiseMin(clip_);
+    if (flag_ && over.any()) c.saturated = over.cast<uint8_t>();
+    return c;
+  }
+
+ private:
+  double clip_;
+  bool flag_;
+};
 
 // The dense, noise-free transport of a virtual-lab scene (grey), for the engine tests.
 inline core::DenseTransport LabScene(const std::string& name, int w, int h) {

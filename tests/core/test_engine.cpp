@@ -398,33 +398,17 @@ class TestEngine : public QObject {
   }
 
   void saturatedValuesNeverEnterTheTensor() {
-    // A camera that clips: every value above L comes back as L (a lower bound) with the
-    // variance a merge gives it (L^2 + noise). L is below the floodlit image's brightest
-    // pixels and above every single entry of T, so the floodlit image and the coarse levels
-    // clip, and the fine levels can measure what they clipped. Flagged, the clipped values take what the parent's estimate predicts and
-    // enter no test, sum or leaf as measurements; unflagged they enter as values.
+    // A camera that clips (sp::test::ClippingMeasurement) at L, below the floodlit image's
+    // brightest pixels and above every single entry of T: the floodlit image and the coarse
+    // levels clip, and the fine levels can measure what they clipped. Flagged, the clipped
+    // values take what the parent's estimate predicts and enter no test, sum or leaf as
+    // measurements; unflagged they enter as values.
     const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
     const Eigen::MatrixXd exact = t.channel[0].cast<double>();
     // The floodlit image spans 0.35 to 1 of its brightest value here, single entries of T reach
     // 0.26 of it: at L = 0.3 of it every floodlit value clips, and so do a quarter of the values
     // of levels 1 to 3, while single rays do not.
     const double fmax = FloodMax(t), clip = 0.3 * fmax;
-    class Clipping : public ForwardingMeasurement {
-     public:
-      Clipping(Measurement& inner, double clip, bool flag) : ForwardingMeasurement(inner), clip_(clip), flag_(flag) {}
-      Capture Acquire(const Pattern& p) override {
-        Capture c = inner().Acquire(p);
-        const auto over = c.value.array() >= clip_;
-        c.variance = over.select(clip_ * clip_ + c.variance.array(), c.variance.array()).matrix();
-        c.value = c.value.cwiseMin(clip_);
-        if (flag_ && over.any()) c.saturated = over.cast<uint8_t>();
-        return c;
-      }
-
-     private:
-      double clip_;
-      bool flag_;
-    };
     auto entrywise = [&](const HierarchicalTensor& ht) {
       double num = 0;
       for (int64_t j = 0; j < t.rays(); ++j) {
@@ -441,7 +425,7 @@ class TestEngine : public QObject {
       mo.noise_sigma = 1e-4 * fmax;
       mo.seed = sp::test::kSeed;
       DenseMeasurement dense(t, mo);
-      Clipping clipping(dense, mode == 0 ? HUGE_VAL : clip, mode == 1);
+      sp::test::ClippingMeasurement clipping(dense, mode == 0 ? HUGE_VAL : clip, mode == 1);
       const AcquisitionResult r = Acquire(clipping, AcquisitionOptions{});
       QVERIFY(r.complete && TensorFinite(*r.tensor));
       err[mode] = entrywise(*r.tensor);

@@ -187,21 +187,7 @@ class TestFaults : public QObject {
   // device that clips without flagging shows they came from the journal: that device alone
   // gives another tensor.
   void journalKeepsSaturationFlags() {
-    class Clipping : public ForwardingMeasurement {
-     public:
-      Clipping(Measurement& inner, double clip, bool flag) : ForwardingMeasurement(inner), clip_(clip), flag_(flag) {}
-      Capture Acquire(const Pattern& p) override {
-        Capture c = inner().Acquire(p);
-        const auto over = c.value.array() >= clip_;
-        c.value = c.value.cwiseMin(clip_);
-        if (flag_ && over.any()) c.saturated = over.cast<uint8_t>();
-        return c;
-      }
-
-     private:
-      double clip_;
-      bool flag_;
-    };
+    using Clipping = sp::test::ClippingMeasurement;
     const std::string dir = sp::test::ScratchDir(
         "faults-saturation-" + std::to_string(QCoreApplication::applicationPid()));
     QDir(QString::fromStdString(dir)).removeRecursively();
