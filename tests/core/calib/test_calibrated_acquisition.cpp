@@ -68,6 +68,39 @@ class TestCalibratedAcquisition : public QObject {
     // pixels cover parts of its neighbours' cells (5.6% measured on the relit test patterns).
     QVERIFY(ray_space > 0);
     QVERIFY(ray_space <= 0.1);
+    // A camera far too sensitive (3000x): the values read from camera pixels saturated at every
+    // exposure are flagged, and only those are off; the others read the scene. A flagged ray
+    // may mix saturated pixels with unsaturated ones, so it is below the truth nearly always,
+    // not always.
+    {
+      MirrorRigOptions hot_options;
+      hot_options.camera.sensitivity_e_per_unit_us *= 3000;
+      MirrorRig hot(sp::test::LightfieldScene(kRays), hot_options);
+      CalibratedMeasurement hm(hot, ReadCalibration(path), path);
+      const int64_t n = int64_t(kRays) * kRays;
+      const Image ones = Image::Ones(n, 1);
+      const Capture c = hm.Acquire(Pattern::Full(ones));
+      const Image exact = hm.Exact(ones);
+      QCOMPARE(c.saturated.rows(), Eigen::Index(n));
+      QCOMPARE(c.saturated.cols(), c.value.cols());
+      const int64_t flagged = (c.saturated != 0).count(), values = c.value.size();
+      int64_t low = 0, unflagged_off = 0;
+      for (int64_t i = 0; i < n; ++i)
+        for (Eigen::Index ch = 0; ch < c.value.cols(); ++ch) {
+          if (c.saturated(i, ch) != 0) {
+            low += c.value(i, ch) < exact(i, ch) ? 1 : 0;
+          } else if (std::abs(c.value(i, ch) - exact(i, ch)) >
+                     5 * std::sqrt(c.variance(i, ch)) + 0.05 * exact(i, ch)) {
+            ++unflagged_off;
+          }
+        }
+      qInfo("hot camera: %lld of %lld values flagged, %lld of them below the truth; %lld unflagged values off",
+            static_cast<long long>(flagged), static_cast<long long>(values), static_cast<long long>(low),
+            static_cast<long long>(unflagged_off));
+      QVERIFY(flagged > 0 && flagged < values);
+      QVERIFY(low >= flagged * 9 / 10);
+      QCOMPARE(unflagged_off, int64_t(0));
+    }
     // The same calibration on a rig with another camera is refused.
     MirrorRigOptions other;
     other.camera_serial = "VLAB-MIRROR-0009";
