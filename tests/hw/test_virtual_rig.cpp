@@ -41,9 +41,10 @@ struct Lab {
   std::unique_ptr<Rig> rig;
 };
 
-// A rig on scene `name` at w x h rays with the virtual lab's default camera model.
+// A rig on scene `name` at w x h rays with the virtual lab's default camera model (its
+// sensitivity times `sensitivity`).
 Lab MakeLab(const std::string& name, int w, int h, int channels, bool bayer, uint64_t seed = 3,
-            RigOptions ro = RigOptions()) {
+            RigOptions ro = RigOptions(), double sensitivity = 1) {
   core::SceneOptions so;
   so.width = w;
   so.height = h;
@@ -52,6 +53,7 @@ Lab MakeLab(const std::string& name, int w, int h, int channels, bool bayer, uin
   lab.scene = core::MakeScene(name, so);
   core::CameraModelOptions sensor;
   sensor.bayer = bayer;
+  sensor.sensitivity_e_per_unit_us *= sensitivity;
   lab.projector = std::make_shared<VirtualProjector>(w, h, sensor.projector_black_level);
   VirtualCameraOptions vo;
   vo.sensor = sensor;
@@ -195,6 +197,39 @@ class TestVirtualRig : public QObject {
              qPrintable(QString("z mean square %1").arg(z_square)));
     QCOMPARE(lab.rig->stats().captures, int64_t(4));
     QCOMPARE(lab.rig->stats().black_frames_taken, int64_t(1));
+  }
+
+  // A camera 30000x too sensitive, half the rays lit: values read from camera pixels saturated
+  // at every exposure are flagged for the engine (through the demosaic and the map to rays),
+  // and no value that is not flagged is off the scene.
+  void saturatedRaysAreFlagged_data() {
+    QTest::addColumn<int>("channels");
+    QTest::addColumn<bool>("bayer");
+    QTest::newRow("mono") << 1 << false;
+    QTest::newRow("bayer") << 3 << true;
+  }
+  void saturatedRaysAreFlagged() {
+    QFETCH(int, channels);
+    QFETCH(bool, bayer);
+    const int w = 16, h = 16;
+    Lab lab = MakeLab("groove-textured", w, h, channels, bayer, 3, RigOptions(), 30000);
+    const core::Pattern p = core::Pattern::Blocks({{0, 0, w / 2, h}});
+    const core::Capture c = lab.rig->Acquire(p);
+    QCOMPARE(c.saturated.rows(), c.value.rows());
+    QCOMPARE(c.saturated.cols(), c.value.cols());
+    const core::Image exact = Reference(lab, p.Rasterize(w, h), bayer);
+    const int64_t flagged = (c.saturated != 0).count();
+    int64_t off = 0;
+    for (Eigen::Index col = 0; col < c.value.cols(); ++col)
+      for (Eigen::Index r = 0; r < c.value.rows(); ++r)
+        if (c.saturated(r, col) == 0 &&
+            std::abs(c.value(r, col) - exact(r, col)) > 5 * std::sqrt(c.variance(r, col)) + 0.05 * exact(r, col))
+          ++off;
+    qInfo("%s: %lld of %lld values flagged, %lld unflagged values off", QTest::currentDataTag(),
+          static_cast<long long>(flagged), static_cast<long long>(c.value.size()), static_cast<long long>(off));
+    QVERIFY(flagged > 0 && flagged < c.value.size());
+    QCOMPARE(off, int64_t(0));
+    QVERIFY(lab.rig->stats().saturated_values > 0);
   }
 
   // With the engine's prediction, a dim pattern skips the short exposures it does not need,
