@@ -4,8 +4,9 @@
 // part: no such file), over the 2 x 2 dense measurement of journal_session.h. The target opens
 // the session and asks for its three captures. The documented refusals are std::runtime_error
 // and its subclasses (SessionMismatch, SessionInUse, MeasurementError); anything else is a
-// finding, and so is a capture of the wrong size, a non-finite or negative-variance capture, or
-// replayed + captured frames that do not add up to the captures asked for.
+// finding, and so is a capture (or its saturation flags) of the wrong size, a non-finite or
+// negative-variance capture, or replayed + captured frames that do not add up to the captures
+// asked for.
 
 #include <cstddef>
 #include <cstdint>
@@ -34,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const core::Capture c = journal.Acquire(fuzz::JournalPattern(k));
       if (c.value.rows() != 4 || c.value.cols() != 1 || c.variance.rows() != 4 ||
           c.variance.cols() != 1 || !c.value.allFinite() || !c.variance.allFinite() ||
-          (c.variance.array() < 0).any() || !std::isfinite(c.simulated_s))
+          (c.variance.array() < 0).any() || !std::isfinite(c.simulated_s) ||
+          (c.saturated.size() != 0 && (c.saturated.rows() != 4 || c.saturated.cols() != 1)))
         __builtin_trap();
     }
     if (journal.replayed() + journal.captured() != fuzz::kJournalCaptures) __builtin_trap();

@@ -274,7 +274,33 @@ std::string SessionInput(const fs::path& dir) {
   return s;
 }
 
+// A device whose brightest values saturated: each capture's largest value is flagged.
+class FlagsBrightest : public core::ForwardingMeasurement {
+ public:
+  using ForwardingMeasurement::ForwardingMeasurement;
+  core::Capture Acquire(const core::Pattern& p) override {
+    core::Capture c = inner().Acquire(p);
+    Eigen::Index r = 0, col = 0;
+    c.value.maxCoeff(&r, &col);
+    c.saturated.setZero(c.value.rows(), c.value.cols());
+    c.saturated(r, col) = 1;
+    return c;
+  }
+};
+
 void JournalSeeds() {
+  {
+    // Frames with saturation flags (the journal lines carry their indices).
+    const fs::path dir = g_temp / "session-saturated";
+    fs::remove_all(dir);
+    {
+      core::DenseMeasurement inner(sp::fuzz::JournalTransport(), sp::fuzz::JournalNoise());
+      FlagsBrightest flagging(inner);
+      core::JournaledMeasurement j(flagging, dir.string(), sp::fuzz::JournalIdentityOfFuzz());
+      for (int k = 0; k < sp::fuzz::kJournalCaptures; ++k) j.Acquire(sp::fuzz::JournalPattern(k));
+    }
+    Seed("journal", "seed-saturated", SessionInput(dir));
+  }
   for (int captures : {0, 1, 3}) {
     const fs::path dir = g_temp / ("session" + std::to_string(captures));
     fs::remove_all(dir);
