@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,7 @@
 #include "core/lab/scenes.h"
 #include "hw/rig/device_raw_rig.h"
 #include "hw/screen/gui_thread.h"
+#include "ui/plots/curve_plot.h"
 
 namespace sp::app {
 
@@ -63,6 +65,35 @@ void PromptProjector(bool on) {
   }
 }
 
+// `<stem>.noise.png` beside the calibration `<stem>.json`.
+std::string NoisePlotPath(const std::string& out) {
+  std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + ".noise.png")).string();
+}
+
+// The photon transfer curve: temporal variance against signal, both above the dark, on log
+// axes, with the fitted line.
+void WriteNoisePlot(const std::string& path, const core::CameraNoiseProfile& noise) {
+  ui::PlotSpec spec;
+  spec.title = core::Format("Photon transfer: gain %.4g DN/e, read noise %.3g e", noise.gain_dn_per_e,
+                            noise.read_noise_e());
+  spec.x_label = "signal above dark (DN)";
+  spec.y_label = "temporal variance less dark (DN^2)";
+  spec.log_x = spec.log_y = true;
+  ui::PlotSeries measured{"measured", {}, {}}, line{"fitted: variance = K * signal", {}, {}};
+  for (const core::PhotonTransferPoint& q : noise.points) {
+    measured.x.push_back(q.mean_dn - q.dark_mean_dn);
+    measured.y.push_back(q.variance_dn2 - q.dark_variance_dn2);
+    if (q.fitted) {
+      line.x.push_back(q.mean_dn - q.dark_mean_dn);
+      line.y.push_back(noise.gain_dn_per_e * (q.mean_dn - q.dark_mean_dn));
+    }
+  }
+  spec.series = {measured, line};
+  ui::EnsureApplication();
+  ui::WritePlotPng(path, spec);
+}
+
 // Runs the steps in order, printing each, and writes the calibration.
 void Calibrate(core::RawRig& rig, const core::CalibrationOptions& options, const std::string& out,
                bool simulated) {
@@ -78,9 +109,12 @@ void Calibrate(core::RawRig& rig, const core::CalibrationOptions& options, const
                                core::CalibrationSession::StepName(step) +
                                ") failed; nothing was written");
   }
-  core::WriteCalibration(out, session.Build());
-  std::printf("wrote %s (and its maps); %.1f s on the devices%s\n", out.c_str(), rig.elapsed_s(),
-              simulated ? " (simulated)" : "");
+  const core::Calibration c = session.Build();
+  core::WriteCalibration(out, c);
+  const std::string plot = NoisePlotPath(out);
+  WriteNoisePlot(plot, c.noise);
+  std::printf("wrote %s (and its maps, and the photon transfer curve %s); %.1f s on the devices%s\n",
+              out.c_str(), plot.c_str(), rig.elapsed_s(), simulated ? " (simulated)" : "");
 }
 
 std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
@@ -261,10 +295,11 @@ void AddCalibrateCommand(CLI::App& app) {
   auto args = std::make_shared<CalibrateArgs>();
   CLI::App* cmd =
       app.add_subcommand("calibrate",
-                         "Calibrate a projector-camera rig (exposure, alignment, Gray code, views, "
-                         "ray space, symmetry, gamma) on a white target and write the calibration "
-                         "(JSON + EXR maps): the virtual lab's mirror-array rig, or the devices of "
-                         "--camera");
+                         "Calibrate a projector-camera rig (exposure, camera noise by photon "
+                         "transfer, alignment, Gray code, views, ray space, symmetry, gamma) on a "
+                         "white target and write the calibration (JSON + EXR maps + the photon "
+                         "transfer curve, <stem>.noise.png): the virtual lab's mirror-array rig, or "
+                         "the devices of --camera");
   cmd->add_option("--scene", args->scene,
                   "Virtual lab: the scene the calibration is for (lightfield-3x3: 3x3 views)")
       ->capture_default_str();
@@ -273,7 +308,8 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--views", args->views,
                   "Views WxH: 3x3 for the mirror array, 1x1 for a plain coaxial rig")
       ->capture_default_str();
-  cmd->add_option("--out", args->out, "Calibration file to write (.json; maps beside it)")
+  cmd->add_option("--out", args->out,
+                  "Calibration file to write (.json; its maps and <stem>.noise.png beside it)")
       ->required();
   cmd->add_option("--misalignment-x", args->misalignment_x,
                   "Virtual lab: simulated camera offset from coaxial, camera pixels")

@@ -1,5 +1,7 @@
 #include "app/cli/rig_options.h"
 
+#include <QApplication>
+
 #include "app/cli/option_checks.h"
 
 #include <cstdlib>
@@ -36,7 +38,9 @@ std::unique_ptr<QGuiApplication> GuiForProjector(const hw::RigSetup& setup) {
   static int argc = 1;
   static char name[] = "symphoto-cli";
   static char* argv[] = {name, nullptr};
-  return std::make_unique<QGuiApplication>(argc, argv);
+  // A QApplication (a QGuiApplication with widgets): calibrate renders its photon transfer
+  // curve with Qt Charts in the same process.
+  return std::make_unique<QApplication>(argc, argv);
 }
 
 }  // namespace sp::app

@@ -11,6 +11,7 @@ sp_add_library(sp_calib
     calibration.cpp
     calibration_file.cpp
     exposure_step.cpp
+    noise_step.cpp
     alignment_step.cpp
     correspondence_step.cpp
     segmentation_step.cpp

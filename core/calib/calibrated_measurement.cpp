@@ -12,7 +12,12 @@ namespace sp::core {
 
 CalibratedMeasurement::CalibratedMeasurement(RawRig& rig, Calibration calibration,
                                              const std::string& source)
-    : rig_(rig), calibration_(std::move(calibration)), identity_(rig.identity()) {
+    : profiled_(calibration.noise.measured
+                    ? std::make_unique<ModelledRawRig>(rig, calibration.noise.Apply(rig.camera_model()))
+                    : nullptr),
+      rig_(profiled_ ? *profiled_ : rig),
+      calibration_(std::move(calibration)),
+      identity_(rig.identity()) {
   calibration_.CheckFits(identity_, source);
   calibration_.CheckConsistent(source);
   const int pw = identity_.projector_width, ph = identity_.projector_height;

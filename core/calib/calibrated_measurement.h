@@ -2,6 +2,8 @@
 
 #include <Eigen/SparseCore>
 #include <cstdint>
+#include <memory>
+#include <string>
 
 #include "core/calib/calibration.h"
 #include "core/calib/raw_rig.h"
@@ -16,7 +18,8 @@ namespace sp::core {
 // its pixels over the ray cells, E) is normalised: its pixels show the ray's value times
 // k / footprint, k the smallest footprint, linearised by the measured gamma, so every ray emits
 // the same light. The camera takes an HDR image (the exposures the engine's prediction needs,
-// the full bracket without one), the black-level frame is subtracted and the difference
+// the full bracket without one; with the camera's noise in the calibration, its measured
+// model converts the frames and gives their variance), the black-level frame is subtracted and the difference
 // divided by (1 - black level), and each ray reads the image over its own footprint (the camera
 // points that the homographies map onto its projector pixels), scaled by 1 / k: the measured
 // transport is (E / k)^T T (E / k). The variance is carried along.
@@ -64,6 +67,9 @@ class CalibratedMeasurement : public Measurement {
  private:
   void TakeBlackFrame();
 
+  // With a measured camera noise, the rig seen through it (every conversion from DN and every
+  // variance then uses this camera's own gain, read noise and dark level).
+  std::unique_ptr<RawRig> profiled_;
   RawRig& rig_;
   Calibration calibration_;
   RigIdentity identity_;

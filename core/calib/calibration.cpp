@@ -27,9 +27,9 @@ double ProjectorResponse::Linearise(double linear) const {
 void Calibration::CheckFits(const RigIdentity& r, const std::string& source) const {
   const std::string redo =
       "; calibrate this rig again (symphoto-cli calibrate, or the calibration wizard)";
-  if (version != kVersion)
+  if (version != kVersion && version != 1)
     throw CalibrationError(source + " is a calibration of format version " +
-                           std::to_string(version) + "; this build reads version " +
+                           std::to_string(version) + "; this build reads versions 1 to " +
                            std::to_string(kVersion) + redo);
   const std::string rays =
       " (its ray space: " + std::to_string(ray_width) + "x" + std::to_string(ray_height) + " rays)";

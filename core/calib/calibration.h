@@ -40,10 +40,49 @@ struct ProjectorResponse {
   double Linearise(double linear) const;
 };
 
+// One exposure of a photon transfer measurement (EMVA 1288): the camera looks at a flat field
+// twice, and with the projector off twice. Means are over the measured pixels; a temporal
+// variance is the mean over those pixels of (A - B)^2 / 2, so fixed-pattern noise (a pixel's
+// own offset or response) cancels.
+struct PhotonTransferPoint {
+  double exposure_us = 0;
+  double mean_dn = 0;      // flat field, DN, dark level included
+  double variance_dn2 = 0; // flat field, temporal variance, DN^2
+  double dark_mean_dn = 0;
+  double dark_variance_dn2 = 0;
+  double saturated_share = 0;  // of the flat field's samples at the ADC clip
+  bool fitted = false;         // inside the linear range the gain was fitted on
+};
+
+// The camera's noise as measured by photon transfer: the variance of a signal S (DN above the
+// dark level) is read_noise_dn^2 + S * gain_dn_per_e (shot noise, K in EMVA 1288's terms).
+// `measured` is false until the noise step has run; an uncalibrated camera's model is nominal.
+struct CameraNoiseProfile {
+  bool measured = false;
+  std::string camera;           // the camera it was measured on (RigIdentity::camera)
+  int bits = 0;                 // ADC bits of the pixel format it was measured in
+  double gain_dn_per_e = 0;     // system gain K, DN per electron
+  double read_noise_dn = 0;     // temporal dark noise less quantisation, DN
+  double dark_level_dn = 0;     // mean dark level, DN
+  double saturation_dn = 0;     // largest DN the flat field reached (the clip), DN
+  double fit_nonlinearity = 0;  // largest deviation of a fitted point from the line beyond its
+                                // noise (3 sigma), relative to the line
+  std::vector<PhotonTransferPoint> points;
+  double gain_e_per_dn() const { return gain_dn_per_e > 0 ? 1 / gain_dn_per_e : 0; }
+  double read_noise_e() const { return gain_dn_per_e > 0 ? read_noise_dn / gain_dn_per_e : 0; }
+  // The camera model with the measured gain, read noise, dark level and full well in place of
+  // the nominal ones; the sensitivity is scaled with the gain, so that a DN stands for the same
+  // radiance (photon transfer measures noise, not the radiometric scale). The bracket and
+  // planning settings are kept.
+  CameraModelOptions Apply(CameraModelOptions nominal) const;
+};
+
 // Everything an acquisition needs to run in ray space on a raw rig, and what it was measured
 // with. Plain value; the file format is in calibration_file.h.
 struct Calibration {
-  static constexpr int kVersion = 1;  // the file format version this build writes and reads
+  // The file format version this build writes. Version 1 files (without the camera's noise)
+  // are read too.
+  static constexpr int kVersion = 2;
   int version = kVersion;
   std::string created_utc;  // ISO 8601, e.g. 2026-12-13T07:14:21Z
   RigIdentity rig;          // the devices it was made for
@@ -53,6 +92,7 @@ struct Calibration {
   double dark_level_dn = 0;  // camera dark level measured with the projector off, DN
   double black_level = 0;    // projector black level, fraction of white
   ProjectorResponse response;
+  CameraNoiseProfile noise;  // the camera's noise (photon transfer), when measured
   std::vector<ViewCalibration> views;
   // Figures of the checks, for the record (negative: not measured).
   double alignment_px = -1;      // coaxial misalignment found by the dot test, camera pixels

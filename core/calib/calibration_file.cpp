@@ -228,6 +228,21 @@ void WriteCalibration(const std::string& path, const Calibration& c) {
                    {"drive", c.response.drive},
                    {"response", c.response.response},
                    {"fit_rms", c.response.fit_rms}};
+  {
+    json points = json::array();
+    for (const PhotonTransferPoint& q : c.noise.points)
+      points.push_back({q.exposure_us, q.mean_dn, q.variance_dn2, q.dark_mean_dn,
+                        q.dark_variance_dn2, q.saturated_share, q.fitted ? 1 : 0});
+    j["camera_noise"] = {{"measured", c.noise.measured},
+                         {"camera", c.noise.camera},
+                         {"bits", c.noise.bits},
+                         {"gain_dn_per_e", c.noise.gain_dn_per_e},
+                         {"read_noise_dn", c.noise.read_noise_dn},
+                         {"dark_level_dn", c.noise.dark_level_dn},
+                         {"saturation_dn", c.noise.saturation_dn},
+                         {"fit_nonlinearity", c.noise.fit_nonlinearity},
+                         {"points", points}};
+  }
   json views = json::array();
   for (const ViewCalibration& v : c.views) {
     json quad = json::array();
@@ -270,9 +285,9 @@ Calibration ReadCalibration(const std::string& path) {
                            "\")");
   Calibration c;
   c.version = rd.Int(j, "version", "");
-  if (c.version != Calibration::kVersion)
+  if (c.version != Calibration::kVersion && c.version != 1)
     throw CalibrationError(path + " is a calibration of format version " +
-                           std::to_string(c.version) + "; this build reads version " +
+                           std::to_string(c.version) + "; this build reads versions 1 to " +
                            std::to_string(Calibration::kVersion) +
                            ": it is stale, calibrate the rig again");
   c.created_utc = rd.String(j, "created_utc", "");
@@ -295,6 +310,36 @@ Calibration ReadCalibration(const std::string& path) {
   c.response.drive = rd.Numbers(resp, "drive", "response", 0);
   c.response.response = rd.Numbers(resp, "response", "response", c.response.drive.size());
   c.response.fit_rms = rd.Number(resp, "fit_rms", "response");
+  if (c.version >= 2) {  // version 1 has no camera noise: the camera's model stays nominal
+    const json& noise = rd.At(j, "camera_noise", "");
+    const json& measured = rd.At(noise, "measured", "camera_noise");
+    if (!measured.is_boolean()) rd.Fail("camera_noise.measured", "is not true or false");
+    CameraNoiseProfile& n = c.noise;
+    n.measured = measured.get<bool>();
+    n.camera = rd.String(noise, "camera", "camera_noise");
+    n.bits = rd.Int(noise, "bits", "camera_noise");
+    n.gain_dn_per_e = rd.Number(noise, "gain_dn_per_e", "camera_noise");
+    n.read_noise_dn = rd.Number(noise, "read_noise_dn", "camera_noise");
+    n.dark_level_dn = rd.Number(noise, "dark_level_dn", "camera_noise");
+    n.saturation_dn = rd.Number(noise, "saturation_dn", "camera_noise");
+    n.fit_nonlinearity = rd.Number(noise, "fit_nonlinearity", "camera_noise");
+    const json& points = rd.At(noise, "points", "camera_noise");
+    if (!points.is_array()) rd.Fail("camera_noise.points", "is not an array");
+    for (size_t k = 0; k < points.size(); ++k) {
+      const std::string at = "camera_noise.points[" + std::to_string(k) + "]";
+      if (!points[k].is_array() || points[k].size() != 7) rd.Fail(at, "is not an array of 7 numbers");
+      std::vector<double> q;
+      for (const json& e : points[k]) {
+        if (!e.is_number() || !std::isfinite(e.get<double>()))
+          rd.Fail(at, "holds a value that is not a finite number");
+        q.push_back(e.get<double>());
+      }
+      n.points.push_back({q[0], q[1], q[2], q[3], q[4], q[5], q[6] != 0});
+    }
+    if (n.measured && !(n.gain_dn_per_e > 0 && n.read_noise_dn >= 0 && n.bits >= 1 && n.bits <= 16 &&
+                        n.saturation_dn > n.dark_level_dn))
+      rd.Fail("camera_noise", "holds a gain, read noise, bit depth or clip level out of range");
+  }
   const json& views = rd.At(j, "views", "");
   if (!views.is_array() || views.empty()) rd.Fail("views", "is not a non-empty array");
   for (size_t k = 0; k < views.size(); ++k) {

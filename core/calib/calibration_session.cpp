@@ -24,6 +24,12 @@ void CalibrationOptions::Check() const {
   if (symmetry.blocks_per_view < 1)
     bad("symmetry.blocks_per_view", symmetry.blocks_per_view, "must be >= 1");
   if (response.levels < 3) bad("response.levels", response.levels, "must be >= 3");
+  if (!(noise.exposure_factor > 1.05 && noise.exposure_factor <= 4))
+    bad("noise.exposure_factor", noise.exposure_factor, "must be in (1.05, 4]");
+  if (!(noise.first_exposure_fraction > 0 && noise.first_exposure_fraction < 1))
+    bad("noise.first_exposure_fraction", noise.first_exposure_fraction, "must be in (0, 1)");
+  if (noise.max_points < noise.min_fit_points || noise.min_fit_points < 2)
+    bad("noise.max_points", noise.max_points, "must be at least noise.min_fit_points (>= 2)");
 }
 
 CalibrationSession::CalibrationSession(RawRig& rig, CalibrationOptions options)
@@ -37,6 +43,8 @@ std::string CalibrationSession::StepName(CalibrationStep s) {
   switch (s) {
     case CalibrationStep::kExposure:
       return "Exposure and black level";
+    case CalibrationStep::kNoise:
+      return "Camera noise (photon transfer)";
     case CalibrationStep::kAlignment:
       return "Coaxial alignment";
     case CalibrationStep::kCorrespondence:
@@ -57,6 +65,7 @@ bool CalibrationSession::Ready(CalibrationStep s) const {
   switch (s) {
     case CalibrationStep::kExposure:
       return true;
+    case CalibrationStep::kNoise:
     case CalibrationStep::kAlignment:
     case CalibrationStep::kCorrespondence:
     case CalibrationStep::kResponse:
@@ -74,6 +83,7 @@ bool CalibrationSession::Ready(CalibrationStep s) const {
 void CalibrationSession::Discard(CalibrationStep s) {
   switch (s) {
     case CalibrationStep::kExposure:
+      noise_.reset();
       alignment_.reset();
       response_.reset();
       [[fallthrough]];
@@ -89,6 +99,7 @@ void CalibrationSession::Discard(CalibrationStep s) {
     case CalibrationStep::kRaySpace:
       symmetry_.reset();
       break;
+    case CalibrationStep::kNoise:
     case CalibrationStep::kSymmetry:
     case CalibrationStep::kResponse:
       break;
@@ -105,6 +116,10 @@ const StepReport& CalibrationSession::Run(CalibrationStep s) {
       exposure_.reset();
       exposure_ = RunExposureStep(rig_, options_.exposure);
       return exposure_->report;
+    case CalibrationStep::kNoise:
+      noise_.reset();
+      noise_ = RunNoiseStep(rig_, *exposure_, options_.noise);
+      return noise_->report;
     case CalibrationStep::kAlignment:
       alignment_.reset();
       alignment_ = RunAlignmentStep(rig_, *exposure_, options_.alignment);
@@ -163,6 +178,8 @@ const StepReport* CalibrationSession::report(CalibrationStep s) const {
   switch (s) {
     case CalibrationStep::kExposure:
       return exposure_ ? &exposure_->report : nullptr;
+    case CalibrationStep::kNoise:
+      return noise_ ? &noise_->report : nullptr;
     case CalibrationStep::kAlignment:
       return alignment_ ? &alignment_->report : nullptr;
     case CalibrationStep::kCorrespondence:
@@ -199,6 +216,7 @@ Calibration CalibrationSession::Build() const {
   c.dark_level_dn = exposure_->dark_level_dn;
   c.black_level = exposure_->black_level;
   if (response_) c.response = response_->response;
+  if (noise_ && noise_->report.passed) c.noise = noise_->profile;
   c.views = ray_space_->views;
   if (alignment_) c.alignment_px = alignment_->misalignment_px;
   if (symmetry_) c.asymmetry = symmetry_->asymmetry;

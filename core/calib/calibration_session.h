@@ -16,6 +16,7 @@ struct CalibrationOptions {
   int views_x = 3;  // the mirror array (1 x 1: a plain coaxial rig)
   int views_y = 3;
   ExposureOptions exposure;
+  NoiseOptions noise;
   AlignmentOptions alignment;
   CorrespondenceOptions correspondence;
   SegmentationOptions segmentation;
@@ -37,6 +38,7 @@ struct CalibrationOptions {
 // the results after the step has finished).
 enum class CalibrationStep {
   kExposure,
+  kNoise,
   kAlignment,
   kCorrespondence,
   kSegmentation,
@@ -44,7 +46,7 @@ enum class CalibrationStep {
   kSymmetry,
   kResponse
 };
-constexpr int kCalibrationSteps = 7;
+constexpr int kCalibrationSteps = 8;
 
 class CalibrationSession {
  public:
@@ -65,7 +67,8 @@ class CalibrationSession {
   bool AllPassed() const;
 
   // The calibration from the results so far: needs exposure, segmentation and ray space (throws
-  // std::logic_error otherwise); takes the response and the checks' figures when they ran.
+  // std::logic_error otherwise); takes the camera's noise (when its step passed), the response
+  // and the checks' figures when they ran.
   Calibration Build() const;
 
   // Replaces a view's outline (the user's correction) and discards the ray space and later.
@@ -74,6 +77,7 @@ class CalibrationSession {
   RawRig& rig() { return rig_; }
   const CalibrationOptions& options() const { return options_; }
   const std::optional<ExposureResult>& exposure() const { return exposure_; }
+  const std::optional<NoiseResult>& noise() const { return noise_; }
   const std::optional<AlignmentResult>& alignment() const { return alignment_; }
   const std::optional<CorrespondenceResult>& correspondence() const { return correspondence_; }
   const std::optional<SegmentationResult>& segmentation() const { return segmentation_; }
@@ -87,6 +91,7 @@ class CalibrationSession {
   RawRig& rig_;
   CalibrationOptions options_;
   std::optional<ExposureResult> exposure_;
+  std::optional<NoiseResult> noise_;
   std::optional<AlignmentResult> alignment_;
   std::optional<CorrespondenceResult> correspondence_;
   std::optional<SegmentationResult> segmentation_;

@@ -64,6 +64,42 @@ struct ExposureResult {
 };
 ExposureResult RunExposureStep(RawRig& rig, const ExposureOptions& options);
 
+// ---- 1b. Camera noise (photon transfer) ----------------------------------------------------
+
+// EMVA 1288's photon transfer: at a series of exposures from far below to beyond saturation,
+// two frames of the projector's white and two with the projector off. The lit pixels' mean and
+// temporal variance above the dark lie on a line whose slope is the system gain K (DN per
+// electron) while no pixel clips; the dark frames' variance is the read noise (quantisation,
+// 1/12 DN^2, removed). Pixels of different brightness may be pooled: the mean and the variance
+// are both linear in each pixel's signal.
+struct NoiseOptions {
+  // The first exposure, as a share of the exposure step's, and the factor between exposures.
+  double first_exposure_fraction = 1.0 / 128;
+  double exposure_factor = 1.4142135623730951;  // half a stop
+  int max_points = 32;            // exposures at most (the series stops once half the samples clip)
+  // Fitted: unclipped points whose mean is below this share of the clip, whose signal is at
+  // least min_signal_dn, and whose shot noise is at least the dark noise.
+  double fit_up_to = 0.7;
+  double min_signal_dn = 5;
+  int min_fit_points = 4;         // fewer fitted points fail the step
+  // Largest accepted deviation of a fitted point from the line beyond three of its standard
+  // deviations, relative to the line.
+  double max_nonlinearity = 0.05;
+  // Measured pixels: the exposure step's lit pixels whose white is at least this share of the
+  // lit pixels' 99th percentile (so that they clip at nearly the same exposure).
+  double min_pixel_fraction = 0.5;
+};
+
+struct NoiseResult {
+  StepReport report;
+  CameraNoiseProfile profile;
+  int64_t pixels = 0;  // camera pixels measured
+  // The simulated camera's true figures, when the rig has ground truth (-1 otherwise).
+  double true_gain_e_per_dn = -1;
+  double true_read_noise_e = -1;
+};
+NoiseResult RunNoiseStep(RawRig& rig, const ExposureResult& exposure, const NoiseOptions& options);
+
 // ---- 2. Coaxial alignment -------------------------------------------------------------------
 
 // Dots are shown on a grid of projector pixels and located (centroids of the dot image divided

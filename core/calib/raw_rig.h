@@ -85,6 +85,26 @@ class RawRig {
   virtual const RigTruth* truth() const { return nullptr; }
 };
 
+// A raw rig seen with another camera model (the camera's measured noise in place of the
+// nominal figures, CameraNoiseProfile::Apply); everything else is the rig's own. The rig must
+// outlive it.
+class ModelledRawRig : public RawRig {
+ public:
+  ModelledRawRig(RawRig& rig, CameraModelOptions model) : rig_(rig), model_(std::move(model)) {}
+  RigIdentity identity() const override { return rig_.identity(); }
+  const CameraModelOptions& camera_model() const override { return model_; }
+  void Show(const Image& drive) override { rig_.Show(drive); }
+  void SetProjectorOn(bool on) override { rig_.SetProjectorOn(on); }
+  bool projector_switchable() const override { return rig_.projector_switchable(); }
+  Frame Expose(double exposure_us) override { return rig_.Expose(exposure_us); }
+  double elapsed_s() const override { return rig_.elapsed_s(); }
+  const RigTruth* truth() const override { return rig_.truth(); }
+
+ private:
+  RawRig& rig_;
+  CameraModelOptions model_;
+};
+
 // A camera image in radiance (units of T), its noise variance and how many values saturated.
 struct RawImage {
   Image value;     // camera pixels x channels

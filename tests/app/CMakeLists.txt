@@ -2,7 +2,7 @@
 sp_add_test(app cli SOURCES test_cli.cpp DEPS sp_core sp_core_io sp_lab TIMEOUT 600)
 target_compile_definitions(test_app_cli PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_cli symphoto-cli)
-sp_add_test(app cli_calibrate SOURCES test_cli_calibrate.cpp TIMEOUT 300)
+sp_add_test(app cli_calibrate SOURCES test_cli_calibrate.cpp DEPS Qt6::Gui TIMEOUT 300)
 target_compile_definitions(test_app_cli_calibrate PRIVATE SP_CLI_PATH="$<TARGET_FILE:symphoto-cli>")
 add_dependencies(test_app_cli_calibrate symphoto-cli)
 sp_add_test(app journal SOURCES test_journal.cpp DEPS sp_core_io TIMEOUT 300)

@@ -197,7 +197,7 @@ class TestCli : public QObject {
     const QString json = Dir() + "/mirror-calibrated.json";
     const Run c = Cli({"calibrate", "--size", "36x36", "--out", calib});
     QVERIFY2(c.code == 0, qPrintable(c.out + c.err));
-    QVERIFY2(c.out.contains("4. Segmentation of the views: pass: 9 views outlined"), qPrintable(c.out));
+    QVERIFY2(c.out.contains("5. Segmentation of the views: pass: 9 views outlined"), qPrintable(c.out));
     QVERIFY(c.out.contains("(the truth: 2.200)"));
     const Run a = Cli({"acquire", "--scene", "lightfield-3x3", "--calibration", calib, "--json", json, "--quiet"});
     QVERIFY2(a.code == 0, qPrintable(a.out + a.err));
@@ -227,7 +227,7 @@ class TestCli : public QObject {
     const Run c = Cli({"calibrate", "--camera", "virtual:subsurface", "--views", "1x1", "--size", "32x32",
                        "--out", calib});
     QVERIFY2(c.code == 0, qPrintable(c.out + c.err));
-    QVERIFY2(c.out.contains("7. Projector response: pass"), qPrintable(c.out));
+    QVERIFY2(c.out.contains("8. Projector response: pass"), qPrintable(c.out));
     QVERIFY(c.out.contains("black level not measured"));
     QVERIFY(c.out.contains("(simulated)"));
     QVERIFY(QFile::exists(calib));

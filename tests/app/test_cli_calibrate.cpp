@@ -7,6 +7,7 @@
 
 #include <QDir>
 #include <QFile>
+#include <QImage>
 #include <QProcess>
 #include <QRegularExpression>
 #include <cmath>
@@ -49,7 +50,7 @@ QString Calibration28() {
 // The camera offset the alignment step printed, camera pixels (-1 when there is none).
 double AlignmentOffset(const QString& out) {
   static const QRegularExpression re(
-      QStringLiteral("2\\. Coaxial alignment: \\w+: .* = ([0-9.]+) px from coaxial"));
+      QStringLiteral("3\\. Coaxial alignment: \\w+: .* = ([0-9.]+) px from coaxial"));
   const QRegularExpressionMatch m = re.match(out);
   return m.hasMatch() ? m.captured(1).toDouble() : -1;
 }
@@ -106,9 +107,19 @@ class TestCliCalibrate : public QObject {
     const QString dir = FreshDir("smallest");
     const Run r = Cli({"calibrate", "--size", size, "--seed", seed, "--out", dir + "/cal.json"});
     QVERIFY2(r.code == 0, qPrintable(r.out + r.err));
-    QVERIFY2(r.out.contains("6. Symmetry check: pass"), qPrintable(r.out));
-    QVERIFY(r.out.contains("7. Projector response: pass"));
-    QCOMPARE(Files(dir), (QStringList{"cal.camera.exr", "cal.json", "cal.projector.exr"}));
+    QVERIFY2(r.out.contains("7. Symmetry check: pass"), qPrintable(r.out));
+    QVERIFY(r.out.contains("8. Projector response: pass"));
+    // The virtual camera's 2.5 e/DN, measured.
+    const QRegularExpressionMatch noise =
+        QRegularExpression(QStringLiteral("2\\. Camera noise \\(photon transfer\\): pass: gain [0-9.]+ DN/e \\(([0-9.]+) e/DN\\)"))
+            .match(r.out);
+    QVERIFY2(noise.hasMatch(), qPrintable(r.out));
+    QVERIFY(std::abs(noise.captured(1).toDouble() / 2.5 - 1) <= 0.05);
+    QCOMPARE(Files(dir),
+             (QStringList{"cal.camera.exr", "cal.json", "cal.noise.png", "cal.projector.exr"}));
+    // The curve is an image of the plot's size.
+    const QImage plot(dir + "/cal.noise.png");
+    QCOMPARE(plot.width(), 960);
   }
 
   void misalignmentIsMeasuredAsTheGuideSays_data() {
@@ -127,11 +138,11 @@ class TestCliCalibrate : public QObject {
     const double offset = AlignmentOffset(r.out);
     qInfo("measured %.2f px", offset);
     QVERIFY2(std::abs(offset - 6) <= 0.3, qPrintable(r.out));  // 5.97, 5.99, 6.27 px measured
-    QVERIFY2(r.out.contains("2. Coaxial alignment: FAIL") &&
+    QVERIFY2(r.out.contains("3. Coaxial alignment: FAIL") &&
                  r.out.contains("misaligned by more than 2.0 px: adjust the camera"),
              qPrintable(r.out));
-    QVERIFY(!r.out.contains("3. Projector-camera correspondence"));
-    QVERIFY2(r.err.contains("calibration step 2 (Coaxial alignment) failed; nothing was written"),
+    QVERIFY(!r.out.contains("4. Projector-camera correspondence"));
+    QVERIFY2(r.err.contains("calibration step 3 (Coaxial alignment) failed; nothing was written"),
              qPrintable(r.err));
     QVERIFY(Files(dir).isEmpty());
     // The user guide says what happens: about 6 px measured, and the step fails.

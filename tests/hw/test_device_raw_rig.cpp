@@ -83,6 +83,23 @@ class TestDeviceRawRig : public QObject {
     QCOMPARE(rig->Expose(10 * longest).exposure_us, longest);
   }
 
+  void photonTransferMeasuresTheCamera() {
+    // The virtual camera at gain 2: its conversion gain is 2.5 / 2 = 1.25 e/DN and its read
+    // noise 6 e, while the rig's nominal model still says 2.5 e/DN. Photon transfer measures
+    // the camera, not the model.
+    auto rig = OpenVirtual("white");
+    rig->rig().camera()->set_gain(2);
+    core::CalibrationSession s(*rig, CoaxialOptions());
+    QVERIFY(s.Run(core::CalibrationStep::kExposure).passed);
+    const core::StepReport& r = s.Run(core::CalibrationStep::kNoise);
+    qInfo("%s", r.summary.c_str());
+    QVERIFY(r.passed);
+    const core::CameraNoiseProfile& p = s.noise()->profile;
+    QVERIFY(std::abs(p.gain_e_per_dn() / 1.25 - 1) <= 0.05);
+    QVERIFY(std::abs(p.read_noise_e() / 6.0 - 1) <= 0.05);
+    QCOMPARE(rig->camera_model().gain_e_per_dn, 2.5);  // the nominal model is not the camera
+  }
+
   void calibratesAndAcquires() {
     auto rig = OpenVirtual("subsurface");
     core::CalibrationSession s(*rig, CoaxialOptions());

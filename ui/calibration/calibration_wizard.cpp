@@ -1,6 +1,12 @@
 #include "ui/calibration/calibration_wizard.h"
 
 #include <QCheckBox>
+#include <QtCharts/QChart>
+#include <QtCharts/QChartView>
+#include <QtCharts/QLineSeries>
+#include <QtCharts/QLogValueAxis>
+#include <QtCharts/QScatterSeries>
+#include <cmath>
 #include <QComboBox>
 #include <QCoreApplication>
 #include <QDialog>
@@ -36,6 +42,11 @@ const char* kWhat[core::kCalibrationSteps] = {
     "Place the white calibration target so that it fills every mirror. The camera is exposed with "
     "the projector off (dark level), showing black (its light leak) and showing white (exposure "
     "set to put white at 60% of the range); the lit regions are the views.",
+    "Photon transfer (EMVA 1288): two frames of white and two with the projector off at a series "
+    "of exposures, from far below the exposure step's to past saturation. The temporal variance "
+    "against the signal is a line while no pixel clips: its slope is the camera's gain, the dark "
+    "frames' variance its read noise. Every capture's noise is then computed from this camera's "
+    "own figures. Keep the scene and the light still while it runs.",
     "Dots are projected one view at a time and located in the camera image; their offset from "
     "where a coaxial rig puts them is the misalignment. Adjust the camera or the beam splitter "
     "and redo until it passes.",
@@ -55,7 +66,7 @@ const char* kWhat[core::kCalibrationSteps] = {
 };
 
 const char* kShortName[core::kCalibrationSteps] = {
-    "exposure", "alignment", "gray-code", "segmentation", "ray-space", "symmetry", "response"};
+    "exposure", "noise", "alignment", "gray-code", "segmentation", "ray-space", "symmetry", "response"};
 
 // The preview of a step as an image: radiance tone-mapped, maps shown as they are.
 QImage PreviewImage(const core::StepReport& r) {
@@ -87,6 +98,17 @@ CalibrationStepPage::CalibrationStepPage(CalibrationWizard* wizard, CalibrationS
   preview_->setPlaceholder(tr("Run the step to see the camera's view"));
   preview_->setMinimumSize(320, 240);
   layout->addWidget(preview_, 1);
+  if (step == CalibrationStep::kNoise) {
+    // The photon transfer curve beside the camera's view.
+    noise_chart_ = new QChartView(this);
+    noise_chart_->setRenderHint(QPainter::Antialiasing);
+    noise_chart_->setMinimumSize(320, 240);
+    auto* both = new QHBoxLayout;
+    layout->removeWidget(preview_);
+    both->addWidget(preview_, 1);
+    both->addWidget(noise_chart_, 1);
+    layout->addLayout(both, 1);
+  }
   if (step == CalibrationStep::kSegmentation) {
     outlines_ = new QTableWidget(0, 8, this);
     outlines_->setHorizontalHeaderLabels({tr("TL x"), tr("TL y"), tr("TR x"), tr("TR y"),
@@ -137,7 +159,62 @@ void CalibrationStepPage::refresh() {
     preview_->setCaption(QString::fromStdString(core::CalibrationSession::StepName(step_)));
   }
   if (outlines_) fillOutlines();
+  if (noise_chart_) fillNoiseChart();
   emit completeChanged();
+}
+
+void CalibrationStepPage::fillNoiseChart() {
+  auto* chart = new QChart;
+  chart->setTitle(tr("Photon transfer"));
+  chart->legend()->setAlignment(Qt::AlignBottom);
+  const auto& noise = wizard_->session().noise();
+  if (noise) {
+    const core::CameraNoiseProfile& p = noise->profile;
+    auto* fitted = new QScatterSeries;
+    fitted->setName(tr("fitted"));
+    fitted->setMarkerSize(7);
+    auto* other = new QScatterSeries;
+    other->setName(tr("not fitted"));
+    other->setMarkerSize(7);
+    auto* line = new QLineSeries;
+    line->setName(tr("K = %1 DN/e").arg(p.gain_dn_per_e, 0, 'g', 4));
+    double lo = 0, hi = 0, ylo = 0, yhi = 0;
+    for (const core::PhotonTransferPoint& q : p.points) {
+      const double x = q.mean_dn - q.dark_mean_dn, y = q.variance_dn2 - q.dark_variance_dn2;
+      if (!(x > 0) || !(y > 0)) continue;  // a log axis holds positive values only
+      (q.fitted ? fitted : other)->append(x, y);
+      lo = lo > 0 ? std::min(lo, x) : x;
+      hi = std::max(hi, x);
+      ylo = ylo > 0 ? std::min(ylo, y) : y;
+      yhi = std::max(yhi, y);
+    }
+    if (p.gain_dn_per_e > 0 && hi > lo)
+      for (int k = 0; k <= 16; ++k) {
+        const double x = lo * std::pow(hi / lo, k / 16.0);
+        line->append(x, p.gain_dn_per_e * x);
+      }
+    QList<QAbstractSeries*> all{fitted, other, line};
+    for (QAbstractSeries* s : all) chart->addSeries(s);
+    auto* ax = new QLogValueAxis;
+    ax->setTitleText(tr("signal above dark (DN)"));
+    ax->setLabelFormat(QStringLiteral("%g"));
+    auto* ay = new QLogValueAxis;
+    ay->setTitleText(tr("temporal variance less dark (DN\u00b2)"));
+    ay->setLabelFormat(QStringLiteral("%g"));
+    chart->addAxis(ax, Qt::AlignBottom);
+    chart->addAxis(ay, Qt::AlignLeft);
+    for (QAbstractSeries* s : all) {
+      s->attachAxis(ax);
+      s->attachAxis(ay);
+    }
+    if (hi > lo && yhi > ylo) {  // every point in view, a little inside the frame
+      ax->setRange(lo / 1.5, hi * 1.5);
+      ay->setRange(ylo / 1.5, yhi * 1.5);
+    }
+  }
+  QChart* old = noise_chart_->chart();
+  noise_chart_->setChart(chart);
+  delete old;
 }
 
 void CalibrationStepPage::fillOutlines() {
@@ -440,7 +517,8 @@ QStringList WriteCalibrationScreenshots(const QString& dir, QString* error) {
   w.next();
   w.savePage()->path()->setText(QDir(dir).filePath(QStringLiteral("calibration.json")));
   w.savePage()->writeButton()->click();
-  const QString path = QDir(dir).filePath(QStringLiteral("calibration-8-save.png"));
+  const QString path =
+      QDir(dir).filePath(QStringLiteral("calibration-%1-save.png").arg(core::kCalibrationSteps + 1));
   if (!w.grab().save(path)) {
     if (error) *error = QStringLiteral("cannot write %1").arg(path);
     return written;

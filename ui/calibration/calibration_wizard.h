@@ -17,6 +17,7 @@ class QLabel;
 class QLineEdit;
 class QPushButton;
 class QTableWidget;
+class QChartView;
 QT_END_NAMESPACE
 
 namespace sp::ui {
@@ -40,9 +41,11 @@ class CalibrationStepPage : public QWizardPage {
   ImageView* preview() const { return preview_; }
   QPushButton* runButton() const { return run_; }
   QTableWidget* outlines() const { return outlines_; }
+  QChartView* noiseChart() const { return noise_chart_; }
 
  private:
   void fillOutlines();
+  void fillNoiseChart();
   void outlineEdited(int row, int column);
 
   CalibrationWizard* wizard_;
@@ -51,6 +54,7 @@ class CalibrationStepPage : public QWizardPage {
   QLabel* verdict_ = nullptr;
   QPushButton* run_ = nullptr;
   QTableWidget* outlines_ = nullptr;  // segmentation only: the views' corners, editable
+  QChartView* noise_chart_ = nullptr;  // noise only: the photon transfer curve
   bool filling_ = false;
 };
 

@@ -25,6 +25,7 @@ namespace {
 QtMessageHandler g_previous_handler = nullptr;
 void FilterOffscreenNoise(QtMsgType type, const QMessageLogContext& context, const QString& message) {
   if (message.contains("propagateSizeHints")) return;
+  if (message.startsWith("QStandardPaths: XDG_RUNTIME_DIR not set")) return;  // root, no session
   if (g_previous_handler) g_previous_handler(type, context, message);
 }
 

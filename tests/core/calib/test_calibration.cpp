@@ -24,6 +24,32 @@ void Print(const CalibrationSession& s) {
             r->passed ? "pass" : "FAIL", r->summary.c_str());
 }
 
+// A rig whose camera's gain doubles after `frames` frames (someone touched its setting during
+// the series): each signal above the dark level doubles, its variance quadruples.
+class GainJumpRig : public RawRig {
+ public:
+  GainJumpRig(RawRig& rig, int64_t frames) : rig_(rig), frames_(frames) {}
+  RigIdentity identity() const override { return rig_.identity(); }
+  const CameraModelOptions& camera_model() const override { return rig_.camera_model(); }
+  void Show(const Image& drive) override { rig_.Show(drive); }
+  void SetProjectorOn(bool on) override { rig_.SetProjectorOn(on); }
+  Frame Expose(double exposure_us) override {
+    Frame f = rig_.Expose(exposure_us);
+    if (++taken_ > frames_) {
+      const double dark = rig_.camera_model().dark_level_dn, top = rig_.camera_model().max_dn();
+      for (Eigen::Index i = 0; i < f.dn.size(); ++i)
+        f.dn.data()[i] = uint16_t(std::min(top, dark + 2 * (double(f.dn.data()[i]) - dark)));
+    }
+    return f;
+  }
+  double elapsed_s() const override { return rig_.elapsed_s(); }
+
+ private:
+  RawRig& rig_;
+  int64_t frames_;
+  int64_t taken_ = 0;
+};
+
 }  // namespace
 
 class TestCalibration : public QObject {
@@ -142,6 +168,71 @@ class TestCalibration : public QObject {
     QVERIFY(std::abs(s.response()->response.gamma - 2.2) <= 0.05);
     // Symmetric rig: a small residual, and close to the truth's.
     QVERIFY(s.symmetry()->asymmetry <= 0.05);
+  }
+
+  void photonTransferRecoversTheCamerasNoise() {
+    // Two sensors unlike the nominal one: photon transfer must find each one's own gain and
+    // read noise (the model the simulation draws its noise from), within 5%.
+    for (const auto& [gain, read] : {std::pair{2.5, 6.0}, std::pair{0.8, 11.0}}) {
+      MirrorRigOptions o;
+      o.camera.gain_e_per_dn = gain;
+      o.camera.read_noise_e = read;
+      MirrorRig rig(sp::test::TargetScene(kRays), o);
+      CalibrationSession s(rig, sp::test::OptionsFor(kRays));
+      QVERIFY(s.Run(CalibrationStep::kExposure).passed);
+      const StepReport& r = s.Run(CalibrationStep::kNoise);
+      qInfo("%s", r.summary.c_str());
+      QVERIFY(r.passed);
+      const CameraNoiseProfile& p = s.noise()->profile;
+      QVERIFY(p.measured);
+      QVERIFY(std::abs(p.gain_e_per_dn() / gain - 1) <= 0.05);
+      QVERIFY(std::abs(p.read_noise_e() / read - 1) <= 0.05);
+      QVERIFY(std::abs(p.dark_level_dn - o.camera.dark_level_dn) <= 0.5);
+      QCOMPARE(p.saturation_dn, double(o.camera.max_dn()));
+      // The series reached saturation and fitted only the linear part below it.
+      QVERIFY(p.points.back().saturated_share >= 0.5);
+      int fitted = 0;
+      for (const PhotonTransferPoint& q : p.points) {
+        fitted += q.fitted;
+        if (q.fitted) QCOMPARE(q.saturated_share, 0.0);
+      }
+      QVERIFY(fitted >= 6);
+      // The calibration carries it, and its camera model is the measured one.
+      for (CalibrationStep k : {CalibrationStep::kCorrespondence, CalibrationStep::kSegmentation,
+                                CalibrationStep::kRaySpace})
+        QVERIFY(s.Run(k).passed);
+      const Calibration c = s.Build();
+      QVERIFY(c.noise.measured);
+      const CameraModelOptions applied = c.noise.Apply(CameraModelOptions{});
+      QCOMPARE(applied.gain_e_per_dn, p.gain_e_per_dn());
+      QCOMPARE(applied.read_noise_e, p.read_noise_e());
+    }
+  }
+
+  void photonTransferRefusesWhatItCannotMeasure() {
+    MirrorRig rig(sp::test::TargetScene(kRays), MirrorRigOptions{});
+    CalibrationSession s(rig, sp::test::OptionsFor(kRays));
+    QVERIFY(s.Run(CalibrationStep::kExposure).passed);
+    // No lit pixel: the step fails and names why.
+    ExposureResult dark = *s.exposure();
+    std::fill(dark.lit.begin(), dark.lit.end(), uint8_t(0));
+    const NoiseResult none = RunNoiseStep(rig, dark, NoiseOptions{});
+    qInfo("%s", none.report.summary.c_str());
+    QVERIFY(!none.report.passed && !none.profile.measured);
+    QVERIFY(none.report.summary.find("no camera pixel is lit") != std::string::npos);
+    // Too few exposures in the linear range.
+    NoiseOptions few;
+    few.first_exposure_fraction = 0.5;
+    const NoiseResult short_series = RunNoiseStep(rig, *s.exposure(), few);
+    qInfo("%s", short_series.report.summary.c_str());
+    QVERIFY(!short_series.report.passed);
+    QVERIFY(short_series.report.summary.find("linear range") != std::string::npos);
+    // The gain changes half way through the series (4 frames per exposure).
+    GainJumpRig jump(rig, 4 * 8);
+    const NoiseResult jumped = RunNoiseStep(jump, *s.exposure(), NoiseOptions{});
+    qInfo("%s", jumped.report.summary.c_str());
+    QVERIFY(!jumped.report.passed && !jumped.profile.measured);
+    QVERIFY(jumped.report.summary.find("not linear") != std::string::npos);
   }
 
   void measuresMisalignment() {

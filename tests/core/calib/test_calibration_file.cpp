@@ -25,7 +25,7 @@ const Calibration& Made() {
     MirrorRig rig(sp::test::TargetScene(kRays), MirrorRigOptions{});
     CalibrationSession s(rig, sp::test::OptionsFor(kRays));
     for (CalibrationStep k :
-         {CalibrationStep::kExposure, CalibrationStep::kCorrespondence,
+         {CalibrationStep::kExposure, CalibrationStep::kNoise, CalibrationStep::kCorrespondence,
           CalibrationStep::kSegmentation, CalibrationStep::kRaySpace, CalibrationStep::kResponse})
       if (!s.Run(k).passed)
         throw std::runtime_error("calibration step failed: " + s.report(k)->summary);
@@ -77,6 +77,15 @@ class TestCalibrationFile : public QObject {
     QCOMPARE(c.black_level, m.black_level);
     QCOMPARE(c.response.gamma, m.response.gamma);
     QCOMPARE(c.response.response.size(), m.response.response.size());
+    // The camera's noise, with its photon transfer points.
+    QVERIFY(m.noise.measured && c.noise.measured);
+    QCOMPARE(c.noise.gain_dn_per_e, m.noise.gain_dn_per_e);
+    QCOMPARE(c.noise.read_noise_dn, m.noise.read_noise_dn);
+    QCOMPARE(c.noise.saturation_dn, m.noise.saturation_dn);
+    QCOMPARE(c.noise.camera, m.rig.camera);
+    QCOMPARE(c.noise.points.size(), m.noise.points.size());
+    QCOMPARE(c.noise.points.back().variance_dn2, m.noise.points.back().variance_dn2);
+    QCOMPARE(c.noise.points.front().fitted, m.noise.points.front().fitted);
     for (size_t v = 0; v < 9; ++v) {
       QVERIFY(c.views[v].tile == m.views[v].tile);
       QVERIFY((c.views[v].projector.m - m.views[v].projector.m).norm() <=
@@ -128,7 +137,7 @@ class TestCalibrationFile : public QObject {
 
     // Another format version: stale.
     std::string text = good;
-    const size_t at = text.find("\"version\": 1");
+    const size_t at = text.find("\"version\": 2");
     QVERIFY(at != std::string::npos);
     text.replace(at, 12, "\"version\": 0");
     Put(path, text);
@@ -136,6 +145,21 @@ class TestCalibrationFile : public QObject {
     qInfo("%s", e.c_str());
     QVERIFY(e.find("format version 0") != std::string::npos &&
             e.find("stale") != std::string::npos);
+
+    // Version 1 (before the camera's noise) is read, with a nominal camera model.
+    text = good;
+    text.replace(text.find("\"version\": 2"), 12, "\"version\": 1");
+    Put(path, text);
+    QVERIFY(!ReadCalibration(path).noise.measured);
+    // A damaged noise profile, named.
+    text = good;
+    const size_t gain = text.find("\"gain_dn_per_e\": ");
+    QVERIFY(gain != std::string::npos);
+    text.replace(gain, 17, "\"gain_dn_per_e\": -");
+    Put(path, text);
+    e = Refusal([&] { ReadCalibration(path); });
+    qInfo("%s", e.c_str());
+    QVERIFY(e.find("camera_noise") != std::string::npos);
 
     // A missing field, named.
     text = good;
