@@ -69,6 +69,7 @@ struct AcquireArgs {
   double pace = 0;
   bool quiet = false;
   hw::RigSetup rig;             // --camera and its settings: acquire on a rig instead of a scene
+  std::string camera_noise;     // --camera-noise: a calibration whose camera noise an uncalibrated rig uses
   double device_wait_s = 300;   // --device-wait: longest wait for a device that went away, s
   int validate = core::ValidationOptions{}.captures;  // --validate K
   std::string validate_classes = "point,line,point,edge,point,line,block4,smooth";
@@ -485,6 +486,7 @@ void RunAcquire(const AcquireArgs& args) {
   std::unique_ptr<core::FaultTolerantMeasurement> faults;
   bool window_projector = false;
   std::string source = args.scene.scene;
+  std::string camera_noise;  // on a rig: how its camera's noise is known
   if (!args.rig.camera.empty()) {
     if (!args.scene.scene.empty())
       throw std::runtime_error("--scene and --camera: give one (a scene to simulate, or the camera of a rig)");
@@ -504,17 +506,40 @@ void RunAcquire(const AcquireArgs& args) {
     fo.retry_configuration_faults = true;  // nobody presses Resume on a command line
     try {
       if (args.calibration.empty()) {
+        if (!args.camera_noise.empty()) {
+          const core::Calibration c = core::ReadCalibration(args.camera_noise);
+          if (!c.noise.measured)
+            throw std::runtime_error("--camera-noise " + args.camera_noise +
+                                     ": holds no measurement of the camera's noise (made before the "
+                                     "noise step, or its noise step did not pass): calibrate again");
+          setup.noise = c.noise;
+          setup.noise_file = args.camera_noise;
+        }
         rig = hw::OpenRig(setup);
-        std::printf("rig: %s\n", rig.label.c_str());
+        camera_noise = rig.noise;
+        std::printf("rig: %s; camera noise: %s\n", rig.label.c_str(), rig.noise.c_str());
         window_projector = rig.window_projector;
         faults = std::make_unique<core::FaultTolerantMeasurement>(*rig.rig, fo, PrintFaults(args, *rig.reconnect, fo));
       } else {
         // Read first: a bad file is refused before the devices are touched.
         core::Calibration c = core::ReadCalibration(args.calibration);
+        if (!args.camera_noise.empty())
+          throw std::runtime_error("--camera-noise with --calibration: the calibration holds the camera's "
+                                   "noise; leave out --camera-noise");
         raw = hw::OpenRawRig(setup);
+        camera_noise = c.noise.measured ? "measured (" + args.calibration + ")" : raw->noise();
+        if (!c.noise.measured && raw->noise_nominal() && !args.rig.nominal_noise)
+          throw std::runtime_error(
+              "--calibration " + args.calibration +
+              " holds no measurement of the camera's noise (made before the noise step, format "
+              "version 1), and every test of the acquisition rests on it: calibrate again "
+              "(symphoto-cli calibrate --camera " + setup.camera +
+              " ...), or give --nominal-noise to use the nominal model (the acquisition may then "
+              "be wrong without saying so)");
         calibrated = std::make_unique<core::CalibratedMeasurement>(*raw, std::move(c), args.calibration);
-        std::printf("rig: %s, measured in the calibration's %dx%d rays (%s)\n", raw->label().c_str(),
-                    calibrated->width(), calibrated->height(), args.calibration.c_str());
+        std::printf("rig: %s, measured in the calibration's %dx%d rays (%s); camera noise: %s\n",
+                    raw->label().c_str(), calibrated->width(), calibrated->height(), args.calibration.c_str(),
+                    camera_noise.c_str());
         window_projector = raw->window_projector();
         faults = std::make_unique<core::FaultTolerantMeasurement>(*calibrated, fo,
                                                                   PrintFaults(args, raw->reconnector(), fo));
@@ -640,7 +665,7 @@ void RunAcquire(const AcquireArgs& args) {
     WriteOutput("--tensor", args.session, [&] { core::WriteTensorFile(args.tensor_out, *result.tensor); });
   if (!args.json_out.empty()) {
     core::AcquisitionSetup setup{source,           args.method,          args.tolerance,
-                                 args.noise_sigma, args.noise_relative, args.seed};
+                                 args.noise_sigma, args.noise_relative, args.seed, camera_noise};
     const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result,
                                                          report.captures > 0 ? &report : nullptr);
     WriteOutput("--json", args.session,
@@ -726,6 +751,14 @@ void AddAcquireCommand(CLI::App& app) {
   AddRigOptions(cmd, &args->rig,
                 "Acquire on a rig instead of --scene (with --calibration: in its ray space); --size WxH "
                 "sets the rays of an uncalibrated rig (default: the projector's size)");
+  cmd->add_option("--camera-noise", args->camera_noise,
+                  "Rig without --calibration: the calibration file (symphoto-cli calibrate --camera) whose "
+                  "measured camera noise the rig uses; it must be this camera's, at this pixel format's bits");
+  cmd->add_flag("--nominal-noise", args->rig.nominal_noise,
+                "Rig: use the nominal noise model (a 12-bit sensor's, rescaled to the pixel format's bits) for "
+                "a camera whose noise is not measured; without it such a rig is refused, since the "
+                "acquisition's tests rest on the noise and may then be wrong without saying so. Simulated "
+                "cameras (virtual:) and screen grabs know their noise");
   cmd->add_option("--device-wait", args->device_wait_s,
                   "Rig: when a device goes away (camera unplugged, frame timeout, screen gone, wrong pixel "
                   "format), wait this long for it, seconds, retrying every second, then stop (-1: wait forever)")

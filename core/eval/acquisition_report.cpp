@@ -68,6 +68,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["noise_sigma"] = setup.noise_sigma;
   j["noise_relative"] = setup.noise_relative;
   j["seed"] = setup.seed;
+  j["camera_noise"] = setup.camera_noise.empty() ? nlohmann::json(nullptr) : nlohmann::json(setup.camera_noise);
   j["width"] = width;
   j["height"] = height;
   j["channels"] = channels;

@@ -16,6 +16,9 @@ struct AcquisitionSetup {
   double noise_sigma = 0;      // absolute noise added to a dense matrix (0: none or relative)
   double noise_relative = 0;   // noise relative to the brightest floodlit pixel (0: none)
   uint64_t seed = 0;
+  // On a rig, how its camera's noise is known ("measured (rig.json)", "nominal", ...); empty
+  // elsewhere (the JSON's camera_noise is then null).
+  std::string camera_noise;
 };
 
 // The JSON report of an acquisition (keys in docs/ENGINE.md, "The report"): rays, patterns,

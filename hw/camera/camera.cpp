@@ -18,6 +18,12 @@ namespace {
 constexpr const char* kVirtualScene = "groove-textured";
 constexpr int kVirtualSize = 64;
 
+std::string Joined(const std::string& a, const std::string& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return a + " " + b;
+}
+
 std::string Available(const std::vector<CameraInfo>& cameras) {
   std::string out;
   for (const CameraInfo& c : cameras) out += (out.empty() ? "" : ", ") + c.id;
@@ -35,6 +41,12 @@ std::unique_ptr<Camera> OpenVirtual(const std::string& scene_name) {
 }
 
 }  // namespace
+
+std::string CameraIdentity(const CameraInfo& camera) {
+  std::string id = Joined(Joined(camera.vendor, camera.model), camera.serial);
+  if (id.empty() || camera.serial.empty()) id = Joined(id, "(" + camera.id + ")");
+  return id;
+}
 
 std::vector<CameraInfo> ListCameras() {
   std::vector<CameraInfo> out = ListAravisCameras();

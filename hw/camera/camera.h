@@ -21,6 +21,10 @@ struct CameraInfo {
   std::string backend;  // "aravis-gige", "aravis-usb3", "aravis-fake", "virtual", "screen-grab"
 };
 
+// How a calibration names a camera: vendor, model and serial number where it has them, with
+// its id when it has no serial ("Basler acA1300 40012345", "Aravis Fake (Aravis-Fake-GV01)").
+std::string CameraIdentity(const CameraInfo& info);
+
 // What a camera can do; callers ask for this instead of testing the backend's type.
 struct CameraCapabilities {
   int width = 0;  // frame size in pixels (the current region of interest)

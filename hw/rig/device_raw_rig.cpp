@@ -39,9 +39,7 @@ DeviceRawRig::DeviceRawRig(OpenedRig opened, DeviceRawRigOptions options)
   const ProjectorInfo projector = r.projector()->info();
   // What a calibration records to recognise the devices: model and serial number where the
   // device has them, its id otherwise.
-  identity_.camera = Joined(Joined(camera.vendor, camera.model), camera.serial);
-  if (identity_.camera.empty() || camera.serial.empty())
-    identity_.camera = Joined(identity_.camera, "(" + camera.id + ")");
+  identity_.camera = CameraIdentity(camera);
   identity_.projector = Joined(projector.name, "(" + projector.id + ")");
   identity_.camera_width = r.camera_width();
   identity_.camera_height = r.camera_height();
@@ -137,6 +135,7 @@ core::Frame DeviceRawRig::Expose(double exposure_us) {
 std::unique_ptr<DeviceRawRig> OpenRawRig(const RigSetup& setup, DeviceRawRigOptions options) {
   RigSetup devices = setup;
   devices.width = devices.height = 0;  // the ray space is the calibration's, not the rig's
+  devices.require_known_noise = false;  // the calibration's noise step measures it
   return std::make_unique<DeviceRawRig>(OpenRig(devices), std::move(options));
 }
 

@@ -59,6 +59,10 @@ class DeviceRawRig : public core::RawRig {
   // "camera 'X' (...), projector screen 1 'HDMI-1'"
   const std::string& label() const { return opened_.devices; }
   bool window_projector() const { return opened_.window_projector; }
+  // How the rig knows its camera's noise (OpenedRig::noise), and whether that is the nominal
+  // model: a calibration without the camera's noise then leaves it unknown.
+  const std::string& noise() const { return opened_.noise; }
+  bool noise_nominal() const { return opened_.noise_nominal; }
   // True when the camera renders rather than measures (elapsed_s is then simulated).
   bool simulated() const { return simulated_; }
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "hw/camera/screen_grab_camera.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/screen_projector.h"
 
@@ -29,6 +30,59 @@ void RigSetup::Check() const {
     throw std::invalid_argument("the HDR bracket must have 1 to 16 exposures, got " +
                                 std::to_string(exposures));
   if (frame_timeout_ms < 1) throw std::invalid_argument("the frame timeout must be at least 1 ms");
+}
+
+CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
+                               const core::CameraModelOptions& nominal) {
+  CameraNoise out;
+  out.model = nominal;
+  core::CameraModelOptions& m = out.model;
+  const CameraInfo info = camera.info();
+  if (auto* simulated = dynamic_cast<VirtualCamera*>(&camera)) {
+    // The nominal model is the virtual camera's sensor; its gain divides electrons per DN.
+    m.gain_e_per_dn /= simulated->gain();
+    out.source = "the simulated camera's own";
+  } else if (dynamic_cast<ScreenGrabCamera*>(&camera)) {
+    // The grab reads what the screen shows: no photons, no read noise, only the rounding to
+    // the format's levels (1/12 DN^2). Electrons per DN so many that shot noise vanishes, the
+    // sensitivity scaled with them so that radiance keeps its units, a well beyond the clip.
+    // (The nominal dark level stays: the black frame, a grab of the black screen, removes it.)
+    const double g = 1e6;
+    m.sensitivity_e_per_unit_us *= g / m.gain_e_per_dn;
+    m.gain_e_per_dn = g;
+    m.read_noise_e = g * std::sqrt(1.0 / 12);
+    m.full_well_e = g * double((1 << m.bits) + 16);
+    out.source = "a screen grab's (quantisation only)";
+  } else if (setup.noise.measured) {
+    const std::string who = CameraIdentity(info);
+    if (setup.noise.camera != who)
+      throw std::invalid_argument("camera '" + setup.camera + "': the noise in " + setup.noise_file +
+                                  " was measured on the camera '" + setup.noise.camera +
+                                  "', not on this one ('" + who +
+                                  "'): calibrate this camera (symphoto-cli calibrate --camera " +
+                                  setup.camera + ", its noise step)");
+    if (setup.noise.bits != m.bits)
+      throw std::invalid_argument("camera '" + setup.camera + "': the noise in " + setup.noise_file +
+                                  " was measured at " + std::to_string(setup.noise.bits) +
+                                  " bits, and its pixel format now has " + std::to_string(m.bits) +
+                                  ": set the format it was measured in (--pixel-format), or "
+                                  "calibrate again");
+    m = setup.noise.Apply(m);
+    out.source = "measured (" + setup.noise_file + ")";
+  } else if (setup.nominal_noise || !setup.require_known_noise) {
+    out.source = "nominal";
+    out.nominal = true;
+  } else {
+    throw std::invalid_argument(
+        "camera '" + setup.camera +
+        "': its noise is not measured, and every test of the acquisition rests on it: calibrate "
+        "it first (the calibration wizard, or symphoto-cli calibrate --camera " + setup.camera +
+        " ...: its noise step measures it; then acquire through that calibration, or on the "
+        "command line --camera-noise FILE for an uncalibrated rig), or on the command line give "
+        "--nominal-noise to use the nominal model (a 12-bit machine-vision sensor's, rescaled to "
+        "the pixel format's bits: the acquisition may then be wrong without saying so)");
+  }
+  return out;
 }
 
 OpenedRig OpenRig(const RigSetup& setup) {
@@ -79,6 +133,10 @@ OpenedRig OpenRig(const RigSetup& setup) {
     ro.camera.max_exposures = 1;
     ro.camera.exposures_above_base = 0;
   }
+  const CameraNoise noise = ResolveCameraNoise(*camera, setup, ro.camera);
+  ro.camera = noise.model;
+  out.noise = noise.source;
+  out.noise_nominal = noise.nominal;
   ro.frame_timeout_ms = setup.frame_timeout_ms;
   const PixelMap map =
       setup.width > 0 ? PixelMap::Identity(setup.width, setup.height)

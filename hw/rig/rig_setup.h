@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "core/calib/calibration.h"
 #include "hw/camera/camera.h"
 #include "hw/projector/projector.h"
 #include "hw/rig/rig.h"
@@ -31,6 +32,17 @@ struct RigSetup {
   double base_exposure_us = 0;  // the HDR bracket's reference exposure, us; 0: the default
   int exposures = 0;            // exposures in the HDR bracket; 0: the default
   int frame_timeout_ms = 3000;  // longest wait for a frame beyond its exposure, ms
+  // The camera's noise, on which every decision of the engine rests. A simulated camera
+  // (virtual:<scene>) knows its own; a screen grab sees the patterns exactly (quantisation
+  // only). Any other camera needs `noise` measured on it (a calibration's photon transfer, at
+  // the bits of its pixel format), or `nominal_noise`, the expert's choice of the nominal model
+  // (the virtual lab's sensor rescaled to the format's bits), which the label says. Without
+  // either OpenRig refuses the camera, unless `require_known_noise` is false (the raw rig of a
+  // calibration, whose noise step measures it).
+  core::CameraNoiseProfile noise;
+  std::string noise_file;  // where `noise` was read from, for messages
+  bool nominal_noise = false;
+  bool require_known_noise = true;
   // Throws std::invalid_argument naming the bad field.
   void Check() const;
 };
@@ -42,7 +54,25 @@ struct OpenedRig {
   std::string label;  // "camera 'X' (Aravis, Fake), projector screen 1 'HDMI-1', 64x64 rays"
   std::string devices;  // the label without the rays: "camera 'X' (...), projector screen ..."
   bool window_projector = false;  // true: Show() needs the GUI thread's event loop running
+  // How the rig knows its camera's noise: "the simulated camera's own", "measured (FILE)", ...
+  std::string noise;
+  bool noise_nominal = false;  // the nominal model (unknown to be this camera's)
 };
+
+// How a rig knows its camera's noise: the model it measures with, where the model comes
+// from ("the simulated camera's own", "a screen grab's (quantisation only)", "measured
+// (FILE)", "nominal"), and whether it is the nominal one.
+struct CameraNoise {
+  core::CameraModelOptions model;
+  std::string source;
+  bool nominal = false;
+};
+// The noise model of `camera` under `setup` (RigSetup::noise and the rules beside it), from the
+// nominal one at the pixel format's bits. Throws std::invalid_argument when the camera's noise
+// is unknown and neither nominal_noise nor !require_known_noise allows the nominal model, or
+// when setup.noise was measured on another camera or at other bits; the message says what to do.
+CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
+                               const core::CameraModelOptions& nominal);
 
 // Opens the camera and the projector of `setup` and sets up the rig. Call on the GUI thread
 // of a QGuiApplication when a projector screen is named (the window is created there); destroy

@@ -237,6 +237,17 @@ class TestCli : public QObject {
     const QJsonObject report = ReadJson(json);
     QCOMPARE(report["width"].toInt(), 32);
     QVERIFY(report["patterns"].toInt() > 0);
+    // The report says how the camera's noise is known: measured by the calibration's noise step.
+    QCOMPARE(report["camera_noise"].toString(), "measured (" + calib + ")");
+    // Uncalibrated, the simulated camera knows its own; --camera-noise beside a calibration is
+    // refused (the calibration holds the noise).
+    const QString plain = Dir() + "/rig-plain.json";
+    const Run u = Cli({"acquire", "--camera", "virtual:plane", "--size", "8x8", "--quiet", "--json", plain});
+    QVERIFY2(u.code == 0, qPrintable(u.out + u.err));
+    QCOMPARE(ReadJson(plain)["camera_noise"].toString(), QStringLiteral("the simulated camera's own"));
+    const Run both = Cli({"acquire", "--camera", "virtual:plane", "--calibration", calib, "--camera-noise", calib});
+    QVERIFY(both.code != 0);
+    QVERIFY2(both.err.contains("leave out --camera-noise"), qPrintable(both.err));
     // Refused: a size beside the calibration, a simulated misalignment on a rig. (Another scene
     // before the same virtual camera is accepted: app/cli_calibrate.)
     const Run sized = Cli({"acquire", "--camera", "virtual:subsurface", "--calibration", calib, "--size", "16x16"});

@@ -13,6 +13,7 @@
 
 #include "hw/camera/aravis_camera.h"
 #include "hw/camera/camera.h"
+#include "hw/rig/rig_setup.h"
 #include "tests/test_main.h"
 
 using namespace sp::hw;
@@ -50,6 +51,69 @@ class TestAravisFake : public QObject {
     QCOMPARE(f.width, caps.width);
     QCOMPARE(f.channels, 1);
     QCOMPARE(f.bits, 8);
+  }
+
+  // A camera whose noise is unknown is refused for acquisitions, with what to do; the nominal
+  // model is taken only when asked for (or for calibration, which measures it); a measured
+  // profile is used when it is this camera's, at this format's bits.
+  void unknownNoiseIsRefused() {
+    std::unique_ptr<Camera> cam = OpenCamera("Fake_1");
+    RigSetup setup;
+    setup.camera = "Fake_1";
+    sp::core::CameraModelOptions nominal;
+    nominal.bits = 8;
+    nominal.gain_e_per_dn = 40;
+    nominal.dark_level_dn = 4;
+    std::string refusal;
+    try {
+      ResolveCameraNoise(*cam, setup, nominal);
+    } catch (const std::invalid_argument& e) {
+      refusal = e.what();
+    }
+    qInfo("%s", refusal.c_str());
+    QVERIFY(refusal.find("its noise is not measured") != std::string::npos);
+    QVERIFY(refusal.find("calibrate") != std::string::npos);
+    QVERIFY(refusal.find("--nominal-noise") != std::string::npos);
+
+    setup.nominal_noise = true;
+    CameraNoise n = ResolveCameraNoise(*cam, setup, nominal);
+    QVERIFY(n.nominal);
+    QCOMPARE(n.source, std::string("nominal"));
+    QCOMPARE(n.model.gain_e_per_dn, 40.0);
+    setup.nominal_noise = false;
+    setup.require_known_noise = false;  // a raw rig for calibration
+    QVERIFY(ResolveCameraNoise(*cam, setup, nominal).nominal);
+    setup.require_known_noise = true;
+
+    sp::core::CameraNoiseProfile p;
+    p.measured = true;
+    p.camera = CameraIdentity(cam->info());
+    p.bits = 8;
+    p.gain_dn_per_e = 0.05;  // 20 e/DN
+    p.read_noise_dn = 0.5;
+    p.dark_level_dn = 3;
+    p.saturation_dn = 255;
+    setup.noise = p;
+    setup.noise_file = "rig.json";
+    n = ResolveCameraNoise(*cam, setup, nominal);
+    QVERIFY(!n.nominal);
+    QCOMPARE(n.source, std::string("measured (rig.json)"));
+    QCOMPARE(n.model.gain_e_per_dn, 20.0);
+    QCOMPARE(n.model.read_noise_e, 10.0);
+    // The same DN stands for the same radiance: the sensitivity followed the gain.
+    QCOMPARE(n.model.gain_e_per_dn / n.model.sensitivity_e_per_unit_us,
+             nominal.gain_e_per_dn / nominal.sensitivity_e_per_unit_us);
+    // Another camera's profile, or one measured at other bits, is refused and named.
+    setup.noise.camera = "Basler acA1300 40012345";
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ResolveCameraNoise(*cam, setup, nominal));
+    setup.noise.camera = p.camera;
+    setup.noise.bits = 12;
+    try {
+      ResolveCameraNoise(*cam, setup, nominal);
+      QFAIL("a profile at other bits was taken");
+    } catch (const std::invalid_argument& e) {
+      QVERIFY(std::string(e.what()).find("measured at 12 bits") != std::string::npos);
+    }
   }
 
   // A consumer slower than the camera gets the newest frame each time, never a backlog, and

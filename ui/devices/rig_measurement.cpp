@@ -113,6 +113,11 @@ RigMeasurement OpenCalibratedRig(const DeviceChoice& choice) {
   // Read first: a bad file is refused before the devices are touched.
   core::Calibration calibration = core::ReadCalibration(path);
   std::unique_ptr<hw::DeviceRawRig> raw = OpenChosenRawRig(choice, {});
+  if (!calibration.noise.measured && raw->noise_nominal())
+    throw std::runtime_error(
+        path + " holds no measurement of the camera's noise (made before the noise step), and "
+               "every test of the acquisition rests on it: calibrate the rig again (the "
+               "calibration wizard)");
   auto m = std::make_unique<core::CalibratedMeasurement>(*raw, std::move(calibration), path);
   RigMeasurement out;
   out.label = "rig: " + raw->label() + ", calibrated (" +
