@@ -741,7 +741,9 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--validate", args->validate,
                   "After the acquisition, capture K validation patterns it never used (points, lines, edges, "
                   "block mosaics, smooth light), predict them from the result and report the estimated error "
-                  "with an interval and its noise floor; works on a rig (0: none; not for brute force)")
+                  "with an interval and its noise floor, and repeat the brightest one to check the camera's "
+                  "noise (a repeat off by more than 2x in deviation marks the tensor suspect); works on a rig "
+                  "(0: none; not for brute force)")
       ->capture_default_str();
   cmd->add_option("--validate-classes", args->validate_classes,
                   "Comma-separated classes the validation patterns are drawn from, in turn: point, line, "

@@ -2,6 +2,7 @@
 
 #include "core/eval/format.h"
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -55,7 +56,12 @@ nlohmann::json ValidationJson(const ValidationReport& v) {
   return {{"captures", v.captures},       {"capture_s", v.capture_s},
           {"estimate", ErrorValue(v.estimate)}, {"low", ErrorValue(v.low)},
           {"high", ErrorValue(v.high)},   {"noise_floor", ErrorValue(v.noise_floor)},
-          {"truth", ErrorValue(v.truth)}, {"classes", classes}};
+          {"truth", ErrorValue(v.truth)}, {"classes", classes},
+          {"noise_check", {{"captures", v.noise_check_captures},
+                           {"pixels", v.noise_check_pixels},
+                           {"ratio", v.noise_ratio >= 0 ? nlohmann::json(v.noise_ratio) : nlohmann::json(nullptr)}}},
+          {"suspect", v.suspect},
+          {"suspect_reason", v.suspect_reason}};
 }
 
 std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int height,
@@ -81,6 +87,8 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["error"] = ErrorJson(r.error);
   j["validation"] = validation ? ValidationJson(*validation) : nlohmann::json(nullptr);
   j["validation_captures"] = validation ? validation->captures : 0;  // apart from `patterns`
+  // The tensor is suspect when the validation's noise check found the claimed noise wrong.
+  j["suspect"] = validation && validation->suspect;
   j["engine_s"] = r.engine_s;
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
@@ -143,6 +151,10 @@ std::string ValidationLines(const ValidationReport& v) {
                          static_cast<long long>(v.captures), v.capture_s, Pct(v.estimate).c_str(),
                          Pct(v.low).c_str(), Pct(v.high).c_str(), Pct(v.noise_floor).c_str());
   if (v.truth >= 0) s += Format(", true %s", Pct(v.truth).c_str());
+  if (v.noise_ratio >= 0)
+    s += Format("\nnoise check: a repeated capture differs by %.2f times the claimed noise (%lld pixel values)",
+                std::sqrt(v.noise_ratio), static_cast<long long>(v.noise_check_pixels));
+  if (v.suspect) s += "\nSUSPECT TENSOR: " + v.suspect_reason;
   s += "\nvalidation by class:";
   for (const ClassEstimate& c : v.classes) {
     s += Format(" %s %s", LightClassName(c.cls), Pct(c.estimate).c_str());

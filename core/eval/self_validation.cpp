@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/eval/format.h"
+
 namespace sp::core {
 
 void ValidationOptions::Check(int64_t rays) const {
@@ -207,6 +209,47 @@ std::vector<Draw> ValidationDraws(const ValidationOptions& o, const Image& flood
 
 }  // namespace
 
+// Captures `pattern` again and holds the difference from `first` against the claimed noise.
+static void NoiseCheck(Measurement& m, Pattern pattern, const Capture& first, const ValidationOptions& o,
+                ValidationReport& report) {
+  pattern.sequence = o.first_sequence + int64_t(o.captures);
+  const Capture again = m.Acquire(pattern);
+  if (again.value.rows() != first.value.rows() || again.value.cols() != first.value.cols() ||
+      again.variance.rows() != first.value.rows() || again.variance.cols() != first.value.cols() ||
+      !AllFinite(again.value) || !AllFinite(again.variance) || (again.variance.array() < 0).any())
+    throw MeasurementError("the validation's noise check capture is not finite or has the wrong size; rejected");
+  ++report.noise_check_captures;
+  report.capture_s += again.simulated_s;
+  // The lit pixels, chosen by their light and not by the claimed noise (a claim 100 times too
+  // large would otherwise leave no pixel "above the noise" to check it with).
+  const double top = 0.5 * (first.value + again.value).maxCoeff();
+  double diff = 0, claimed = 0;
+  int64_t used = 0;
+  for (Eigen::Index i = 0; i < first.value.size(); ++i) {
+    const double a = first.value.data()[i], b = again.value.data()[i];
+    const double va = first.variance.data()[i], vb = again.variance.data()[i];
+    const bool flagged = (first.saturated.size() == first.value.size() && first.saturated.data()[i]) ||
+                         (again.saturated.size() == again.value.size() && again.saturated.data()[i]);
+    if (flagged || !(va > 0) || !(vb > 0) || !(0.5 * (a + b) >= 0.05 * top)) continue;
+    diff += (a - b) * (a - b);
+    claimed += va + vb;
+    ++used;
+  }
+  report.noise_check_pixels = used;
+  if (used < 16 || !(claimed > 0)) return;
+  report.noise_ratio = diff / claimed;
+  const double f = o.noise_check_factor;
+  if (report.noise_ratio > f || report.noise_ratio < 1 / f) {
+    report.suspect = true;
+    report.suspect_reason = Format(
+        "two captures of the same pattern differ by %.3g times the noise the measurement claims "
+        "(in standard deviations; 1 is right): the camera's noise is not what the rig assumes, so "
+        "the acquisition's tests rested on a wrong noise and the tensor is suspect; measure the "
+        "camera's noise (the calibration's noise step) and acquire again",
+        std::sqrt(report.noise_ratio));
+  }
+}
+
 ValidationReport SelfValidate(Measurement& m, const HierarchicalTensor& tensor,
                               const ValidationOptions& o, const ErrorByClass* truth,
                               const std::function<void(const ValidationSample&)>& on_sample) {
@@ -224,6 +267,10 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
   ValidationReport report;
   const std::vector<Draw> draws =
       o.captures > 0 ? ValidationDraws(o, render(Image::Ones(n, 1)), W, H) : std::vector<Draw>{};
+  // The brightest validation capture, for the noise check.
+  Pattern brightest;
+  Capture brightest_capture;
+  double brightest_sum = 0;
   std::map<LightClass, std::vector<Sample>> samples;
   std::map<LightClass, int64_t> below_noise;
   std::map<LightClass, double> weight_drawn, weight_unscored;
@@ -262,8 +309,14 @@ ValidationReport SelfValidate(Measurement& m, const std::function<Image(const Im
       ++below_noise[probe.cls];
       weight_unscored[probe.cls] += draws[k].weight;
     }
+    if (o.noise_check && vs.capture.value.sum() > brightest_sum) {
+      brightest_sum = vs.capture.value.sum();
+      brightest = pattern;
+      brightest_capture = vs.capture;
+    }
     if (on_sample) on_sample(vs);
   }
+  if (o.noise_check && brightest_sum > 0) NoiseCheck(m, brightest, brightest_capture, o, report);
   for (auto& [cls, s] : samples) {
     ClassEstimate e;
     e.cls = cls;

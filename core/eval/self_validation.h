@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/engine/measurement.h"
@@ -30,6 +31,12 @@ struct ValidationOptions {
   // First capture sequence number (Pattern::sequence) of the validation captures: after the
   // acquisition's own, so simulations draw fresh noise and a journal keeps the order.
   int64_t first_sequence = 0;
+  // The noise check: the brightest validation pattern is captured a second time, and the two
+  // captures' difference is held against the variance the measurement claims for them.
+  bool noise_check = true;
+  // The check calls the noise model wrong (and the tensor suspect) when the measured variance
+  // is more than this factor above or below the claimed one (2x in standard deviation).
+  double noise_check_factor = 4;
   // Checks the options against a ray space of `rays` rays; throws std::invalid_argument.
   void Check(int64_t rays) const;
 };
@@ -69,6 +76,17 @@ struct ValidationReport {
   double high = -1;
   double noise_floor = -1;
   double truth = -1;  // the true headline error over the same classes (ground truth), or -1
+  // The noise check (ValidationOptions::noise_check): one more capture, apart from `captures`.
+  // noise_ratio = sum over the lit pixel values (their mean at least 5% of the brightest, not
+  // flagged saturated) of (a - b)^2 over the sum of (var_a + var_b): 1 when the claimed noise
+  // is the real one; -1 when not checked (no check, or fewer than 16 lit pixel values). `suspect` is set when it
+  // is off by more than the factor: the engine's tests, which rest on that noise, may have
+  // accepted what they should not (or split what they need not), and the tensor is suspect.
+  int64_t noise_check_captures = 0;
+  int64_t noise_check_pixels = 0;  // pixel values it compared
+  double noise_ratio = -1;
+  bool suspect = false;
+  std::string suspect_reason;  // a sentence, empty unless suspect
   bool valid() const { return estimate >= 0; }
 };
 

@@ -6,6 +6,7 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
+#include "core/engine/forwarding_measurement.h"
 #include "core/eval/light_classes.h"
 #include "core/eval/self_validation.h"
 #include "tests/core/fixtures.h"
@@ -27,6 +28,20 @@ AcquisitionResult AcquireAt(Measurement& m, double tolerance) {
   o.test.tolerance = tolerance;
   return Acquire(m, o);
 }
+
+// A measurement that claims `factor` times its true noise variance.
+class ClaimedNoise : public ForwardingMeasurement {
+ public:
+  ClaimedNoise(Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
+  Capture Acquire(const Pattern& pattern) override {
+    Capture c = inner().Acquire(pattern);
+    c.variance *= factor_;
+    return c;
+  }
+
+ private:
+  double factor_;
+};
 
 }  // namespace
 
@@ -173,7 +188,8 @@ class TestLightClasses : public QObject {
     vo.first_sequence = r.patterns;
     const ValidationReport v = SelfValidate(m, *r.tensor, vo, &r.error);
     QCOMPARE(v.captures, int64_t(48));
-    QCOMPARE(m.captures() - before, int64_t(48));
+    QCOMPARE(m.captures() - before, int64_t(48) + v.noise_check_captures);  // one repeat
+    QCOMPARE(v.noise_check_captures, int64_t(1));
     QVERIFY(v.valid());
     for (const ClassEstimate& c : v.classes) {
       qInfo("%s: estimate %.4f [%.4f, %.4f] floor %.4f truth %.4f (%lld)", LightClassName(c.cls), c.estimate,
@@ -197,6 +213,35 @@ class TestLightClasses : public QObject {
     QVERIFY(v.valid());
     // The noise is subtracted: what remains is well below the floor a raw difference shows.
     QVERIFY2(v.estimate < 0.5 * v.noise_floor, qPrintable(QString("%1 vs floor %2").arg(v.estimate).arg(v.noise_floor)));
+  }
+
+  void noiseCheckCatchesAWrongNoiseModel() {
+    // The same dense scene and noise; the measurement claims its variance right, 100 times too
+    // large (a gain 100 times off) or 100 times too small. The repeated capture's difference
+    // finds it, and the report calls the tensor suspect, saying why.
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-3;
+    DenseMeasurement exact_source(sp::test::SmoothGlow(12, 12, 1.0, 2.0, 7), {});
+    const AcquisitionResult r = AcquireAt(exact_source, 0.0);
+    for (const double claimed : {1.0, 100.0, 0.01}) {
+      DenseMeasurement noisy(sp::test::SmoothGlow(12, 12, 1.0, 2.0, 7), mo);
+      ClaimedNoise m(noisy, claimed);
+      const ValidationReport v = SelfValidate(m, *r.tensor, ValidationOptions{});
+      qInfo("claimed variance x%g: ratio %.4g over %lld values, suspect %d", claimed, v.noise_ratio,
+            static_cast<long long>(v.noise_check_pixels), int(v.suspect));
+      QCOMPARE(v.noise_check_captures, int64_t(1));
+      QVERIFY(v.noise_check_pixels >= 16);
+      QVERIFY(std::abs(std::log(v.noise_ratio * claimed)) < std::log(1.5));
+      QCOMPARE(v.suspect, claimed != 1.0);
+      QCOMPARE(v.suspect_reason.empty(), claimed == 1.0);
+    }
+    // Off, it captures nothing more.
+    DenseMeasurement noisy(sp::test::SmoothGlow(12, 12, 1.0, 2.0, 7), mo);
+    ValidationOptions off;
+    off.noise_check = false;
+    const ValidationReport v = SelfValidate(noisy, *r.tensor, off);
+    QCOMPARE(v.noise_check_captures, int64_t(0));
+    QCOMPARE(v.noise_ratio, -1.0);
   }
 
   void validationCountsLightBelowTheNoise() {

@@ -175,7 +175,8 @@ class TestRigFaults : public QObject {
       // The devices took the acquisition's captures, then the validation's.
       QCOMPARE(o->validation.captures, int64_t(panel.runOptions().validation.captures));
       QVERIFY(o->validation.captures > 0);
-      QCOMPARE(int64_t(d->Taken().size()), reference + o->validation.captures);
+      QCOMPARE(int64_t(d->Taken().size()),
+               reference + o->validation.captures + o->validation.noise_check_captures);
       QVERIFY2(reference > 12, "the run is too short to be unplugged at capture 10");
     }
 
@@ -216,7 +217,8 @@ class TestRigFaults : public QObject {
     // Every capture once, in order: the acquisition's, then the validation's numbered on.
     const std::vector<int64_t> taken = d->Taken();
     QVERIFY2(o->validation_error.empty(), o->validation_error.c_str());
-    QCOMPARE(int64_t(taken.size()), reference + o->validation.captures);
+    QCOMPARE(int64_t(taken.size()),
+             reference + o->validation.captures + o->validation.noise_check_captures);
     for (size_t i = 0; i < taken.size(); ++i) QCOMPARE(taken[i], int64_t(i));
     QCOMPARE(d->reopened.load(), 1);
     QVERIFY(!panel.session()->pausedByFault());

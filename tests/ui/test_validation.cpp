@@ -200,10 +200,13 @@ class TestValidation : public QObject {
       QVERIFY(std::abs(std::sqrt(sum / weights) - e.estimate) <= 1e-12 * e.estimate);
     }
     // The validation captures went through the same measurement, after the acquisition's own,
-    // numbered on from its last.
+    // numbered on from its last, then the noise check's repeat.
     const std::vector<int64_t> seq = rec->sequences();
-    QCOMPARE(int64_t(seq.size()), r.patterns + 32);
-    for (int k = 0; k < 32; ++k) QCOMPARE(seq[size_t(r.patterns + k)], r.patterns + k);
+    QCOMPARE(v.noise_check_captures, int64_t(1));
+    QCOMPARE(int64_t(seq.size()), r.patterns + 32 + 1);
+    for (int k = 0; k <= 32; ++k) QCOMPARE(seq[size_t(r.patterns + k)], r.patterns + k);
+    QVERIFY(v.noise_ratio > 0.5 && v.noise_ratio < 2);  // the virtual lab's noise is its model's
+    QVERIFY(!v.suspect);
     // Progress said so: validation i of 32, the acquisition's pattern count unchanged.
     const std::vector<RunProgress> validating = run.Validating();
     QVERIFY(!validating.empty());

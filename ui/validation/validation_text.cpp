@@ -1,6 +1,7 @@
 #include "ui/validation/validation_text.h"
 
 #include <QCoreApplication>
+#include <cmath>
 
 namespace sp::ui {
 
@@ -60,6 +61,11 @@ QString ValidationSummary(const RunOutcome& o) {
                      .arg(v.captures)
                      .arg(v.capture_s, 0, 'f', 1);
   if (v.truth >= 0) text += Tr(", true %1").arg(PercentText(v.truth));
+  if (v.noise_ratio >= 0)
+    text += Tr("; a repeated capture differs by %1 times the claimed noise")
+                .arg(std::sqrt(v.noise_ratio), 0, 'f', 2);
+  if (v.suspect)
+    text += Tr(". SUSPECT TENSOR: %1").arg(QString::fromStdString(v.suspect_reason));
   return text;
 }
 

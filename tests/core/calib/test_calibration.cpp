@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_session.h"
+#include "core/eval/self_validation.h"
 #include "core/calib/gray_code.h"
 #include "core/calib/phase_shift.h"
 #include "core/lab/mirror_rig.h"
@@ -206,6 +208,24 @@ class TestCalibration : public QObject {
       const CameraModelOptions applied = c.noise.Apply(CameraModelOptions{});
       QCOMPARE(applied.gain_e_per_dn, p.gain_e_per_dn());
       QCOMPARE(applied.read_noise_e, p.read_noise_e());
+      // The validation's noise check, through the calibration: quiet on the measured profile,
+      // and it fires on one whose gain is 100 times off.
+      Calibration wrong = c;
+      wrong.noise.gain_dn_per_e *= 100;
+      for (const Calibration* cal : {&c, static_cast<const Calibration*>(&wrong)}) {
+        CalibratedMeasurement m(rig, *cal, "calib.json");
+        ValidationOptions vo;
+        vo.captures = 4;
+        const int64_t rays = int64_t(m.width()) * m.height();
+        const int channels = m.channels();
+        const ValidationReport v = SelfValidate(
+            m, [rays, channels](const Image&) { return Image(Image::Zero(rays, channels)); }, vo);
+        qInfo("noise check (gain %.4g DN/e): ratio %.4g over %lld values, suspect %d",
+              cal->noise.gain_dn_per_e, v.noise_ratio, static_cast<long long>(v.noise_check_pixels),
+              int(v.suspect));
+        QVERIFY(v.noise_ratio > 0);
+        QCOMPARE(v.suspect, cal == &wrong);
+      }
     }
   }
 
