@@ -526,6 +526,9 @@ void RunAcquire(const AcquireArgs& args) {
         if (!args.camera_noise.empty())
           throw std::runtime_error("--camera-noise with --calibration: the calibration holds the camera's "
                                    "noise; leave out --camera-noise");
+        if (args.rig.noise_repeats > 0)
+          throw std::runtime_error("--noise-from-repeats with --calibration: the calibration's noise step "
+                                   "measures the camera's noise; leave out --noise-from-repeats");
         raw = hw::OpenRawRig(setup);
         camera_noise = c.noise.measured ? "measured (" + args.calibration + ")" : raw->noise();
         if (!c.noise.measured && raw->noise_nominal() && !args.rig.nominal_noise)
@@ -654,6 +657,17 @@ void RunAcquire(const AcquireArgs& args) {
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
   if (report.captures > 0) std::printf("%s\n", core::ValidationLines(report).c_str());
+  if (rig.rig && args.rig.noise_repeats >= 2) {
+    // What the repeats measured, against the model the merge weighed with.
+    const hw::RigStats& st = rig.rig->stats();
+    if (st.repeat_model_variance > 0) {
+      const double ratio = st.repeat_measured_variance / st.repeat_model_variance;
+      char line[160];
+      std::snprintf(line, sizeof line, "%.3gx the variance of the merge's model", ratio);
+      camera_noise += std::string("; measured ") + line;
+      std::printf("camera noise: measured from %d repeats of each capture, %s\n", args.rig.noise_repeats, line);
+    }
+  }
   if (journal)
     std::printf("session %s: %lld frames replayed from disk, %lld captured\n", args.session.c_str(),
                 static_cast<long long>(journal->replayed()), static_cast<long long>(journal->captured()));
@@ -761,6 +775,12 @@ void AddAcquireCommand(CLI::App& app) {
                 "a camera whose noise is not measured; without it such a rig is refused, since the "
                 "acquisition's tests rest on the noise and may then be wrong without saying so. Simulated "
                 "cameras (virtual:) and screen grabs know their noise");
+  cmd->add_option("--noise-from-repeats", args->rig.noise_repeats,
+                  "Rig without --calibration: measure the camera's noise on every capture instead, from N "
+                  "repeats of each pattern's HDR image (their mean is the capture, their spread its variance; "
+                  "N times the exposures), for a camera whose noise is not measured; the report says how far "
+                  "the model is off")
+      ->check(CLI::Range(2, 64));
   cmd->add_option("--device-wait", args->device_wait_s,
                   "Rig: when a device goes away (camera unplugged, frame timeout, screen gone, wrong pixel "
                   "format), wait this long for it, seconds, retrying every second, then stop (-1: wait forever)")

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/lab/hdr.h"
+#include "core/lab/repeat_noise.h"
 #include "hw/camera/demosaic.h"
 #include "core/eval/format.h"
 
@@ -72,6 +73,9 @@ void RigOptions::Check() const {
         "RigOptions::discard_frames_after_exposure_change must be in "
         "[0, 10], got " +
         std::to_string(discard_frames_after_exposure_change));
+  if (noise_repeats < 0 || noise_repeats > 64)
+    throw std::invalid_argument("the noise from repeats takes 2 to 64 captures of each pattern (0: "
+                                "the model's noise), got " + std::to_string(noise_repeats));
   if (!(renormalise_min_snr > 0) || !std::isfinite(renormalise_min_snr))
     throw std::invalid_argument("RigOptions::renormalise_min_snr must be a finite value > 0, got " +
                                 std::to_string(renormalise_min_snr));
@@ -253,6 +257,35 @@ Rig::Hdr Rig::TakeHdr(const core::ExposurePlan& plan) {
   return h;
 }
 
+Rig::Hdr Rig::TakeMeasuredHdr(const core::ExposurePlan& plan, int repeats) {
+  Hdr first = TakeHdr(plan);
+  if (repeats < 2) return first;
+  // The later repeats take the exposures the first one ended with (it may have added shorter
+  // ones), so that all of them measure the same thing.
+  core::ExposurePlan same;
+  same.bracket_index = plan.bracket_index;
+  for (int k = 0; k < first.extended; ++k) same.bracket_index.push_back(same.bracket_index.back() + 1);
+  std::vector<core::HdrImage> images;
+  images.push_back(std::move(first.image));
+  Hdr out = std::move(first);
+  for (int r = 1; r < repeats; ++r) {
+    Hdr h = TakeHdr(same);
+    images.push_back(std::move(h.image));
+    out.exposures_us.insert(out.exposures_us.end(), h.exposures_us.begin(), h.exposures_us.end());
+    out.extended += h.extended;
+  }
+  // One DN step, in radiance at the longest exposure taken, squared over 12: the least noise of
+  // a value, which repeats that agree (a screen grab's) would otherwise put at 0.
+  const core::CameraModelOptions& o = options_.camera;
+  const double longest = o.exposure_us(same.bracket_index.front());
+  const double step = o.gain_e_per_dn / (o.sensitivity_e_per_unit_us * longest);
+  const core::RepeatNoise r = core::MeanOfRepeats(images, step * step / 12);
+  out.image = r.image;
+  stats_.repeat_measured_variance += r.measured_sum;
+  stats_.repeat_model_variance += r.model_sum;
+  return out;
+}
+
 void Rig::ToRays(const Hdr& hdr, core::Image* value, core::Image* variance) const {
   const double g = 1 / (1 - options_.camera.projector_black_level);
   core::Image v = (hdr.image.value - black_) * g;
@@ -272,15 +305,23 @@ void Rig::TakeBlackFrame() {
   const int64_t n = int64_t(camera_width_) * camera_height_;
   const int cols = cfa_ != Cfa::kNone ? 1 : channels_;
   core::Image sum = core::Image::Zero(n, cols), sum_var = core::Image::Zero(n, cols);
-  const int m = o.black_frame_captures;
-  for (int i = 0; i < m; ++i) {
-    const Hdr h = TakeHdr(core::FullBracket(o));
-    sum += h.image.value;
-    sum_var += h.image.variance;
+  if (options_.noise_repeats >= 2) {
+    // The black-level frame is a mean of repeats already: its variance measured from them.
+    const Hdr h = TakeMeasuredHdr(core::FullBracket(o),
+                                  std::max(o.black_frame_captures, options_.noise_repeats));
+    black_ = h.image.value;
+    black_var_ = h.image.variance;
+  } else {
+    const int m = o.black_frame_captures;
+    for (int i = 0; i < m; ++i) {
+      const Hdr h = TakeHdr(core::FullBracket(o));
+      sum += h.image.value;
+      sum_var += h.image.variance;
+    }
+    // Mean of m independent images: its variance is the sum of theirs over m^2.
+    black_ = sum / double(m);
+    black_var_ = sum_var / (double(m) * double(m));
   }
-  // Mean of m independent images: its variance is the sum of theirs over m^2.
-  black_ = sum / double(m);
-  black_var_ = sum_var / (double(m) * double(m));
   have_black_ = true;
   ++stats_.black_frames_taken;
   // Over the rays, for planning (the black frame is what every capture sits on).
@@ -296,7 +337,7 @@ void Rig::TakeBlackFrame() {
 
 void Rig::TakeFloodlit() {
   ShowRays(core::Image::Ones(map_.rays(), 1));
-  const Hdr h = TakeHdr(core::FullBracket(options_.camera));
+  const Hdr h = TakeMeasuredHdr(core::FullBracket(options_.camera), options_.noise_repeats);
   ToRays(h, &flood_, &flood_var_);
   have_flood_ = true;
 }
@@ -382,7 +423,7 @@ core::Capture Rig::Acquire(const core::Pattern& pattern) {
     const bool flood = IsFlood(p);
     if (options_.renormalise_to_floodlit && !have_flood_ && !flood) TakeFloodlit();
     ShowRays(p);
-    const Hdr h = TakeHdr(Plan(pattern, p));
+    const Hdr h = TakeMeasuredHdr(Plan(pattern, p), options_.noise_repeats);
     ToRays(h, &cap.value, &cap.variance);
     if (h.image.saturated_count > 0) {
       // A ray is saturated when any camera sample it is read from is: the flags go through the

@@ -44,6 +44,12 @@ struct RigOptions {
   // Renormalisation divides by a measured sum: it is skipped (scale 1) for a channel whose
   // capture sum or floodlit target is not this many standard deviations above zero.
   double renormalise_min_snr = 5;
+  // The camera's noise measured on every capture instead of taken from `camera`'s model: each
+  // pattern's HDR image (and each of the black-level frame's) is taken this many times, and
+  // their mean is the capture, with the variance measured from their spread
+  // (core::MeanOfRepeats; the model then only weighs the exposures of the merge). 0 or 1: the
+  // model's variance. Costs this many times the exposures.
+  int noise_repeats = 0;
   // Throws std::invalid_argument naming the bad field and its value.
   void Check() const;
 };
@@ -60,6 +66,10 @@ struct RigStats {
   int64_t renormalised = 0;         // capture channels scaled by the floodlit renormalisation
   double last_renormalisation = 1;  // the last scale applied (1 if none)
   double device_s = 0;              // time spent on the devices (or simulated), seconds
+  // With noise_repeats: the measured temporal variance and the model's, summed over every
+  // capture's unsaturated values; their ratio says how far off the model is.
+  double repeat_measured_variance = 0;
+  double repeat_model_variance = 0;
 };
 
 // A projector and a camera behind the measurement interface the acquisition engine drives:
@@ -75,7 +85,8 @@ struct RigStats {
 // (Pattern::predicted, with the black-level frame added), the full bracket without one, and
 // shorter exposures added while the shortest taken is brighter than planned; the frames are
 // merged by core::MergeExposures (linear, saturation-aware, per-pixel noise variance from the
-// camera model) in the sensor's domain (a Bayer mosaic is merged, then demosaiced); the
+// camera model) in the sensor's domain (a Bayer mosaic is merged, then demosaiced; with
+// noise_repeats, that many HDR images are taken and averaged, their variance measured); the
 // black-level frame (the HDR image of the all-black pattern, averaged, taken at the first
 // Acquire and again after SetCamera/SetProjector) is subtracted and its variance added; the
 // difference is divided by (1 - projector_black_level), mapped to the rays, and optionally
@@ -140,6 +151,8 @@ class Rig : public core::Measurement {
   void ShowRays(const core::Image& pattern);
   core::Frame TakeFrame(double exposure_us);
   Hdr TakeHdr(const core::ExposurePlan& plan);
+  // TakeHdr noise_repeats times (once without them), the mean with its measured variance.
+  Hdr TakeMeasuredHdr(const core::ExposurePlan& plan, int repeats);
   // Black removed, demosaiced and mapped to the rays.
   void ToRays(const Hdr& hdr, core::Image* value, core::Image* variance) const;
   void TakeBlackFrame();

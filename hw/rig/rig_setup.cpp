@@ -30,6 +30,9 @@ void RigSetup::Check() const {
     throw std::invalid_argument("the HDR bracket must have 1 to 16 exposures, got " +
                                 std::to_string(exposures));
   if (frame_timeout_ms < 1) throw std::invalid_argument("the frame timeout must be at least 1 ms");
+  if (noise_repeats == 1 || noise_repeats < 0 || noise_repeats > 64)
+    throw std::invalid_argument("the noise from repeats takes 2 to 64 captures of each pattern, got " +
+                                std::to_string(noise_repeats));
 }
 
 CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
@@ -69,7 +72,7 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
                                   "calibrate again");
     m = setup.noise.Apply(m);
     out.source = "measured (" + setup.noise_file + ")";
-  } else if (setup.nominal_noise || !setup.require_known_noise) {
+  } else if (setup.nominal_noise || !setup.require_known_noise || setup.noise_repeats >= 2) {
     out.source = "nominal";
     out.nominal = true;
   } else {
@@ -80,7 +83,14 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
         " ...: its noise step measures it; then acquire through that calibration, or on the "
         "command line --camera-noise FILE for an uncalibrated rig), or on the command line give "
         "--nominal-noise to use the nominal model (a 12-bit machine-vision sensor's, rescaled to "
-        "the pixel format's bits: the acquisition may then be wrong without saying so)");
+        "the pixel format's bits: the acquisition may then be wrong without saying so), or "
+        "--noise-from-repeats N to measure it on every capture (N times the exposures)");
+  }
+  if (setup.noise_repeats >= 2) {
+    // Measured on every capture: the model above only weighs the exposures of the merge.
+    out.source = "measured on every capture (" + std::to_string(setup.noise_repeats) +
+                 " repeats; merge weights from the model: " + out.source + ")";
+    out.nominal = false;
   }
   return out;
 }
@@ -138,6 +148,7 @@ OpenedRig OpenRig(const RigSetup& setup) {
   out.noise = noise.source;
   out.noise_nominal = noise.nominal;
   ro.frame_timeout_ms = setup.frame_timeout_ms;
+  ro.noise_repeats = setup.noise_repeats;
   const PixelMap map =
       setup.width > 0 ? PixelMap::Identity(setup.width, setup.height)
                       : PixelMap::Identity(std::min(projector->width(), caps.width),

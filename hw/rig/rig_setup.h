@@ -38,11 +38,13 @@ struct RigSetup {
   // the bits of its pixel format), or `nominal_noise`, the expert's choice of the nominal model
   // (the virtual lab's sensor rescaled to the format's bits), which the label says. Without
   // either OpenRig refuses the camera, unless `require_known_noise` is false (the raw rig of a
-  // calibration, whose noise step measures it).
+  // calibration, whose noise step measures it). Or `noise_repeats` >= 2: the noise measured on
+  // every capture from that many repeats of it (RigOptions::noise_repeats), whatever camera.
   core::CameraNoiseProfile noise;
   std::string noise_file;  // where `noise` was read from, for messages
   bool nominal_noise = false;
   bool require_known_noise = true;
+  int noise_repeats = 0;
   // Throws std::invalid_argument naming the bad field.
   void Check() const;
 };
@@ -61,7 +63,8 @@ struct OpenedRig {
 
 // How a rig knows its camera's noise: the model it measures with, where the model comes
 // from ("the simulated camera's own", "a screen grab's (quantisation only)", "measured
-// (FILE)", "nominal"), and whether it is the nominal one.
+// (FILE)", "nominal", "measured on every capture (N repeats)"), and whether the nominal model
+// decides the noise (it does not when the repeats measure it: then it only weighs the merge).
 struct CameraNoise {
   core::CameraModelOptions model;
   std::string source;

@@ -4,6 +4,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QRegularExpression>
 #include <QProcess>
 #include <cmath>
 
@@ -245,6 +246,21 @@ class TestCli : public QObject {
     const Run u = Cli({"acquire", "--camera", "virtual:plane", "--size", "8x8", "--quiet", "--json", plain});
     QVERIFY2(u.code == 0, qPrintable(u.out + u.err));
     QCOMPARE(ReadJson(plain)["camera_noise"].toString(), QStringLiteral("the simulated camera's own"));
+    // The noise measured on every capture from 4 repeats instead: said in the output and the
+    // report, with how far the model is off (the simulated camera's own: not at all).
+    const QString repeats = Dir() + "/rig-repeats.json";
+    const Run r = Cli({"acquire", "--camera", "virtual:plane", "--size", "8x8", "--noise-from-repeats", "4",
+                       "--quiet", "--json", repeats});
+    QVERIFY2(r.code == 0, qPrintable(r.out + r.err));
+    const QRegularExpressionMatch m =
+        QRegularExpression("camera noise: measured from 4 repeats of each capture, ([0-9.]+)x").match(r.out);
+    QVERIFY2(m.hasMatch(), qPrintable(r.out));
+    QVERIFY2(m.captured(1).toDouble() > 0.7 && m.captured(1).toDouble() < 1.4, qPrintable(r.out));
+    QVERIFY2(ReadJson(repeats)["camera_noise"].toString().startsWith("measured on every capture (4 repeats"),
+             qPrintable(ReadJson(repeats)["camera_noise"].toString()));
+    const Run rc = Cli({"acquire", "--camera", "virtual:plane", "--calibration", calib, "--noise-from-repeats", "4"});
+    QVERIFY(rc.code != 0);
+    QVERIFY2(rc.err.contains("leave out --noise-from-repeats"), qPrintable(rc.err));
     const Run both = Cli({"acquire", "--camera", "virtual:plane", "--calibration", calib, "--camera-noise", calib});
     QVERIFY(both.code != 0);
     QVERIFY2(both.err.contains("leave out --camera-noise"), qPrintable(both.err));

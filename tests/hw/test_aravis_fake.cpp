@@ -54,8 +54,9 @@ class TestAravisFake : public QObject {
   }
 
   // A camera whose noise is unknown is refused for acquisitions, with what to do; the nominal
-  // model is taken only when asked for (or for calibration, which measures it); a measured
-  // profile is used when it is this camera's, at this format's bits.
+  // model is taken only when asked for (or for calibration, which measures it, or to weigh the
+  // merge when repeats measure the noise); a measured profile is used when it is this camera's,
+  // at this format's bits.
   void unknownNoiseIsRefused() {
     std::unique_ptr<Camera> cam = OpenCamera("Fake_1");
     RigSetup setup;
@@ -74,6 +75,7 @@ class TestAravisFake : public QObject {
     QVERIFY(refusal.find("its noise is not measured") != std::string::npos);
     QVERIFY(refusal.find("calibrate") != std::string::npos);
     QVERIFY(refusal.find("--nominal-noise") != std::string::npos);
+    QVERIFY(refusal.find("--noise-from-repeats") != std::string::npos);
 
     setup.nominal_noise = true;
     CameraNoise n = ResolveCameraNoise(*cam, setup, nominal);
@@ -81,6 +83,16 @@ class TestAravisFake : public QObject {
     QCOMPARE(n.source, std::string("nominal"));
     QCOMPARE(n.model.gain_e_per_dn, 40.0);
     setup.nominal_noise = false;
+    // Measured on every capture from repeats: taken, and said; the nominal model only weighs
+    // the merge.
+    setup.noise_repeats = 4;
+    n = ResolveCameraNoise(*cam, setup, nominal);
+    QVERIFY(!n.nominal);
+    QVERIFY2(n.source.find("measured on every capture (4 repeats") == 0, n.source.c_str());
+    QCOMPARE(n.model.gain_e_per_dn, 40.0);
+    setup.noise_repeats = 1;  // one capture measures no spread
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, setup.Check());
+    setup.noise_repeats = 0;
     setup.require_known_noise = false;  // a raw rig for calibration
     QVERIFY(ResolveCameraNoise(*cam, setup, nominal).nominal);
     setup.require_known_noise = true;

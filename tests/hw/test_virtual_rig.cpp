@@ -232,6 +232,56 @@ class TestVirtualRig : public QObject {
     QVERIFY(lab.rig->stats().saturated_values > 0);
   }
 
+  // A rig whose noise model is 100x off in gain (the sensitivity scaled with it, so radiance
+  // keeps its units): its variances are wrong by about that much, until the noise is measured
+  // from 4 repeats of each capture; then the captures are right within their variance again, and
+  // the stats say how far off the model was.
+  void noiseFromRepeats_data() {
+    QTest::addColumn<QString>("pattern");
+    QTest::addColumn<bool>("bayer");
+    QTest::newRow("flood") << "flood" << false;
+    QTest::newRow("pixels") << "pixels" << false;
+    QTest::newRow("bayer pixels") << "pixels" << true;
+  }
+  void noiseFromRepeats() {
+    QFETCH(QString, pattern);
+    QFETCH(bool, bayer);
+    const int w = 32, h = 32;
+    Lab lab = MakeLab("groove-textured", w, h, bayer ? 3 : 1, bayer);
+    const core::Pattern p = pattern == "flood" ? core::Pattern::Full(core::Image::Ones(w * h, 1))
+                                               : Sparse(w, h, 5, 1);
+    const core::Image exact = Reference(lab, p.Rasterize(w, h), bayer);
+    RigOptions ro;
+    ro.camera = lab.rig->options().camera;
+    ro.camera.gain_e_per_dn *= 100;
+    ro.camera.sensitivity_e_per_unit_us *= 100;
+    auto z_square = [&](Rig& rig) {
+      double sum = 0;
+      int64_t n = 0;
+      for (int k = 0; k < 3; ++k) {
+        const ZStats z = Z(rig.Acquire(p), exact);
+        sum += z.mean_square * double(z.n);
+        n += z.n;
+      }
+      return sum / double(n);
+    };
+    Rig modelled(lab.projector, lab.camera, ro);
+    const double wrong = z_square(modelled);
+    ro.noise_repeats = 4;
+    Rig measured(lab.projector, lab.camera, ro);
+    const double right = z_square(measured);
+    const RigStats& s = measured.stats();
+    const double ratio = s.repeat_measured_variance / s.repeat_model_variance;
+    qInfo("%s: z mean square %.3g with the wrong model, %.3f from repeats; measured / model "
+          "variance %.3g", QTest::currentDataTag(), wrong, right, ratio);
+    QVERIFY2(wrong > 10, qPrintable(QString("the wrong model passed: %1").arg(wrong)));
+    QVERIFY2(right > 0.75 && right < 1.35, qPrintable(QString("z mean square %1").arg(right)));
+    QVERIFY2(ratio > 20, qPrintable(QString("ratio %1").arg(ratio)));
+    // Four HDR images per capture and per black frame image.
+    QCOMPARE(s.captures, int64_t(3));
+    QVERIFY(s.exposures_taken >= 4 * 3 * 2);
+  }
+
   // With the engine's prediction, a dim pattern skips the short exposures it does not need,
   // and the capture is as accurate; simulated time follows the exposures taken.
   void predictionLeavesOutExposures() {

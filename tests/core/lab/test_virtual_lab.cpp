@@ -7,12 +7,14 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/lab/camera_model.h"
 #include "core/lab/hdr.h"
+#include "core/lab/repeat_noise.h"
 #include "core/lab/virtual_lab.h"
 #include "tests/test_main.h"
 
@@ -446,6 +448,63 @@ class TestVirtualLab : public QObject {
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, MergeExposures({a, b}, o));  // same exposure
     b = Frame{250, DnImage::Constant(5, 1, 200)};
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, MergeExposures({a, b}, o));  // sizes differ
+  }
+
+  // --- Noise from repeats ---
+  // Repeats of values whose noise the model has wrong by 100x, in a shape it does not know (a
+  // floor and a slope, the model a slope only): the pooled variance of the mean is right
+  // within ~10% in units of the error, where the model's is 100x off. Repeats that agree (a
+  // screen grab's) get the floor, saturated values keep their flag and the model's variance.
+  void repeatsMeasureTheNoise() {
+    const int n = 4, rows = 20000;
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> normal;
+    Image truth(rows, 1), sigma2(rows, 1);
+    for (int i = 0; i < rows; ++i) {
+      truth(i, 0) = 0.001 * double(i % 1000);
+      sigma2(i, 0) = 1e-6 + 1e-4 * truth(i, 0);
+    }
+    std::vector<HdrImage> repeats(n);
+    for (HdrImage& h : repeats) {
+      h.value = truth;
+      for (int i = 0; i < rows; ++i) h.value(i, 0) += std::sqrt(sigma2(i, 0)) * normal(rng);
+      h.variance = 1e-6 * (h.value.array().abs() + 1e-3).matrix();  // 100x off, shape wrong
+      h.saturated.setZero(rows, 1);
+    }
+    repeats[2].saturated(7, 0) = 1;
+    RepeatNoise r = MeanOfRepeats(repeats, 0);
+    QCOMPARE(r.pooled, int64_t(rows - 1));
+    QCOMPARE(r.image.saturated_count, int64_t(1));
+    QCOMPARE(int(r.image.saturated(7, 0)), 1);
+    double z2 = 0, model_z2 = 0;
+    for (int i = 0; i < rows; ++i) {
+      if (i == 7) continue;
+      const double e2 = std::pow(r.image.value(i, 0) - truth(i, 0), 2);
+      z2 += e2 / r.image.variance(i, 0);
+      double model = 0;
+      for (const HdrImage& h : repeats) model += h.variance(i, 0) / (n * n);
+      model_z2 += e2 / model;
+    }
+    z2 /= rows - 1;
+    model_z2 /= rows - 1;
+    qInfo("z mean square %.3f pooled, %.3g with the model's variance; measured / model %.3g", z2,
+          model_z2, r.measured_sum / r.model_sum);
+    QVERIFY2(z2 > 0.9 && z2 < 1.15, qPrintable(QString("z mean square %1").arg(z2)));
+    QVERIFY(model_z2 > 20);
+    QVERIFY(AllFinite(r.image.variance) && (r.image.variance.array() > 0).all());
+
+    for (HdrImage& h : repeats) h.value = truth;  // repeats that agree
+    r = MeanOfRepeats(repeats, 2.5e-7);
+    QCOMPARE(r.measured_sum, 0.0);
+    QCOMPARE(r.image.variance(3, 0), 2.5e-7);
+    r = MeanOfRepeats(repeats, 0);
+    QVERIFY((r.image.variance.array() > 0).all());  // never 0, even with no floor
+
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, MeanOfRepeats({repeats[0]}, 0));
+    repeats[1].value.conservativeResize(rows - 1, 1);
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, MeanOfRepeats(repeats, 0));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                             MeanOfRepeats({repeats[0], repeats[0]}, std::nan("")));
   }
 
   // --- Planning ---
