@@ -20,6 +20,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "core/eval/acquisition_report.h"
 #include "core/io/atomic_file.h"
 #include "core/io/tensor_file.h"
 #include "ui/acquisition/acquisition_panel.h"
@@ -278,6 +279,8 @@ void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
     s.tensor = outcome->run.result.tensor;
     DescribeSource(*acquisition_, &s);
     s.method = core::MethodName(outcome->run.method);
+    s.suspect = core::SuspectReason(outcome->run.result,
+                                    outcome->validation.captures > 0 ? &outcome->validation : nullptr);
     setTensorSession(s);
   }
   // The validation tab lists the run's own validation captures (after the tensor: they go with
@@ -345,8 +348,12 @@ void MainWindow::updateTitle() {
     if (!session_.file.empty())
       what +=
           QStringLiteral(" \u00b7 ") + QFileInfo(QString::fromStdString(session_.file)).fileName();
+    if (!session_.suspect.empty()) what += tr(" \u00b7 SUSPECT");
   }
   tensor_label_->setText(what);
+  tensor_label_->setToolTip(session_.suspect.empty()
+                                ? QString()
+                                : tr("Suspect tensor: %1").arg(QString::fromStdString(session_.suspect)));
   const QString scene =
       session_.spec_known ? QString::fromStdString(session_.spec.Label()) : QString();
   setWindowTitle(
@@ -364,6 +371,7 @@ void MainWindow::openTensor(const QString& path) {
       s->tensor = std::make_shared<const core::HierarchicalTensor>(
           core::ReadTensorFile(path.toStdString()));
       s->file = path.toStdString();
+      s->suspect = s->tensor->suspect();
       ReadSidecar(SidecarPath(path), s.get());
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
@@ -391,7 +399,9 @@ void MainWindow::openTensor(const QString& path) {
         acquisition_->setSourceSpec(s->spec);
       setTensorSession(*s);
       if (settings_) settings_->setValue(QStringLiteral("session/tensor"), path);
-      showStatus(tr("Opened %1").arg(path));
+      showStatus(s->suspect.empty() ? tr("Opened %1").arg(path)
+                                    : tr("Opened %1, a SUSPECT tensor: %2")
+                                          .arg(path, QString::fromStdString(s->suspect)));
       emit tensorLoaded(path);
     });
   });
@@ -404,7 +414,7 @@ void MainWindow::saveTensor(const QString& path) {
   io_worker_.Submit([this, s, path](uint64_t) {
     QString error;
     try {
-      core::WriteTensorFile(path.toStdString(), *s.tensor);
+      core::WriteTensorFile(path.toStdString(), *s.tensor, s.suspect);
       if (s.spec_known) {
         const QByteArray json = SidecarJson(s);
         core::WriteFileAtomically(SidecarPath(path).toStdString(), json.constData(),

@@ -33,6 +33,9 @@ struct TensorSession {
   bool spec_known = false;
   std::string method;  // "symmetric", "dual", or empty
   std::string file;    // the tensor file it was read from or saved to, or empty
+  // Why it is doubted (the engine's guard, the validation's noise check, or the file's note);
+  // empty when it is not. Saved with it.
+  std::string suspect;
 };
 
 // The lab GUI's main window: the relighting, hierarchy and validation views as tabs; docks

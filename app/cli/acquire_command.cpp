@@ -60,6 +60,7 @@ struct AcquireArgs {
   double symmetry_tolerance = 1e-5;
   int max_levels = -1;
   int64_t max_patterns = -1;
+  std::string guard = "tighten";  // --guard: report, tighten or stop
   int64_t budget = core::LanczosOptions{}.pattern_budget;
   bool count_only = false;
   std::string tensor_out;
@@ -276,7 +277,7 @@ OptionText SessionOption(const std::string& field, const std::string& value) {
       {"max_patterns", "--max-patterns", false}, {"budget", "--budget", false},
       {"count_only", "--count-only", true}, {"noise_sigma", "--noise-sigma", true},
       {"noise_relative", "--noise-relative", true}, {"validate", "--validate", false},
-      {"validate_classes", "--validate-classes", false},
+      {"validate_classes", "--validate-classes", false}, {"guard", "--guard", false},
   };
   for (const Key& k : keys) {
     if (field != k.key) continue;
@@ -452,6 +453,9 @@ void RunAcquire(const AcquireArgs& args) {
   options.hierarchical.test.rms_threshold = args.rms_threshold;
   options.hierarchical.max_levels = args.max_levels;
   options.hierarchical.max_patterns = args.max_patterns;
+  options.hierarchical.guard = args.guard == "report" ? core::GuardAction::kReport
+                               : args.guard == "stop" ? core::GuardAction::kStop
+                                                      : core::GuardAction::kTighten;
   options.lanczos.pattern_budget = args.budget;
   options.brute.measure = !args.count_only;
   core::ValidationOptions validation = ValidationFromArgs(args);
@@ -585,7 +589,9 @@ void RunAcquire(const AcquireArgs& args) {
                   static_cast<long long>(args.max_patterns),
                   static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative,
                   validation.captures, args.validate_classes.c_str());
-    core::JournalIdentity id{source, setup, width, height, channels, args.seed};
+    // Only when not the default, so that sessions begun before the guard existed still resume.
+    const std::string session_setup = std::string(setup) + (args.guard != "tighten" ? " guard=" + args.guard : "");
+    core::JournalIdentity id{source, session_setup, width, height, channels, args.seed};
     try {
       journal = std::make_unique<core::JournaledMeasurement>(*measurement, std::move(*session_lock), id);
     } catch (const core::SessionMismatch& e) {
@@ -656,6 +662,7 @@ void RunAcquire(const AcquireArgs& args) {
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
+  if (result.suspect) std::printf("SUSPECT TENSOR: %s\n", result.suspect_reason.c_str());
   if (report.captures > 0) std::printf("%s\n", core::ValidationLines(report).c_str());
   if (rig.rig && args.rig.noise_repeats >= 2) {
     // What the repeats measured, against the model the merge weighed with.
@@ -676,7 +683,10 @@ void RunAcquire(const AcquireArgs& args) {
                  args.session.c_str(), journal->damaged_frame().c_str());
 
   if (!args.tensor_out.empty())
-    WriteOutput("--tensor", args.session, [&] { core::WriteTensorFile(args.tensor_out, *result.tensor); });
+    WriteOutput("--tensor", args.session, [&] {
+      core::WriteTensorFile(args.tensor_out, *result.tensor,
+                            core::SuspectReason(result, report.captures > 0 ? &report : nullptr));
+    });
   if (!args.json_out.empty()) {
     core::AcquisitionSetup setup{source,           args.method,          args.tolerance,
                                  args.noise_sigma, args.noise_relative, args.seed, camera_noise};
@@ -733,6 +743,13 @@ void AddAcquireCommand(CLI::App& app) {
                   "Largest accepted |T_ij - T_ji| relative to max |T| (>= 0)")
       ->capture_default_str();
   cmd->add_option("--max-levels", args->max_levels, "Stop after this many levels (-1: until resolved)")
+      ->capture_default_str();
+  cmd->add_option("--guard", args->guard,
+                  "What the engine does when its guard fires (a diagonal block of 64 rays or more passed as "
+                  "rank 1 or empty within the claimed noise, although the floodlit image over it has real "
+                  "structure: the noise is likely overstated): report (mark the tensor suspect), tighten (mark "
+                  "it, and measure such blocks further) or stop (mark it and stop after the level)")
+      ->check(CLI::IsMember({"report", "tighten", "stop"}))
       ->capture_default_str();
   cmd->add_option("--max-patterns", args->max_patterns,
                   "Symmetric and dual: pattern budget; a level that would exceed it is not captured and "

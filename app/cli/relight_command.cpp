@@ -42,6 +42,8 @@ void RunRelight(const RelightArgs& args) {
   CheckReadable(args.tensor, "--tensor");
   CheckReadable(args.pattern, "--pattern");
   const core::HierarchicalTensor t = core::ReadTensorFile(args.tensor);
+  if (!t.suspect().empty())
+    std::fprintf(stderr, "warning: --tensor %s is a suspect tensor: %s\n", args.tensor.c_str(), t.suspect().c_str());
   const core::ImageFile p = core::ReadImageFile(args.pattern);
   if (p.width != t.width() || p.height != t.height()) {
     throw std::runtime_error("--pattern " + args.pattern + ": the pattern is " + std::to_string(p.width) + "x" +

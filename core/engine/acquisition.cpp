@@ -19,6 +19,8 @@ void AcquisitionOptions::Check() const {
     throw std::invalid_argument("precision floor must be in [0, 1)");
   if (max_levels < -1) throw std::invalid_argument("max_levels must be -1 (no limit) or >= 0");
   if (max_patterns < -1) throw std::invalid_argument("max_patterns must be -1 (no limit) or >= 0");
+  if (guard != GuardAction::kReport && guard != GuardAction::kTighten && guard != GuardAction::kStop)
+    throw std::invalid_argument("the guard's action must be report, tighten or stop");
 }
 
 namespace {
@@ -123,6 +125,10 @@ bool ChildrenAreTerminal(const BlockTree& tree, const Node& n) {
   return all_a || all_b;
 }
 
+// Diagonal blocks of at least this many rays accepted as rank 1 over a structured floodlit image
+// are what the guard looks at.
+constexpr int64_t kGuardRays = 64;
+
 class Engine {
  public:
   Engine(Measurement& m, const AcquisitionOptions& o, const AcquisitionCallbacks& cb)
@@ -144,6 +150,10 @@ class Engine {
                       const std::vector<std::pair<BlockId, BlockId>>& pairs, std::vector<Estimate>& kids) const;
   void Finish(LevelStats& st, Clock::time_point start);
   double MissingLight() const;
+  bool FloodlitStructured(const Block& a) const;
+  // The guard on a diagonal node the tests accepted as rank 1 (or found empty): true when it
+  // is to be measured further (GuardAction::kTighten).
+  bool Guard(const Block& a, int level, bool empty, LevelStats& st);
 
   Measurement& m_;
   const AcquisitionOptions& o_;
@@ -156,9 +166,13 @@ class Engine {
   bool have_ref_ = false;
   ErrorReference ref_;
   double floodlit_total_ = 0;  // the floodlit capture's sum over pixels and channels
+  Image flood_;                // the floodlit capture
   double capture_wall_s_ = 0;  // wall time inside the measurement during the current level
   double eval_wall_s_ = 0;
   int64_t patterns_ = 0;
+  int level_ = 0;
+  bool guard_stop_ = false;  // GuardAction::kStop fired: stop after this level
+  std::string first_guarded_;  // "rays (x, y) 16 x 16, accepted as rank 1 at level 1"
   AcquisitionResult result_;
 };
 
@@ -239,6 +253,12 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
   const Block& b = t_->tree().block(n.b);
   const int C = t_->channels();
   if (!Significant(e, diagonal)) {
+    if (diagonal && Guard(a, level_, true, st)) {
+      // Kept: the total where it is positive, so that the estimate has something to divide by.
+      for (int k = 0; k < C; ++k) e.s[k] = e.total[k] > 0 ? e.total[k] : 0.0;
+    }
+  }
+  if (!(e.s.array() > 0).any()) {
     t_->SetEmpty(node);
     ++st.empty;
     return;
@@ -392,6 +412,7 @@ void Engine::Level0(LevelStats& st) {
   if (!(fmax > 0)) contrast_.setOnes();
   floor_var_ = (o_.precision_floor * fmax) * (o_.precision_floor * fmax);
   floodlit_total_ = f.value.sum();
+  flood_ = f.value;
   // By symmetry the floodlit image is both the column sums and the row sums of T.
   Estimate e;
   e.c = f.value;
@@ -549,6 +570,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       if (verdict.accept && !verdict.within_noise && ChildrenAreTerminal(tree, n)) verdict.accept = false;
       accept = verdict.accept;
     }
+    if (accept && n.diagonal() && Guard(a, level, false, st)) accept = false;
     if (accept) {
       t_->Resolve(node);
       ++st.rank1;
@@ -645,6 +667,45 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   return true;
 }
 
+// True when the floodlit image over the rays of `a` has real structure, judged without the
+// noise model (which the guard exists to doubt): in some channel, its RMS deviation from the
+// mean is more than 5% of the mean, and that variation is spatially coherent, at least 4 times
+// what independent pixel noise of the same neighbour differences would give (pixel noise makes
+// the mean square neighbour difference twice the variance; a shading, a texture or an edge
+// makes it much smaller). A texture that changes from pixel to pixel counts as no structure.
+bool Engine::FloodlitStructured(const Block& a) const {
+  const Image f = CropToBlock(flood_, m_.width(), a);
+  if (a.w < 2 || a.h < 2) return false;
+  for (Eigen::Index k = 0; k < f.cols(); ++k) {
+    const auto col = f.col(k).array();
+    const double mean = col.mean();
+    const double var = (col - mean).square().mean();
+    double diff2 = 0;
+    int64_t pairs = 0;
+    for (int y = 0; y < a.h; ++y)
+      for (int x = 0; x < a.w; ++x) {
+        const double v = f(int64_t(y) * a.w + x, k);
+        if (x + 1 < a.w) diff2 += std::pow(v - f(int64_t(y) * a.w + x + 1, k), 2), ++pairs;
+        if (y + 1 < a.h) diff2 += std::pow(v - f(int64_t(y + 1) * a.w + x, k), 2), ++pairs;
+      }
+    diff2 /= double(pairs);
+    if (std::sqrt(var) > 0.05 * std::abs(mean) && 2 * var > 4 * diff2) return true;
+  }
+  return false;
+}
+
+bool Engine::Guard(const Block& a, int level, bool empty, LevelStats& st) {
+  if (a.size() < kGuardRays || !FloodlitStructured(a)) return false;
+  ++st.guarded;
+  if (first_guarded_.empty())
+    first_guarded_ = "rays (" + std::to_string(a.x) + ", " + std::to_string(a.y) + ") " +
+                     std::to_string(a.w) + " x " + std::to_string(a.h) + ", " +
+                     (empty ? "culled as empty" : "accepted as rank 1") + " at level " +
+                     std::to_string(level);
+  if (o_.guard == GuardAction::kStop) guard_stop_ = true;
+  return o_.guard == GuardAction::kTighten;
+}
+
 // The share of the floodlit capture's light that the tensor's floodlit rendering lacks. By
 // symmetry the floodlit image is T 1; what empty leaves cut away (and what leaks from them into
 // later residuals, which the leaves' own sums cannot tell) shows here, within the noise of one
@@ -695,6 +756,7 @@ AcquisitionResult Engine::Run() {
     capture_wall_s_ = 0;
     LevelStats st;
     st.level = level;
+    level_ = level;
     if (level == 0) {
       Level0(st);
     } else if (!RunLevel(level, st)) {
@@ -702,12 +764,31 @@ AcquisitionResult Engine::Run() {
       break;
     }
     Finish(st, start);
+    if (guard_stop_) {
+      complete = false;
+      result_.guard_stopped = true;
+      break;
+    }
   }
   result_.tensor = t_;
   result_.complete = complete && pending_.empty() && !result_.budget_reached;
   result_.patterns = patterns_;  // every image taken, including those of an abandoned level
   result_.storage_bytes = t_->storage_bytes();
   result_.missing_light = result_.levels.empty() ? 0.0 : result_.levels.back().missing_light;
+  for (const LevelStats& l : result_.levels) result_.guarded += l.guarded;
+  if (result_.guarded > 0) {
+    result_.suspect = true;
+    const std::string what = o_.guard == GuardAction::kTighten ? "; they were measured further"
+                             : o_.guard == GuardAction::kStop  ? "; the acquisition stopped there"
+                                                               : "";
+    result_.suspect_reason =
+        std::to_string(result_.guarded) + " diagonal block" + (result_.guarded == 1 ? "" : "s") +
+        " of 64 rays or more passed as rank 1 or empty within the claimed noise, although the "
+        "floodlit image over " + (result_.guarded == 1 ? "it" : "them") +
+        " has real structure (first: " + first_guarded_ +
+        "): the claimed noise is likely too large (measure the camera's noise)" + what;
+    t_->set_suspect(result_.suspect_reason);
+  }
   if (!result_.levels.empty()) {
     result_.error = result_.levels.back().error;
     result_.relit_error = result_.levels.back().relit_error;

@@ -22,6 +22,13 @@ enum class AcquisitionMethod {
   kDual,
 };
 
+// What the engine does when its guard fires (AcquisitionOptions::guard).
+enum class GuardAction {
+  kReport,   // mark the result suspect and go on as the tests decided
+  kTighten,  // mark it suspect, and split (or keep measuring) what the guard doubts
+  kStop,     // mark it suspect and stop after the level
+};
+
 // Options of a hierarchical acquisition.
 struct AcquisitionOptions {
   AcquisitionMethod method = AcquisitionMethod::kSymmetric;
@@ -51,6 +58,13 @@ struct AcquisitionOptions {
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
   int64_t max_patterns = -1;
+  // The guard on the noise model. A diagonal block of 64 rays or more holds the direct light of
+  // its rays, which no rank-1 product and no empty leaf can stand for; when the tests accept
+  // one as rank 1 or cull it as empty although the floodlit image over its rays has real
+  // structure (judged without the noise model: a contrast above 5% that is spatially coherent),
+  // the noise the tests rested on is most likely overstated, and the result is marked suspect.
+  // Quiet on every built-in scene and on the foreign family (docs/ENGINE.md, "The guard").
+  GuardAction guard = GuardAction::kTighten;
   bool evaluate_error = true;  // error by class of light after each level, with ground truth
   LightProbeOptions probes;    // the probes of that error (core/eval/light_classes.h)
   void Check() const;
@@ -76,6 +90,9 @@ struct LevelStats {
   // an observed region each is replaced by what the parent's estimate predicts for it, and it
   // enters no test, no shrinkage and no leaf as a measurement.
   int64_t saturated = 0;
+  // Diagonal blocks of 64 rays or more that the tests accepted as rank 1 or culled as empty
+  // although the floodlit image over them has real structure (AcquisitionOptions::guard).
+  int64_t guarded = 0;
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
   double capture_s = 0;          // simulated or real capture time of this level's images
   // After this level, with ground truth: the error by class of light, and its headline (the
@@ -131,6 +148,12 @@ struct AcquisitionResult {
   bool budget_reached = false;       // stopped by AcquisitionOptions::max_patterns
   double missing_light = 0;          // LevelStats::missing_light of the last level
   int64_t saturated = 0;             // LevelStats::saturated over all levels
+  // The guard (AcquisitionOptions::guard): blocks it doubted over all levels, and whether the
+  // result is suspect, with a sentence saying why and what was done.
+  int64_t guarded = 0;
+  bool guard_stopped = false;  // GuardAction::kStop ended the acquisition
+  bool suspect = false;
+  std::string suspect_reason;
 };
 
 // Measures the transport behind `measurement` hierarchically (ALGORITHM.md section 3): level 0

@@ -87,8 +87,12 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["error"] = ErrorJson(r.error);
   j["validation"] = validation ? ValidationJson(*validation) : nlohmann::json(nullptr);
   j["validation_captures"] = validation ? validation->captures : 0;  // apart from `patterns`
-  // The tensor is suspect when the validation's noise check found the claimed noise wrong.
-  j["suspect"] = validation && validation->suspect;
+  // The tensor is suspect when the engine's guard doubted it, or the validation's noise check
+  // found the claimed noise wrong.
+  const std::string suspect = SuspectReason(r, validation);
+  j["suspect"] = !suspect.empty();
+  j["suspect_reason"] = suspect;
+  j["guard"] = {{"guarded", r.guarded}, {"reason", r.suspect_reason}};
   j["engine_s"] = r.engine_s;
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
@@ -121,6 +125,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"storage_bytes", l.storage_bytes},
                       {"missing_light", l.missing_light},
                       {"saturated", l.saturated},
+                      {"guarded", l.guarded},
                       {"engine_s", l.engine_s},
                       {"capture_s", l.capture_s},
                       {"cumulative_patterns", cumulative_patterns},
@@ -195,11 +200,20 @@ std::string Duration(double s) {
 
 }  // namespace
 
+std::string SuspectReason(const AcquisitionResult& r, const ValidationReport* v) {
+  std::string s = r.suspect ? r.suspect_reason : std::string();
+  if (v && v->suspect) s += (s.empty() ? "" : "; ") + v->suspect_reason;
+  return s;
+}
+
 std::string SummaryLine(const AcquisitionResult& r) {
   std::string line =
       Format("%s: %lld pattern%s (%s), storage %s, relit error %s, engine %.2f s, capture %s, "
              "%s of the floodlit light missing",
-             r.complete ? "complete" : r.budget_reached ? "stopped at the pattern budget" : "stopped",
+             r.complete         ? "complete"
+             : r.budget_reached ? "stopped at the pattern budget"
+             : r.guard_stopped  ? "stopped by the guard"
+                                : "stopped",
              static_cast<long long>(r.patterns), r.patterns == 1 ? "" : "s",
              AgainstBruteForce(r.patterns, r.brute_force_patterns).c_str(), Bytes(r.storage_bytes).c_str(),
              ErrorText(r.relit_error).c_str(), r.engine_s, Duration(r.capture_s).c_str(),

@@ -49,4 +49,8 @@ std::string SummaryLine(const AcquisitionResult& result);
 // captures, and per class estimate (and truth where known).
 std::string ValidationLines(const ValidationReport& validation);
 
+// Why the tensor is suspect: the engine's guard (AcquisitionResult::suspect_reason) and the
+// validation's noise check, joined; empty when neither doubts it.
+std::string SuspectReason(const AcquisitionResult& result, const ValidationReport* validation);
+
 }  // namespace sp::core

@@ -226,6 +226,7 @@ int64_t NeededFactors(const Node& n, const BlockTree& tree, int channels) {
 
 struct FileContent {
   int width = 0, height = 0, channels = 0;
+  std::string suspect;  // the optional root attribute 'suspect' (empty: absent)
   std::vector<NodeRecord> nodes;
   std::vector<int32_t> blocks;  // N x 8
   std::vector<float> factors;
@@ -238,6 +239,7 @@ FileContent Compact(const HierarchicalTensor& t) {
   fc.width = t.width();
   fc.height = t.height();
   fc.channels = t.channels();
+  fc.suspect = t.suspect();
   const BlockTree& tree = t.tree();
   int64_t total = 0;
   for (const Node& n : t.nodes()) total += NeededFactors(n, tree, t.channels());
@@ -276,6 +278,7 @@ void WriteContent(hid_t file_id, const FileContent& fc) {
   WriteIntAttribute(file_id, "width", fc.width);
   WriteIntAttribute(file_id, "height", fc.height);
   WriteIntAttribute(file_id, "channels", fc.channels);
+  if (!fc.suspect.empty()) WriteStringAttribute(file_id, "suspect", fc.suspect);
 
   const hsize_t n = fc.nodes.size();
   const hsize_t f = fc.factors.size();
@@ -837,6 +840,8 @@ HierarchicalTensor ReadOpenFile(H5Handle file, uint64_t file_size) {
                              std::to_string(height));
   if (channels != 1 && channels != 3)
     throw std::runtime_error("channels is " + std::to_string(channels) + ", expected 1 or 3");
+  const std::string suspect =
+      HasAttribute(file.get(), "suspect") ? ReadStringAttribute(file.get(), "suspect") : std::string();
 
   const std::vector<NodeRecord> records = ReadNodes(file.get(), file_size);
   std::vector<float> factors = ReadFactors(file.get(), file_size);
@@ -846,6 +851,7 @@ HierarchicalTensor ReadOpenFile(H5Handle file, uint64_t file_size) {
   std::vector<Node> nodes = ToNodes(records);
   HierarchicalTensor t(width, height, channels);
   t.Assign(std::move(nodes), std::move(factors));
+  t.set_suspect(suspect);
   try {
     t.Validate();
   } catch (const std::exception& e) {
@@ -917,10 +923,16 @@ HierarchicalTensor ReadHdf5Image(const void* data, size_t size) {
 }  // namespace
 
 void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor) {
+  WriteTensorFile(path, tensor, tensor.suspect());
+}
+
+void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor,
+                     const std::string& suspect) {
   FileContent content;
   try {
     tensor.Validate();
     content = Compact(tensor);
+    content.suspect = suspect;
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": cannot write an invalid tensor: " + e.what());
   }

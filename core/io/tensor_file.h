@@ -12,6 +12,10 @@ namespace sp::core {
 // (WriteFileAtomically). Datasets are chunked with Fletcher32 checksums, so corruption is
 // detected on reading. Throws FileWriteError (a std::runtime_error) on failure.
 void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor);
+// The same, with `suspect` as the file's note of doubt instead of tensor.suspect() (a
+// validation that found the tensor suspect after the acquisition; empty: not suspect).
+void WriteTensorFile(const std::string& path, const HierarchicalTensor& tensor,
+                     const std::string& suspect);
 
 // Reads a tensor written by WriteTensorFile. A missing, truncated, corrupted or foreign file,
 // or one whose structure fails HierarchicalTensor::Validate(), throws std::runtime_error with a

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/tensor/image.h"
@@ -71,6 +73,11 @@ class HierarchicalTensor {
   const std::vector<Node>& nodes() const { return nodes_; }
   const Node& node(int32_t i) const { return nodes_[size_t(i)]; }
   const std::vector<float>& factors() const { return factors_; }
+  // Why the acquisition that made the tensor doubts it (its guard, or a validation whose noise
+  // check failed: AcquisitionResult::suspect_reason); empty when nothing is doubted. The file
+  // keeps it.
+  const std::string& suspect() const { return suspect_; }
+  void set_suspect(std::string reason) { suspect_ = std::move(reason); }
 
   // Factor views of a rank-1 or unresolved node: u is |a| x channels, v is |b| x channels.
   Image U(int32_t node) const;
@@ -128,6 +135,7 @@ class HierarchicalTensor {
   std::vector<Node> nodes_;
   std::vector<float> factors_;
   int64_t garbage_ = 0;  // factor values of nodes that were since subdivided
+  std::string suspect_;
 };
 
 }  // namespace sp::core

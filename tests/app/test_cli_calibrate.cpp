@@ -6,6 +6,8 @@
 // no file left.
 
 #include <QDir>
+#include <QJsonObject>
+#include <QJsonDocument>
 #include <QFile>
 #include <QImage>
 #include <QProcess>
@@ -222,6 +224,46 @@ class TestCliCalibrate : public QObject {
     QVERIFY2(r.err.contains(words), qPrintable(r.err));
     if (options.first() == "--views") QVERIFY2(!r.err.contains("--size"), qPrintable(r.err));
     QVERIFY(Files(dir).isEmpty());
+  }
+
+  // A calibration whose camera noise is 100 times off in gain (the variance it claims 100 times
+  // too large): the validation's noise check finds it, and the tensor is marked suspect in the
+  // output, the JSON and the tensor file, which relight warns of.
+  void wrongNoiseMarksTheTensorSuspect() {
+    const QString dir = Dir() + "/wrong-noise";
+    QDir().mkpath(dir);
+    QFile in(Calibration28());
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    QJsonObject cal = QJsonDocument::fromJson(in.readAll()).object();
+    QJsonObject noise = cal["camera_noise"].toObject();
+    QVERIFY(noise["measured"].toBool());
+    noise["gain_dn_per_e"] = noise["gain_dn_per_e"].toDouble() * 100;
+    cal["camera_noise"] = noise;
+    const QString wrong = dir + "/cal.json";
+    for (const QString& map : QDir(QFileInfo(in.fileName()).path()).entryList({"*.exr"}, QDir::Files)) {
+      QFile::remove(dir + "/" + map);
+      QVERIFY(QFile::copy(QFileInfo(in.fileName()).path() + "/" + map, dir + "/" + map));
+    }
+    QFile out(wrong);
+    QVERIFY(out.open(QIODevice::WriteOnly | QIODevice::Truncate));
+    out.write(QJsonDocument(cal).toJson());
+    out.close();
+    const QString tensor = dir + "/t.h5", json = dir + "/r.json", png = dir + "/p.png";
+    const Run a = Cli({"acquire", "--scene", "lightfield-3x3", "--calibration", wrong, "--validate", "4",
+                       "--quiet", "--tensor", tensor, "--json", json});
+    QVERIFY2(a.code == 0, qPrintable(a.out + a.err));
+    QVERIFY2(a.out.contains("SUSPECT TENSOR:"), qPrintable(a.out));
+    QFile report(json);
+    QVERIFY(report.open(QIODevice::ReadOnly));
+    const QJsonObject r = QJsonDocument::fromJson(report.readAll()).object();
+    QVERIFY(r["suspect"].toBool());
+    QVERIFY2(r["suspect_reason"].toString().contains("claimed noise"), qPrintable(r["suspect_reason"].toString()));
+    QVERIFY(r["guard"].toObject().contains("guarded"));
+    QCOMPARE(Cli({"make-pattern", "--kind", "flood", "--size", QString("%1x%2").arg(r["width"].toInt()).arg(r["height"].toInt()),
+                  "--out", png}).code, 0);
+    const Run relit = Cli({"relight", "--tensor", tensor, "--pattern", png, "--out", dir + "/relit.exr"});
+    QVERIFY2(relit.code == 0, qPrintable(relit.err));
+    QVERIFY2(relit.err.contains("is a suspect tensor: "), qPrintable(relit.err));
   }
 
   void renamedCalibrationFindsItsMaps() {

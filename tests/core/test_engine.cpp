@@ -8,6 +8,8 @@
 #include "core/engine/dense_measurement.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/eval/light_classes.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -112,6 +114,27 @@ QString CheckSeparable(const LevelPlan& plan) {
   for (int t : times)
     if (t != 1) return QString("level %1: a needed block is lit %2 times").arg(plan.level).arg(t);
   return {};
+}
+
+// A measurement that claims `factor` times its true noise variance.
+class Overstated : public ForwardingMeasurement {
+ public:
+  Overstated(Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
+  Capture Acquire(const Pattern& pattern) override {
+    Capture c = inner().Acquire(pattern);
+    c.variance *= factor_;
+    return c;
+  }
+
+ private:
+  double factor_;
+};
+
+SceneOptions SceneSize(int w, int h) {
+  SceneOptions so;
+  so.width = w;
+  so.height = h;
+  return so;
 }
 
 }  // namespace
@@ -719,6 +742,77 @@ class TestEngine : public QObject {
     QTest::newRow("symmetric") << false;
     QTest::newRow("dual") << true;
   }
+  // The guard on the noise model. With the noise told right it is quiet on every scene of the
+  // virtual lab, odd sizes included; with the variance claimed 10^4 times too large (the user
+  // guide's screen grab before its noise was known: the root passed as rank 1 after 5
+  // patterns) it fires, marks the result and the tensor suspect, and does what it is set to:
+  // report, measure further, or stop after the level.
+  void guardQuietWhenTheNoiseIsRight() {
+    for (const SceneInfo& info : SceneCatalog())
+      for (const auto& [w, h] : {std::pair{16, 16}, std::pair{13, 11}}) {
+        VirtualLab lab(MakeScene(info.name, SceneSize(w, h)), CameraModelOptions{}, sp::test::kSeed);
+        AcquisitionOptions o;
+        o.evaluate_error = false;
+        const AcquisitionResult r = Acquire(lab, o);
+        QVERIFY2(r.guarded == 0 && !r.suspect && r.tensor->suspect().empty(),
+                 qPrintable(QString::fromStdString(info.name + ": " + r.suspect_reason)));
+      }
+  }
+
+  void guardFiresOnOverstatedNoise_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::newRow("book") << "book";
+    QTest::newRow("subsurface") << "subsurface";
+  }
+  void guardFiresOnOverstatedNoise() {
+    QFETCH(QString, scene);
+    const int n = 32;
+    auto run = [&](double claimed, GuardAction action) {
+      VirtualLab lab(MakeScene(scene.toStdString(), SceneSize(n, n)), CameraModelOptions{}, sp::test::kSeed);
+      Overstated m(lab, claimed);
+      AcquisitionOptions o;
+      o.evaluate_error = false;
+      o.guard = action;
+      return Acquire(m, o);
+    };
+    const AcquisitionResult right = run(1, GuardAction::kTighten);
+    QVERIFY(right.complete && !right.suspect && right.guarded == 0);
+    const AcquisitionResult report = run(1e4, GuardAction::kReport);
+    const AcquisitionResult tighten = run(1e4, GuardAction::kTighten);
+    const AcquisitionResult stop = run(1e4, GuardAction::kStop);
+    qInfo("%s: %lld patterns with the noise right; claimed 10^4 times too large: report %lld "
+          "patterns (%lld guarded), tighten %lld (%lld), stop %lld (%lld): %s",
+          qPrintable(scene), static_cast<long long>(right.patterns),
+          static_cast<long long>(report.patterns), static_cast<long long>(report.guarded),
+          static_cast<long long>(tighten.patterns), static_cast<long long>(tighten.guarded),
+          static_cast<long long>(stop.patterns), static_cast<long long>(stop.guarded),
+          report.suspect_reason.c_str());
+    // Reported: the whole transport passed as rank 1 at level 1, and the run says so.
+    QVERIFY(report.complete && report.suspect && report.guarded == 1);
+    QVERIFY(report.suspect_reason.find("accepted as rank 1 at level 1") != std::string::npos);
+    QVERIFY(report.suspect_reason.find("claimed noise is likely too large") != std::string::npos);
+    QCOMPARE(report.tensor->suspect(), report.suspect_reason);
+    QCOMPARE(report.tensor->counts().rank1, int64_t(1));
+    // Tightened: the doubted blocks were split and measured, down to the guard's 64 rays.
+    QVERIFY(tighten.complete && tighten.suspect);
+    QVERIFY(tighten.guarded > report.guarded);
+    QVERIFY(tighten.patterns > report.patterns);
+    QVERIFY(tighten.suspect_reason.find("measured further") != std::string::npos);
+    // Stopped after the level at which it fired.
+    QVERIFY(!stop.complete && stop.guard_stopped && stop.suspect);
+    QCOMPARE(stop.levels.size(), size_t(2));
+    QVERIFY(stop.suspect_reason.find("stopped there") != std::string::npos);
+    // The floodlit capture itself within the claimed noise: the root culled as empty.
+    const AcquisitionResult culled = run(1e6, GuardAction::kReport);
+    QVERIFY(culled.suspect);
+    QVERIFY(culled.suspect_reason.find("culled as empty at level 0") != std::string::npos);
+    AcquisitionOptions o;
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, [&] {
+      o.guard = static_cast<GuardAction>(7);
+      o.Check();
+    }());
+  }
+
   void patternBudgetKeepsCoarseEstimates() {
     QFETCH(bool, dual);
     const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);

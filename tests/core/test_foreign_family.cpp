@@ -45,10 +45,12 @@ Outcome Run(int index, int size) {
 
 // The bars: point <= 2.5% (the goal is 2%: 1.7-2.3% measured on these members), line <= 1.5%,
 // broad <= 1%; the validation estimate within a factor 1.5 of the truth, where the truth stands
-// above the noise floor.
+// above the noise floor; the guard quiet, and nothing suspect.
 void CheckBars(const Outcome& o) {
   const ErrorByClass& e = o.result.error;
   QVERIFY(o.result.complete);
+  QCOMPARE(o.result.guarded, int64_t(0));
+  QVERIFY2(!o.result.suspect && !o.validation.suspect, o.result.suspect_reason.c_str());
   QVERIFY(e.valid());
   QVERIFY2(e.of(LightClass::kPoint).rms <= 0.025, "point light");
   QVERIFY2(e.of(LightClass::kLine).rms <= 0.015, "line light");

@@ -8,6 +8,8 @@
 #include <QMessageBox>
 #include <QRandomGenerator>
 #include <QSignalSpy>
+#include <QLabel>
+#include <QStatusBar>
 #include <QTimer>
 
 #include "core/calib/calibration_file.h"
@@ -78,6 +80,31 @@ class TestBadInput : public QObject {
   void initTestCase() {
     tensor_ = sp::test::SmallTensor();
     QVERIFY(tensor_);
+  }
+
+  // A suspect tensor (its file says why): opening it says so in the status bar and the window's
+  // tensor line, and saving it again keeps the note.
+  void suspectTensorSaysSo() {
+    const QString path = Dir() + "/suspect.h5", again = Dir() + "/suspect-again.h5";
+    const std::string reason = "the validation's noise check found the claimed noise 100x too large";
+    sp::core::WriteTensorFile(path.toStdString(), *tensor_, reason);
+    QFile::remove(path + ".session.json");
+    MainWindow w(nullptr);
+    w.show();
+    QSignalSpy loaded(&w, &MainWindow::tensorLoaded);
+    QSignalSpy saved(&w, &MainWindow::tensorSaved);
+    w.openTensor(path);
+    QVERIFY(loaded.wait(30000));
+    QCOMPARE(w.session().suspect, reason);
+    QVERIFY2(w.statusBar()->currentMessage().contains("SUSPECT tensor: " + QString::fromStdString(reason)),
+             qPrintable(w.statusBar()->currentMessage()));
+    bool marked = false;
+    for (const QLabel* label : w.findChildren<QLabel*>())
+      marked = marked || (label->text().contains("SUSPECT") && label->toolTip().contains(QString::fromStdString(reason)));
+    QVERIFY(marked);
+    w.saveTensor(again);
+    QVERIFY(saved.wait(30000));
+    QCOMPARE(sp::core::ReadTensorFile(again.toStdString()).suspect(), reason);
   }
 
   // A truncated HDF5 tensor, then a good tensor whose sidecar is not JSON: the box names the

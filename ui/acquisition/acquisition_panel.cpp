@@ -187,6 +187,16 @@ void AcquisitionPanel::buildUi() {
   max_levels_spin_->setValue(-1);
   max_levels_spin_->setSpecialValueText(tr("until resolved"));
   mf->addRow(tr("Levels"), max_levels_spin_);
+  guard_combo_ = new QComboBox(method_box);
+  guard_combo_->addItem(tr("Measure further"), int(core::GuardAction::kTighten));
+  guard_combo_->addItem(tr("Report only"), int(core::GuardAction::kReport));
+  guard_combo_->addItem(tr("Stop"), int(core::GuardAction::kStop));
+  guard_combo_->setToolTip(
+      tr("When a diagonal block of 64 rays or more passes as rank 1 or empty within the claimed "
+         "noise although the floodlit image over it has real structure, the noise is likely "
+         "overstated: the tensor is marked suspect, and such blocks are measured further, only "
+         "reported, or the run stops after the level."));
+  mf->addRow(tr("Guard"), guard_combo_);
   budget_spin_ = new QSpinBox(method_box);
   budget_spin_->setRange(2, 1000000);
   budget_spin_->setValue(int(core::LanczosOptions{}.pattern_budget));
@@ -339,6 +349,7 @@ RunOptions AcquisitionPanel::runOptions() const {
   o.method.hierarchical.test.tolerance = tolerance_spin_->value();
   o.method.hierarchical.test.rms_threshold = rms_spin_->value();
   o.method.hierarchical.max_levels = max_levels_spin_->value();
+  o.method.hierarchical.guard = static_cast<core::GuardAction>(guard_combo_->currentData().toInt());
   o.method.lanczos.pattern_budget = budget_spin_->value();
   o.validation.captures = validation_spin_->value();
   o.pace = pace_combo_->currentData().toDouble();
@@ -436,6 +447,7 @@ void AcquisitionPanel::updateEnabled() {
   method_form_->setRowVisible(tolerance_spin_, m == core::Method::kSymmetric && !rms);
   method_form_->setRowVisible(rms_spin_, m == core::Method::kSymmetric && rms);
   method_form_->setRowVisible(max_levels_spin_, hier);
+  method_form_->setRowVisible(guard_combo_, hier);
   method_form_->setRowVisible(budget_spin_, m == core::Method::kLanczos);
   method_form_->setRowVisible(validation_spin_, m != core::Method::kBrute);
   const bool run = session_ && session_->running();
@@ -446,8 +458,8 @@ void AcquisitionPanel::updateEnabled() {
   for (QWidget* w : std::initializer_list<QWidget*>{
            kind_combo_, scene_combo_, npy_edit_, npy_browse_, npy_noise_, npy_symmetrize_,
            width_spin_, height_spin_, size_presets_, channels_combo_, seed_spin_, method_combo_,
-           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, budget_spin_, validation_spin_,
-           pace_combo_})
+           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, guard_combo_, budget_spin_,
+           validation_spin_, pace_combo_})
     w->setEnabled(!run);
 }
 
@@ -610,6 +622,8 @@ void AcquisitionPanel::onFinished(std::shared_ptr<const RunOutcome> o) {
                  ? tr("Cancelled; kept the progressive result of the last level: %1").arg(text)
                  : tr("Cancelled; this method keeps no partial result.");
     text += tr(" \u00b7 wall %1").arg(Clock(o->wall_s));
+    if (o->run.result.suspect)
+      text += tr(". SUSPECT TENSOR: %1").arg(QString::fromStdString(o->run.result.suspect_reason));
   }
   summary_label_->setText(text);
   const QString validation = ValidationSummary(*o);

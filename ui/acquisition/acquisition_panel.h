@@ -141,6 +141,7 @@ class AcquisitionPanel : public QWidget {
   QSpinBox* seed_spin_ = nullptr;
   QComboBox* method_combo_ = nullptr;
   QComboBox* test_combo_ = nullptr;
+  QComboBox* guard_combo_ = nullptr;
   QDoubleSpinBox* tolerance_spin_ = nullptr;
   QDoubleSpinBox* rms_spin_ = nullptr;
   QSpinBox* max_levels_spin_ = nullptr;

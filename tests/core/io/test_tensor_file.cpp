@@ -309,6 +309,7 @@ class TestTensorFile : public QObject {
   void roundTrip();
   void compactsTheFactorPool();
   void rootOnly();
+  void suspectIsKept();
   void sameTensorSameBytes();
   void damaged_data();
   void damaged();
@@ -368,6 +369,27 @@ void TestTensorFile::compactsTheFactorPool() {
   QVERIFY2(file_bytes < pool_bytes,
            (std::to_string(file_bytes) + " >= " + std::to_string(pool_bytes)).c_str());
   CompareTensors(big, ReadTensorFile(big_path));
+}
+
+// A suspect tensor's note of doubt goes into the file and comes back; a tensor that is not
+// suspect has no such attribute (files written before it existed read the same); the note can
+// be given at writing (a validation's, after the acquisition).
+void TestTensorFile::suspectIsKept() {
+  HierarchicalTensor t = HandTensor(4, 4, 1, 3);
+  const std::string path = dir_ + "/suspect.h5";
+  WriteTensorFile(path, t);
+  QVERIFY(ReadTensorFile(path).suspect().empty());
+  const std::string reason = "the noise check found the claimed noise 100x too large";
+  t.set_suspect(reason);
+  WriteTensorFile(path, t);
+  const HierarchicalTensor r = ReadTensorFile(path);
+  QCOMPARE(r.suspect(), reason);
+  CompareTensors(t, r);
+  WriteTensorFile(path, r, "");
+  QVERIFY(ReadTensorFile(path).suspect().empty());
+  WriteTensorFile(path, HandTensor(4, 4, 1, 3), "doubted later");
+  QCOMPARE(ReadTensorFile(path).suspect(), std::string("doubted later"));
+  QCOMPARE(OpenHdf5Objects(), int64_t(0));
 }
 
 // The file carries no times (HDF5 object headers would otherwise hold their creation time), so
