@@ -59,6 +59,7 @@ nlohmann::json ValidationJson(const ValidationReport& v) {
           {"truth", ErrorValue(v.truth)}, {"classes", classes},
           {"noise_check", {{"captures", v.noise_check_captures},
                            {"pixels", v.noise_check_pixels},
+                           {"identical", v.noise_check_identical},
                            {"ratio", v.noise_ratio >= 0 ? nlohmann::json(v.noise_ratio) : nlohmann::json(nullptr)}}},
           {"suspect", v.suspect},
           {"suspect_reason", v.suspect_reason}};
@@ -159,6 +160,10 @@ std::string ValidationLines(const ValidationReport& v) {
   if (v.noise_ratio >= 0)
     s += Format("\nnoise check: a repeated capture differs by %.2f times the claimed noise (%lld pixel values)",
                 std::sqrt(v.noise_ratio), static_cast<long long>(v.noise_check_pixels));
+  if (v.noise_check_identical)
+    s += Format("\nnoise check: the repeated capture is identical to the first (%lld pixel values): the "
+                "measurement repeats exactly, so repeating cannot test its claimed noise",
+                static_cast<long long>(v.noise_check_pixels));
   if (v.suspect) s += "\nSUSPECT TENSOR: " + v.suspect_reason;
   s += "\nvalidation by class:";
   for (const ClassEstimate& c : v.classes) {

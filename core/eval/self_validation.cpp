@@ -237,6 +237,12 @@ static void NoiseCheck(Measurement& m, Pattern pattern, const Capture& first, co
   }
   report.noise_check_pixels = used;
   if (used < 16 || !(claimed > 0)) return;
+  if (diff == 0) {
+    // Bit for bit the same: the measurement repeats exactly (a screen grab, a noise-free
+    // simulation). Its claimed variance is rounding, or a model's, which no repeat can show.
+    report.noise_check_identical = true;
+    return;
+  }
   report.noise_ratio = diff / claimed;
   const double f = o.noise_check_factor;
   if (report.noise_ratio > f || report.noise_ratio < 1 / f) {

@@ -85,6 +85,9 @@ struct ValidationReport {
   int64_t noise_check_captures = 0;
   int64_t noise_check_pixels = 0;  // pixel values it compared
   double noise_ratio = -1;
+  // The repeat was identical to the first capture, bit for bit (a screen grab): the measurement
+  // repeats exactly, and the check cannot test its claimed noise (noise_ratio stays -1).
+  bool noise_check_identical = false;
   bool suspect = false;
   std::string suspect_reason;  // a sentence, empty unless suspect
   bool valid() const { return estimate >= 0; }

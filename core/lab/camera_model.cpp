@@ -99,7 +99,7 @@ void CameraModelOptions::Check() const {
 
 int CameraModelOptions::saturation_dn() const {
   const double full_well_dn = dark_level_dn + (full_well_e - 5 * read_noise_e) / gain_e_per_dn;
-  if (!(full_well_dn < max_dn())) return max_dn();
+  if (!(full_well_dn < max_dn())) return clips ? max_dn() : max_dn() + 1;
   return std::max(0, int(std::floor(full_well_dn)));
 }
 

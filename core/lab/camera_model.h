@@ -34,6 +34,10 @@ struct CameraModelOptions {
   // Electrons per microsecond of exposure per unit of scene radiance (units of T). 1.6 makes a
   // white diffuse plane (radiance 1/pi) reach 5093 e = 2101 DN, 51% of full scale, at 10 ms.
   double sensitivity_e_per_unit_us = 1.6;
+  // false: the top of the range is a value, not a clip. A screen grab reads what the display
+  // shows, and the display shows nothing beyond its range: a value of max_dn is exact, and is
+  // never flagged saturated (saturation_dn is then max_dn + 1).
+  bool clips = true;
 
   // --- Exposure bracket ---
   double base_exposure_us = 10000;  // reference exposure at which white reaches ~50%, microseconds
@@ -85,7 +89,8 @@ struct CameraModelOptions {
   // Largest DN the ADC can output: 2^bits - 1.
   int max_dn() const { return (1 << bits) - 1; }
   // DN at and above which a pixel counts as saturated: the ADC clip, or (if the full well is
-  // reached first) the full-well level less five read-noise deviations.
+  // reached first) the full-well level less five read-noise deviations; max_dn + 1 when the
+  // sensor does not clip.
   int saturation_dn() const;
   // Electrons above the dark level that a pixel can hold unsaturated: (saturation_dn - dark) *
   // gain.

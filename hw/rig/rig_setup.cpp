@@ -47,14 +47,19 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
     out.source = "the simulated camera's own";
   } else if (dynamic_cast<ScreenGrabCamera*>(&camera)) {
     // The grab reads what the screen shows: no photons, no read noise, only the rounding to
-    // the format's levels (1/12 DN^2). Electrons per DN so many that shot noise vanishes, the
-    // sensitivity scaled with them so that radiance keeps its units, a well beyond the clip.
-    // (The nominal dark level stays: the black frame, a grab of the black screen, removes it.)
+    // the format's levels (1/12 DN^2). Electrons per DN so many that shot noise vanishes, a
+    // well beyond the top, and radiance in drive levels: the top of the range at the
+    // bracket's exposure is 1 above black, so that T is the identity when the grab sees the
+    // projector's screen pixel for pixel. (The nominal dark level stays, as an offset the black
+    // frame, a grab of the black screen, removes.) What it grabs is a screen, whose black
+    // leaks nothing.
     const double g = 1e6;
-    m.sensitivity_e_per_unit_us *= g / m.gain_e_per_dn;
     m.gain_e_per_dn = g;
+    m.sensitivity_e_per_unit_us = g * double(m.max_dn()) / m.base_exposure_us;
+    m.projector_black_level = 0;
     m.read_noise_e = g * std::sqrt(1.0 / 12);
     m.full_well_e = g * double((1 << m.bits) + 16);
+    m.clips = false;  // white (255) is what the screen shows, not a clip
     out.source = "a screen grab's (quantisation only)";
   } else if (setup.noise.measured) {
     const std::string who = CameraIdentity(info);

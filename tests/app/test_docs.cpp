@@ -8,6 +8,9 @@
 #include <QProcess>
 #include <QRegularExpression>
 
+#include <cmath>
+
+#include "core/io/image_file.h"
 #include "tests/app/cli_run.h"
 #include "tests/hw/hw_test_util.h"
 #include "tests/test_main.h"
@@ -206,10 +209,53 @@ class TestDocs : public QObject {
         const Run r = Cli(argv, dir, QString::fromStdString(x.display()));
         qInfo("%s: symphoto-cli %s -> exit %d", qPrintable(e.where), qPrintable(argv.join(' ')), r.code);
         QVERIFY2(r.code == 0, qPrintable(e.where + ": symphoto-cli " + argv.join(' ') + " failed:\n" + r.out.right(3000)));
+        // No documented example makes a tensor that its guard or its validation doubts.
+        QVERIFY2(!r.out.contains("SUSPECT"), qPrintable(e.where + ": symphoto-cli " + argv.join(' ') +
+                                                        " made a suspect tensor:\n" + r.out.right(3000)));
         ++ran;
       }
     }
     QVERIFY2(ran >= 12, qPrintable(QString("only %1 examples found").arg(ran)));
+  }
+
+  // The user guide's screen-grab acquisition gives the right tensor: the grab sees the projector's
+  // screen pixel for pixel, so T is the identity and the tensor relit under a bar is the bar
+  // (within 2%: the grab's rounding, 1/255). Its validation cannot be fooled by its repeats.
+  void screenGrabExampleIsRight() {
+    const QString dir = QString::fromStdString(sp::test::ScratchDir("doc_screen_grab"));
+    QDir(dir).removeRecursively();
+    QDir().mkpath(dir);
+    sp::test::XvfbServer x;
+    std::string why;
+    if (!x.Start(&why)) SP_SKIP_UNLESS_CI(why);
+    QStringList argv;
+    for (const Example& e : Examples("docs/USER_GUIDE.md"))
+      if (e.argv.contains("screen:1")) argv = e.argv;
+    QVERIFY2(!argv.isEmpty(), "the user guide has no screen-grab example");
+    const Run r = Cli(argv + QStringList{"--tensor", "grab.h5"}, dir, QString::fromStdString(x.display()));
+    QVERIFY2(r.code == 0, qPrintable(r.out.right(3000)));
+    QVERIFY2(r.out.contains("camera noise: a screen grab's (quantisation only)"), qPrintable(r.out.right(3000)));
+    QVERIFY2(r.out.contains("the measurement repeats exactly"), qPrintable(r.out.right(3000)));
+    QVERIFY2(!r.out.contains("SUSPECT") && !r.out.contains("saturated"), qPrintable(r.out.right(3000)));
+    const int k = argv.indexOf("--size");
+    QVERIFY(k >= 0);
+    QCOMPARE(Cli({"make-pattern", "--kind", "bar", "--size", argv[k + 1], "--out", "bar.exr"}, dir).code, 0);
+    const Run relit = Cli({"relight", "--tensor", "grab.h5", "--pattern", "bar.exr", "--out", "relit.exr"}, dir);
+    QVERIFY2(relit.code == 0, qPrintable(relit.out));
+    const sp::core::ImageFile bar = sp::core::ReadImageFile((dir + "/bar.exr").toStdString());
+    const sp::core::ImageFile out = sp::core::ReadImageFile((dir + "/relit.exr").toStdString());
+    QCOMPARE(out.width, bar.width);
+    QCOMPARE(out.height, bar.height);
+    double err = 0, norm = 0;
+    for (Eigen::Index i = 0; i < out.pixels.rows(); ++i)
+      for (Eigen::Index c = 0; c < out.pixels.cols(); ++c) {
+        const double want = bar.pixels(i, bar.pixels.cols() == 1 ? 0 : c);
+        err += (out.pixels(i, c) - want) * (out.pixels(i, c) - want);
+        norm += want * want;
+      }
+    const double rel = std::sqrt(err / norm);
+    qInfo("relit under a bar: %.4f%% off the bar over %lld values", 100 * rel, static_cast<long long>(out.pixels.size()));
+    QVERIFY2(rel < 0.02, qPrintable(QString::number(rel)));
   }
 };
 
