@@ -71,6 +71,21 @@ void Calibration::CheckFits(const RigIdentity& r, const std::string& source) con
                            ", but that projector is now at " + std::to_string(r.projector_width) +
                            "x" + std::to_string(r.projector_height) +
                            ": set the screen's resolution back, or calibrate again at this one");
+  // The camera's noise was measured at one pixel format and gain: at another it is another.
+  const std::string differs = noise.measured ? noise.SettingsDiffer(r) : std::string();
+  if (!differs.empty())
+    throw CalibrationError(source + ": the noise of the camera '" + rig.camera + "' was measured " +
+                           differs + ": set it back, or calibrate again");
+}
+
+std::string CameraNoiseProfile::SettingsDiffer(const RigIdentity& r) const {
+  if (!pixel_format.empty() && !r.pixel_format.empty() && r.pixel_format != pixel_format)
+    return "in " + pixel_format + ", and it is now set to " + r.pixel_format + " (--pixel-format " +
+           pixel_format + " sets it back)";
+  if (camera_gain >= 0 && r.camera_gain >= 0 &&
+      std::abs(r.camera_gain - camera_gain) > 1e-6 * std::max(1.0, std::abs(camera_gain)))
+    return "at gain " + ShortNumber(camera_gain) + ", and its gain is now " + ShortNumber(r.camera_gain);
+  return "";
 }
 
 int Calibration::ViewOf(int x, int y) const {

@@ -61,6 +61,10 @@ struct CameraNoiseProfile {
   bool measured = false;
   std::string camera;           // the camera it was measured on (RigIdentity::camera)
   int bits = 0;                 // ADC bits of the pixel format it was measured in
+  // The pixel format and gain setting it was measured at (RigIdentity's); empty and -1 when the
+  // rig did not know them (a simulated rig, or a file written before they were kept).
+  std::string pixel_format;
+  double camera_gain = -1;
   double gain_dn_per_e = 0;     // system gain K, DN per electron
   double read_noise_dn = 0;     // temporal dark noise less quantisation, DN
   double dark_level_dn = 0;     // mean dark level, DN
@@ -75,6 +79,9 @@ struct CameraNoiseProfile {
   // radiance (photon transfer measures noise, not the radiometric scale). The bracket and
   // planning settings are kept.
   CameraModelOptions Apply(CameraModelOptions nominal) const;
+  // How the settings of a camera now (`now`'s pixel format and gain) differ from those it was
+  // measured at: "at gain 2, and its gain is now 4"; empty when they agree or are not known.
+  std::string SettingsDiffer(const RigIdentity& now) const;
 };
 
 // Everything an acquisition needs to run in ray space on a raw rig, and what it was measured

@@ -242,6 +242,9 @@ void WriteCalibration(const std::string& path, const Calibration& c) {
                          {"saturation_dn", c.noise.saturation_dn},
                          {"fit_nonlinearity", c.noise.fit_nonlinearity},
                          {"points", points}};
+    // The settings it was measured at, when the rig knew them.
+    if (!c.noise.pixel_format.empty()) j["camera_noise"]["pixel_format"] = c.noise.pixel_format;
+    if (c.noise.camera_gain >= 0) j["camera_noise"]["camera_gain"] = c.noise.camera_gain;
   }
   json views = json::array();
   for (const ViewCalibration& v : c.views) {
@@ -323,6 +326,12 @@ Calibration ReadCalibration(const std::string& path) {
     n.dark_level_dn = rd.Number(noise, "dark_level_dn", "camera_noise");
     n.saturation_dn = rd.Number(noise, "saturation_dn", "camera_noise");
     n.fit_nonlinearity = rd.Number(noise, "fit_nonlinearity", "camera_noise");
+    if (noise.is_object() && noise.contains("pixel_format"))
+      n.pixel_format = rd.String(noise, "pixel_format", "camera_noise");
+    if (noise.is_object() && noise.contains("camera_gain")) {
+      n.camera_gain = rd.Number(noise, "camera_gain", "camera_noise");
+      if (!(n.camera_gain >= 0)) rd.Fail("camera_noise.camera_gain", "is negative");
+    }
     const json& points = rd.At(noise, "points", "camera_noise");
     if (!points.is_array()) rd.Fail("camera_noise.points", "is not an array");
     for (size_t k = 0; k < points.size(); ++k) {

@@ -115,6 +115,8 @@ NoiseResult RunNoiseStep(RawRig& rig, const ExposureResult& exposure, const Nois
 
   CameraNoiseProfile& prof = r.profile;
   prof.camera = id.camera;
+  prof.pixel_format = id.pixel_format;
+  prof.camera_gain = id.camera_gain;
   prof.bits = cam.bits;
   prof.saturation_dn = max_seen;
   // Dark current (and, on a projector that cannot be switched off, its leak) grows with the

@@ -22,6 +22,10 @@ struct RigIdentity {
   int camera_channels = 0;  // 1 (monochrome) or 3 (colour)
   int projector_width = 0;  // projector image, pixels
   int projector_height = 0;
+  // The camera settings its noise depends on: the pixel format ("Mono12") and the gain setting,
+  // as the camera reports them; empty and -1 when the rig does not know them (a simulated rig).
+  std::string pixel_format;
+  double camera_gain = -1;
 };
 
 // What a simulated rig knows about itself, so that calibration can be scored against it. Real

@@ -52,6 +52,14 @@ DeviceRawRig::DeviceRawRig(OpenedRig opened, DeviceRawRigOptions options)
   drive_ = core::Image::Zero(r.projector()->pixels(), 1);
 }
 
+core::RigIdentity DeviceRawRig::identity() const {
+  core::RigIdentity id = identity_;
+  const Camera& camera = *opened_.rig->camera();
+  id.pixel_format = PixelFormatName(camera.pixel_format());
+  id.camera_gain = camera.gain();
+  return id;
+}
+
 const core::CameraModelOptions& DeviceRawRig::camera_model() const {
   return opened_.rig->options().camera;
 }

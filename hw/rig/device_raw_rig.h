@@ -46,7 +46,8 @@ class DeviceRawRig : public core::RawRig {
   // Takes the opened rig. Throws std::invalid_argument when it has no rig.
   DeviceRawRig(OpenedRig opened, DeviceRawRigOptions options = {});
 
-  core::RigIdentity identity() const override { return identity_; }
+  // The devices, and the camera's pixel format and gain as it is set now.
+  core::RigIdentity identity() const override;
   const core::CameraModelOptions& camera_model() const override;
   void Show(const core::Image& drive) override;
   void SetProjectorOn(bool on) override;

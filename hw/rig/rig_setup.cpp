@@ -75,6 +75,14 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
                                   " bits, and its pixel format now has " + std::to_string(m.bits) +
                                   ": set the format it was measured in (--pixel-format), or "
                                   "calibrate again");
+    core::RigIdentity now;
+    now.pixel_format = PixelFormatName(setup.pixel_format.empty() ? camera.pixel_format()
+                                                                  : ParsePixelFormat(setup.pixel_format));
+    now.camera_gain = camera.gain();
+    const std::string differs = setup.noise.SettingsDiffer(now);
+    if (!differs.empty())
+      throw std::invalid_argument("camera '" + setup.camera + "': the noise in " + setup.noise_file +
+                                  " was measured " + differs + ": set it back, or calibrate again");
     m = setup.noise.Apply(m);
     out.source = "measured (" + setup.noise_file + ")";
   } else if (setup.nominal_noise || !setup.require_known_noise || setup.noise_repeats >= 2) {

@@ -115,6 +115,18 @@ class TestAravisFake : public QObject {
     // The same DN stands for the same radiance: the sensitivity followed the gain.
     QCOMPARE(n.model.gain_e_per_dn / n.model.sensitivity_e_per_unit_us,
              nominal.gain_e_per_dn / nominal.sensitivity_e_per_unit_us);
+    // Measured at this format and gain: taken; at another gain: refused, and named.
+    setup.noise.pixel_format = "Mono8";
+    setup.noise.camera_gain = cam->gain();
+    QVERIFY(!ResolveCameraNoise(*cam, setup, nominal).nominal);
+    setup.noise.camera_gain = cam->gain() + 3;
+    try {
+      ResolveCameraNoise(*cam, setup, nominal);
+      QFAIL("a profile measured at another gain was taken");
+    } catch (const std::invalid_argument& e) {
+      QVERIFY2(std::string(e.what()).find("was measured at gain") != std::string::npos, e.what());
+    }
+    setup.noise.camera_gain = -1;
     // Another camera's profile, or one measured at other bits, is refused and named.
     setup.noise.camera = "Basler acA1300 40012345";
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ResolveCameraNoise(*cam, setup, nominal));

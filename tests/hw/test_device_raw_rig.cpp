@@ -163,6 +163,19 @@ class TestDeviceRawRig : public QObject {
     auto other = OpenVirtual("plane");
     core::CalibratedMeasurement same(*other, core::ReadCalibration(path), path);
     QCOMPARE(same.width(), core::ReadCalibration(path).ray_width);
+    // The noise was measured at the camera's pixel format and gain, which the file keeps; at
+    // another gain the calibration is refused, naming both.
+    const core::Calibration read = core::ReadCalibration(path);
+    QCOMPARE(read.noise.pixel_format, std::string("Mono12"));
+    QCOMPARE(read.noise.camera_gain, 1.0);
+    other->rig().camera()->set_gain(4);
+    try {
+      core::CalibratedMeasurement refused(*other, read, path);
+      QFAIL("a calibration measured at gain 1 was taken at gain 4");
+    } catch (const core::CalibrationError& e) {
+      qInfo("%s", e.what());
+      QVERIFY(std::string(e.what()).find("measured at gain 1, and its gain is now 4") != std::string::npos);
+    }
   }
 
   void getsALostCameraBack() {

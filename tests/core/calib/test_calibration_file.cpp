@@ -86,6 +86,16 @@ class TestCalibrationFile : public QObject {
     QCOMPARE(c.noise.points.size(), m.noise.points.size());
     QCOMPARE(c.noise.points.back().variance_dn2, m.noise.points.back().variance_dn2);
     QCOMPARE(c.noise.points.front().fitted, m.noise.points.front().fitted);
+    // The simulated rig does not know its camera's settings; a real one's are kept.
+    QVERIFY(c.noise.pixel_format.empty() && c.noise.camera_gain < 0);
+    Calibration set = Made();
+    set.noise.pixel_format = "BayerRG12";
+    set.noise.camera_gain = 6.5;
+    WriteCalibration(path, set);
+    const Calibration back = ReadCalibration(path);
+    QCOMPARE(back.noise.pixel_format, std::string("BayerRG12"));
+    QCOMPARE(back.noise.camera_gain, 6.5);
+    WriteCalibration(path, Made());
     for (size_t v = 0; v < 9; ++v) {
       QVERIFY(c.views[v].tile == m.views[v].tile);
       QVERIFY((c.views[v].projector.m - m.views[v].projector.m).norm() <=
