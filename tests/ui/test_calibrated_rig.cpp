@@ -6,6 +6,7 @@
 
 #include <QPushButton>
 #include <QSettings>
+#include <QCheckBox>
 #include <QSignalSpy>
 #include <QStandardItemModel>
 #include <memory>
@@ -75,6 +76,41 @@ class TestCalibratedRig : public QObject {
     for (QPushButton* b : panel.findChildren<QPushButton*>())
       if (b->text() == QStringLiteral("Uncalibrated")) b->click();
     QVERIFY(panel.calibration().isEmpty());
+  }
+
+  // The GUI's fallback for an uncalibrated camera whose noise is not measured: the noise from
+  // 4 repeats of every capture, chosen in the devices panel, kept in the settings, and said in
+  // the rig's label; not offered with a calibration (its noise step measured the noise).
+  void noiseFromRepeatsInTheDevicesPanel() {
+    const QString ini = QString::fromStdString(test::ScratchDir("ui_calibrated_rig")) + "/repeats.ini";
+    QFile::remove(ini);
+    DeviceChoice chosen;
+    {
+      DevicesPanel panel;
+      QSignalSpy changed(&panel, &DevicesPanel::choiceChanged);
+      panel.setCameraId(QStringLiteral("virtual:plane"));
+      QCheckBox* repeats = nullptr;
+      for (QCheckBox* b : panel.findChildren<QCheckBox*>())
+        if (b->text().contains(QStringLiteral("noise on every capture"))) repeats = b;
+      QVERIFY(repeats && repeats->isEnabled());
+      repeats->setChecked(true);
+      chosen = changed.last().at(0).value<DeviceChoice>();
+      QCOMPARE(chosen.noise_repeats, 4);
+      QSettings s(ini, QSettings::IniFormat);
+      panel.saveSettings(s);
+      panel.setCalibration(QStringLiteral("/data/rig.json"));
+      QVERIFY(!repeats->isEnabled());
+    }
+    DevicesPanel panel;
+    QSettings s(ini, QSettings::IniFormat);
+    panel.loadSettings(s);
+    std::string label;
+    const std::unique_ptr<core::Measurement> m = OpenRigMeasurement(chosen, 8, 8, &label);
+    qInfo("%s", label.c_str());
+    QVERIFY(m);
+    QVERIFY2(label.find("camera noise: measured on every capture (4 repeats") != std::string::npos, label.c_str());
+    for (QCheckBox* b : panel.findChildren<QCheckBox*>())
+      if (b->text().contains(QStringLiteral("noise on every capture"))) QVERIFY(b->isChecked());
   }
 
   void acquiresInTheCalibrationsRaySpace() {

@@ -17,11 +17,15 @@ struct DeviceChoice {
   // space. Empty: uncalibrated (ray (x, y) is projector pixel (x, y) and camera pixel (x, y)).
   // On the virtual lab it is its mirror-array rig's, used for the lightfield-3x3 scene.
   QString calibration;
+  // Uncalibrated hardware rigs: the camera's noise measured on every capture from this many
+  // repeats of it (hw::RigSetup::noise_repeats); 0: the camera's known noise, or refused.
+  int noise_repeats = 0;
 
   // True when acquisitions run on the virtual lab (no hardware layer involved).
   bool virtual_lab() const { return camera == QLatin1String(kLabCamera); }
   bool operator==(const DeviceChoice& o) const {
-    return camera == o.camera && screen == o.screen && calibration == o.calibration;
+    return camera == o.camera && screen == o.screen && calibration == o.calibration &&
+           noise_repeats == o.noise_repeats;
   }
   bool operator!=(const DeviceChoice& o) const { return !(*this == o); }
 };

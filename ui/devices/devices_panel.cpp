@@ -1,5 +1,6 @@
 #include "ui/devices/devices_panel.h"
 
+#include <QCheckBox>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QGuiApplication>
@@ -92,6 +93,17 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent) {
   buttons->addWidget(uncalibrated_);
   buttons->addStretch(1);
   root->addLayout(buttons);
+  repeats_ = new QCheckBox(tr("Measure the camera's noise on every capture (4 repeats)"), this);
+  repeats_->setToolTip(
+      tr("For an uncalibrated camera whose noise is not measured: each pattern's HDR image is "
+         "taken 4 times, their mean is the capture and their spread its noise (4 times the "
+         "exposures). Calibrating the rig measures the noise once instead."));
+  connect(repeats_, &QCheckBox::toggled, this, [this](bool on) {
+    if (refreshing_) return;
+    choice_.noise_repeats = on ? kNoiseRepeats : 0;
+    emit choiceChanged(choice_);
+  });
+  root->addWidget(repeats_);
   refresh();
   rescan();
 }
@@ -268,6 +280,8 @@ void DevicesPanel::refresh() {
   else
     AddRow(calibration, QFileInfo(choice_.calibration).fileName(), choice_.calibration);
   uncalibrated_->setEnabled(!choice_.calibration.isEmpty());
+  repeats_->setChecked(choice_.noise_repeats > 0);
+  repeats_->setEnabled(!choice_.virtual_lab() && choice_.calibration.isEmpty());
   tree_->expandAll();
   refreshing_ = false;
   QString text;
@@ -310,6 +324,7 @@ void DevicesPanel::loadSettings(QSettings& s) {
           .toString();
   if (choice_.camera.isEmpty()) choice_.camera = QString::fromLatin1(DeviceChoice::kLabCamera);
   choice_.calibration = s.value(QStringLiteral("devices/calibration")).toString();
+  choice_.noise_repeats = s.value(QStringLiteral("devices/noise_repeats"), 0).toInt() > 0 ? kNoiseRepeats : 0;
   refresh();
   emit choiceChanged(choice_);
 }
@@ -318,6 +333,7 @@ void DevicesPanel::saveSettings(QSettings& s) const {
   s.setValue(QStringLiteral("devices/projector_screen"), choice_.screen);
   s.setValue(QStringLiteral("devices/camera"), choice_.camera);
   s.setValue(QStringLiteral("devices/calibration"), choice_.calibration);
+  s.setValue(QStringLiteral("devices/noise_repeats"), choice_.noise_repeats);
 }
 
 }  // namespace sp::ui

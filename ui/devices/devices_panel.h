@@ -10,6 +10,7 @@
 
 QT_BEGIN_NAMESPACE
 class QLabel;
+class QCheckBox;
 class QPushButton;
 class QSettings;
 class QStandardItem;
@@ -89,6 +90,8 @@ class DevicesPanel : public QWidget {
   QStandardItemModel* model_ = nullptr;
   QLabel* note_ = nullptr;
   QPushButton* uncalibrated_ = nullptr;
+  QCheckBox* repeats_ = nullptr;  // DeviceChoice::noise_repeats
+  static constexpr int kNoiseRepeats = 4;
   QStandardItem* cameras_ = nullptr;
   QStandardItem* projectors_ = nullptr;
   core::CameraModelOptions camera_;

@@ -64,12 +64,15 @@ void ReopenVirtualCameraInPlace(hw::OpenedRig& opened) {
   opened.reconnect = std::make_unique<hw::RigReconnector>(*opened.rig, std::move(reopen));
 }
 
-// The set-up of `choice` at width x height rays (0 x 0: the devices' own size).
-hw::RigSetup SetupFor(const DeviceChoice& choice, int width, int height) {
+// The set-up of `choice` at width x height rays (0 x 0: the devices' own size); `raw`: for a
+// calibration, whose noise step measures the camera's noise (so an unmeasured camera is taken).
+hw::RigSetup SetupFor(const DeviceChoice& choice, int width, int height, bool raw) {
   hw::RigSetup setup;
   setup.camera = choice.camera.toStdString();
   setup.width = width;
   setup.height = height;
+  setup.require_known_noise = !raw;
+  if (!raw && choice.calibration.isEmpty()) setup.noise_repeats = choice.noise_repeats;
   // The hardware layer's virtual camera renders its own simulated projector, which no screen
   // can replace; any other camera needs the screen its projector is connected to.
   const bool simulated = setup.camera == "virtual" || setup.camera.rfind("virtual:", 0) == 0;
@@ -95,15 +98,15 @@ auto Opened(Open open) -> decltype(open()) {
   }
 }
 
-hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height) {
-  const hw::RigSetup setup = SetupFor(choice, width, height);
+hw::OpenedRig OpenChosenRig(const DeviceChoice& choice, int width, int height, bool raw = false) {
+  const hw::RigSetup setup = SetupFor(choice, width, height, raw);
   return Opened([&] { return hw::OpenRig(setup); });
 }
 
 // The devices of `choice` seen raw (the ray space left to a calibration).
 std::unique_ptr<hw::DeviceRawRig> OpenChosenRawRig(const DeviceChoice& choice,
                                                    hw::DeviceRawRigOptions options) {
-  hw::OpenedRig opened = OpenChosenRig(choice, 0, 0);
+  hw::OpenedRig opened = OpenChosenRig(choice, 0, 0, true);
   ReopenVirtualCameraInPlace(opened);
   return std::make_unique<hw::DeviceRawRig>(std::move(opened), std::move(options));
 }
@@ -142,7 +145,7 @@ RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int 
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
   ReopenVirtualCameraInPlace(opened);
   RigMeasurement out;
-  out.label = "rig: " + opened.label;
+  out.label = "rig: " + opened.label + "; camera noise: " + opened.noise;
   auto rig = std::make_unique<OwnedRig>(std::move(opened));
   hw::RigReconnector* reconnector = &rig->reconnector();
   out.reconnect = [reconnector](const core::DeviceFault& fault) { (*reconnector)(fault); };
@@ -189,7 +192,7 @@ std::unique_ptr<core::Measurement> OpenRigMeasurement(const DeviceChoice& choice
     return std::move(calibrated.measurement);
   }
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
-  if (label) *label = "rig: " + opened.label;
+  if (label) *label = "rig: " + opened.label + "; camera noise: " + opened.noise;
   return std::make_unique<OwnedRig>(std::move(opened));
 #else
   (void)width;
