@@ -201,6 +201,31 @@ class TestAravisGige : public QObject {
     QCOMPARE(cam->GetFeature("TriggerSource"), std::string("Software"));
   }
 
+  // A real GenICam device whose noise is not measured, with the noise from 4 repeats of each
+  // capture: it runs, takes 4 HDR images per capture (and per black-level image), and measures
+  // a variance from their spread (the fake's ramp moves with its frame counter, so it is not
+  // the model's).
+  void noiseFromRepeatsOnTheDevice() {
+    auto projector = std::make_shared<VirtualProjector>(8, 8, 0);
+    int64_t exposures_once = 0;
+    {  // one control connection at a time: the first rig lets the camera go
+      Rig once(projector, Open(), GigeRigOptions());
+      once.Acquire(core::Pattern::Blocks({{0, 0, 4, 4}}));
+      exposures_once = once.stats().exposures_taken;
+    }
+    RigOptions o = GigeRigOptions();
+    o.noise_repeats = 4;
+    Rig rig(projector, Open(), o);
+    const core::Capture c = rig.Acquire(core::Pattern::Blocks({{0, 0, 4, 4}}));
+    const RigStats& s = rig.stats();
+    qInfo("%lld exposures (%lld without repeats), measured / model variance %.3g",
+          static_cast<long long>(s.exposures_taken), static_cast<long long>(exposures_once),
+          s.repeat_measured_variance / s.repeat_model_variance);
+    QCOMPARE(s.exposures_taken, 4 * exposures_once);
+    QVERIFY(s.repeat_model_variance > 0 && s.repeat_measured_variance > 0);
+    QVERIFY(core::AllFinite(c.variance) && (c.variance.array() > 0).all());
+  }
+
   void pixelFormats() {
     std::shared_ptr<AravisCamera> cam = Open();
     cam->set_pixel_format(PixelFormat::kMono16);
