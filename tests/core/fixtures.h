@@ -147,4 +147,19 @@ inline core::DenseTransport Diagonal(int w, int h, unsigned seed) {
   return t;
 }
 
+// A measurement that claims `factor` times its true noise variance (a camera model whose gain
+// is off), for the checks that must find it out.
+class ClaimedNoise : public core::ForwardingMeasurement {
+ public:
+  ClaimedNoise(core::Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
+  core::Capture Acquire(const core::Pattern& pattern) override {
+    core::Capture c = inner().Acquire(pattern);
+    c.variance *= factor_;
+    return c;
+  }
+
+ private:
+  double factor_;
+};
+
 }  // namespace sp::test

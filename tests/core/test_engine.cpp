@@ -116,20 +116,6 @@ QString CheckSeparable(const LevelPlan& plan) {
   return {};
 }
 
-// A measurement that claims `factor` times its true noise variance.
-class Overstated : public ForwardingMeasurement {
- public:
-  Overstated(Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
-  Capture Acquire(const Pattern& pattern) override {
-    Capture c = inner().Acquire(pattern);
-    c.variance *= factor_;
-    return c;
-  }
-
- private:
-  double factor_;
-};
-
 SceneOptions SceneSize(int w, int h) {
   SceneOptions so;
   so.width = w;
@@ -769,7 +755,7 @@ class TestEngine : public QObject {
     const int n = 32;
     auto run = [&](double claimed, GuardAction action) {
       VirtualLab lab(MakeScene(scene.toStdString(), SceneSize(n, n)), CameraModelOptions{}, sp::test::kSeed);
-      Overstated m(lab, claimed);
+      sp::test::ClaimedNoise m(lab, claimed);
       AcquisitionOptions o;
       o.evaluate_error = false;
       o.guard = action;

@@ -29,19 +29,7 @@ AcquisitionResult AcquireAt(Measurement& m, double tolerance) {
   return Acquire(m, o);
 }
 
-// A measurement that claims `factor` times its true noise variance.
-class ClaimedNoise : public ForwardingMeasurement {
- public:
-  ClaimedNoise(Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
-  Capture Acquire(const Pattern& pattern) override {
-    Capture c = inner().Acquire(pattern);
-    c.variance *= factor_;
-    return c;
-  }
-
- private:
-  double factor_;
-};
+using sp::test::ClaimedNoise;
 
 }  // namespace
 
