@@ -745,10 +745,12 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--max-levels", args->max_levels, "Stop after this many levels (-1: until resolved)")
       ->capture_default_str();
   cmd->add_option("--guard", args->guard,
-                  "What the engine does when its guard fires (a diagonal block of 64 rays or more passed as "
-                  "rank 1 or empty within the claimed noise, although the floodlit image over it has real "
-                  "structure: the noise is likely overstated): report (mark the tensor suspect), tighten (mark "
-                  "it, and measure such blocks further) or stop (mark it and stop after the level)")
+                  "What the engine does when its guard finds the claimed noise too large (the floodlit image "
+                  "varies from pixel to pixel less than that noise would, or a diagonal block of 64 rays or "
+                  "more passed as rank 1 or empty within it although the floodlit image over it has real "
+                  "structure): report (mark the tensor suspect), tighten (mark it, scale every variance down "
+                  "to what the floodlit image allows and measure such blocks further) or stop (mark it and "
+                  "stop after the level)")
       ->check(CLI::IsMember({"report", "tighten", "stop"}))
       ->capture_default_str();
   cmd->add_option("--max-patterns", args->max_patterns,

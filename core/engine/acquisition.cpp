@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <vector>
 #include <unordered_map>
 
 #include "core/engine/scheduler.h"
@@ -128,6 +130,10 @@ bool ChildrenAreTerminal(const BlockTree& tree, const Node& n) {
 // Diagonal blocks of at least this many rays accepted as rank 1 over a structured floodlit image
 // are what the guard looks at.
 constexpr int64_t kGuardRays = 64;
+// A claimed floodlit noise this many times the bound its neighbour differences set is overstated
+// (right claims measure about 1 or less; demosaicing and resampling correlate neighbours and
+// lower the bound, hence the margin).
+constexpr double kOverstated = 16;
 
 class Engine {
  public:
@@ -151,6 +157,7 @@ class Engine {
   void Finish(LevelStats& st, Clock::time_point start);
   double MissingLight() const;
   bool FloodlitStructured(const Block& a) const;
+  double ClaimedOverNeighbourNoise(const Capture& f) const;
   // The guard on a diagonal node the tests accepted as rank 1 (or found empty): true when it
   // is to be measured further (GuardAction::kTighten).
   bool Guard(const Block& a, int level, bool empty, LevelStats& st);
@@ -171,6 +178,8 @@ class Engine {
   double eval_wall_s_ = 0;
   int64_t patterns_ = 0;
   int level_ = 0;
+  double noise_scale_ = 1;  // applied to every capture's variance (the guard's tightening)
+  double floodlit_noise_ratio_ = 0;
   bool guard_stop_ = false;  // GuardAction::kStop fired: stop after this level
   std::string first_guarded_;  // "rays (x, y) 16 x 16, accepted as rank 1 at level 1"
   AcquisitionResult result_;
@@ -181,6 +190,7 @@ Capture Engine::CaptureChecked(Pattern pattern, int level) {
   const auto t0 = Clock::now();
   Capture cap = m_.Acquire(pattern);
   capture_wall_s_ += Seconds(t0, Clock::now());
+  if (noise_scale_ != 1) cap.variance *= noise_scale_;
   const int64_t n = int64_t(m_.width()) * m_.height();
   const std::string where = "capture " + std::to_string(patterns_ + 1) + " (level " +
                             std::to_string(level) + ")";
@@ -413,6 +423,15 @@ void Engine::Level0(LevelStats& st) {
   floor_var_ = (o_.precision_floor * fmax) * (o_.precision_floor * fmax);
   floodlit_total_ = f.value.sum();
   flood_ = f.value;
+  floodlit_noise_ratio_ = ClaimedOverNeighbourNoise(f);
+  if (floodlit_noise_ratio_ > kOverstated) {
+    // The claim is impossible: the image varies from pixel to pixel less than its noise would.
+    if (o_.guard == GuardAction::kStop) guard_stop_ = true;
+    if (o_.guard == GuardAction::kTighten) {
+      noise_scale_ = 1 / floodlit_noise_ratio_;
+      f.variance *= noise_scale_;
+    }
+  }
   // By symmetry the floodlit image is both the column sums and the row sums of T.
   Estimate e;
   e.c = f.value;
@@ -694,6 +713,42 @@ bool Engine::FloodlitStructured(const Block& a) const {
   return false;
 }
 
+// The noise claimed for the floodlit image against what its own pixels allow: independent noise
+// of variance v makes the mean square difference of neighbouring pixels at least 2 v (structure
+// only adds to it), so half of it bounds the noise from above without any model. Returns, for
+// the worst channel, the claimed variance over that bound (over neighbour pairs of unflagged
+// pixels whose claimed deviation is at least 1% of the image's mean, and whose values differ: a
+// plateau of equal values is a clip or a uniform screen, not a measure of noise); 0 when nothing
+// is compared.
+double Engine::ClaimedOverNeighbourNoise(const Capture& f) const {
+  const int W = m_.width(), H = m_.height();
+  double worst = 0;
+  for (Eigen::Index k = 0; k < f.value.cols(); ++k) {
+    const double mean = f.value.col(k).cwiseAbs().mean();
+    double diff2 = 0, claimed = 0;
+    int64_t pairs = 0;
+    auto add = [&](int64_t i, int64_t j) {
+      const bool flagged = f.saturated.size() == f.value.size() && (f.saturated(i, k) || f.saturated(j, k));
+      if (flagged || f.value(i, k) == f.value(j, k)) return;
+      const double v = 0.5 * (f.variance(i, k) + f.variance(j, k));
+      if (!(v >= 1e-4 * mean * mean)) return;
+      diff2 += (f.value(i, k) - f.value(j, k)) * (f.value(i, k) - f.value(j, k));
+      claimed += v;
+      ++pairs;
+    };
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const int64_t i = int64_t(y) * W + x;
+        if (x + 1 < W) add(i, i + 1);
+        if (y + 1 < H) add(i, i + W);
+      }
+    if (pairs < 16) continue;
+    const double bound = 0.5 * diff2 / double(pairs);
+    worst = std::max(worst, bound > 0 ? (claimed / double(pairs)) / bound : 1e300);
+  }
+  return worst;
+}
+
 bool Engine::Guard(const Block& a, int level, bool empty, LevelStats& st) {
   if (a.size() < kGuardRays || !FloodlitStructured(a)) return false;
   ++st.guarded;
@@ -776,17 +831,32 @@ AcquisitionResult Engine::Run() {
   result_.storage_bytes = t_->storage_bytes();
   result_.missing_light = result_.levels.empty() ? 0.0 : result_.levels.back().missing_light;
   for (const LevelStats& l : result_.levels) result_.guarded += l.guarded;
-  if (result_.guarded > 0) {
-    result_.suspect = true;
-    const std::string what = o_.guard == GuardAction::kTighten ? "; they were measured further"
-                             : o_.guard == GuardAction::kStop  ? "; the acquisition stopped there"
-                                                               : "";
-    result_.suspect_reason =
+  result_.floodlit_noise_ratio = floodlit_noise_ratio_;
+  std::vector<std::string> why;
+  if (floodlit_noise_ratio_ > kOverstated) {
+    char ratio[32];
+    std::snprintf(ratio, sizeof ratio, "%.3g", floodlit_noise_ratio_);
+    why.push_back(
+        std::string("the floodlit image varies from pixel to pixel less than its claimed noise "
+                    "would: the claimed variance is ") + ratio +
+        "x the most its neighbour differences allow" +
+        (o_.guard == GuardAction::kTighten ? " (every variance was scaled down by that factor)"
+         : o_.guard == GuardAction::kStop  ? " (the acquisition stopped after level 0)"
+                                           : ""));
+  }
+  if (result_.guarded > 0)
+    why.push_back(
         std::to_string(result_.guarded) + " diagonal block" + (result_.guarded == 1 ? "" : "s") +
         " of 64 rays or more passed as rank 1 or empty within the claimed noise, although the "
         "floodlit image over " + (result_.guarded == 1 ? "it" : "them") +
-        " has real structure (first: " + first_guarded_ +
-        "): the claimed noise is likely too large (measure the camera's noise)" + what;
+        " has real structure (first: " + first_guarded_ + ")" +
+        (o_.guard == GuardAction::kTighten ? " (they were measured further)"
+         : o_.guard == GuardAction::kStop  ? " (the acquisition stopped there)"
+                                           : ""));
+  if (!why.empty()) {
+    result_.suspect = true;
+    for (const std::string& w : why) result_.suspect_reason += (result_.suspect_reason.empty() ? "" : "; ") + w;
+    result_.suspect_reason += ": the claimed noise is too large (measure the camera's noise)";
     t_->set_suspect(result_.suspect_reason);
   }
   if (!result_.levels.empty()) {

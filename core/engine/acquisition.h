@@ -58,12 +58,14 @@ struct AcquisitionOptions {
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
   int64_t max_patterns = -1;
-  // The guard on the noise model. A diagonal block of 64 rays or more holds the direct light of
-  // its rays, which no rank-1 product and no empty leaf can stand for; when the tests accept
-  // one as rank 1 or cull it as empty although the floodlit image over its rays has real
-  // structure (judged without the noise model: a contrast above 5% that is spatially coherent),
-  // the noise the tests rested on is most likely overstated, and the result is marked suspect.
-  // Quiet on every built-in scene and on the foreign family (docs/ENGINE.md, "The guard").
+  // The guard on the noise model, against a claimed noise that is too large: the floodlit
+  // image varying from pixel to pixel less than that noise would (AcquisitionResult::
+  // floodlit_noise_ratio above 16), or a diagonal block of 64 rays or more, which holds the
+  // direct light of its rays that no rank-1 product and no empty leaf can stand for, accepted as
+  // rank 1 or culled as empty although the floodlit image over its rays has real structure
+  // (judged without the noise model: a contrast above 5% that is spatially coherent). Either
+  // marks the result suspect. Quiet on every built-in scene and on the foreign family
+  // (docs/ENGINE.md, "The guard").
   GuardAction guard = GuardAction::kTighten;
   bool evaluate_error = true;  // error by class of light after each level, with ground truth
   LightProbeOptions probes;    // the probes of that error (core/eval/light_classes.h)
@@ -152,6 +154,11 @@ struct AcquisitionResult {
   // result is suspect, with a sentence saying why and what was done.
   int64_t guarded = 0;
   bool guard_stopped = false;  // GuardAction::kStop ended the acquisition
+  // The noise claimed for the floodlit capture over the most its own neighbour differences allow
+  // (half their mean square, a bound that needs no model): about 1 or less when the claim is
+  // right, 0 when nothing was compared. Above 16 the claim is overstated, and the guard acts:
+  // suspect; tighten scales every variance down by this factor; stop ends after level 0.
+  double floodlit_noise_ratio = 0;
   bool suspect = false;
   std::string suspect_reason;
 };

@@ -93,7 +93,10 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   const std::string suspect = SuspectReason(r, validation);
   j["suspect"] = !suspect.empty();
   j["suspect_reason"] = suspect;
-  j["guard"] = {{"guarded", r.guarded}, {"reason", r.suspect_reason}};
+  j["guard"] = {{"guarded", r.guarded},
+                {"floodlit_noise_ratio", r.floodlit_noise_ratio},
+                {"stopped", r.guard_stopped},
+                {"reason", r.suspect_reason}};
   j["engine_s"] = r.engine_s;
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;

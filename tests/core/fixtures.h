@@ -148,18 +148,20 @@ inline core::DenseTransport Diagonal(int w, int h, unsigned seed) {
 }
 
 // A measurement that claims `factor` times its true noise variance (a camera model whose gain
-// is off), for the checks that must find it out.
+// is off), for the checks that must find it out; from capture `from` on (Pattern::sequence).
 class ClaimedNoise : public core::ForwardingMeasurement {
  public:
-  ClaimedNoise(core::Measurement& inner, double factor) : ForwardingMeasurement(inner), factor_(factor) {}
+  ClaimedNoise(core::Measurement& inner, double factor, int64_t from = 0)
+      : ForwardingMeasurement(inner), factor_(factor), from_(from) {}
   core::Capture Acquire(const core::Pattern& pattern) override {
     core::Capture c = inner().Acquire(pattern);
-    c.variance *= factor_;
+    if (pattern.sequence >= from_) c.variance *= factor_;
     return c;
   }
 
  private:
   double factor_;
+  int64_t from_;
 };
 
 }  // namespace sp::test

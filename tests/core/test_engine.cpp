@@ -729,11 +729,14 @@ class TestEngine : public QObject {
     QTest::newRow("dual") << true;
   }
   // The guard on the noise model. With the noise told right it is quiet on every scene of the
-  // virtual lab, odd sizes included; with the variance claimed 10^4 times too large (the user
-  // guide's screen grab before its noise was known: the root passed as rank 1 after 5
-  // patterns) it fires, marks the result and the tensor suspect, and does what it is set to:
-  // report, measure further, or stop after the level.
+  // virtual lab, odd sizes included, and the floodlit noise ratio (claimed over what the
+  // floodlit image's neighbour differences allow) stays near 1 or below; with the variance
+  // claimed 10^4 times too large (the user guide's screen grab before its noise was known: the
+  // root passed as rank 1 after 5 patterns) it fires, marks the result and the tensor suspect,
+  // and does what it is set to: report, tighten (every variance scaled down to the bound), or
+  // stop after level 0.
   void guardQuietWhenTheNoiseIsRight() {
+    QString ratios;
     for (const SceneInfo& info : SceneCatalog())
       for (const auto& [w, h] : {std::pair{16, 16}, std::pair{13, 11}}) {
         VirtualLab lab(MakeScene(info.name, SceneSize(w, h)), CameraModelOptions{}, sp::test::kSeed);
@@ -742,20 +745,27 @@ class TestEngine : public QObject {
         const AcquisitionResult r = Acquire(lab, o);
         QVERIFY2(r.guarded == 0 && !r.suspect && r.tensor->suspect().empty(),
                  qPrintable(QString::fromStdString(info.name + ": " + r.suspect_reason)));
+        QVERIFY2(r.floodlit_noise_ratio < 2, qPrintable(QString::fromStdString(info.name) + ": " +
+                                                         QString::number(r.floodlit_noise_ratio)));
+        ratios += QString(" %1 %2x%3 %4;").arg(QString::fromStdString(info.name)).arg(w).arg(h).arg(r.floodlit_noise_ratio, 0, 'g', 3);
       }
+    qInfo("floodlit noise ratios:%s", qPrintable(ratios));
   }
 
   void guardFiresOnOverstatedNoise_data() {
     QTest::addColumn<QString>("scene");
-    QTest::newRow("book") << "book";
-    QTest::newRow("subsurface") << "subsurface";
+    QTest::addColumn<bool>("coherent");  // the floodlit image's structure is coherent below the root
+    QTest::newRow("book") << "book" << true;
+    QTest::newRow("subsurface") << "subsurface" << true;
+    QTest::newRow("groove-textured") << "groove-textured" << false;  // its texture is per pixel
   }
   void guardFiresOnOverstatedNoise() {
     QFETCH(QString, scene);
+    QFETCH(bool, coherent);
     const int n = 32;
-    auto run = [&](double claimed, GuardAction action) {
+    auto run = [&](double claimed, GuardAction action, int64_t from = 0) {
       VirtualLab lab(MakeScene(scene.toStdString(), SceneSize(n, n)), CameraModelOptions{}, sp::test::kSeed);
-      sp::test::ClaimedNoise m(lab, claimed);
+      sp::test::ClaimedNoise m(lab, claimed, from);
       AcquisitionOptions o;
       o.evaluate_error = false;
       o.guard = action;
@@ -766,31 +776,41 @@ class TestEngine : public QObject {
     const AcquisitionResult report = run(1e4, GuardAction::kReport);
     const AcquisitionResult tighten = run(1e4, GuardAction::kTighten);
     const AcquisitionResult stop = run(1e4, GuardAction::kStop);
-    qInfo("%s: %lld patterns with the noise right; claimed 10^4 times too large: report %lld "
-          "patterns (%lld guarded), tighten %lld (%lld), stop %lld (%lld): %s",
-          qPrintable(scene), static_cast<long long>(right.patterns),
-          static_cast<long long>(report.patterns), static_cast<long long>(report.guarded),
-          static_cast<long long>(tighten.patterns), static_cast<long long>(tighten.guarded),
-          static_cast<long long>(stop.patterns), static_cast<long long>(stop.guarded),
-          report.suspect_reason.c_str());
-    // Reported: the whole transport passed as rank 1 at level 1, and the run says so.
-    QVERIFY(report.complete && report.suspect && report.guarded == 1);
+    qInfo("%s: %lld patterns with the noise right (floodlit ratio %.3g); claimed 10^4 times too "
+          "large: ratio %.3g, report %lld patterns (%lld blocks guarded), tighten %lld, stop %lld: %s",
+          qPrintable(scene), static_cast<long long>(right.patterns), right.floodlit_noise_ratio,
+          report.floodlit_noise_ratio, static_cast<long long>(report.patterns),
+          static_cast<long long>(report.guarded), static_cast<long long>(tighten.patterns),
+          static_cast<long long>(stop.patterns), report.suspect_reason.c_str());
+    // Reported: the floodlit image is smoother than the claim, and the whole transport passed as
+    // rank 1 at level 1; the run says both.
+    QVERIFY(report.complete && report.suspect && report.floodlit_noise_ratio > 16);
+    QVERIFY(report.suspect_reason.find("varies from pixel to pixel less than its claimed noise") !=
+            std::string::npos);
     QVERIFY(report.suspect_reason.find("accepted as rank 1 at level 1") != std::string::npos);
-    QVERIFY(report.suspect_reason.find("claimed noise is likely too large") != std::string::npos);
+    QCOMPARE(report.guarded, int64_t(1));
+    QCOMPARE(report.patterns, int64_t(5));
     QCOMPARE(report.tensor->suspect(), report.suspect_reason);
-    QCOMPARE(report.tensor->counts().rank1, int64_t(1));
-    // Tightened: the doubted blocks were split and measured, down to the guard's 64 rays.
+    // Tightened: measured on with the variance scaled down to the bound, the hierarchy goes on.
     QVERIFY(tighten.complete && tighten.suspect);
-    QVERIFY(tighten.guarded > report.guarded);
-    QVERIFY(tighten.patterns > report.patterns);
-    QVERIFY(tighten.suspect_reason.find("measured further") != std::string::npos);
-    // Stopped after the level at which it fired.
+    QVERIFY(tighten.patterns > 10 * report.patterns);
+    QVERIFY(tighten.suspect_reason.find("scaled down") != std::string::npos);
+    // Stopped after level 0.
     QVERIFY(!stop.complete && stop.guard_stopped && stop.suspect);
-    QCOMPARE(stop.levels.size(), size_t(2));
-    QVERIFY(stop.suspect_reason.find("stopped there") != std::string::npos);
-    // The floodlit capture itself within the claimed noise: the root culled as empty.
+    QCOMPARE(stop.levels.size(), size_t(1));
+    // Overstated only after the floodlit capture: the floodlit check cannot see it; the diagonal
+    // guard can where the floodlit image is coherent over the blocks it doubts, and tightens by
+    // splitting them (a texture that changes from pixel to pixel hides it: there only the
+    // validation's noise check tells).
+    const AcquisitionResult later = run(1e4, GuardAction::kTighten, 1);
+    QVERIFY(later.floodlit_noise_ratio < 2);
+    if (coherent) {
+      QVERIFY(later.suspect && later.guarded > 1);
+      QVERIFY(later.suspect_reason.find("measured further") != std::string::npos);
+      QVERIFY(later.patterns > report.patterns);
+    }
+    // So overstated that the floodlit capture itself is within the noise: the root culled.
     const AcquisitionResult culled = run(1e6, GuardAction::kReport);
-    QVERIFY(culled.suspect);
     QVERIFY(culled.suspect_reason.find("culled as empty at level 0") != std::string::npos);
     AcquisitionOptions o;
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, [&] {

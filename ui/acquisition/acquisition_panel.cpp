@@ -192,10 +192,12 @@ void AcquisitionPanel::buildUi() {
   guard_combo_->addItem(tr("Report only"), int(core::GuardAction::kReport));
   guard_combo_->addItem(tr("Stop"), int(core::GuardAction::kStop));
   guard_combo_->setToolTip(
-      tr("When a diagonal block of 64 rays or more passes as rank 1 or empty within the claimed "
-         "noise although the floodlit image over it has real structure, the noise is likely "
-         "overstated: the tensor is marked suspect, and such blocks are measured further, only "
-         "reported, or the run stops after the level."));
+      tr("When the floodlit image varies from pixel to pixel less than its claimed noise would, "
+         "or a diagonal block of 64 rays or more passes as rank 1 or empty within that noise "
+         "although the floodlit image over it has real structure, the noise is overstated: the "
+         "tensor is marked suspect, and the variances are scaled down to what the floodlit image "
+         "allows and such blocks measured further, or it is only reported, or the run stops "
+         "after the level."));
   mf->addRow(tr("Guard"), guard_combo_);
   budget_spin_ = new QSpinBox(method_box);
   budget_spin_->setRange(2, 1000000);
