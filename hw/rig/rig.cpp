@@ -462,7 +462,9 @@ core::Capture Rig::Acquire(const core::Pattern& pattern) {
                                  "); check the camera's noise model (RigOptions::camera)");
   ++stats_.captures;
   stats_.exposures_taken += taken;
-  stats_.exposures_skipped += std::max<int64_t>(0, options_.camera.max_exposures - taken);
+  // Against the full bracket of each HDR image taken (noise_repeats of them, with repeats).
+  const int64_t images = std::max(1, options_.noise_repeats);
+  stats_.exposures_skipped += std::max<int64_t>(0, images * options_.camera.max_exposures - taken);
   stats_.exposures_extended += extended;
   stats_.saturated_values += saturated;
   if (!simulated_) stats_.device_s += NowSeconds() - t0;

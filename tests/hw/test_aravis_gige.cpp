@@ -222,6 +222,7 @@ class TestAravisGige : public QObject {
           static_cast<long long>(s.exposures_taken), static_cast<long long>(exposures_once),
           s.repeat_measured_variance / s.repeat_model_variance);
     QCOMPARE(s.exposures_taken, 4 * exposures_once);
+    QCOMPARE(s.exposures_skipped, int64_t(0));  // the full bracket, four times
     QVERIFY(s.repeat_model_variance > 0 && s.repeat_measured_variance > 0);
     QVERIFY(core::AllFinite(c.variance) && (c.variance.array() > 0).all());
   }
