@@ -21,6 +21,10 @@ sp_add_library(sp_core
     eval/method_runner.cpp
     eval/bench.cpp
   DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
+# The flat render's kernels (loops over a block's rays, a few channels each) run a third faster
+# at -O3 than at -O2 (relight_bench on a complete light field).
+set_source_files_properties(tensor/hierarchical_tensor.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
 add_subdirectory(io)
 add_subdirectory(lab)
 add_subdirectory(calib)

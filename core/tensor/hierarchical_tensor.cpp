@@ -1,8 +1,12 @@
 #include "core/tensor/hierarchical_tensor.h"
 
+#include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace sp::core {
 
@@ -89,6 +93,7 @@ Eigen::RowVectorXd HierarchicalTensor::PixelValue(int32_t i) const {
 
 int32_t HierarchicalTensor::Subdivide(int32_t parent,
                                       const std::vector<std::pair<BlockId, BlockId>>& children) {
+  plan_.reset();
   const int32_t first = int32_t(nodes_.size());
   const int32_t level = nodes_[size_t(parent)].level + 1;
   for (const auto& [a, b] : children) {
@@ -109,6 +114,7 @@ int32_t HierarchicalTensor::Subdivide(int32_t parent,
 }
 
 void HierarchicalTensor::SetRank1(int32_t i, const Image& u, const Image& v, NodeKind kind) {
+  plan_.reset();
   Node& n = nodes_[size_t(i)];
   const int64_t na = tree_.block(n.a).size(), nb = tree_.block(n.b).size();
   if (u.rows() != na || v.rows() != nb || u.cols() != channels_ || v.cols() != channels_) {
@@ -124,6 +130,7 @@ void HierarchicalTensor::SetRank1(int32_t i, const Image& u, const Image& v, Nod
 }
 
 void HierarchicalTensor::Resolve(int32_t i) {
+  plan_.reset();
   Node& n = nodes_[size_t(i)];
   if (n.kind != NodeKind::kUnresolved || n.factor < 0)
     throw std::logic_error("Resolve: node " + std::to_string(i) + " has no estimate to keep");
@@ -131,6 +138,7 @@ void HierarchicalTensor::Resolve(int32_t i) {
 }
 
 void HierarchicalTensor::SetPixel(int32_t i, const Eigen::RowVectorXd& value) {
+  plan_.reset();
   Node& n = nodes_[size_t(i)];
   garbage_ += FactorSize(n);
   n.kind = NodeKind::kPixel;
@@ -139,6 +147,7 @@ void HierarchicalTensor::SetPixel(int32_t i, const Eigen::RowVectorXd& value) {
 }
 
 void HierarchicalTensor::SetEmpty(int32_t i) {
+  plan_.reset();
   Node& n = nodes_[size_t(i)];
   garbage_ += FactorSize(n);
   n.kind = NodeKind::kEmpty;
@@ -146,6 +155,7 @@ void HierarchicalTensor::SetEmpty(int32_t i) {
 }
 
 void HierarchicalTensor::Assign(std::vector<Node> nodes, std::vector<float> factors) {
+  plan_.reset();
   nodes_ = std::move(nodes);
   factors_ = std::move(factors);
   garbage_ = 0;
@@ -218,7 +228,211 @@ void HierarchicalTensor::RenderInto(const Image& pattern, const Coverage& roi,
                                     bool include_unresolved, Image& out) const {
   const Image p = Broadcast(pattern);
   const Coverage lit = Coverage::NonZero(p, width(), height());
+  // Pruning pays when the light is sparse or the pixels wanted are few; otherwise the flat plan
+  // streams the factors without visiting the interior nodes.
+  const Block whole{0, 0, width(), height()};
+  if (roi.everywhere() && 4 * lit.count(whole) >= rays()) {
+    RenderPlanned(p, include_unresolved, out);
+    return;
+  }
   RenderNode(0, p, lit, roi, include_unresolved, false, out);
+}
+
+// --- The flat render ---
+
+// The leaves of a full render: pixel leaves, rank-1 leaves and unresolved estimates, each list in
+// the order of the factors, so that the pool is read as a forward stream (the leaves made at one
+// time lie side by side in the image too; sorting by block or by shape instead was 1.6x and 2x
+// slower on a complete light field). A block's rays are listed once in `rays`. The cuts split
+// each list into kRenderParts parts of about equal bytes.
+struct HierarchicalTensor::RenderPlan {
+  struct Pixel {
+    int32_t a = 0, b = 0;  // camera ray, projector ray
+    int64_t factor = 0;
+  };
+  struct Rank1 {
+    int32_t a = 0, b = 0;    // offsets of the blocks' rays in `rays`
+    int32_t na = 0, nb = 0;  // their sizes
+    int64_t factor = 0;
+  };
+  std::vector<Pixel> pixels;
+  std::vector<Rank1> rank1, unresolved;
+  std::vector<int32_t> rays;
+  std::array<size_t, kRenderParts + 1> pixel_cuts{}, rank1_cuts{}, unresolved_cuts{};
+};
+
+namespace {
+
+using FlatPlan = HierarchicalTensor::RenderPlan;
+
+std::atomic<int> g_render_threads{0};
+
+// Kernels on images laid out ray by ray (the C channels of a ray side by side), so that a ray
+// is one cache access for all its channels.
+template <int C>
+struct Kernels {
+  static void Pixels(const FlatPlan::Pixel* leaf, const FlatPlan::Pixel* end, const float* f,
+                     const double* p, double* out) {
+    for (; leaf != end; ++leaf) {
+      const float* t = f + leaf->factor;
+      const double* pa = p + int64_t(leaf->a) * C;
+      const double* pb = p + int64_t(leaf->b) * C;
+      double* oa = out + int64_t(leaf->a) * C;
+      double* ob = out + int64_t(leaf->b) * C;
+      for (int c = 0; c < C; ++c) oa[c] += double(t[c]) * pb[c];
+      if (leaf->a != leaf->b)
+        for (int c = 0; c < C; ++c) ob[c] += double(t[c]) * pa[c];
+    }
+  }
+
+  // dot[c] = sum over the m rays r[q] of g[c * m + q] * p[r[q], c].
+  static void Dot(const float* g, const int32_t* r, int32_t m, const double* p, double* dot) {
+    for (int c = 0; c < C; ++c) dot[c] = 0;
+    for (int32_t q = 0; q < m; ++q) {
+      const double* pq = p + int64_t(r[q]) * C;
+      for (int c = 0; c < C; ++c) dot[c] += double(g[c * m + q]) * pq[c];
+    }
+  }
+
+  // out[r[q], c] += scale[c] * g[c * m + q].
+  static void Axpy(const float* g, const double* scale, const int32_t* r, int32_t m, double* out) {
+    bool any = false;
+    for (int c = 0; c < C; ++c) any = any || scale[c] != 0;
+    if (!any) return;
+    for (int32_t q = 0; q < m; ++q) {
+      double* oq = out + int64_t(r[q]) * C;
+      for (int c = 0; c < C; ++c) oq[c] += scale[c] * double(g[c * m + q]);
+    }
+  }
+
+  static void Rank1(const FlatPlan::Rank1* leaf, const FlatPlan::Rank1* end, const int32_t* rays,
+                    const float* f, const double* p, double* out) {
+    double dot[C];
+    for (; leaf != end; ++leaf) {
+      const float* u = f + leaf->factor;
+      const float* v = u + int64_t(leaf->na) * C;
+      const int32_t* ra = rays + leaf->a;
+      const int32_t* rb = rays + leaf->b;
+      Dot(v, rb, leaf->nb, p, dot);
+      Axpy(u, dot, ra, leaf->na, out);
+      if (leaf->a != leaf->b) {
+        Dot(u, ra, leaf->na, p, dot);
+        Axpy(v, dot, rb, leaf->nb, out);
+      }
+    }
+  }
+};
+
+// Cuts a list into kRenderParts runs of about equal weight.
+template <typename T, typename Weight>
+std::array<size_t, HierarchicalTensor::kRenderParts + 1> Cuts(const std::vector<T>& leaves,
+                                                              Weight weight) {
+  constexpr int kParts = HierarchicalTensor::kRenderParts;
+  double total = 0;
+  for (const T& l : leaves) total += weight(l);
+  std::array<size_t, kParts + 1> cuts{};
+  double sum = 0;
+  int k = 1;
+  for (size_t i = 0; i < leaves.size() && k < kParts; ++i) {
+    sum += weight(leaves[i]);
+    while (k < kParts && sum >= total * k / kParts) cuts[size_t(k++)] = i + 1;
+  }
+  for (; k <= kParts; ++k) cuts[size_t(k)] = leaves.size();
+  return cuts;
+}
+
+}  // namespace
+
+void HierarchicalTensor::SetRenderThreads(int threads) { g_render_threads = std::max(0, threads); }
+
+int HierarchicalTensor::RenderThreads() {
+  const int set = g_render_threads;
+  const int cores = int(std::thread::hardware_concurrency());
+  return std::clamp(set > 0 ? set : cores, 1, kRenderParts);
+}
+
+std::shared_ptr<const HierarchicalTensor::RenderPlan> HierarchicalTensor::Plan() const {
+  if (std::shared_ptr<const RenderPlan> plan = plan_.get()) return plan;
+  auto plan = std::make_shared<RenderPlan>();
+  std::vector<int32_t> listed(tree_.block_count(), -1);  // a block's offset in plan->rays
+  auto rays_of = [&](BlockId id) {
+    int32_t& at = listed[size_t(id)];
+    if (at < 0) {
+      const Block& b = tree_.block(id);
+      at = int32_t(plan->rays.size());
+      for (int yy = 0; yy < b.h; ++yy)
+        for (int xx = 0; xx < b.w; ++xx)
+          plan->rays.push_back(int32_t(tree_.ray(b.x + xx, b.y + yy)));
+    }
+    return at;
+  };
+  for (const Node& n : nodes_) {
+    if (n.factor < 0) continue;
+    const Block &a = tree_.block(n.a), &b = tree_.block(n.b);
+    if (n.kind == NodeKind::kPixel) {
+      plan->pixels.push_back(
+          {int32_t(tree_.ray(a.x, a.y)), int32_t(tree_.ray(b.x, b.y)), n.factor});
+    } else if (n.kind == NodeKind::kRank1 || n.kind == NodeKind::kUnresolved) {
+      const RenderPlan::Rank1 leaf{rays_of(n.a), rays_of(n.b), int32_t(a.size()), int32_t(b.size()),
+                                   n.factor};
+      (n.kind == NodeKind::kRank1 ? plan->rank1 : plan->unresolved).push_back(leaf);
+    }
+  }
+  auto by_factor = [](const auto& x, const auto& y) { return x.factor < y.factor; };
+  std::sort(plan->pixels.begin(), plan->pixels.end(), by_factor);
+  std::sort(plan->rank1.begin(), plan->rank1.end(), by_factor);
+  std::sort(plan->unresolved.begin(), plan->unresolved.end(), by_factor);
+  plan->pixel_cuts = Cuts(plan->pixels, [](const RenderPlan::Pixel&) { return 1.0; });
+  auto rank1_weight = [](const RenderPlan::Rank1& l) { return 8.0 + double(l.na) + double(l.nb); };
+  plan->rank1_cuts = Cuts(plan->rank1, rank1_weight);
+  plan->unresolved_cuts = Cuts(plan->unresolved, rank1_weight);
+  plan_.set(plan);
+  return plan;
+}
+
+void HierarchicalTensor::RenderPlanned(const Image& p, bool include_unresolved, Image& out) const {
+  const std::shared_ptr<const RenderPlan> plan = Plan();
+  const int64_t n = rays();
+  const int C = channels_;
+  const float* f = factors_.data();
+  std::vector<double> pattern(size_t(n * C));
+  for (int64_t r = 0; r < n; ++r)
+    for (int c = 0; c < C; ++c) pattern[size_t(r * C + c)] = p(r, c);
+  std::vector<std::vector<double>> parts(kRenderParts, std::vector<double>(size_t(n * C), 0.0));
+  auto render_part = [&](int k) {
+    double* od = parts[size_t(k)].data();
+    const double* pd = pattern.data();
+    const int32_t* rays = plan->rays.data();
+    const RenderPlan::Pixel* px = plan->pixels.data();
+    const RenderPlan::Rank1* r1 = plan->rank1.data();
+    const RenderPlan::Rank1* un = plan->unresolved.data();
+    const auto &pc = plan->pixel_cuts, &rc = plan->rank1_cuts, &uc = plan->unresolved_cuts;
+    const size_t k0 = size_t(k), k1 = size_t(k + 1);
+    if (C == 1) {
+      Kernels<1>::Pixels(px + pc[k0], px + pc[k1], f, pd, od);
+      Kernels<1>::Rank1(r1 + rc[k0], r1 + rc[k1], rays, f, pd, od);
+      if (include_unresolved) Kernels<1>::Rank1(un + uc[k0], un + uc[k1], rays, f, pd, od);
+    } else {
+      Kernels<3>::Pixels(px + pc[k0], px + pc[k1], f, pd, od);
+      Kernels<3>::Rank1(r1 + rc[k0], r1 + rc[k1], rays, f, pd, od);
+      if (include_unresolved) Kernels<3>::Rank1(un + uc[k0], un + uc[k1], rays, f, pd, od);
+    }
+  };
+  const int threads = factors_.size() >= kThreadedFactors ? RenderThreads() : 1;
+  auto run = [&](int t) {
+    for (int k = t; k < kRenderParts; k += threads) render_part(k);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
+  run(0);
+  for (std::thread& t : pool) t.join();
+  // The parts are added in a fixed order: the image does not depend on the threads.
+  for (int64_t r = 0; r < n; ++r)
+    for (int c = 0; c < C; ++c) {
+      double sum = 0;
+      for (const std::vector<double>& part : parts) sum += part[size_t(r * C + c)];
+      out(r, c) += sum;
+    }
 }
 
 void HierarchicalTensor::RenderDelta(const Image& delta, const Block& changed, Image& out) const {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,6 +61,13 @@ struct TensorCounts {
 //   Image relit = t.Render(pattern);          // pattern: 4096 x 3, values in [0, 1]
 //
 // Not thread-safe for writing; concurrent const calls are safe.
+//
+// A full render (every pixel, a pattern lighting at least a quarter of the rays) runs over a
+// flat list of the leaves in the order of their factors, so the factor pool is read as one
+// stream and the interior nodes are not visited; the list is built at the first such render
+// after the tensor changed. It is cut into kRenderParts fixed parts, rendered on up to that many
+// threads into their own images and added in order, so the image is the same for any number
+// of threads (SetRenderThreads), bit for bit.
 class HierarchicalTensor {
  public:
   HierarchicalTensor() = default;
@@ -124,7 +132,41 @@ class HierarchicalTensor {
   int64_t storage_bytes() const;
   TensorCounts counts() const;
 
+  // Parts of a full render, and the threads that render them: 0 (the default) is one per core,
+  // at most kRenderParts. The image does not depend on the threads. Process-wide.
+  static constexpr int kRenderParts = 4;
+  // Threads pay only from this many factor values on (starting one costs tens of microseconds);
+  // a smaller tensor renders its parts on the calling thread, to the same image.
+  static constexpr size_t kThreadedFactors = size_t(1) << 16;
+  static void SetRenderThreads(int threads);
+  static int RenderThreads();
+
+  // The leaves of a full render, in factor order (defined in the .cpp).
+  struct RenderPlan;
+
  private:
+  // Keeps the render plan across copies of the tensor; reads and writes are atomic, so const
+  // calls on several threads may build it at once (one of the equal plans is kept).
+  class PlanCache {
+   public:
+    PlanCache() = default;
+    PlanCache(const PlanCache& other) : plan_(other.get()) {}
+    PlanCache& operator=(const PlanCache& other) {
+      set(other.get());
+      return *this;
+    }
+    std::shared_ptr<const RenderPlan> get() const { return std::atomic_load(&plan_); }
+    void set(std::shared_ptr<const RenderPlan> plan) const {
+      std::atomic_store(&plan_, std::move(plan));
+    }
+    void reset() { set(nullptr); }
+
+   private:
+    mutable std::shared_ptr<const RenderPlan> plan_;
+  };
+  std::shared_ptr<const RenderPlan> Plan() const;
+  void RenderPlanned(const Image& p, bool include_unresolved, Image& out) const;
+
   Image Broadcast(const Image& pattern) const;
   void RenderNode(int32_t i, const Image& p, const Coverage& lit, const Coverage& roi,
                   bool include_unresolved, bool transpose, Image& out) const;
@@ -136,6 +178,7 @@ class HierarchicalTensor {
   std::vector<float> factors_;
   int64_t garbage_ = 0;  // factor values of nodes that were since subdivided
   std::string suspect_;
+  PlanCache plan_;  // reset by every change to the nodes or factors
 };
 
 }  // namespace sp::core

@@ -38,6 +38,8 @@ class Coverage {
   // Coverage that is true everywhere.
   static Coverage Everywhere(int width, int height);
   bool any(const Block& b) const;
+  // True for Everywhere(): every pixel covered.
+  bool everywhere() const { return everywhere_; }
   // Number of covered pixels in the block.
   int64_t count(const Block& b) const;
 

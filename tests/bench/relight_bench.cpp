@@ -3,10 +3,12 @@
 // budget, for the incremental update alone (RenderDelta on the calling thread) and for the
 // whole path the GUI takes (RelightRenderer: submit a delta, get the published frame back).
 //
-//   relight_bench                          acquire lightfield-3x3 at 390x600 for 4 levels, bench
+// It also times a full render against the bytes it must read over the machine's read bandwidth.
+//
+//   relight_bench                          acquire lightfield-3x3 at 390x600 to the end, bench
 //   relight_bench --tensor lf.h5           bench a saved tensor
-//   relight_bench --save lf.h5 --levels 5  acquire, save, bench
-//   options: --size WxH --levels N (-1: complete) --updates N --radius PX
+//   relight_bench --save lf.h5 --levels 5  acquire 5 levels, save, bench
+//   options: --size WxH --levels N (-1, the default: complete) --updates N --radius PX
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +19,7 @@
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/engine/acquisition.h"
@@ -37,7 +40,7 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }
 
 struct Figures {
-  double mean = 0, p95 = 0, max = 0, within = 0;
+  double mean = 0, p50 = 0, p95 = 0, p99 = 0, max = 0, within = 0;
 };
 
 Figures Summarise(std::vector<double> t, double budget_ms) {
@@ -49,14 +52,50 @@ Figures Summarise(std::vector<double> t, double budget_ms) {
       double(std::count_if(t.begin(), t.end(), [budget_ms](double v) { return v <= budget_ms; })) /
       double(t.size());
   std::sort(t.begin(), t.end());
-  f.p95 = t[std::min(t.size() - 1, size_t(std::ceil(0.95 * double(t.size()))) - 1)];
+  auto at = [&t](double q) {
+    return t[std::min(t.size() - 1, size_t(std::max(1.0, std::ceil(q * double(t.size())))) - 1)];
+  };
+  f.p50 = at(0.50);
+  f.p95 = at(0.95);
+  f.p99 = at(0.99);
   f.max = t.back();
   return f;
 }
 
+// The machine's read bandwidth, bytes per second: `threads` threads each summing its share of
+// a 256 MB array of floats (eight running sums, so the loop waits on memory, not on additions),
+// the best of 5. A full render reads its factors once, so this is the speed it is held to.
+double ReadBandwidth(int threads) {
+  const size_t n = size_t(64) << 20;
+  std::vector<float> a(n, 1.0f);
+  double best = 0, check = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    std::vector<double> sums(size_t(threads), 0.0);
+    const auto t0 = Clock::now();
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        const size_t lo = n * size_t(t) / size_t(threads), hi = n * size_t(t + 1) / size_t(threads);
+        float s[8] = {};
+        for (size_t i = lo; i + 8 <= hi; i += 8)
+          for (int k = 0; k < 8; ++k) s[k] += a[i + size_t(k)];
+        for (float v : s) sums[size_t(t)] += double(v);
+      });
+    for (std::thread& t : pool) t.join();
+    best = std::max(best, double(n) * sizeof(float) / (Ms(t0, Clock::now()) / 1000));
+    check = 0;
+    for (double v : sums) check += v;
+  }
+  if (check != double(n)) std::printf("(read check: %.0f of %zu)\n", check, n);
+  return best;
+}
+
 void Print(const char* what, const Figures& f, size_t n) {
-  std::printf("%-44s mean %7.2f ms   p95 %7.2f ms   max %7.2f ms   %5.1f%% of %zu within 16 ms\n",
-              what, f.mean, f.p95, f.max, 100 * f.within, n);
+  std::printf(
+      "%-44s mean %7.2f ms   p50 %7.2f ms   p95 %7.2f ms   p99 %7.2f ms   max %7.2f ms   %5.1f%% "
+      "of "
+      "%zu within 16 ms\n",
+      what, f.mean, f.p50, f.p95, f.p99, f.max, 100 * f.within, n);
 }
 
 [[noreturn]] void Usage(const char* bad) {
@@ -72,7 +111,7 @@ void Print(const char* what, const Figures& f, size_t n) {
 
 int main(int argc, char** argv) {
   std::string tensor_path, save_path;
-  int width = 390, height = 600, levels = 4, updates = 400;
+  int width = 390, height = 600, levels = -1, updates = 400;
   double radius = 8;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -160,12 +199,35 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Reference: a full render.
+  // A full render against the memory bandwidth: the least time in which the tensor's factors
+  // (storage_bytes) and the pattern and image (double, rays x 3) can be read at the read
+  // bandwidth this machine measures now, on as many threads as the render uses.
   const Image ambient = Image::Constant(tensor->rays(), 3, 0.15);
-  auto f0 = Clock::now();
-  Image out = tensor->Render(ambient);
-  const double full_ms = Ms(f0, Clock::now());
-  std::printf("full render of the %dx%d image: %.1f ms\n", W, H, full_ms);
+  Image out = tensor->Render(ambient);  // builds the list of leaves once
+  auto full_render_ms = [&](int threads) {
+    sp::core::HierarchicalTensor::SetRenderThreads(threads);
+    std::vector<double> ms;
+    for (int k = 0; k < 7; ++k) {
+      const auto f0 = Clock::now();
+      out = tensor->Render(ambient);
+      ms.push_back(Ms(f0, Clock::now()));
+    }
+    sp::core::HierarchicalTensor::SetRenderThreads(0);
+    std::sort(ms.begin(), ms.end());
+    return ms[3];
+  };
+  const int threads = sp::core::HierarchicalTensor::RenderThreads();
+  const double one_ms = full_render_ms(1), all_ms = full_render_ms(threads);
+  const double bandwidth = ReadBandwidth(threads);
+  const double bytes =
+      double(tensor->storage_bytes()) + 2.0 * double(ambient.size()) * sizeof(double);
+  const double bound_ms = 1000 * bytes / bandwidth;
+  std::printf(
+      "full render of the %dx%d image (median of 7): %.1f ms on 1 thread, %.1f ms on %d; %.1f MB "
+      "at "
+      "a read bandwidth of %.1f GB/s (%d threads) take %.2f ms: %.1fx the bandwidth bound\n",
+      W, H, one_ms, all_ms, threads, bytes / 1e6, bandwidth / 1e9, threads, bound_ms,
+      all_ms / bound_ms);
 
   // 1. The incremental update on this thread: dab + RenderDelta.
   std::vector<double> sync_ms;

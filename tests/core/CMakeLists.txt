@@ -1,5 +1,6 @@
 # Tests of the core library (numerics and the acquisition engine). Names: core/<test>.
-sp_add_test(core tensor SOURCES test_tensor.cpp DEPS sp_core)
+# tensor: a full render runs on threads of its own (tsan as below).
+sp_add_test(core tensor SOURCES test_tensor.cpp DEPS sp_core LABELS tsan)
 sp_add_test(core scheduler SOURCES test_scheduler.cpp DEPS sp_core)
 # The suite's own skip policy: skipped outside CI, failed under CI=true.
 sp_add_test(core skip_policy SOURCES test_skip_policy.cpp)

@@ -1,5 +1,6 @@
 // The block tree and the hierarchical tensor's rendering: full, incremental and dual.
 
+#include <cstring>
 #include <random>
 
 #include "core/tensor/hierarchical_tensor.h"
@@ -73,6 +74,64 @@ Eigen::MatrixXd Dense(const HierarchicalTensor& t, int c, bool include_unresolve
   return m;
 }
 
+// A w x h tensor grown at random: each node is subdivided with probability 0.75 down to
+// `depth`, and each leaf is rank-1, empty, unresolved or (on two single rays) a pixel.
+HierarchicalTensor RandomTensor(int w, int h, int channels, int depth, uint32_t seed) {
+  HierarchicalTensor t(w, h, channels);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<int32_t> open{0};
+  while (!open.empty()) {
+    const int32_t i = open.back();
+    open.pop_back();
+    const Node n = t.node(i);
+    const Block a = t.tree().block(n.a), b = t.tree().block(n.b);
+    if (a.is_pixel() && b.is_pixel()) {
+      Eigen::RowVectorXd v(channels);
+      for (int c = 0; c < channels; ++c) v[c] = uni(rng);
+      t.SetPixel(i, v);
+      continue;
+    }
+    if (n.level < depth && uni(rng) < 0.75) {
+      const auto ca = t.tree().children(n.a), cb = t.tree().children(n.b);
+      std::vector<std::pair<BlockId, BlockId>> pairs;
+      for (size_t x = 0; x < ca.size(); ++x)
+        for (size_t y = n.diagonal() ? x : 0; y < cb.size(); ++y) pairs.emplace_back(ca[x], cb[y]);
+      const int32_t first = t.Subdivide(i, pairs);
+      for (int32_t k = 0; k < int32_t(pairs.size()); ++k) open.push_back(first + k);
+      continue;
+    }
+    const double kind = uni(rng);
+    if (kind < 0.15) {
+      t.SetEmpty(i);
+      continue;
+    }
+    Image u(a.size(), channels), v(b.size(), channels);
+    for (int64_t q = 0; q < u.size(); ++q) u.data()[q] = uni(rng);
+    for (int64_t q = 0; q < v.size(); ++q) v.data()[q] = uni(rng);
+    if (n.diagonal()) v = u;
+    t.SetRank1(i, u, v, kind < 0.3 ? NodeKind::kUnresolved : NodeKind::kRank1);
+  }
+  return t;
+}
+
+// The render that walks the tree and prunes by block (a region of interest that is not
+// Everywhere() takes that path, whatever it covers).
+Image PrunedRender(const HierarchicalTensor& t, const Image& p, bool include_unresolved) {
+  const std::vector<uint8_t> all(size_t(t.rays()), 1);
+  Image out = Image::Zero(t.rays(), t.channels());
+  t.RenderInto(p, Coverage(all.data(), t.width(), t.height()), include_unresolved, out);
+  return out;
+}
+
+Image RandomPattern(int64_t rays, int channels, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  Image p(rays, channels);
+  for (int64_t i = 0; i < p.size(); ++i) p.data()[i] = uni(rng);
+  return p;
+}
+
 }  // namespace
 
 class TestTensor : public QObject {
@@ -110,7 +169,8 @@ class TestTensor : public QObject {
       QCOMPARE(area, b.size());
     }
     int pixels = 0;
-    for (BlockId id = 0; id < BlockId(tree.block_count()); ++id) pixels += tree.block(id).is_pixel();
+    for (BlockId id = 0; id < BlockId(tree.block_count()); ++id)
+      pixels += tree.block(id).is_pixel();
     QCOMPARE(pixels, w * h);
   }
 
@@ -133,7 +193,8 @@ class TestTensor : public QObject {
       const Image r = t.Render(p, unresolved);
       for (int c = 0; c < channels; ++c) {
         const Eigen::VectorXd want = Dense(t, c, unresolved) * p.col(c);
-        QVERIFY2((r.col(c) - want).norm() <= 1e-6 * want.norm(), "render differs from the dense matrix");
+        QVERIFY2((r.col(c) - want).norm() <= 1e-6 * want.norm(),
+                 "render differs from the dense matrix");
       }
     }
     // The dense matrix is symmetric, so the dual image equals the relit one.
@@ -142,6 +203,80 @@ class TestTensor : public QObject {
       const Eigen::VectorXd want = Dense(t, c, true).transpose() * p.col(c);
       QVERIFY((d.col(c) - want).norm() <= 1e-6 * want.norm());
     }
+  }
+
+  // The flat render (a full image under broad light) and the pruned walk of the tree are two
+  // routes to one sum: on random trees, with and without the unresolved estimates.
+  void flatRenderEqualsThePrunedWalk_data() {
+    QTest::addColumn<int>("channels");
+    QTest::addColumn<int>("w");
+    QTest::addColumn<int>("h");
+    QTest::newRow("grey 13x11") << 1 << 13 << 11;
+    QTest::newRow("rgb 16x16") << 3 << 16 << 16;
+    QTest::newRow("rgb 1x7") << 3 << 1 << 7;
+  }
+  void flatRenderEqualsThePrunedWalk() {
+    QFETCH(int, channels);
+    QFETCH(int, w);
+    QFETCH(int, h);
+    for (uint32_t seed : {1u, 2u, 3u}) {
+      const HierarchicalTensor t = RandomTensor(w, h, channels, 6, seed);
+      t.Validate();
+      const Image p = RandomPattern(t.rays(), channels, seed + 10);
+      for (bool unresolved : {true, false}) {
+        const Image flat = t.Render(p, unresolved), walked = PrunedRender(t, p, unresolved);
+        QVERIFY2((flat - walked).norm() <= 1e-12 * walked.norm(),
+                 "flat render differs from the tree walk");
+        for (int c = 0; c < channels; ++c) {
+          const Eigen::VectorXd want = Dense(t, c, unresolved) * p.col(c);
+          QVERIFY((flat.col(c) - want).norm() <= 1e-6 * want.norm());
+        }
+      }
+    }
+  }
+
+  // The parts of a full render are fixed and added in order: one thread or four give the same
+  // image bit for bit, on a tensor large enough to be rendered on threads.
+  void renderIsTheSameOnAnyNumberOfThreads() {
+    const HierarchicalTensor t = RandomTensor(48, 40, 3, 8, 7);
+    QVERIFY(t.factors().size() >= HierarchicalTensor::kThreadedFactors);
+    const Image p = RandomPattern(t.rays(), 3, 8);
+    std::vector<Image> images;
+    for (int threads : {1, 2, 3, 4}) {
+      HierarchicalTensor::SetRenderThreads(threads);
+      QCOMPARE(HierarchicalTensor::RenderThreads(), threads);
+      images.push_back(t.Render(p));
+    }
+    HierarchicalTensor::SetRenderThreads(0);
+    for (const Image& im : images)
+      QVERIFY(std::memcmp(im.data(), images[0].data(), size_t(im.size()) * sizeof(double)) == 0);
+    const Image walked = PrunedRender(t, p, true);
+    QVERIFY((images[0] - walked).norm() <= 1e-12 * walked.norm());
+  }
+
+  // The flat render's list of leaves is rebuilt after any change, and a copy of the tensor
+  // changed on its own renders its own leaves.
+  void renderFollowsChangesToTheTensor() {
+    HierarchicalTensor t = SampleTensor(3);
+    const Image p = RandomPattern(t.rays(), 3, 4);
+    const Image before = t.Render(p);
+    HierarchicalTensor copy = t;
+    // Turn the unresolved node into a leaf and change a pixel leaf's value, in the copy only.
+    int32_t unresolved = -1, pixel = -1;
+    for (int32_t i = 0; i < int32_t(copy.nodes().size()); ++i) {
+      if (copy.node(i).kind == NodeKind::kUnresolved) unresolved = i;
+      if (copy.node(i).kind == NodeKind::kPixel) pixel = i;
+    }
+    QVERIFY(unresolved >= 0 && pixel >= 0);
+    copy.Resolve(unresolved);
+    copy.SetPixel(pixel, Eigen::RowVectorXd::Constant(3, 9.0));
+    const Image changed = copy.Render(p, false);
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::VectorXd want = Dense(copy, c, false) * p.col(c);
+      QVERIFY((changed.col(c) - want).norm() <= 1e-9 * want.norm());
+    }
+    QVERIFY((changed - t.Render(p, false)).norm() > 1e-3 * before.norm());
+    QVERIFY((t.Render(p) - before).norm() == 0);
   }
 
   void incrementalUpdateTouchesOnlyTheChange() {
