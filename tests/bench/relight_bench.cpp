@@ -216,18 +216,32 @@ int main(int argc, char** argv) {
     std::sort(ms.begin(), ms.end());
     return ms[3];
   };
+  // The same image by the tree walk (any region of interest other than Everywhere takes it).
+  auto walk_ms = [&]() {
+    const std::vector<uint8_t> all(size_t(tensor->rays()), 1);
+    const sp::core::Coverage roi(all.data(), tensor->width(), tensor->height());
+    std::vector<double> ms;
+    for (int k = 0; k < 3; ++k) {
+      Image walked = Image::Zero(tensor->rays(), 3);
+      const auto f0 = Clock::now();
+      tensor->RenderInto(ambient, roi, true, walked);
+      ms.push_back(Ms(f0, Clock::now()));
+    }
+    std::sort(ms.begin(), ms.end());
+    return ms[1];
+  };
   const int threads = sp::core::HierarchicalTensor::RenderThreads();
-  const double one_ms = full_render_ms(1), all_ms = full_render_ms(threads);
+  const double one_ms = full_render_ms(1), all_ms = full_render_ms(threads), tree_ms = walk_ms();
   const double bandwidth = ReadBandwidth(threads);
   const double bytes =
       double(tensor->storage_bytes()) + 2.0 * double(ambient.size()) * sizeof(double);
   const double bound_ms = 1000 * bytes / bandwidth;
   std::printf(
       "full render of the %dx%d image (median of 7): %.1f ms on 1 thread, %.1f ms on %d; %.1f MB "
-      "at "
-      "a read bandwidth of %.1f GB/s (%d threads) take %.2f ms: %.1fx the bandwidth bound\n",
+      "at a read bandwidth of %.1f GB/s (%d threads) take %.2f ms: %.1fx the bandwidth bound\n",
       W, H, one_ms, all_ms, threads, bytes / 1e6, bandwidth / 1e9, threads, bound_ms,
       all_ms / bound_ms);
+  std::printf("the same image by the tree walk (median of 3, 1 thread): %.1f ms\n", tree_ms);
 
   // 1. The incremental update on this thread: dab + RenderDelta.
   std::vector<double> sync_ms;
