@@ -447,6 +447,13 @@ void Engine::Level0(LevelStats& st) {
 bool Engine::RunLevel(int level, LevelStats& st) {
   const BlockTree& tree = t_->tree();
   const int W = m_.width(), H = m_.height();
+  auto phase_start = Clock::now();
+  // Adds the time since the last phase ended to `phase` and starts the next.
+  auto phase_end = [&phase_start](double& phase) {
+    const auto now = Clock::now();
+    phase += Seconds(phase_start, now);
+    phase_start = now;
+  };
 
   // 1. The blocks to light and the regions to observe for each.
   std::unordered_map<BlockId, int32_t> index_of;
@@ -478,9 +485,11 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       for (BlockId bj : cb) unknown.emplace_back(lit_index(ai), lit_index(bj));
   }
   st.lit_blocks = int64_t(lit.size());
+  phase_end(st.phases.plan_s);
 
   // 3. Colour G^2: each colour is one pattern.
   const Schedule schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
+  phase_end(st.phases.schedule_s);
   st.conflict_edges = schedule.conflict_edges;
   st.square_edges = schedule.square_edges;
   if (o_.max_patterns >= 0 && patterns_ + int64_t(schedule.patterns.size()) > o_.max_patterns) {
@@ -516,8 +525,11 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     for (int32_t v : members) blocks.push_back(tree.block(lit[size_t(v)]));
     Pattern pattern = Pattern::Blocks(blocks);
     const Image lit_image = pattern.Rasterize(W, H);
+    phase_end(st.phases.subtract_s);
     if (m_.wants_prediction()) pattern.predicted = t_->Render(lit_image, true);
+    phase_end(st.phases.predict_s);
     const Capture cap = CaptureChecked(std::move(pattern), level);
+    phase_start = Clock::now();  // the capture is not engine time
     st.capture_s += cap.simulated_s;
     ++st.patterns;
     const int64_t saturated = (cap.saturated != 0).count();
@@ -545,7 +557,9 @@ bool Engine::RunLevel(int level, LevelStats& st) {
         }
         obs.emplace(Key(lit[size_t(v)], y), std::move(o));
       }
+    phase_end(st.phases.subtract_s);
     if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
+    phase_start = Clock::now();  // nor is what the caller does with the progress
   }
 
   // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
@@ -683,6 +697,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   }
   pending_.swap(next_);
   next_.clear();
+  phase_end(st.phases.test_s);
   return true;
 }
 
@@ -778,11 +793,14 @@ void Engine::Finish(LevelStats& st, Clock::time_point start) {
     st.relit_error = st.error.headline;
   }
   eval_wall_s_ = Seconds(t0, Clock::now());
+  const auto t1 = Clock::now();
   st.missing_light = MissingLight();  // engine work (it runs on a rig too), so in engine time
+  st.phases.missing_light_s = Seconds(t1, Clock::now());
   st.engine_s = std::max(0.0, Seconds(start, Clock::now()) - capture_wall_s_ - eval_wall_s_);
   st.storage_bytes = t_->storage_bytes();
   result_.levels.push_back(st);
   result_.engine_s += st.engine_s;
+  result_.phases += st.phases;
   result_.capture_s += st.capture_s;
   result_.saturated += st.saturated;
   if (cb_.on_level) cb_.on_level(st);

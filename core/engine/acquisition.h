@@ -73,6 +73,26 @@ struct AcquisitionOptions {
 };
 
 // What one level did (the paper's Fig. 9, plus timing and error).
+// Where a level's engine time went, seconds. The phases cover all but the bookkeeping between
+// them; capture and the error evaluation are not engine time.
+struct EnginePhases {
+  double plan_s = 0;           // the blocks to light, their regions and G (steps 1-2)
+  double schedule_s = 0;       // colouring G^2 (step 3)
+  double predict_s = 0;        // each pattern's predicted image, for the exposure plan (step 4)
+  double subtract_s = 0;       // the known leaves' image, taken off the observed regions (step 4)
+  double test_s = 0;           // rank-1 tests, shrinkage, settling, subdivision (steps 5-6)
+  double missing_light_s = 0;  // the floodlit rendering behind missing_light
+  EnginePhases& operator+=(const EnginePhases& o) {
+    plan_s += o.plan_s;
+    schedule_s += o.schedule_s;
+    predict_s += o.predict_s;
+    subtract_s += o.subtract_s;
+    test_s += o.test_s;
+    missing_light_s += o.missing_light_s;
+    return *this;
+  }
+};
+
 struct LevelStats {
   int level = 0;
   int64_t patterns = 0;          // images captured (= colours of G^2)
@@ -96,6 +116,7 @@ struct LevelStats {
   // although the floodlit image over them has real structure (AcquisitionOptions::guard).
   int64_t guarded = 0;
   double engine_s = 0;           // engine time (scheduling, subtraction, tests), no capture
+  EnginePhases phases;           // engine_s by phase
   double capture_s = 0;          // simulated or real capture time of this level's images
   // After this level, with ground truth: the error by class of light, and its headline (the
   // worst class RMS but floodlit; -1 when there is no ground truth).
@@ -145,6 +166,7 @@ struct AcquisitionResult {
   ErrorByClass error;                // of the last level; see LevelStats::error
   double relit_error = -1;           // its headline; -1 without ground truth
   double engine_s = 0;
+  EnginePhases phases;  // engine_s by phase, over all levels
   double capture_s = 0;
   bool complete = false;
   bool budget_reached = false;       // stopped by AcquisitionOptions::max_patterns

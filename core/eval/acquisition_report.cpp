@@ -19,6 +19,12 @@ std::string Pct(double e) { return e < 0 ? std::string("-") : Format("%.2f%%", 1
 
 }  // namespace
 
+// Engine time by phase (EnginePhases), seconds.
+nlohmann::json PhasesJson(const EnginePhases& p) {
+  return {{"plan", p.plan_s},         {"schedule", p.schedule_s}, {"predict", p.predict_s},
+          {"subtract", p.subtract_s}, {"test", p.test_s},         {"missing_light", p.missing_light_s}};
+}
+
 nlohmann::json ErrorJson(const ErrorByClass& e) {
   if (!e.valid()) return nullptr;
   nlohmann::json classes = nlohmann::json::object();
@@ -98,6 +104,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                 {"stopped", r.guard_stopped},
                 {"reason", r.suspect_reason}};
   j["engine_s"] = r.engine_s;
+  j["engine_phases_s"] = PhasesJson(r.phases);
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;
   j["budget_reached"] = r.budget_reached;
@@ -131,6 +138,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"saturated", l.saturated},
                       {"guarded", l.guarded},
                       {"engine_s", l.engine_s},
+                      {"engine_phases_s", PhasesJson(l.phases)},
                       {"capture_s", l.capture_s},
                       {"cumulative_patterns", cumulative_patterns},
                       {"cumulative_s", cumulative_s},
