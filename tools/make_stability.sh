@@ -35,7 +35,11 @@ strip() { sed "s|$build/app/||; s|$out|results/stability|g"; }
   echo "its headline relit error (the worst class of light but floodlit, docs/ENGINE.md) is never"
   echo "worse than after level 0 (the floodlit image alone), and no level is more than 5% worse than"
   echo "the one before. *largest rise* is the largest such step. What a case does not hold yet is"
-  echo "said in its outcome (\"not held\"), beside the figure."
+  echo "said in its outcome (\"not held\"), beside the figure. Point light in the 10^6:1 case is"
+  echo "held ray by ray against brute force: each ray lit alone and captured once, as brute force"
+  echo "does (the raw capture, with the camera's noise in every pixel). On the rays whose capture is"
+  echo "closer to their light than black is, the tensor must be no further off than those captures;"
+  echo "on the rays below one capture's noise, no further off than black."
   echo
   strip < "$out/stability.md"
 } > "$root/docs/STABILITY.md"

@@ -10,7 +10,6 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
-#include "core/eval/self_validation.h"
 #include "core/io/npy.h"
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
@@ -48,7 +47,38 @@ double DynamicRange(const Measurement& m) {
 }
 
 // Acquires with the default options and fills the common fields.
-// measure_point_floor: also validate on point light, for the noise of one single-ray capture.
+// Point light, ray by ray, against one capture of that ray (brute force's image of it).
+void ComparePointLight(Measurement& m, const HierarchicalTensor& t, int64_t first_sequence, StabilityOutcome& o) {
+  const int w = m.width(), h = m.height();
+  const int64_t n = int64_t(w) * h;
+  double capture2 = 0, resolved2 = 0, unresolved2 = 0;
+  for (int64_t j = 0; j < n; ++j) {
+    Image unit = Image::Zero(n, 1);
+    unit(j, 0) = 1;
+    const Image exact = m.Exact(unit);
+    const double norm = exact.norm();
+    if (!(norm > 0)) continue;
+    Pattern p = Pattern::Blocks({{int(j % w), int(j / w), 1, 1}});
+    p.sequence = first_sequence + j;
+    const double capture = (m.Acquire(p).value - exact).norm() / norm;
+    const double tensor = (t.Render(unit) - exact).norm() / norm;
+    if (capture < 1) {
+      ++o.point_resolved;
+      capture2 += capture * capture;
+      resolved2 += tensor * tensor;
+    } else {
+      ++o.point_unresolved;
+      unresolved2 += tensor * tensor;
+    }
+  }
+  if (o.point_resolved > 0) {
+    o.point_capture_error = std::sqrt(capture2 / double(o.point_resolved));
+    o.point_resolved_error = std::sqrt(resolved2 / double(o.point_resolved));
+  }
+  if (o.point_unresolved > 0) o.point_unresolved_error = std::sqrt(unresolved2 / double(o.point_unresolved));
+}
+
+// measure_point_floor: also compare point light with one capture per ray (ComparePointLight).
 StabilityOutcome Run(const std::string& name, const std::string& input, Measurement& m,
                      bool measure_point_floor = false) {
   StabilityOutcome o;
@@ -72,13 +102,8 @@ StabilityOutcome Run(const std::string& name, const std::string& input, Measurem
         if (before > 0) o.largest_rise = std::max(o.largest_rise, after / before - 1);
       }
     }
-    if (measure_point_floor && r.tensor && r.complete && r.tensor->rays() >= 16) {
-      ValidationOptions vo;
-      vo.captures = 16;
-      vo.classes = {LightClass::kPoint};
-      vo.first_sequence = r.patterns;
-      o.point_floor = SelfValidate(m, *r.tensor, vo).noise_floor;
-    }
+    if (measure_point_floor && r.tensor && r.complete && m.has_ground_truth())
+      ComparePointLight(m, *r.tensor, r.patterns, o);
     o.tensor_finite = Finite(*r.tensor);
     o.message = r.complete ? "acquired" : "stopped early";
   } catch (const std::exception& e) {
@@ -129,12 +154,18 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
 
   {
     StabilityOutcome o = Lab("dynamic range >= 10^6:1", "hdr-extreme", 32, 32, CameraModelOptions{}, true);
-    // Broad light is held. Single rays of the dimmest part are not yet: estimates of dim blocks
-    // beside bright ones put light where there is none (the note says how far off, beside the
-    // noise of one capture of a single ray).
-    char note[160];
-    std::snprintf(note, sizeof note, "; point light %.0f%% off (not held), a single capture of it %.0f%%",
-                  100 * o.point_error, 100 * o.point_floor);
+    // Point light against brute force: on the rays one capture resolves, the tensor is held
+    // within the error of that capture; on the others (below one capture's noise), within
+    // black's error (100%).
+    const bool point_held = o.point_resolved > 0 && o.point_resolved_error <= o.point_capture_error &&
+                            (o.point_unresolved == 0 || o.point_unresolved_error <= 1);
+    char note[400];
+    std::snprintf(note, sizeof note,
+                  "; point light %.0f%% off: on the %lld rays one capture each resolves (it is %.1f%% "
+                  "off), %.1f%%; on the %lld below one capture's noise, %.0f%%",
+                  100 * o.point_error, static_cast<long long>(o.point_resolved), 100 * o.point_capture_error,
+                  100 * o.point_resolved_error, static_cast<long long>(o.point_unresolved),
+                  100 * o.point_unresolved_error);
     o.message += note;
     // The dim pixels are held within 1.5x of the bright ones' error, each on its own light. No
     // level more than 5% worse than the one before is reported beside the criterion until it
@@ -144,9 +175,10 @@ std::vector<StabilityOutcome> RunStabilitySuite(const std::string& scratch) {
                  (o.largest_rise <= 0.05 ? "" : " (not held)");
     JudgeLevels(o,
                 acquired_finite(o) && o.dynamic_range >= 1e6 && o.broad_error < 0.05 && o.dim_error >= 0 &&
-                    o.dim_error <= 1.5 * o.bright_error,
+                    o.dim_error <= 1.5 * o.bright_error && point_held,
                 "finite tensor, floodlit range >= 10^6, broad light < 5%, dim pixels within 1.5x of the bright "
-                "ones' error",
+                "ones' error, point light no worse than one capture per ray where that capture resolves the "
+                "ray and than black where it does not",
                 false);
     out.push_back(o);
   }

@@ -16,9 +16,16 @@ struct StabilityOutcome {
   double relit_error = -1;   // the headline: the worst class of light but floodlit
   double broad_error = -1;   // the worst broad class (block mosaics, smooth light)
   double point_error = -1;   // single rays
-  // The noise floor of a single capture of a single ray (self-validation on point light): the
-  // error brute force would show on it. Measured where the case reports it, else -1.
-  double point_floor = -1;
+  // Point light against brute force, where the case measures it (else -1 and 0): every ray lit
+  // on its own and captured once, as brute force does. The rays whose single capture is closer
+  // to their light than black is (error < 100%) are `point_resolved`; over them the RMS error of
+  // the captures (`point_capture_error`) and of the tensor (`point_resolved_error`); over the
+  // others, the tensor's (`point_unresolved_error`).
+  int64_t point_resolved = 0;
+  int64_t point_unresolved = 0;
+  double point_capture_error = -1;
+  double point_resolved_error = -1;
+  double point_unresolved_error = -1;
   double dynamic_range = 0;  // floodlit max / min over non-zero pixels, where measured
   // The headline after level 0 (the floodlit image alone), and the largest rise of the headline
   // from one level to the next, relative to the level before (0 when it never rose); -1 where
