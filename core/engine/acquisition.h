@@ -72,7 +72,6 @@ struct AcquisitionOptions {
   void Check() const;
 };
 
-// What one level did (the paper's Fig. 9, plus timing and error).
 // Where a level's engine time went, seconds. The phases cover all but the bookkeeping between
 // them; capture and the error evaluation are not engine time.
 struct EnginePhases {
@@ -93,6 +92,7 @@ struct EnginePhases {
   }
 };
 
+// What one level did (the paper's Fig. 9, plus timing and error).
 struct LevelStats {
   int level = 0;
   int64_t patterns = 0;          // images captured (= colours of G^2)

@@ -17,13 +17,13 @@ std::string ErrorText(double e) { return e < 0 ? std::string("n/a") : Format("%.
 
 std::string Pct(double e) { return e < 0 ? std::string("-") : Format("%.2f%%", 100 * e); }
 
-}  // namespace
-
 // Engine time by phase (EnginePhases), seconds.
 nlohmann::json PhasesJson(const EnginePhases& p) {
   return {{"plan", p.plan_s},         {"schedule", p.schedule_s}, {"predict", p.predict_s},
           {"subtract", p.subtract_s}, {"test", p.test_s},         {"missing_light", p.missing_light_s}};
 }
+
+}  // namespace
 
 nlohmann::json ErrorJson(const ErrorByClass& e) {
   if (!e.valid()) return nullptr;

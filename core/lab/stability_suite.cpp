@@ -46,7 +46,6 @@ double DynamicRange(const Measurement& m) {
   return hi > 0 ? hi / lo : 0.0;
 }
 
-// Acquires with the default options and fills the common fields.
 // Point light, ray by ray, against one capture of that ray (brute force's image of it).
 void ComparePointLight(Measurement& m, const HierarchicalTensor& t, int64_t first_sequence, StabilityOutcome& o) {
   const int w = m.width(), h = m.height();
@@ -78,6 +77,7 @@ void ComparePointLight(Measurement& m, const HierarchicalTensor& t, int64_t firs
   if (o.point_unresolved > 0) o.point_unresolved_error = std::sqrt(unresolved2 / double(o.point_unresolved));
 }
 
+// Acquires with the default options and fills the common fields.
 // measure_point_floor: also compare point light with one capture per ray (ComparePointLight).
 StabilityOutcome Run(const std::string& name, const std::string& input, Measurement& m,
                      bool measure_point_floor = false) {
