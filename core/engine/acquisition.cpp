@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <vector>
 #include <unordered_map>
+#include <vector>
 
 #include "core/engine/scheduler.h"
 

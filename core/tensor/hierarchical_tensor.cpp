@@ -242,8 +242,8 @@ void HierarchicalTensor::RenderInto(const Image& pattern, const Coverage& roi,
 
 // The leaves of a full render: pixel leaves, rank-1 leaves and unresolved estimates, each list in
 // the order of the factors, so that the pool is read as a forward stream (the leaves made at one
-// time lie side by side in the image too; sorting by block or by shape instead was 1.6x and 2x
-// slower on a complete light field). A block's rays are listed once in `rays`. The cuts split
+// time lie side by side in the image too; sorted by block or by shape instead, the render of a
+// complete light field was slower). A block's rays are listed once in `rays`. The cuts split
 // each list into kRenderParts parts of about equal bytes.
 struct HierarchicalTensor::RenderPlan {
   struct Pixel {

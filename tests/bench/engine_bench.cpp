@@ -55,8 +55,13 @@ int main(int argc, char** argv) {
       scene = argv[i + 1];
     else if (!std::strcmp(argv[i], "--tolerance"))
       tolerance = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--channels"))
-      channels = std::stoi(argv[i + 1]) == 3 ? 3 : 1;
+    else if (!std::strcmp(argv[i], "--channels")) {
+      channels = std::atoi(argv[i + 1]);
+      if (channels != 1 && channels != 3) {
+        std::fprintf(stderr, "--channels takes 1 or 3, not '%s'\n", argv[i + 1]);
+        return 2;
+      }
+    }
     else if (!std::strcmp(argv[i], "--sizes")) {
       sizes.clear();
       std::stringstream ss(argv[i + 1]);
