@@ -61,6 +61,7 @@ struct AcquireArgs {
   int max_levels = -1;
   int64_t max_patterns = -1;
   std::string guard = "tighten";  // --guard: report, tighten or stop
+  std::string unlit_child = "never";  // --unlit-child: never, when-needed or always
   int64_t budget = core::LanczosOptions{}.pattern_budget;
   bool count_only = false;
   std::string tensor_out;
@@ -278,6 +279,7 @@ OptionText SessionOption(const std::string& field, const std::string& value) {
       {"count_only", "--count-only", true}, {"noise_sigma", "--noise-sigma", true},
       {"noise_relative", "--noise-relative", true}, {"validate", "--validate", false},
       {"validate_classes", "--validate-classes", false}, {"guard", "--guard", false},
+      {"unlit_child", "--unlit-child", false},
   };
   for (const Key& k : keys) {
     if (field != k.key) continue;
@@ -456,6 +458,9 @@ void RunAcquire(const AcquireArgs& args) {
   options.hierarchical.guard = args.guard == "report" ? core::GuardAction::kReport
                                : args.guard == "stop" ? core::GuardAction::kStop
                                                       : core::GuardAction::kTighten;
+  options.hierarchical.unlit_child = args.unlit_child == "always"        ? core::UnlitChild::kAlways
+                                     : args.unlit_child == "when-needed" ? core::UnlitChild::kWhenNeeded
+                                                                         : core::UnlitChild::kNever;
   options.lanczos.pattern_budget = args.budget;
   options.brute.measure = !args.count_only;
   core::ValidationOptions validation = ValidationFromArgs(args);
@@ -590,7 +595,9 @@ void RunAcquire(const AcquireArgs& args) {
                   static_cast<long long>(args.budget), args.count_only ? 1 : 0, args.noise_sigma, args.noise_relative,
                   validation.captures, args.validate_classes.c_str());
     // Only when not the default, so that sessions begun before the guard existed still resume.
-    const std::string session_setup = std::string(setup) + (args.guard != "tighten" ? " guard=" + args.guard : "");
+    const std::string session_setup =
+        std::string(setup) + (args.guard != "tighten" ? " guard=" + args.guard : "") +
+        (args.unlit_child != "never" ? " unlit_child=" + args.unlit_child : "");
     core::JournalIdentity id{source, session_setup, width, height, channels, args.seed};
     try {
       journal = std::make_unique<core::JournaledMeasurement>(*measurement, std::move(*session_lock), id);
@@ -688,8 +695,9 @@ void RunAcquire(const AcquireArgs& args) {
                             core::SuspectReason(result, report.captures > 0 ? &report : nullptr));
     });
   if (!args.json_out.empty()) {
-    core::AcquisitionSetup setup{source,           args.method,          args.tolerance,
-                                 args.noise_sigma, args.noise_relative, args.seed, camera_noise};
+    core::AcquisitionSetup setup{source,           args.method,         args.tolerance,
+                                 args.noise_sigma, args.noise_relative, args.seed,
+                                 camera_noise,     args.unlit_child};
     const std::string json = core::AcquisitionReportJson(setup, width, height, channels, result,
                                                          report.captures > 0 ? &report : nullptr);
     WriteOutput("--json", args.session,
@@ -718,7 +726,9 @@ void AddAcquireCommand(CLI::App& app) {
                   "brute (one pattern per ray) or lanczos (Krylov, optical products)")
       ->check(CLI::IsMember({"symmetric", "dual", "brute", "lanczos"}))
       ->capture_default_str();
-  cmd->add_option("--budget", args->budget, "Lanczos: pattern budget (captures, signed vectors cost two)")
+  cmd->add_option("--budget", args->budget,
+                  "Lanczos: pattern budget (captures, signed vectors cost two; at most n, brute "
+                  "force's count)")
       ->capture_default_str();
   cmd->add_flag("--count-only", args->count_only,
                 "Brute force: count the n patterns and time one capture instead of measuring all");
@@ -752,6 +762,16 @@ void AddAcquireCommand(CLI::App& app) {
                   "to what the floodlit image allows and measure such blocks further) or stop (mark it and "
                   "stop after the level)")
       ->check(CLI::IsMember({"report", "tighten", "stop"}))
+      ->capture_default_str();
+  cmd->add_option(
+         "--unlit-child", args->unlit_child,
+         "Symmetric and dual: which levels leave one child of every block they measure unlit, its "
+         "image derived as its block's image less its lit siblings' (carrying all their noise): "
+         "never (every child lit, as the paper), when-needed (only a level that would otherwise "
+         "cost more patterns than it can save, so that no acquisition takes more than the n "
+         "patterns of brute force) or always (the fewest patterns where the extra noise is "
+         "affordable)")
+      ->check(CLI::IsMember({"never", "when-needed", "always"}))
       ->capture_default_str();
   cmd->add_option("--max-patterns", args->max_patterns,
                   "Symmetric and dual: pattern budget; a level that would exceed it is not captured and "

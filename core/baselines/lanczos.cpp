@@ -1,5 +1,6 @@
 #include "core/baselines/lanczos.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -136,7 +137,9 @@ LanczosResult AcquireLanczos(Measurement& m, const LanczosOptions& o,
     }
     record();
   }
-  while (result.patterns + 2 <= o.pattern_budget) {
+  // Past n captures, brute force would have measured T whole.
+  const int64_t budget = std::min(o.pattern_budget, n);
+  while (result.patterns + 2 <= budget) {
     // Next Krylov vector per channel: the newest product, orthogonalised twice against Q.
     Image plus = Image::Zero(n, C), minus = Image::Zero(n, C);
     std::vector<Eigen::VectorXd> next(static_cast<size_t>(C));

@@ -12,7 +12,8 @@ namespace sp::core {
 
 // Options of the Krylov baseline.
 struct LanczosOptions {
-  int64_t pattern_budget = 200;  // captures allowed, the floodlit start included
+  // Captures allowed, the floodlit start included; never more than n, brute force's count.
+  int64_t pattern_budget = 200;
   bool evaluate_error = true;    // relit error after every iteration, when ground truth exists
   void Check() const;
 };

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "core/engine/scheduler.h"
@@ -44,6 +45,17 @@ struct Estimate {
   // 1 where c (r) holds the parent's prediction in place of a value that saturated; empty when
   // none did.
   Image sat_c, sat_r;
+  // Some value of c or r saturated: they are then no block sums to derive an unlit child from
+  // (AcquisitionOptions::unlit_child).
+  bool clipped = false;
+};
+
+// An unlit child's image over `region`: its block's image there (the pending node `source`'s
+// c, or its r) less its lit siblings'.
+struct Derivation {
+  BlockId block, child, region;
+  size_t source;  // index in the pending nodes
+  bool from_c;
 };
 
 // One observation: the residual image over region y while block x was lit.
@@ -161,6 +173,12 @@ class Engine {
   // The guard on a diagonal node the tests accepted as rank 1 (or found empty): true when it
   // is to be measured further (GuardAction::kTighten).
   bool Guard(const Block& a, int level, bool empty, LevelStats& st);
+  // sum (m - 1) over the blocks whose m children the pending nodes need: the most patterns a
+  // level may take (RunLevel, step 3).
+  int64_t DerivableBlocks() const;
+  // The child of `x` not to light: the brightest under the floodlit image (the first of equals),
+  // whose derived image's noise is then the smallest part of its light.
+  BlockId UnlitChild(BlockId x) const;
 
   Measurement& m_;
   const AcquisitionOptions& o_;
@@ -439,6 +457,7 @@ void Engine::Level0(LevelStats& st) {
   if (st.saturated > 0) e.var_c = (f.saturated != 0).select(floor_var_, e.var_c.array()).matrix();
   e.r = e.c;
   e.var_r = e.var_c;
+  e.clipped = st.saturated > 0;
   Settle(0, std::move(e), true, st);
   pending_.swap(next_);
   next_.clear();
@@ -484,11 +503,47 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     for (BlockId ai : ca)
       for (BlockId bj : cb) unknown.emplace_back(lit_index(ai), lit_index(bj));
   }
-  st.lit_blocks = int64_t(lit.size());
   phase_end(st.phases.plan_s);
 
-  // 3. Colour G^2: each colour is one pattern.
-  const Schedule schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
+  // 3. Colour G^2 over the lit blocks: each colour is one pattern.
+  // A level may take at most sum (m - 1) patterns over the blocks whose m children it needs.
+  // Then the patterns so far plus sum (|block| - 1) over those blocks (what finishing ray by ray
+  // could still take, each block's last ray derived from the block's own image) never grows; it
+  // is n after the floodlit image, so no acquisition takes more than brute force's n. Leaving
+  // one child of every block unlit keeps that bound (the level then lights sum (m - 1) blocks
+  // at most): over region y, the unlit child's image is its block's own (the pending node's c
+  // over a when the block is the node's b, its r over b when it is its a) less its lit siblings'.
+  // A block whose image saturated has no sum to derive from: all of its children are lit.
+  std::vector<Derivation> derivations;
+  std::unordered_map<BlockId, BlockId> unlit_of;  // block -> its unlit child
+  Schedule schedule;
+  const bool always = o_.unlit_child == UnlitChild::kAlways;
+  if (!always) schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
+  if (always || (o_.unlit_child == UnlitChild::kWhenNeeded &&
+                 int64_t(schedule.patterns.size()) > DerivableBlocks())) {
+    std::unordered_set<BlockId> clipped;
+    for (const auto& [node, est] : pending_)
+      if (est.clipped) {
+        clipped.insert(t_->node(node).a);
+        clipped.insert(t_->node(node).b);
+      }
+    auto derive = [&](BlockId block, BlockId region, size_t source, bool from_c) {
+      if (clipped.count(block)) return;
+      auto it = unlit_of.find(block);
+      if (it == unlit_of.end()) it = unlit_of.emplace(block, UnlitChild(block)).first;
+      derivations.push_back({block, it->second, region, source, from_c});
+    };
+    for (size_t p = 0; p < pending_.size(); ++p) {
+      const Node& n = t_->node(pending_[p].first);
+      derive(n.b, n.a, p, true);
+      if (!n.diagonal()) derive(n.a, n.b, p, false);
+    }
+    std::vector<uint8_t> lit_flag(lit.size(), 1);
+    for (const auto& [block, child] : unlit_of) lit_flag[size_t(index_of.at(child))] = 0;
+    schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown, lit_flag);
+    st.derived_blocks = int64_t(unlit_of.size());
+  }
+  st.lit_blocks = int64_t(lit.size()) - st.derived_blocks;
   phase_end(st.phases.schedule_s);
   st.conflict_edges = schedule.conflict_edges;
   st.square_edges = schedule.square_edges;
@@ -511,6 +566,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       plan.patterns.emplace_back();
       for (int32_t v : pat) plan.patterns.back().push_back(tree.block(lit[size_t(v)]));
     }
+    for (const auto& [block, child] : unlit_of) plan.derived.push_back(tree.block(child));
     cb_.on_plan(plan);
   }
 
@@ -560,6 +616,32 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     phase_end(st.phases.subtract_s);
     if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
     phase_start = Clock::now();  // nor is what the caller does with the progress
+  }
+  // The unlit children's images: the block's image less its lit children's, with the noise of
+  // all. A value made from a saturated one is flagged, and is not a lower bound as a saturated
+  // value is (a difference of bounds bounds nothing): it is set to 0, so that it takes the
+  // parent's prediction (FillSaturated) like any flagged value.
+  for (const Derivation& d : derivations) {
+    const Estimate& src = pending_[d.source].second;
+    Observation o;
+    o.value = d.from_c ? src.c : src.r;
+    o.variance = d.from_c ? src.var_c : src.var_r;
+    Image flags = d.from_c ? src.sat_c : src.sat_r;
+    for (BlockId sibling : tree.children(d.block)) {
+      if (sibling == d.child) continue;
+      const Observation& part = obs.at(Key(sibling, d.region));
+      o.value -= part.value;
+      o.variance += part.variance;
+      if (part.saturated.size() > 0) {
+        if (flags.size() == 0) flags = Image::Zero(part.saturated.rows(), part.saturated.cols());
+        flags = flags.cwiseMax(part.saturated);
+      }
+    }
+    if (flags.size() > 0 && (flags.array() != 0).any()) {
+      o.value = (flags.array() != 0).select(0.0, o.value);
+      o.saturated = std::move(flags);
+    }
+    obs.emplace(Key(d.child, d.region), std::move(o));
   }
 
   // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
@@ -636,6 +718,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
           e.sat_r = FillSaturated(CropSubBlock(orr.saturated, b, tree.block(bj)), pr, var_pr, e.r, e.var_r);
       }
     }
+    for (Estimate& e : kids) e.clipped = e.sat_c.size() > 0 || e.sat_r.size() > 0;
     // Shrinkage weighs misfit by the noise model; the RMS test is for when that model is not
     // trusted, and then the images are kept as measured.
     if (o_.shrink_children && o_.test.kind == Rank1TestKind::kNoiseAware) ShrinkChildren(n, est, inv_s, pairs, kids);
@@ -699,6 +782,35 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   next_.clear();
   phase_end(st.phases.test_s);
   return true;
+}
+
+int64_t Engine::DerivableBlocks() const {
+  std::unordered_set<BlockId> sides;
+  for (const auto& [node, est] : pending_) {
+    sides.insert(t_->node(node).a);
+    sides.insert(t_->node(node).b);
+  }
+  int64_t count = 0;
+  for (const BlockId x : sides) count += int64_t(t_->tree().children(x).size()) - 1;
+  return count;
+}
+
+BlockId Engine::UnlitChild(BlockId x) const {
+  const BlockTree& tree = t_->tree();
+  const int W = tree.width();
+  BlockId best = -1;
+  double most = -1;
+  for (BlockId c : tree.children(x)) {
+    const Block& b = tree.block(c);
+    double sum = 0;
+    for (int yy = b.y; yy < b.y + b.h; ++yy)
+      for (int xx = b.x; xx < b.x + b.w; ++xx) sum += flood_.row(int64_t(yy) * W + xx).sum();
+    if (sum > most) {
+      most = sum;
+      best = c;
+    }
+  }
+  return best;
 }
 
 // True when the floodlit image over the rays of `a` has real structure, judged without the

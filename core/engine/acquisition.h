@@ -22,6 +22,20 @@ enum class AcquisitionMethod {
   kDual,
 };
 
+// Which levels leave one child of every block they need unlit (AcquisitionOptions::unlit_child).
+// The unlit child, the brightest under the floodlit image, is measured without a pattern: its
+// image over each region is its block's image there (as the block's pending estimate holds it,
+// from one level up) less its lit siblings'. It carries the noise of all those images, and the
+// estimates made from it carry that noise on (docs/ENGINE.md, "The unlit child").
+enum class UnlitChild {
+  kNever,  // every child lit (the paper); small scenes may then take more than n patterns
+  // Only at a level that would otherwise take more patterns than sum (m - 1) over the blocks
+  // whose m children it needs: then no acquisition takes more patterns than brute force's n
+  // (unless a block's image saturated: its children are all lit).
+  kWhenNeeded,
+  kAlways,  // every level: the fewest patterns, where the extra noise is affordable
+};
+
 // What the engine does when its guard fires (AcquisitionOptions::guard).
 enum class GuardAction {
   kReport,   // mark the result suspect and go on as the tests decided
@@ -54,6 +68,9 @@ struct AcquisitionOptions {
   // follows the better-measured side instead of the noisier one, and a side whose own sum is
   // not significant is spread evenly (docs/ENGINE.md, "Both sides to one total").
   bool rescale_sides = true;
+  // When a level leaves one child of each block unlit (UnlitChild). Never by default: through
+  // the virtual lab it costs patterns and error (docs/ENGINE.md, "The unlit child").
+  UnlitChild unlit_child = UnlitChild::kNever;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
@@ -96,7 +113,9 @@ struct EnginePhases {
 struct LevelStats {
   int level = 0;
   int64_t patterns = 0;          // images captured (= colours of G^2)
-  int64_t lit_blocks = 0;        // vertices of the conflict graph
+  int64_t lit_blocks = 0;        // blocks lit (vertices of the conflict graph)
+  int64_t derived_blocks = 0;    // children needed but not lit, derived (unlit_child);
+                                 // also vertices of the conflict graph, as regions
   int64_t conflict_edges = 0;    // edges of G
   int64_t square_edges = 0;      // edges of G^2
   int64_t tested = 0;            // unresolved nodes tested at this level
@@ -144,6 +163,8 @@ struct LevelPlan {
   int level = 0;
   std::vector<std::pair<Block, Block>> unresolved;
   std::vector<std::vector<Block>> patterns;
+  // Children needed but not lit: their images are their parent's image less their siblings'.
+  std::vector<Block> derived;
 };
 
 // Callbacks of an acquisition; all are called on the engine's thread and may be empty.

@@ -66,7 +66,10 @@ std::vector<int32_t> ColourDSatur(const std::vector<std::vector<int32_t>>& g) {
 }
 
 Schedule ScheduleLitBlocks(int32_t vertex_count,
-                           const std::vector<std::pair<int32_t, int32_t>>& unknown) {
+                           const std::vector<std::pair<int32_t, int32_t>>& unknown,
+                           const std::vector<uint8_t>& lit) {
+  if (!lit.empty() && lit.size() != size_t(vertex_count))
+    throw std::invalid_argument("ScheduleLitBlocks: one lit flag per vertex expected");
   std::vector<std::vector<int32_t>> g(static_cast<size_t>(vertex_count));
   for (const auto& [x, y] : unknown) {
     if (x < 0 || y < 0 || x >= vertex_count || y >= vertex_count)
@@ -82,14 +85,29 @@ Schedule ScheduleLitBlocks(int32_t vertex_count,
     s.conflict_edges += int64_t(adj.size());
   }
   s.conflict_edges /= 2;
-  const auto sq = SquareGraph(g);
+  auto sq = SquareGraph(g);
+  // G^2 among the lit vertices only, renumbered in order.
+  std::vector<int32_t> vertex;  // lit vertex k is vertex[k]
+  std::vector<int32_t> index(size_t(vertex_count), -1);
+  for (int32_t v = 0; v < vertex_count; ++v)
+    if (lit.empty() || lit[size_t(v)]) {
+      index[size_t(v)] = int32_t(vertex.size());
+      vertex.push_back(v);
+    }
+  if (vertex.size() < size_t(vertex_count)) {
+    std::vector<std::vector<int32_t>> sub(vertex.size());
+    for (size_t k = 0; k < vertex.size(); ++k)
+      for (int32_t u : sq[size_t(vertex[k])])
+        if (index[size_t(u)] >= 0) sub[k].push_back(index[size_t(u)]);
+    sq.swap(sub);
+  }
   for (const auto& adj : sq) s.square_edges += int64_t(adj.size());
   s.square_edges /= 2;
   const std::vector<int32_t> colour = ColourDSatur(sq);
   int32_t count = 0;
   for (int32_t c : colour) count = std::max(count, c + 1);
   s.patterns.resize(size_t(count));
-  for (int32_t v = 0; v < vertex_count; ++v) s.patterns[size_t(colour[size_t(v)])].push_back(v);
+  for (size_t k = 0; k < vertex.size(); ++k) s.patterns[size_t(colour[k])].push_back(vertex[k]);
   return s;
 }
 

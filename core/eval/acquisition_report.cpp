@@ -78,6 +78,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
   j["scene"] = setup.scene;
   j["method"] = setup.method;
   j["tolerance"] = setup.tolerance;
+  j["unlit_child"] = setup.unlit_child;
   j["noise_sigma"] = setup.noise_sigma;
   j["noise_relative"] = setup.noise_relative;
   j["seed"] = setup.seed;
@@ -123,6 +124,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
     levels.push_back({{"level", l.level},
                       {"patterns", l.patterns},
                       {"lit_blocks", l.lit_blocks},
+                      {"derived_blocks", l.derived_blocks},
                       {"tested", l.tested},
                       {"rank1", l.rank1},
                       {"empty", l.empty},

@@ -19,6 +19,7 @@ struct AcquisitionSetup {
   // On a rig, how its camera's noise is known ("measured (rig.json)", "nominal", ...); empty
   // elsewhere (the JSON's camera_noise is then null).
   std::string camera_noise;
+  std::string unlit_child = "never";  // AcquisitionOptions::unlit_child, as --unlit-child names it
 };
 
 // The JSON report of an acquisition (keys in docs/ENGINE.md, "The report"): rays, patterns,

@@ -10,6 +10,7 @@
 //                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
 //                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
 //                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]
+//                 [--unlit-child never|when-needed|always]
 
 #include <algorithm>
 #include <array>
@@ -123,7 +124,8 @@ int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
                "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
-               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n",
+               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n"
+               "          [--unlit-child never|when-needed|always]\n",
                argv0);
   return 2;
 }
@@ -148,6 +150,13 @@ int main(int argc, char** argv) {
        {"--shrink", [&](const std::string& v) { options.shrink_children = v == "1"; }},
        {"--keep-dim", [&](const std::string& v) { options.keep_dim_light = v == "1"; }},
        {"--rescale", [&](const std::string& v) { options.rescale_sides = v == "1"; }},
+       {"--unlit-child",
+        [&](const std::string& v) {
+          if (v != "when-needed" && v != "always" && v != "never") throw std::invalid_argument(v);
+          options.unlit_child = v == "always"  ? UnlitChild::kAlways
+                                : v == "never" ? UnlitChild::kNever
+                                               : UnlitChild::kWhenNeeded;
+        }},
        {"--decompose", [&](const std::string& v) { decompose = v == "1"; }},
        {"--validate", [&](const std::string& v) { validate = std::stoi(v); }},
        {"--pooled-test", [&](const std::string& v) { options.test.per_child = v == "0"; }},
@@ -159,14 +168,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return Usage(argv[0]);
   }
+  const char* unlit = options.unlit_child == UnlitChild::kAlways       ? ", one child of each block unlit"
+                      : options.unlit_child == UnlitChild::kWhenNeeded ? ", a child unlit where a level needs it"
+                                                                       : "";
   std::printf("foreign family %llu, %d members at %dx%d, %d channel(s), tolerance %g, significance %g%s, %s rank-1 "
-              "test%s%s%s\n",
+              "test%s%s%s%s\n",
               static_cast<unsigned long long>(family_seed), members, width, height, channels, options.test.tolerance,
               options.test.significance, options.test.corrected ? " (shared over images)" : "",
               options.test.per_child ? "per-child" : "pooled",
               options.keep_dim_light ? ", dim children kept together" : ", dim children culled one by one",
               options.shrink_children ? ", children shrunk toward the parent" : "",
-              options.rescale_sides ? ", sides scaled to the combined total" : "");
+              options.rescale_sides ? ", sides scaled to the combined total" : "", unlit);
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;

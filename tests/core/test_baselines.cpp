@@ -63,6 +63,14 @@ class TestBaselines : public QObject {
     QVERIFY(r.model.storage_bytes() > 0);
   }
 
+  void lanczosNeverTakesMoreThanBruteForce() {
+    // The default budget (200) on 5x3 rays: no more captures than the 15 of brute force.
+    DenseMeasurement m(sp::test::SmoothGlow(5, 3, 1.0, 1.5, 1), {});
+    const LanczosResult r = AcquireLanczos(m, LanczosOptions{});
+    QVERIFY2(r.patterns <= 15, qPrintable(QString::number(r.patterns)));
+    QCOMPARE(r.patterns, m.captures());
+  }
+
   void lanczosRefusesAZeroBudget() {
     DenseMeasurement m(sp::test::Diagonal(4, 4, 1), {});
     LanczosOptions o;

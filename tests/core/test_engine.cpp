@@ -64,7 +64,9 @@ bool TensorFinite(const HierarchicalTensor& t) {
 // Independent separability check of one level's plan, from rectangles alone: for every pattern,
 // every lit block x needed over a region y, and every other lit block x' of the same pattern,
 // the transport between y and x' must not lie in any unresolved pair (A, B) or its mirror.
-// Also each needed block is lit exactly once and the blocks of a pattern are disjoint.
+// Also each needed block is lit exactly once, or never when the plan derives it (then all its
+// siblings are lit, and it is the only child of its parent derived), and the blocks of a pattern
+// are disjoint.
 struct Halves {
   static std::vector<Block> Split(const Block& b) {
     std::vector<Block> out;
@@ -111,8 +113,24 @@ QString CheckSeparable(const LevelPlan& plan) {
       }
     }
   }
-  for (int t : times)
-    if (t != 1) return QString("level %1: a needed block is lit %2 times").arg(plan.level).arg(t);
+  auto derived = [&](const Block& x) {
+    for (const Block& d : plan.derived)
+      if (d == x) return true;
+    return false;
+  };
+  for (size_t n = 0; n < needs.size(); ++n) {
+    const int expected = derived(needs[n].lit) ? 0 : 1;
+    if (times[n] != expected)
+      return QString("level %1: a needed block is lit %2 times").arg(plan.level).arg(times[n]);
+  }
+  // A derived block's siblings (the other halves of the needed block it belongs to) are lit.
+  for (const auto& [a, b] : plan.unresolved)
+    for (const Block& side : {a, b}) {
+      int unlit = 0;
+      for (const Block& child : Halves::Split(side)) unlit += derived(child) ? 1 : 0;
+      if (unlit > 1)
+        return QString("level %1: %2 children of one block derived").arg(plan.level).arg(unlit);
+    }
   return {};
 }
 
@@ -383,6 +401,9 @@ class TestEngine : public QObject {
           AcquisitionOptions o;
           o.evaluate_error = false;
           o.rescale_sides = rescale == 1;
+          // Both halves lit, so that each sum is one capture's (an unlit half would carry the
+          // floodlit image's noise as well, and the total's deviation would not be sigma).
+          o.unlit_child = UnlitChild::kNever;
           const AcquisitionResult r = Acquire(meas, o);
           const Image out = r.tensor->Render(lit);
           const double est = (out(0, 0) + out(1, 0)) / t;  // the block's total, in units of t
@@ -516,6 +537,113 @@ class TestEngine : public QObject {
     QVERIFY2(fault.isEmpty(), qPrintable(fault));
     QCOMPARE(levels_checked, int(r.levels.size()) - 1);
     QVERIFY(levels_checked >= 3);
+  }
+
+  void neverMorePatternsThanRays_data() {
+    QTest::addColumn<int>("w");
+    QTest::addColumn<int>("h");
+    QTest::addColumn<int>("method");    // AcquisitionMethod
+    QTest::addColumn<double>("noise");  // relative to the brightest floodlit value
+    const int sizes[][2] = {{1, 1}, {1, 2}, {2, 1},   {2, 2},   {1, 7},  {7, 1}, {3, 3},
+                            {5, 3}, {4, 4}, {13, 11}, {16, 16}, {9, 17}, {31, 5}};
+    for (const auto& wh : sizes)
+      for (const int method : {int(AcquisitionMethod::kSymmetric), int(AcquisitionMethod::kDual)})
+        for (const double noise : {0.0, 1e-3}) {
+          QTest::newRow(qPrintable(QString("%1x%2 %3%4")
+                                       .arg(wh[0])
+                                       .arg(wh[1])
+                                       .arg(method ? "dual" : "symmetric")
+                                       .arg(noise > 0 ? ", noisy" : "")))
+              << wh[0] << wh[1] << method << noise;
+        }
+  }
+  void neverMorePatternsThanRays() {
+    // With the unlit child where needed, a level takes at most all but one child of every block
+    // it needs (the unlit child is the block less its lit siblings), so patterns so far plus the
+    // rays still to light, less one per block, never exceed n: brute force's count is a bound,
+    // whatever the tests decide. Scenes where little resolves early (a dense glow, tight
+    // tolerance) are the hardest case for it.
+    QFETCH(int, w);
+    QFETCH(int, h);
+    QFETCH(int, method);
+    QFETCH(double, noise);
+    const DenseTransport t =
+        sp::test::SmoothGlow(w, h, 1.0, 1.5, sp::test::kSeed + uint64_t(w * 31 + h));
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = noise * FloodMax(t);
+    mo.seed = sp::test::kSeed;
+    DenseMeasurement m(t, mo);
+    AcquisitionOptions o;
+    o.method = AcquisitionMethod(method);
+    o.test.tolerance = 0.001;
+    o.unlit_child = UnlitChild::kWhenNeeded;
+    const AcquisitionResult r = Acquire(m, o);
+    QVERIFY(r.complete);
+    QVERIFY(TensorFinite(*r.tensor));
+    QVERIFY2(r.patterns <= int64_t(w) * h,
+             qPrintable(QString("%1 patterns for %2 rays").arg(r.patterns).arg(int64_t(w) * h)));
+    if (noise == 0 && o.method == AcquisitionMethod::kSymmetric)
+      QVERIFY2(r.relit_error < 5e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
+  }
+
+  void unlitChildOnlyWhereTheBoundNeedsIt() {
+    // Where every child is lit, a dense 13x11 glow takes more patterns than its 143 rays.
+    // When needed, a child is left unlit only at the levels that would break the bound: on a
+    // diagonal transport, level 1 (four quadrants alone would be one pattern more than the three
+    // rays they can save), and none after it (four patterns for many blocks).
+    const DenseTransport glow = sp::test::SmoothGlow(13, 11, 1.0, 1.5, sp::test::kSeed);
+    AcquisitionOptions o;
+    o.test.tolerance = 0.001;
+    int64_t patterns[2];
+    for (const UnlitChild u : {UnlitChild::kNever, UnlitChild::kWhenNeeded}) {
+      DenseMeasurement m(glow, {});
+      o.unlit_child = u;
+      patterns[u == UnlitChild::kWhenNeeded] = Acquire(m, o).patterns;
+    }
+    qInfo("13x11 glow: %lld patterns with every child lit, %lld with the unlit child where needed",
+          static_cast<long long>(patterns[0]), static_cast<long long>(patterns[1]));
+    QVERIFY(patterns[0] > 143);
+    QVERIFY(patterns[1] <= 143);
+    const DenseTransport diagonal = sp::test::Diagonal(32, 32, sp::test::kSeed);
+    DenseMeasurement m(diagonal, {});
+    o = AcquisitionOptions{};
+    o.unlit_child = UnlitChild::kWhenNeeded;
+    const AcquisitionResult r = Acquire(m, o);
+    QVERIFY(r.complete && r.relit_error < 1e-6);
+    QCOMPARE(r.levels[1].patterns, int64_t(3));
+    QCOMPARE(r.levels[1].derived_blocks, int64_t(1));
+    for (size_t l = 2; l < r.levels.size(); ++l) {
+      QCOMPARE(r.levels[l].patterns, int64_t(4));
+      QCOMPARE(r.levels[l].derived_blocks, int64_t(0));
+    }
+  }
+
+  void unlitChildEverywhereCostsLittleError() {
+    // One child unlit at every level against every child lit, with noise: at least a fifth
+    // fewer patterns, and the error by class no more than 30% above.
+    const DenseTransport t = sp::test::LabScene("groove-textured", 24, 24);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4 * FloodMax(t);
+    mo.seed = sp::test::kSeed;
+    AcquisitionResult with, without;
+    for (const bool derive : {true, false}) {
+      DenseMeasurement m(t, mo);
+      AcquisitionOptions o;
+      o.unlit_child = derive ? UnlitChild::kAlways : UnlitChild::kNever;
+      (derive ? with : without) = Acquire(m, o);
+    }
+    qInfo("derived: %lld patterns, error %.3f%%; every child lit: %lld patterns, error %.3f%%",
+          static_cast<long long>(with.patterns), 100 * with.relit_error,
+          static_cast<long long>(without.patterns), 100 * without.relit_error);
+    QVERIFY(with.complete && without.complete);
+    QVERIFY(with.patterns * 5 <= without.patterns * 4);
+    for (const LightClass c :
+         {LightClass::kPoint, LightClass::kLine, LightClass::kEdge, LightClass::kSmooth})
+      QVERIFY2(with.error.of(c).rms <= 1.3 * without.error.of(c).rms + 1e-4,
+               qPrintable(QString("%1: %2 against %3")
+                              .arg(int(c))
+                              .arg(with.error.of(c).rms)
+                              .arg(without.error.of(c).rms)));
   }
 
   void errorFallsAsToleranceTightens() {

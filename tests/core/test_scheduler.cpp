@@ -86,6 +86,19 @@ class TestScheduler : public QObject {
     QCOMPARE(seen, (std::vector<int>{1, 1, 1, 1, 1}));
   }
 
+  void unlitVertexStillSeparatesItsNeighbours() {
+    // The same star with its centre 0 not lit (its image derived): 1, 2 and 3 still share the
+    // unknown region 0 and need a pattern each; 0 is in no pattern; 4 joins one of them.
+    const auto s = ScheduleLitBlocks(5, {{0, 1}, {0, 2}, {0, 3}}, {0, 1, 1, 1, 1});
+    QCOMPARE(int(s.patterns.size()), 3);
+    QCOMPARE(s.square_edges, int64_t(3));
+    std::vector<int> seen(5, 0);
+    for (const auto& p : s.patterns)
+      for (int32_t v : p) ++seen[size_t(v)];
+    QCOMPARE(seen, (std::vector<int>{0, 1, 1, 1, 1}));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ScheduleLitBlocks(3, {{0, 1}}, {1, 1}));
+  }
+
   void rejectsOutOfRangeEdges() {
     QVERIFY_THROWS_EXCEPTION(std::out_of_range, ScheduleLitBlocks(3, {{0, 3}}));
   }
