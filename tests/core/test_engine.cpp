@@ -513,13 +513,19 @@ class TestEngine : public QObject {
   void everyPatternIsSeparable_data() {
     QTest::addColumn<QString>("scene");
     QTest::addColumn<double>("noise");
-    QTest::newRow("groove, noise-free") << "groove" << 0.0;
-    QTest::newRow("groove, noisy") << "groove" << 1e-4;
-    QTest::newRow("glow 13x11") << "glow" << 0.0;
+    QTest::addColumn<int>("unlit");  // UnlitChild
+    QTest::newRow("groove, noise-free") << "groove" << 0.0 << int(UnlitChild::kNever);
+    QTest::newRow("groove, noisy") << "groove" << 1e-4 << int(UnlitChild::kNever);
+    QTest::newRow("glow 13x11") << "glow" << 0.0 << int(UnlitChild::kNever);
+    QTest::newRow("groove, noisy, a child unlit everywhere")
+        << "groove" << 1e-4 << int(UnlitChild::kAlways);
+    QTest::newRow("glow 13x11, a child unlit where needed")
+        << "glow" << 0.0 << int(UnlitChild::kWhenNeeded);
   }
   void everyPatternIsSeparable() {
     QFETCH(QString, scene);
     QFETCH(double, noise);
+    QFETCH(int, unlit);
     DenseTransport t;
     if (scene == "groove") {
       t = sp::test::LabScene("groove-textured", 16, 16);
@@ -527,16 +533,26 @@ class TestEngine : public QObject {
       t = sp::test::SmoothGlow(13, 11, 0.5, 3.0, sp::test::kSeed);
     }
     int levels_checked = 0;
+    int64_t derived = 0;
     QString fault;
     AcquisitionCallbacks cb;
     cb.on_plan = [&](const LevelPlan& plan) {
       ++levels_checked;
+      derived += int64_t(plan.derived.size());
       if (fault.isEmpty()) fault = CheckSeparable(plan);
     };
-    const AcquisitionResult r = Run(t, noise * FloodMax(t), 0.1, cb);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = noise * FloodMax(t);
+    mo.seed = sp::test::kSeed;
+    DenseMeasurement m(t, mo);
+    AcquisitionOptions o;
+    o.test.tolerance = 0.1;
+    o.unlit_child = UnlitChild(unlit);
+    const AcquisitionResult r = Acquire(m, o, cb);
     QVERIFY2(fault.isEmpty(), qPrintable(fault));
     QCOMPARE(levels_checked, int(r.levels.size()) - 1);
     QVERIFY(levels_checked >= 3);
+    QCOMPARE(derived > 0, o.unlit_child != UnlitChild::kNever);
   }
 
   void neverMorePatternsThanRays_data() {
