@@ -3,6 +3,7 @@
 // tensor; the run controller's other methods; the engine's callbacks arrive on the GUI thread.
 
 #include <QAbstractItemModelTester>
+#include <QComboBox>
 #include <QProgressBar>
 #include <QRegularExpression>
 #include <QSignalSpy>
@@ -184,6 +185,45 @@ class TestAcquisitionPanel : public QObject {
     QVERIFY(!tiny.recording());
     tiny.Stop();
     QVERIFY(!called);
+  }
+
+  void unlitChildReachesTheEngineAndItsSnapshots() {
+    // The form's choice is the run's, and the level snapshots replay it: the last rebuild is
+    // the engine's tensor with children left unlit.
+    AcquisitionPanel panel;
+    auto* combo = panel.findChild<QComboBox*>(QStringLiteral("unlitChildCombo"));
+    QVERIFY(combo != nullptr);
+    QCOMPARE(panel.runOptions().method.hierarchical.unlit_child, sp::core::UnlitChild::kNever);
+    combo->setCurrentIndex(combo->findData(int(sp::core::UnlitChild::kWhenNeeded)));
+    const sp::core::AcquisitionOptions options = panel.runOptions().method.hierarchical;
+    QCOMPARE(options.unlit_child, sp::core::UnlitChild::kWhenNeeded);
+    sp::core::SceneOptions so;
+    so.width = 13;
+    so.height = 11;
+    sp::core::VirtualLab lab(sp::core::MakeScene("groove-textured", so),
+                             sp::core::CameraModelOptions{}, 1);
+    std::mutex m;
+    std::condition_variable cv;
+    std::map<int, std::shared_ptr<const sp::core::HierarchicalTensor>> snaps;
+    LevelSnapshots snapshots(lab, options, [&](int level, auto tensor) {
+      std::lock_guard<std::mutex> lock(m);
+      snaps[level] = std::move(tensor);
+      cv.notify_all();
+    });
+    sp::core::AcquisitionCallbacks cb;
+    cb.on_level = [&](const sp::core::LevelStats& s) {
+      snapshots.LevelDone(s.level);
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait_for(lock, std::chrono::seconds(60), [&] { return snaps.count(s.level) > 0; });
+    };
+    const sp::core::AcquisitionResult r = sp::core::Acquire(snapshots.measurement(), options, cb);
+    QVERIFY(r.complete);
+    QVERIFY(r.patterns <= 13 * 11);
+    QVERIFY(r.levels[1].derived_blocks > 0);
+    QCOMPARE(int(snaps.size()), int(r.levels.size()));
+    const sp::core::Image ones = sp::core::Image::Ones(r.tensor->rays(), 1);
+    QCOMPARE((snaps.rbegin()->second->Render(ones) - r.tensor->Render(ones)).cwiseAbs().maxCoeff(),
+             0.0);
   }
 
   void runControllerRunsTheBaselinesAndCancelsThem() {

@@ -199,6 +199,18 @@ void AcquisitionPanel::buildUi() {
          "allows and such blocks measured further, or it is only reported, or the run stops "
          "after the level."));
   mf->addRow(tr("Guard"), guard_combo_);
+  unlit_combo_ = new QComboBox(method_box);
+  unlit_combo_->setObjectName(QStringLiteral("unlitChildCombo"));
+  unlit_combo_->addItem(tr("All lit"), int(core::UnlitChild::kNever));
+  unlit_combo_->addItem(tr("One unlit where needed"), int(core::UnlitChild::kWhenNeeded));
+  unlit_combo_->addItem(tr("One unlit at every level"), int(core::UnlitChild::kAlways));
+  unlit_combo_->setToolTip(
+      tr("Which levels leave one child of every block they measure unlit: its image is the "
+         "block's image less its lit siblings', with the noise of all of them. All lit, as the "
+         "paper; one unlit only at a level that would otherwise cost more patterns than it can "
+         "save, so that no acquisition takes more patterns than brute force; or one unlit at "
+         "every level, for the fewest patterns where the extra noise is affordable."));
+  mf->addRow(tr("Children"), unlit_combo_);
   budget_spin_ = new QSpinBox(method_box);
   budget_spin_->setRange(2, 1000000);
   budget_spin_->setValue(int(core::LanczosOptions{}.pattern_budget));
@@ -352,6 +364,8 @@ RunOptions AcquisitionPanel::runOptions() const {
   o.method.hierarchical.test.rms_threshold = rms_spin_->value();
   o.method.hierarchical.max_levels = max_levels_spin_->value();
   o.method.hierarchical.guard = static_cast<core::GuardAction>(guard_combo_->currentData().toInt());
+  o.method.hierarchical.unlit_child =
+      static_cast<core::UnlitChild>(unlit_combo_->currentData().toInt());
   o.method.lanczos.pattern_budget = budget_spin_->value();
   o.validation.captures = validation_spin_->value();
   o.pace = pace_combo_->currentData().toDouble();
@@ -450,6 +464,7 @@ void AcquisitionPanel::updateEnabled() {
   method_form_->setRowVisible(rms_spin_, m == core::Method::kSymmetric && rms);
   method_form_->setRowVisible(max_levels_spin_, hier);
   method_form_->setRowVisible(guard_combo_, hier);
+  method_form_->setRowVisible(unlit_combo_, hier);
   method_form_->setRowVisible(budget_spin_, m == core::Method::kLanczos);
   method_form_->setRowVisible(validation_spin_, m != core::Method::kBrute);
   const bool run = session_ && session_->running();
@@ -460,8 +475,8 @@ void AcquisitionPanel::updateEnabled() {
   for (QWidget* w : std::initializer_list<QWidget*>{
            kind_combo_, scene_combo_, npy_edit_, npy_browse_, npy_noise_, npy_symmetrize_,
            width_spin_, height_spin_, size_presets_, channels_combo_, seed_spin_, method_combo_,
-           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, guard_combo_, budget_spin_,
-           validation_spin_, pace_combo_})
+           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, guard_combo_, unlit_combo_,
+           budget_spin_, validation_spin_, pace_combo_})
     w->setEnabled(!run);
 }
 

@@ -142,6 +142,7 @@ class AcquisitionPanel : public QWidget {
   QComboBox* method_combo_ = nullptr;
   QComboBox* test_combo_ = nullptr;
   QComboBox* guard_combo_ = nullptr;
+  QComboBox* unlit_combo_ = nullptr;
   QDoubleSpinBox* tolerance_spin_ = nullptr;
   QDoubleSpinBox* rms_spin_ = nullptr;
   QSpinBox* max_levels_spin_ = nullptr;
