@@ -9,9 +9,6 @@ sp_add_library(sp_ui
     common/metatypes.cpp
     session/view_layout.cpp
     session/acquisition_source.cpp
-    session/capture_tap.cpp
-    session/level_snapshots.cpp
-    session/run_controller.cpp
     image/palette.cpp
     image/tone_map.cpp
     image/image_view.cpp

@@ -269,7 +269,7 @@ void DescribeSource(const AcquisitionPanel& acquisition, TensorSession* s) {
 
 }  // namespace
 
-void MainWindow::onRunFinished(std::shared_ptr<const RunOutcome> outcome) {
+void MainWindow::onRunFinished(std::shared_ptr<const core::RunOutcome> outcome) {
   preview_->setEngineMode(false);
   if (!outcome->run.result.tensor) {
     // A failed run: the views go back from its last level to the session's tensor.

@@ -93,7 +93,7 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void restoreSettings();
   void onSourceReady(std::shared_ptr<const AcquisitionSource> source);
-  void onRunFinished(std::shared_ptr<const RunOutcome> outcome);
+  void onRunFinished(std::shared_ptr<const core::RunOutcome> outcome);
   // The running acquisition's tensor after a level: the relighting and hierarchy views follow.
   void onLevelSnapshot(int level, std::shared_ptr<const core::HierarchicalTensor> tensor);
   void showStatus(const QString& message);

@@ -117,7 +117,7 @@ void ScreenshotTour::acquireMain() {
   auto connection = std::make_shared<QMetaObject::Connection>();
   *connection =
       connect(p, &AcquisitionPanel::runFinished, this,
-              [this, connection](std::shared_ptr<const RunOutcome> o) {
+              [this, connection](std::shared_ptr<const core::RunOutcome> o) {
                 disconnect(*connection);
                 if (!o->error.empty() || !o->run.result.tensor) {
                   fail(tr("the acquisition failed: %1").arg(QString::fromStdString(o->error)));
@@ -278,7 +278,7 @@ void ScreenshotTour::acquireLightfield() {
   auto connection = std::make_shared<QMetaObject::Connection>();
   *connection = connect(
       p, &AcquisitionPanel::runFinished, this,
-      [this, connection](std::shared_ptr<const RunOutcome> o) {
+      [this, connection](std::shared_ptr<const core::RunOutcome> o) {
         disconnect(*connection);
         if (!o->error.empty() || !o->run.result.tensor) {
           fail(tr("the light-field acquisition failed: %1").arg(QString::fromStdString(o->error)));

@@ -23,12 +23,14 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/option_checks.h"
+#include "app/cli/progress_line.h"
 #include "app/cli/rig_options.h"
 #include "app/cli/scene_source.h"
 #include "core/eval/acquisition_report.h"
 #include "core/eval/method_runner.h"
 #include "core/eval/self_validation.h"
 #include "core/engine/forwarding_measurement.h"
+#include "core/run/run_controller.h"
 #include "core/io/atomic_file.h"
 #include "core/io/capture_journal.h"
 #include "core/io/tensor_file.h"
@@ -70,6 +72,7 @@ struct AcquireArgs {
   std::string calibration;
   double pace = 0;
   bool quiet = false;
+  double progress_every_s = 10;
   hw::RigSetup rig;             // --camera and its settings: acquire on a rig instead of a scene
   std::string camera_noise;     // --camera-noise: a calibration whose camera noise an uncalibrated rig uses
   double device_wait_s = 300;   // --device-wait: longest wait for a device that went away, s
@@ -319,6 +322,14 @@ std::string MismatchMessage(const core::SessionMismatch& e) {
 
 // Prints what happens while a device is away: the fault (what and where), that the
 // acquisition waits and how to stop it, changes of the reason while waiting, and the return.
+// The acquisition's progress line while it runs (null before and after): the fault and storage
+// messages below erase it before they print.
+ProgressLine* g_progress = nullptr;
+
+void ClearProgress() {
+  if (g_progress) g_progress->Clear();
+}
+
 core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& reconnect,
                                  const core::FaultToleranceOptions& fo) {
   auto last = std::make_shared<std::string>();
@@ -326,6 +337,7 @@ core::FaultCallbacks PrintFaults(const AcquireArgs& args, hw::RigReconnector& re
   cb.reconnect = [&reconnect](const core::DeviceFault& f) { reconnect(f); };
   const bool journal = !args.session.empty();
   cb.on_status = [last, journal, fo](core::FaultEvent e, const core::FaultStatus& s) {
+    ClearProgress();
     if (e == core::FaultEvent::kPaused) {
       if (s.capture >= 0)
         std::printf("acquire: paused at capture %lld: %s\n", static_cast<long long>(s.capture + 1), s.message.c_str());
@@ -376,6 +388,7 @@ core::StorageFaultOptions PrintStorageFaults() {
   core::StorageFaultOptions so;  // every second, until the frame is stored or Ctrl-C
   so.on_status = [last, interval_s = so.retry_interval_ms / 1000.0](core::FaultEvent e,
                                                                     const core::StorageStatus& s) {
+    ClearProgress();
     if (e == core::FaultEvent::kPaused) {
       std::printf("acquire: paused: %s\n", s.message.c_str());
       std::printf("acquire: waiting for session %s to take frames again (%s), retrying every %g s until it does "
@@ -627,25 +640,32 @@ void RunAcquire(const AcquireArgs& args) {
   StopOnSignal stop_on_signal(*measurement);
   measurement = &stop_on_signal;
 
-  std::function<void(const core::LevelStats&)> on_step;
+  // The run controller takes the method's captures, then the validation's (after them: fresh
+  // noise, journaled in order), and reports each level and each pattern on its thread.
+  core::RunOptions run_options;
+  run_options.method = options;
+  run_options.validation = validation;
+  run_options.keep_validation_samples = false;
+  ProgressLine progress(!args.quiet, args.progress_every_s);
+  core::RunCallbacks callbacks;
   if (!args.quiet) {
-    on_step = [](const core::LevelStats& l) {
-      std::printf("%s\n", core::LevelLine(l).c_str());
-      std::fflush(stdout);
-    };
+    callbacks.on_level = [&progress](const core::LevelStats& l) { progress.Print(core::LevelLine(l)); };
+    callbacks.on_progress = [&progress](const core::RunProgress& p) { progress.Show(p); };
   }
-  core::MethodRun run;
-  core::ValidationReport report;
+  std::shared_ptr<const core::RunOutcome> outcome;
   auto acquire = [&] {
-    run = core::RunMethod(*measurement, options, on_step);
-    // Validation captures follow the acquisition's own (fresh noise, journaled in order).
-    validation.first_sequence = run.result.patterns;
-    const core::ErrorByClass* truth = run.result.error.valid() ? &run.result.error : nullptr;
-    if (validation.captures > 0 && run.result.tensor)
-      report = core::SelfValidate(*measurement, *run.result.tensor, validation, truth);
-    else if (validation.captures > 0 && options.method == core::Method::kLanczos)
-      report = core::SelfValidate(
-          *measurement, [&](const core::Image& p) { return run.lanczos.Render(p); }, validation, truth);
+    struct Shown {
+      explicit Shown(ProgressLine* p) { g_progress = p; }
+      ~Shown() {
+        g_progress = nullptr;
+        ClearProgress();
+      }
+    } shown(&progress);
+    core::RunController controller(*measurement, run_options, callbacks);
+    controller.Start();
+    outcome = controller.Wait();
+    progress.Clear();
+    if (outcome->exception) std::rethrow_exception(outcome->exception);
   };
   // Ctrl-C and SIGTERM stop at the next capture boundary, until the files are written (so a
   // signal never leaves a partial file); the previous handlers come back at the end.
@@ -666,6 +686,11 @@ void RunAcquire(const AcquireArgs& args) {
     }
   }
   StopSignals::ThrowIfReceived();  // came after the last capture: still a stop
+  const core::MethodRun& run = outcome->run;
+  const core::ValidationReport& report = outcome->validation;
+  if (!outcome->validation_error.empty())
+    std::fprintf(stderr, "warning: --validate: %s; the acquisition's result is kept, without a validation\n",
+                 outcome->validation_error.c_str());
   const core::AcquisitionResult& result = run.result;
   std::printf("%dx%d rays, %s: %s\n", width, height, args.method.c_str(),
               core::SummaryLine(result).c_str());
@@ -803,6 +828,12 @@ void AddAcquireCommand(CLI::App& app) {
                   "edge, block2, block4, block8, block16, smooth")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "Print only the summary and validation lines (and, on devices, the rig line)");
+  cmd->add_option("--progress-every", args->progress_every_s,
+                  "When the output is not a terminal, print a 'progress:' line (level, pattern of the level's count, "
+                  "time left in the level) at most every S seconds (0: after every pattern); on a terminal the line "
+                  "is live")
+      ->check(kNonNegative)
+      ->capture_default_str();
   AddRigOptions(cmd, &args->rig,
                 "Acquire on a rig instead of --scene (with --calibration: in its ray space); --size WxH "
                 "sets the rays of an uncalibrated rig (default: the projector's size)");

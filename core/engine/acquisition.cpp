@@ -14,6 +14,9 @@
 namespace sp::core {
 
 void AcquisitionOptions::Check() const {
+  if (!Hierarchical(method))
+    throw std::invalid_argument(
+        std::string("the hierarchy runs symmetric or dual photography, not ") + MethodName(method));
   test.Check();
   probes.Check();
   if (!(empty_significance >= 0) || !std::isfinite(empty_significance))
@@ -301,7 +304,7 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
     ++st.pixel;
     return;
   }
-  if (o_.method == AcquisitionMethod::kSymmetric && (a.is_pixel() || b.is_pixel())) {
+  if (o_.method == Method::kSymmetric && (a.is_pixel() || b.is_pixel())) {
     // One ray wide: T[a,b] is a single row (or column), exactly rank 1. By symmetry the image
     // taken while lighting the one-ray side is that row; no division is needed.
     Image u, v;
@@ -340,7 +343,7 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
                             const std::vector<std::pair<BlockId, BlockId>>& pairs,
                             std::vector<Estimate>& kids) const {
   const BlockTree& tree = t_->tree();
-  const bool symmetric = o_.method == AcquisitionMethod::kSymmetric;
+  const bool symmetric = o_.method == Method::kSymmetric;
   // One measured vector of a child and the parent's prediction of it. kPixel: the pixel's one
   // value (off the diagonal, c and r combined by their noise).
   enum Side { kC, kR, kPixel };
@@ -645,7 +648,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   }
 
   // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
-  const bool symmetric = o_.method == AcquisitionMethod::kSymmetric;
+  const bool symmetric = o_.method == Method::kSymmetric;
   for (auto& [node, est] : pending_) {
     ++st.tested;
     const Node n = t_->node(node);  // a copy: Subdivide() grows the node array
@@ -916,6 +919,7 @@ void Engine::Finish(LevelStats& st, Clock::time_point start) {
   result_.capture_s += st.capture_s;
   result_.saturated += st.saturated;
   if (cb_.on_level) cb_.on_level(st);
+  if (cb_.on_tensor) cb_.on_tensor(st.level, std::make_shared<const HierarchicalTensor>(*t_));
 }
 
 AcquisitionResult Engine::Run() {

@@ -8,19 +8,12 @@
 #include <vector>
 
 #include "core/engine/measurement.h"
+#include "core/engine/method.h"
 #include "core/engine/rank1_test.h"
 #include "core/eval/light_classes.h"
 #include "core/tensor/hierarchical_tensor.h"
 
 namespace sp::core {
-
-// Which acquisition strategy drives the hierarchy.
-enum class AcquisitionMethod {
-  kSymmetric,  // the paper: rank-1 and empty leaves
-  // Dual photography as framed in the paper's section 6.1: empty culling only, no rank-1 test;
-  // a node whose children all fall below the noise floor keeps its coarse estimate.
-  kDual,
-};
 
 // Which levels leave one child of every block they need unlit (AcquisitionOptions::unlit_child).
 // The unlit child, the brightest under the floodlit image, is measured without a pattern: its
@@ -45,7 +38,7 @@ enum class GuardAction {
 
 // Options of a hierarchical acquisition.
 struct AcquisitionOptions {
-  AcquisitionMethod method = AcquisitionMethod::kSymmetric;
+  Method method = Method::kSymmetric;  // kSymmetric or kDual
   Rank1TestOptions test;       // the rank-1 test (tolerance, noise-aware or RMS)
   // Significance, in standard deviations, that a block's energy must reach to be kept (below it
   // the block is an empty leaf), and that a sum must reach before the engine divides by it.
@@ -172,6 +165,11 @@ struct AcquisitionCallbacks {
   std::function<void(const LevelStats&)> on_level;
   std::function<void(const AcquisitionProgress&)> on_progress;
   std::function<void(const LevelPlan&)> on_plan;
+  // After each completed level, just after on_level: a copy of the tensor so far (its leaves
+  // plus the estimates of the unresolved nodes, the progressive approximation), the callee's to
+  // keep while the engine goes on with its own. Copied only when set; the copy is far smaller
+  // than the level's captures.
+  std::function<void(int level, std::shared_ptr<const HierarchicalTensor> tensor)> on_tensor;
   // Polled between patterns; returning true stops the acquisition (it may block to pause).
   std::function<bool()> should_stop;
 };

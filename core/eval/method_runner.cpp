@@ -4,22 +4,6 @@
 
 namespace sp::core {
 
-const char* MethodName(Method m) {
-  switch (m) {
-    case Method::kBrute: return "brute";
-    case Method::kDual: return "dual";
-    case Method::kSymmetric: return "symmetric";
-    case Method::kLanczos: return "lanczos";
-  }
-  return "?";
-}
-
-Method ParseMethod(const std::string& name) {
-  for (Method m : {Method::kBrute, Method::kDual, Method::kSymmetric, Method::kLanczos})
-    if (name == MethodName(m)) return m;
-  throw std::invalid_argument("unknown method '" + name + "' (brute, dual, symmetric or lanczos)");
-}
-
 MethodRun RunMethod(Measurement& m, const MethodOptions& o,
                     const std::function<void(const LevelStats&)>& on_step) {
   MethodRun run;
@@ -30,7 +14,7 @@ MethodRun RunMethod(Measurement& m, const MethodOptions& o,
     case Method::kSymmetric:
     case Method::kDual: {
       AcquisitionOptions ao = o.hierarchical;
-      ao.method = o.method == Method::kDual ? AcquisitionMethod::kDual : AcquisitionMethod::kSymmetric;
+      ao.method = o.method;
       AcquisitionCallbacks cb;
       cb.on_level = on_step;
       r = Acquire(m, ao, cb);

@@ -9,18 +9,6 @@
 
 namespace sp::core {
 
-// The acquisition methods compared side by side, all through the Measurement interface.
-enum class Method {
-  kBrute,      // one pattern per projector ray
-  kDual,       // dual photography: hierarchy and scheduling, empty culling only
-  kSymmetric,  // symmetric photography: rank-1 and empty leaves
-  kLanczos,    // Krylov baseline with optical products
-};
-
-const char* MethodName(Method m);
-// Parses "brute", "dual", "symmetric" or "lanczos"; throws std::invalid_argument otherwise.
-Method ParseMethod(const std::string& name);
-
 // Options of every method; each method reads its own part.
 struct MethodOptions {
   Method method = Method::kSymmetric;

@@ -150,6 +150,60 @@ class TestCli : public QObject {
     QTest::newRow("unknown class of light") << "class" << "unknown class of light 'spot'";
     QTest::newRow("floodlit validation") << "floodlit" << "floodlit light is the acquisition's own first capture";
   }
+  void progressBetweenLevelLines() {
+    // Not on a terminal (a pipe here), --progress-every 0 prints a progress line after every
+    // pattern: each level's lines count 1 to its pattern count, before its level line, and the
+    // validation's count its captures. --quiet prints none.
+    const QStringList args = {"acquire", "--scene", "groove-textured", "--size", "16x16"};
+    const Run r = Cli(args + QStringList{"--progress-every", "0"});
+    QVERIFY2(r.code == 0, qPrintable(r.err));
+    const QRegularExpression progress(
+        QStringLiteral(R"(^progress: level (\d+): pattern (\d+) of (\d+) \((\d+) so far\))"));
+    const QRegularExpression level(QStringLiteral(R"(^level +(\d+): +(\d+) pattern)"));
+    const QRegularExpression validation(QStringLiteral(R"(^progress: validation: capture (\d+) of 32)"));
+    int64_t expected = 1, so_far = 1, levels = 0, validations = 0;  // level 0: the floodlit image
+    int current = -1;
+    for (const QString& line : r.out.split('\n')) {
+      if (const auto p = progress.match(line); p.hasMatch()) {
+        current = p.captured(1).toInt();
+        QCOMPARE(p.captured(2).toLongLong(), expected++);
+        QCOMPARE(p.captured(4).toLongLong(), ++so_far);
+      } else if (const auto l_match = level.match(line); l_match.hasMatch()) {
+        const int l = l_match.captured(1).toInt();
+        const int64_t patterns = l_match.captured(2).toLongLong();
+        if (l > 0 && patterns > 0) {
+          QCOMPARE(current, l);
+          QCOMPARE(expected - 1, patterns);  // the last progress line was pattern N of N
+        }
+        expected = 1;
+        ++levels;
+      } else if (const auto v = validation.match(line); v.hasMatch()) {
+        QCOMPARE(v.captured(1).toLongLong(), validations++);  // from 0, as it starts
+      }
+    }
+    QVERIFY(levels >= 4);
+    QCOMPARE(validations, int64_t(33));
+    QVERIFY(r.out.contains(QStringLiteral("validation: 32 captures")));
+    const Run quiet = Cli(args + QStringList{"--progress-every", "0", "--quiet"});
+    QVERIFY2(quiet.code == 0, qPrintable(quiet.err));
+    QVERIFY(!quiet.out.contains(QStringLiteral("progress:")));
+    // By default only runs longer than 10 s print one.
+    const Run plain = Cli(args);
+    QVERIFY(!plain.out.contains(QStringLiteral("progress:")));
+    QVERIFY(plain.out.contains(QStringLiteral("level  1:")));
+    // On a terminal (script(1) gives the run one) the line is rewritten in place and erased
+    // before each level line, and carries no 'progress:' prefix.
+    QProcess script;
+    script.start(QStringLiteral("script"),
+                 {"-qec", QStringLiteral(SP_CLI_PATH) + " " + args.join(' '), "/dev/null"});
+    QVERIFY(script.waitForFinished(600000));
+    QCOMPARE(script.exitCode(), 0);
+    const QString tty = QString::fromLocal8Bit(script.readAllStandardOutput());
+    QVERIFY(tty.contains(QRegularExpression(QStringLiteral(R"(\rlevel 1: pattern \d+ of \d+)"))));
+    QVERIFY(tty.contains(QRegularExpression(QStringLiteral(R"(\r +\rlevel  1: )"))));
+    QVERIFY(!tty.contains(QStringLiteral("progress:")));
+  }
+
   void refusesBadInput() {
     QFETCH(QString, fault);
     QFETCH(QString, message);

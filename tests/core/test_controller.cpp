@@ -1,11 +1,14 @@
-// The acquisition controller: background run, pause, resume and cancel between patterns.
+// The run controller: every method on its own thread, pause, resume and cancel between
+// patterns, the tensor of each level, and the engine's errors in the outcome.
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
+#include <vector>
 
-#include "core/engine/acquisition_controller.h"
 #include "core/engine/dense_measurement.h"
+#include "core/run/run_controller.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -24,45 +27,96 @@ class TestController : public QObject {
   void runsToCompletionOnItsThread() {
     DenseMeasurement m(Groove16(), {});
     std::atomic<std::thread::id> engine_thread{};
-    AcquisitionCallbacks cb;
+    std::atomic<int> finished{0};
+    RunCallbacks cb;
     cb.on_level = [&](const LevelStats&) { engine_thread = std::this_thread::get_id(); };
-    AcquisitionController c(m, AcquisitionOptions{}, cb);
+    cb.on_finished = [&](std::shared_ptr<const RunOutcome>) { ++finished; };
+    RunController c(m, RunOptions{}, cb);
     c.Start();
-    const AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    QVERIFY(outcome != nullptr);
+    QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+    QVERIFY(!outcome->exception);
+    const AcquisitionResult& r = outcome->run.result;
     QVERIFY(r.complete);
     QVERIFY(engine_thread.load() != std::this_thread::get_id());
-    QCOMPARE(r.patterns, m.captures());
+    // Then the validation, on the same measurement: 32 captures the acquisition never used,
+    // and the capture of its noise check.
+    QCOMPARE(outcome->validation.captures, int64_t(32));
+    QCOMPARE(r.patterns + outcome->validation.captures + outcome->validation.noise_check_captures,
+             m.captures());
+    QCOMPARE(finished.load(), 1);
+    QVERIFY(!c.running());
+  }
+
+  void tensorOfEveryLevelOnTheRunsThread() {
+    // One tensor per level, after its on_level, on the run's own thread (no second engine
+    // thread): the last is the outcome's, and the earlier ones still hold their own levels.
+    DenseMeasurement m(Groove16(), {});
+    std::mutex mutex;
+    std::vector<std::pair<int, std::shared_ptr<const HierarchicalTensor>>> tensors;
+    std::vector<std::thread::id> threads;
+    int levels = 0;
+    RunCallbacks cb;
+    cb.on_level = [&](const LevelStats&) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++levels;
+      threads.push_back(std::this_thread::get_id());
+    };
+    cb.on_tensor = [&](int level, std::shared_ptr<const HierarchicalTensor> t) {
+      std::lock_guard<std::mutex> lock(mutex);
+      QCOMPARE(levels, level + 1);
+      tensors.emplace_back(level, std::move(t));
+      threads.push_back(std::this_thread::get_id());
+    };
+    RunController c(m, RunOptions{}, cb);
+    c.Start();
+    const auto outcome = c.Wait();
+    const AcquisitionResult& r = outcome->run.result;
+    QVERIFY(r.complete);
+    QCOMPARE(tensors.size(), r.levels.size());
+    for (const std::thread::id id : threads) QVERIFY(id == threads.front());
+    for (size_t l = 0; l < tensors.size(); ++l) {
+      QCOMPARE(tensors[l].first, int(l));
+      QCOMPARE(tensors[l].second->counts().unresolved > 0, l + 1 < tensors.size());
+    }
+    QVERIFY(tensors.back().second->factors() == r.tensor->factors());
   }
 
   void pauseHoldsAndResumeContinues() {
     DenseMeasurement m(Groove16(), {});
     std::atomic<int64_t> progress{0};
-    AcquisitionCallbacks cb;
-    cb.on_progress = [&](const AcquisitionProgress& p) { progress = p.patterns_so_far; };
-    AcquisitionController c(m, AcquisitionOptions{}, cb);
+    RunCallbacks cb;
+    cb.on_progress = [&](const RunProgress& p) { progress = p.patterns_so_far; };
+    RunController c(m, RunOptions{}, cb);
     c.Pause();
     c.Start();
     std::this_thread::sleep_for(100ms);
     // Level 0 is taken before the first pause point; nothing after it while paused.
     QVERIFY(progress.load() <= 1);
+    QVERIFY(m.captures() <= 1);
     QVERIFY(c.running());
+    QVERIFY(c.paused());
     c.Resume();
-    const AcquisitionResult& r = c.Wait();
-    QVERIFY(r.complete);
-    QVERIFY(progress.load() == r.patterns);
+    const auto outcome = c.Wait();
+    QVERIFY(outcome->run.result.complete);
+    QCOMPARE(progress.load(), outcome->run.result.patterns);
   }
 
   void cancelKeepsTheLastCompletedLevel() {
     DenseMeasurement m(Groove16(), {});
-    AcquisitionController* self = nullptr;
-    AcquisitionCallbacks cb;
+    RunController* self = nullptr;
+    RunCallbacks cb;
     cb.on_level = [&](const LevelStats& l) {
       if (l.level == 2) self->Cancel();
     };
-    AcquisitionController c(m, AcquisitionOptions{}, cb);
+    RunController c(m, RunOptions{}, cb);
     self = &c;
     c.Start();
-    const AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    QVERIFY(outcome->cancelled);
+    QVERIFY(outcome->error.empty());
+    const AcquisitionResult& r = outcome->run.result;
     QVERIFY(!r.complete);
     QCOMPARE(int(r.levels.size()), 3);
     QCOMPARE(r.patterns, m.captures());
@@ -72,9 +126,37 @@ class TestController : public QObject {
     QVERIFY(AllFinite(img));
     QVERIFY(img.sum() > 0);
     QVERIFY(r.tensor->counts().unresolved > 0);
+    QCOMPARE(outcome->validation.captures, int64_t(0));  // a cancelled run is not validated
   }
 
-  void engineErrorsReachWait() {
+  void baselinesPauseAndCancel() {
+    // Brute force and Lanczos have no pause points of their own: the capture tap holds them.
+    for (const Method method : {Method::kBrute, Method::kLanczos}) {
+      DenseMeasurement m(Groove16(), {});
+      RunOptions o;
+      o.method.method = method;
+      o.method.lanczos.pattern_budget = 60;
+      RunController* self = nullptr;
+      std::atomic<int64_t> seen{0};
+      RunCallbacks cb;
+      cb.on_capture = [&](std::shared_ptr<const CaptureFrame> f) {
+        seen = f->index + 1;
+        if (f->index == 9) self->Pause();
+      };
+      RunController c(m, o, cb);
+      self = &c;
+      c.Start();
+      QVERIFY(WaitUntil([&] { return seen.load() >= 10; }));
+      std::this_thread::sleep_for(100ms);
+      QCOMPARE(m.captures(), int64_t(10));  // held at the pause
+      c.Cancel();
+      const auto outcome = c.Wait();
+      QVERIFY(outcome->cancelled);
+      QCOMPARE(m.captures(), int64_t(10));
+    }
+  }
+
+  void engineErrorsReachTheOutcome() {
     class Broken : public DenseMeasurement {
      public:
       using DenseMeasurement::DenseMeasurement;
@@ -84,9 +166,23 @@ class TestController : public QObject {
       }
     };
     Broken m(Groove16(), {});
-    AcquisitionController c(m, AcquisitionOptions{});
+    RunController c(m, RunOptions{}, {});
     c.Start();
-    QVERIFY_THROWS_EXCEPTION(MeasurementError, c.Wait());
+    const auto outcome = c.Wait();
+    QVERIFY(!outcome->cancelled);
+    QVERIFY2(outcome->error.find("camera vanished") != std::string::npos, outcome->error.c_str());
+    QVERIFY_THROWS_EXCEPTION(MeasurementError, std::rethrow_exception(outcome->exception));
+  }
+
+ private:
+  template <typename F>
+  static bool WaitUntil(F done) {
+    const auto end = std::chrono::steady_clock::now() + 30s;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
   }
 };
 

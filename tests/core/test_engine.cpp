@@ -558,12 +558,12 @@ class TestEngine : public QObject {
   void neverMorePatternsThanRays_data() {
     QTest::addColumn<int>("w");
     QTest::addColumn<int>("h");
-    QTest::addColumn<int>("method");    // AcquisitionMethod
+    QTest::addColumn<int>("method");    // Method
     QTest::addColumn<double>("noise");  // relative to the brightest floodlit value
     const int sizes[][2] = {{1, 1}, {1, 2}, {2, 1},   {2, 2},   {1, 7},  {7, 1}, {3, 3},
                             {5, 3}, {4, 4}, {13, 11}, {16, 16}, {9, 17}, {31, 5}};
     for (const auto& wh : sizes)
-      for (const int method : {int(AcquisitionMethod::kSymmetric), int(AcquisitionMethod::kDual)})
+      for (const int method : {int(Method::kSymmetric), int(Method::kDual)})
         for (const double noise : {0.0, 1e-3}) {
           QTest::newRow(qPrintable(QString("%1x%2 %3%4")
                                        .arg(wh[0])
@@ -590,7 +590,7 @@ class TestEngine : public QObject {
     mo.seed = sp::test::kSeed;
     DenseMeasurement m(t, mo);
     AcquisitionOptions o;
-    o.method = AcquisitionMethod(method);
+    o.method = Method(method);
     o.test.tolerance = 0.001;
     o.unlit_child = UnlitChild::kWhenNeeded;
     const AcquisitionResult r = Acquire(m, o);
@@ -598,7 +598,7 @@ class TestEngine : public QObject {
     QVERIFY(TensorFinite(*r.tensor));
     QVERIFY2(r.patterns <= int64_t(w) * h,
              qPrintable(QString("%1 patterns for %2 rays").arg(r.patterns).arg(int64_t(w) * h)));
-    if (noise == 0 && o.method == AcquisitionMethod::kSymmetric)
+    if (noise == 0 && o.method == Method::kSymmetric)
       QVERIFY2(r.relit_error < 5e-3, qPrintable(QString("relit error %1").arg(r.relit_error)));
   }
 
@@ -844,13 +844,61 @@ class TestEngine : public QObject {
     QVERIFY(seen.back().relit_error < seen.front().relit_error / 10);
   }
 
+  void tensorAfterEveryLevelIsThatLevelsOwn() {
+    // on_tensor hands out the progressive tensor of each level: the same nodes and factors, bit
+    // for bit, as a run stopped after that level (max_levels), kept unchanged while the engine
+    // goes on. Symmetric, dual, and with children unlit (their images derived).
+    const DenseTransport t = sp::test::LabScene("groove-textured", 13, 11);
+    DenseMeasurementOptions mo;
+    mo.noise_sigma = 1e-4 * FloodMax(t);
+    mo.seed = sp::test::kSeed;
+    for (const auto& [method, unlit] :
+         {std::pair{Method::kSymmetric, UnlitChild::kNever},
+          std::pair{Method::kDual, UnlitChild::kNever},
+          std::pair{Method::kSymmetric, UnlitChild::kWhenNeeded}}) {
+      AcquisitionOptions o;
+      o.method = method;
+      o.unlit_child = unlit;
+      std::vector<std::shared_ptr<const HierarchicalTensor>> copies;
+      AcquisitionCallbacks cb;
+      int levels_reported = 0;
+      cb.on_level = [&](const LevelStats&) { ++levels_reported; };
+      cb.on_tensor = [&](int level, std::shared_ptr<const HierarchicalTensor> tensor) {
+        QCOMPARE(level, int(copies.size()));
+        QCOMPARE(levels_reported, level + 1);  // after on_level
+        copies.push_back(std::move(tensor));
+      };
+      DenseMeasurement m(t, mo);
+      const AcquisitionResult r = Acquire(m, o, cb);
+      QVERIFY(r.complete);
+      QCOMPARE(copies.size(), r.levels.size());
+      for (size_t l = 0; l < copies.size(); ++l) {
+        QVERIFY(copies[l] && copies[l] != r.tensor);
+        copies[l]->Validate();
+        AcquisitionOptions stopped = o;
+        stopped.max_levels = int(l);
+        DenseMeasurement again(t, mo);
+        const AcquisitionResult s = Acquire(again, stopped);
+        QCOMPARE(copies[l]->nodes().size(), s.tensor->nodes().size());
+        for (size_t i = 0; i < s.tensor->nodes().size(); ++i) {
+          QCOMPARE(copies[l]->nodes()[i].kind, s.tensor->nodes()[i].kind);
+          QCOMPARE(copies[l]->nodes()[i].factor, s.tensor->nodes()[i].factor);
+        }
+        QVERIFY(copies[l]->factors() == s.tensor->factors());
+        // Unresolved nodes remain until the last level.
+        QCOMPARE(copies[l]->counts().unresolved > 0, l + 1 < copies.size());
+      }
+      QVERIFY(copies.back()->factors() == r.tensor->factors());
+    }
+  }
+
   void dualPhotographyHasNoRankOneLeaves() {
     const DenseTransport t = sp::test::LabScene("groove-textured", 16, 16);
     DenseMeasurementOptions mo;
     mo.noise_sigma = 1e-4 * FloodMax(t);
     DenseMeasurement m1(t, mo), m2(t, mo);
     AcquisitionOptions dual;
-    dual.method = AcquisitionMethod::kDual;
+    dual.method = Method::kDual;
     const AcquisitionResult d = Acquire(m1, dual);
     const AcquisitionResult s = Acquire(m2, AcquisitionOptions{});
     // No rank-1 test ever accepts; the only factored leaves are coarse estimates kept below
@@ -970,7 +1018,7 @@ class TestEngine : public QObject {
     mo.noise_sigma = 1e-4 * FloodMax(t);
     mo.seed = sp::test::kSeed;
     AcquisitionOptions o;
-    o.method = dual ? AcquisitionMethod::kDual : AcquisitionMethod::kSymmetric;
+    o.method = dual ? Method::kDual : Method::kSymmetric;
     DenseMeasurement full_m(t, mo);
     const AcquisitionResult full = Acquire(full_m, o);
     QVERIFY(full.complete && !full.budget_reached);

@@ -10,10 +10,10 @@
 #include <thread>
 #include <vector>
 
-#include "core/engine/acquisition_controller.h"
 #include "core/engine/dense_measurement.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/io/capture_journal.h"
+#include "core/run/run_controller.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 
@@ -24,6 +24,13 @@ namespace {
 
 DenseTransport Groove16() { return sp::test::LabScene("groove-textured", 16, 16); }
 DenseTransport Groove8() { return sp::test::LabScene("groove-textured", 8, 8); }
+
+// The run controller's options for a plain acquisition, without the validation after it.
+RunOptions NoValidation() {
+  RunOptions o;
+  o.validation.captures = 0;
+  return o;
+}
 
 DenseMeasurementOptions Noisy() {
   DenseMeasurementOptions o;
@@ -115,15 +122,13 @@ class TestFaults : public QObject {
     std::atomic<bool> named_the_camera{true};
     FaultToleranceOptions fo;
     fo.retry_interval_ms = 60;
-    FaultCallbacks fc;
-    fc.on_status = [&](FaultEvent e, const FaultStatus& s) { events.Add(e, s); };
-    fc.reconnect = [&](const DeviceFault& f) {
-      if (f.device() != "camera 'scripted'") named_the_camera = false;
-      ++reconnects;
-    };
-    FaultTolerantMeasurement ft(scripted, fo, fc);
-    AcquisitionController c(ft, AcquisitionOptions{});
-    c.AttachFaults(&ft);
+    RunCallbacks cb;
+    cb.on_fault = [&](FaultEvent e, const FaultStatus& s) { events.Add(e, s); };
+    DeviceFaultHandling handling{fo, [&](const DeviceFault& f) {
+                                   if (f.device() != "camera 'scripted'") named_the_camera = false;
+                                   ++reconnects;
+                                 }};
+    RunController c(scripted, NoValidation(), cb, handling);
     QVERIFY(!c.paused_by_fault());
     c.Start();
     QVERIFY(WaitFor([&] { return c.paused_by_fault(); }));
@@ -134,7 +139,8 @@ class TestFaults : public QObject {
     QVERIFY2(paused.message.find("camera 'scripted' stopped responding") != std::string::npos,
              paused.message.c_str());
     QVERIFY(c.running());
-    const AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    const AcquisitionResult& r = outcome->run.result;
     QVERIFY(!c.paused_by_fault());
     QVERIFY(r.complete);
     QCOMPARE(r.patterns, reference.patterns);
@@ -231,27 +237,24 @@ class TestFaults : public QObject {
     FaultToleranceOptions fo;
     fo.retry_interval_ms = 50;
     fo.give_up_after_s = 10;  // a failing test ends instead of waiting forever
-    FaultCallbacks fc;
-    fc.on_status = [&](FaultEvent e, const FaultStatus& s) { events.Add(e, s); };
-    FaultTolerantMeasurement ft(scripted, fo, fc);
-    AcquisitionController c(ft, AcquisitionOptions{});
-    c.AttachFaults(&ft);
+    RunCallbacks cb;
+    cb.on_fault = [&](FaultEvent e, const FaultStatus& s) { events.Add(e, s); };
+    RunController c(scripted, NoValidation(), cb, DeviceFaultHandling{fo, {}});
     c.Start();
     QVERIFY(WaitFor([&] { return c.paused_by_fault(); }));
     std::this_thread::sleep_for(200ms);
     QVERIFY(c.running());
     const auto t0 = std::chrono::steady_clock::now();
     c.Cancel();
-    try {
-      c.Wait();
-      QFAIL("a cancelled wait returned a result");
-    } catch (const AcquisitionCancelled& e) {
-      const std::string msg = e.what();
-      QVERIFY2(msg.find("cancelled while waiting for camera 'scripted'") != std::string::npos,
-               msg.c_str());
-      QVERIFY2(msg.find("stopped responding") != std::string::npos, msg.c_str());
-    }
+    const auto outcome = c.Wait();
     QVERIFY(std::chrono::steady_clock::now() - t0 < 1s);
+    QVERIFY(outcome->cancelled);
+    QVERIFY(outcome->error.empty());
+    const std::string msg = outcome->cancelled_waiting;
+    QVERIFY2(msg.find("cancelled while waiting for camera 'scripted'") != std::string::npos,
+             msg.c_str());
+    QVERIFY2(msg.find("stopped responding") != std::string::npos, msg.c_str());
+    QVERIFY_THROWS_EXCEPTION(AcquisitionCancelled, std::rethrow_exception(outcome->exception));
     QCOMPARE(events.Count(FaultEvent::kCancelled), 1);
     QVERIFY(!c.paused_by_fault());
     QCOMPARE(device.captures(), int64_t(3));  // nothing was captured after the fault
@@ -294,9 +297,7 @@ class TestFaults : public QObject {
     FaultToleranceOptions fo;
     fo.retry_interval_ms = 10;
     fo.give_up_after_s = 10;
-    FaultTolerantMeasurement ft(scripted, fo);
-    AcquisitionController c(ft, AcquisitionOptions{});
-    c.AttachFaults(&ft);
+    RunController c(scripted, NoValidation(), {}, DeviceFaultHandling{fo, {}});
     c.Start();
     QVERIFY(WaitFor([&] { return c.paused_by_fault(); }));
     std::this_thread::sleep_for(200ms);  // twenty intervals
@@ -304,10 +305,11 @@ class TestFaults : public QObject {
     QCOMPARE(c.fault().attempts, 0);
     QCOMPARE(c.fault().kind, FaultKind::kConfiguration);
     c.Resume();  // the user fixed the setting
-    const AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    const AcquisitionResult& r = outcome->run.result;
     QVERIFY(r.complete);
     CompareTensors(*r.tensor, *reference.tensor);
-    QCOMPARE(ft.status().attempts, 1);
+    QCOMPARE(c.fault().attempts, 1);
   }
 
   // The reconnection fails twice (the device is not back yet, with a message of its own), then

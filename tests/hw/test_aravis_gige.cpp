@@ -15,11 +15,11 @@
 #include <thread>
 #include <vector>
 
-#include "core/engine/acquisition_controller.h"
 #include "core/engine/dense_measurement.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/lab/scene_transport.h"
 #include "core/lab/scenes.h"
+#include "core/run/run_controller.h"
 #include "hw/camera/aravis_camera.h"
 #include "hw/camera/camera.h"
 #include "hw/projector/virtual_projector.h"
@@ -373,13 +373,15 @@ class TestAravisGige : public QObject {
     core::FaultToleranceOptions fo;
     fo.retry_interval_ms = 500;
     fo.give_up_after_s = 40;
-    core::FaultCallbacks fc;
-    fc.on_status = [&](core::FaultEvent e, const core::FaultStatus& s) {
+    core::RunCallbacks cb;
+    core::DeviceFaultHandling handling;
+    handling.options = fo;
+    cb.on_fault = [&](core::FaultEvent e, const core::FaultStatus& s) {
       std::lock_guard<std::mutex> lock(mutex);
       events.emplace_back(e, s);
       event_s.push_back(Since(killed));
     };
-    fc.reconnect = [&](const core::DeviceFault& f) {
+    handling.reconnect = [&](const core::DeviceFault& f) {
       const double t0 = Since(killed);
       try {
         reconnect(f);
@@ -389,9 +391,9 @@ class TestAravisGige : public QObject {
       }
       qInfo("reconnection attempt %.1f .. %.1f s after the kill: reopened", t0, Since(killed));
     };
-    core::FaultTolerantMeasurement ft(m, fo, fc);
-    core::AcquisitionController c(ft, core::AcquisitionOptions{});
-    c.AttachFaults(&ft);
+    core::RunOptions run_options;
+    run_options.validation.captures = 0;
+    core::RunController c(m, run_options, cb, handling);
     c.Start();
     const int64_t kill_at = reference.patterns / 3;
     while (int64_t(m.sequences().size()) < kill_at && c.running())
@@ -427,7 +429,8 @@ class TestAravisGige : public QObject {
     const auto restarted = std::chrono::steady_clock::now();
     const double restarted_s = Since(killed);
     QVERIFY(fake_.Restart());
-    const core::AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    const core::AcquisitionResult& r = outcome->run.result;
     const double finished_s = Since(killed);
     double resumed_s = -1;
     std::string waiting_message;

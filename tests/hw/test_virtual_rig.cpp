@@ -18,10 +18,10 @@
 #include <thread>
 #include <vector>
 
-#include "core/engine/acquisition_controller.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/lab/camera_model.h"
 #include "core/lab/scenes.h"
+#include "core/run/run_controller.h"
 #include "hw/camera/demosaic.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/virtual_projector.h"
@@ -523,15 +523,17 @@ class TestVirtualRig : public QObject {
     fo.retry_interval_ms = 20;
     fo.give_up_after_s = 15;  // a failing test ends instead of waiting forever
     std::atomic<int> paused_events{0}, resumed_events{0};
-    core::FaultCallbacks fc;
-    fc.on_status = [&](core::FaultEvent e, const core::FaultStatus&) {
+    core::RunCallbacks cb;
+    core::DeviceFaultHandling handling;
+    handling.options = fo;
+    cb.on_fault = [&](core::FaultEvent e, const core::FaultStatus&) {
       if (e == core::FaultEvent::kPaused) ++paused_events;
       if (e == core::FaultEvent::kResumed) ++resumed_events;
     };
-    fc.reconnect = [&](const core::DeviceFault& f) { reconnect(f); };
-    core::FaultTolerantMeasurement ft(faulty, fo, fc);
-    core::AcquisitionController c(ft, core::AcquisitionOptions{});
-    c.AttachFaults(&ft);
+    handling.reconnect = [&](const core::DeviceFault& f) { reconnect(f); };
+    core::RunOptions run_options;
+    run_options.validation.captures = 0;
+    core::RunController c(faulty, run_options, cb, handling);
     c.Start();
     QVERIFY(WaitUntil([&] { return c.paused_by_fault() || !c.running(); }));
     QVERIFY(c.paused_by_fault());
@@ -555,7 +557,8 @@ class TestVirtualRig : public QObject {
       QVERIFY2(c.fault().message.find("not found") != std::string::npos, c.fault().message.c_str());
       back = true;
     }
-    const core::AcquisitionResult& r = c.Wait();
+    const auto outcome = c.Wait();
+    const core::AcquisitionResult& r = outcome->run.result;
     QVERIFY(r.complete);
     QVERIFY(!c.paused_by_fault());
     QCOMPARE(paused_events.load(), 1);

@@ -8,9 +8,8 @@
 #include <QRegularExpression>
 #include <QSignalSpy>
 #include <QThread>
-#include <condition_variable>
-#include <map>
-#include <mutex>
+#include <algorithm>
+#include <vector>
 
 #include "tests/ui/ui_test_main.h"
 #include "ui/acquisition/acquisition_panel.h"
@@ -18,7 +17,6 @@
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/hierarchy/hierarchy_analysis.h"
-#include "ui/session/level_snapshots.h"
 
 using namespace sp::ui;
 using sp::test::Groove16;
@@ -63,7 +61,8 @@ class TestAcquisitionPanel : public QObject {
     for (const QString& f : formats) matching += shape.match(f).hasMatch() ? 1 : 0;
     QVERIFY2(matching > 0, qPrintable(formats.join(QStringLiteral(" | "))));
     QCOMPARE(ready.count(), 1);
-    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY(outcome->error.empty());
     QVERIFY(outcome->run.result.complete);
     QVERIFY(outcome->run.result.tensor != nullptr);
@@ -87,7 +86,7 @@ class TestAcquisitionPanel : public QObject {
     QCOMPARE(panel.levels()->chart()->pointCount(), with_error);
     QVERIFY(progressed.count() > 0);
     QVERIFY(frames.count() > 0);
-    const auto frame = frames.last().at(0).value<std::shared_ptr<const CaptureFrame>>();
+    const auto frame = frames.last().at(0).value<std::shared_ptr<const sp::core::CaptureFrame>>();
     QCOMPARE(frame->value.rows(), int64_t(256));
     QCOMPARE(frame->pattern.rows(), int64_t(256));
     QVERIFY(!panel.running());
@@ -119,7 +118,8 @@ class TestAcquisitionPanel : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(levels.count() > held, 60000);
     panel.cancel();
     QVERIFY(finished.wait(60000));
-    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY(outcome->cancelled);
     QVERIFY(outcome->run.result.tensor != nullptr);
     QVERIFY(!outcome->run.result.complete);
@@ -127,103 +127,58 @@ class TestAcquisitionPanel : public QObject {
     QCOMPARE(int(outcome->run.result.levels.size()), panel.levels()->model()->rowCount());
   }
 
-  void snapshotsRebuildEachLevelExactly() {
-    // The engine's captures go through LevelSnapshots; after each level the engine waits for
-    // that level's rebuilt tensor, so every level gets one.
-    sp::core::SceneOptions so;
-    so.width = 16;
-    so.height = 16;
-    sp::core::VirtualLab lab(sp::core::MakeScene("groove-textured", so),
-                             sp::core::CameraModelOptions{}, 1);
-    std::mutex m;
-    std::condition_variable cv;
-    std::map<int, std::shared_ptr<const sp::core::HierarchicalTensor>> snaps;
-    const sp::core::AcquisitionOptions options;
-    LevelSnapshots snapshots(lab, options, [&](int level, auto tensor) {
-      std::lock_guard<std::mutex> lock(m);
-      snaps[level] = std::move(tensor);
-      cv.notify_all();
-    });
-    sp::core::AcquisitionCallbacks cb;
-    cb.on_level = [&](const sp::core::LevelStats& s) {
-      snapshots.LevelDone(s.level);
-      std::unique_lock<std::mutex> lock(m);
-      cv.wait_for(lock, std::chrono::seconds(60), [&] { return snaps.count(s.level) > 0; });
-    };
-    const sp::core::AcquisitionResult r = sp::core::Acquire(snapshots.measurement(), options, cb);
-    QVERIFY(r.complete);
-    QVERIFY(snapshots.recording());
-    QVERIFY(snapshots.recorded_bytes() > 0);
-    QCOMPARE(int(snaps.size()), int(r.levels.size()));
-    int64_t previous_nodes = 0;
-    for (const auto& [level, t] : snaps) {
-      QVERIFY(t != nullptr);
-      t->Validate();
-      // The tensor after level l has nodes down to level l + 1 (the unresolved children).
-      const auto counts = CountNodesByLevel(*t);
-      QVERIFY(int(counts.size()) <= level + 2);
-      QVERIFY(int64_t(t->nodes().size()) >= previous_nodes);
-      previous_nodes = int64_t(t->nodes().size());
-      if (level + 1 < int(r.levels.size())) QVERIFY(t->counts().unresolved > 0);
-    }
-    // The last level's rebuild is the engine's own tensor, bit for bit.
-    const auto& last = *snaps.rbegin()->second;
-    QCOMPARE(last.nodes().size(), r.tensor->nodes().size());
-    QCOMPARE(last.counts().rank1, r.tensor->counts().rank1);
-    QCOMPARE(last.counts().empty, r.tensor->counts().empty);
-    QCOMPARE(last.counts().unresolved, int64_t(0));
-    const sp::core::Image ones = sp::core::Image::Ones(r.tensor->rays(), 1);
-    QCOMPARE((last.Render(ones) - r.tensor->Render(ones)).cwiseAbs().maxCoeff(), 0.0);
-    // A one-capture budget stops recording at once: no snapshots, the run unaffected.
-    bool called = false;
-    LevelSnapshots tiny(
-        lab, options, [&](int, auto) { called = true; }, 1);
-    sp::core::AcquisitionCallbacks cb2;
-    cb2.on_level = [&](const sp::core::LevelStats& s) { tiny.LevelDone(s.level); };
-    const auto r2 = sp::core::Acquire(tiny.measurement(), options, cb2);
-    QVERIFY(r2.complete);
-    QVERIFY(!tiny.recording());
-    tiny.Stop();
-    QVERIFY(!called);
+  void sessionShowsTheTensorOfEachLevel() {
+    // The engine's copy of each level's tensor reaches the GUI thread as levelSnapshot, in
+    // order, a level skipped (never repeated) when the GUI falls behind, all before finished().
+    AcquisitionSession session;
+    QSignalSpy finished(&session, &AcquisitionSession::finished);
+    std::vector<int> levels;
+    bool on_gui_thread = true;
+    connect(&session, &AcquisitionSession::levelSnapshot, this,
+            [&](int level, std::shared_ptr<const sp::core::HierarchicalTensor> t) {
+              QVERIFY(t != nullptr);
+              t->Validate();
+              // The tensor after level l has nodes down to level l + 1 (the unresolved children).
+              QVERIFY(int(CountNodesByLevel(*t).size()) <= level + 2);
+              levels.push_back(level);
+              on_gui_thread = on_gui_thread && QThread::currentThread() == qApp->thread();
+            });
+    sp::core::RunOptions o;
+    QVERIFY(session.start(AcquisitionSource::Build(Groove16()), o));
+    QVERIFY(finished.wait(120000));
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
+    QVERIFY(outcome->run.result.complete);
+    QVERIFY(on_gui_thread);
+    QVERIFY(!levels.empty());
+    QVERIFY(std::is_sorted(levels.begin(), levels.end()));
+    QVERIFY(std::adjacent_find(levels.begin(), levels.end()) == levels.end());
+    QVERIFY(levels.back() < int(outcome->run.result.levels.size()));
   }
 
-  void unlitChildReachesTheEngineAndItsSnapshots() {
-    // The form's choice is the run's, and the level snapshots replay it: the last rebuild is
-    // the engine's tensor with children left unlit.
+  void unlitChildReachesTheEngine() {
+    // The form's choice is the run's: at 13x11 the run then takes at most one pattern per ray.
     AcquisitionPanel panel;
     auto* combo = panel.findChild<QComboBox*>(QStringLiteral("unlitChildCombo"));
     QVERIFY(combo != nullptr);
     QCOMPARE(panel.runOptions().method.hierarchical.unlit_child, sp::core::UnlitChild::kNever);
     combo->setCurrentIndex(combo->findData(int(sp::core::UnlitChild::kWhenNeeded)));
-    const sp::core::AcquisitionOptions options = panel.runOptions().method.hierarchical;
-    QCOMPARE(options.unlit_child, sp::core::UnlitChild::kWhenNeeded);
+    const sp::core::RunOptions o = panel.runOptions();
+    QCOMPARE(o.method.hierarchical.unlit_child, sp::core::UnlitChild::kWhenNeeded);
     sp::core::SceneOptions so;
     so.width = 13;
     so.height = 11;
-    sp::core::VirtualLab lab(sp::core::MakeScene("groove-textured", so),
-                             sp::core::CameraModelOptions{}, 1);
-    std::mutex m;
-    std::condition_variable cv;
-    std::map<int, std::shared_ptr<const sp::core::HierarchicalTensor>> snaps;
-    LevelSnapshots snapshots(lab, options, [&](int level, auto tensor) {
-      std::lock_guard<std::mutex> lock(m);
-      snaps[level] = std::move(tensor);
-      cv.notify_all();
-    });
-    sp::core::AcquisitionCallbacks cb;
-    cb.on_level = [&](const sp::core::LevelStats& s) {
-      snapshots.LevelDone(s.level);
-      std::unique_lock<std::mutex> lock(m);
-      cv.wait_for(lock, std::chrono::seconds(60), [&] { return snaps.count(s.level) > 0; });
-    };
-    const sp::core::AcquisitionResult r = sp::core::Acquire(snapshots.measurement(), options, cb);
+    sp::core::RunController run(
+        std::make_unique<sp::core::VirtualLab>(sp::core::MakeScene("groove-textured", so),
+                                               sp::core::CameraModelOptions{}, 1),
+        o, {});
+    run.Start();
+    const auto outcome = run.Wait();
+    QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+    const sp::core::AcquisitionResult& r = outcome->run.result;
     QVERIFY(r.complete);
     QVERIFY(r.patterns <= 13 * 11);
     QVERIFY(r.levels[1].derived_blocks > 0);
-    QCOMPARE(int(snaps.size()), int(r.levels.size()));
-    const sp::core::Image ones = sp::core::Image::Ones(r.tensor->rays(), 1);
-    QCOMPARE((snaps.rbegin()->second->Render(ones) - r.tensor->Render(ones)).cwiseAbs().maxCoeff(),
-             0.0);
   }
 
   void runControllerRunsTheBaselinesAndCancelsThem() {
@@ -233,32 +188,34 @@ class TestAcquisitionPanel : public QObject {
       QSignalSpy finished(&session, &AcquisitionSession::finished);
       QSignalSpy levels(&session, &AcquisitionSession::levelFinished);
       QSignalSpy progressed(&session, &AcquisitionSession::progressed);
-      RunOptions o;
+      sp::core::RunOptions o;
       o.method.method = m;
       o.method.lanczos.pattern_budget = 40;
       QVERIFY(session.start(source, o));
       QVERIFY(finished.wait(120000));
-      const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+      const auto outcome =
+          finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
       QVERIFY2(outcome->error.empty(), outcome->error.c_str());
       QVERIFY(!outcome->cancelled);
       QVERIFY(levels.count() >= 1);
       QVERIFY(outcome->run.result.relit_error >= 0);
       QVERIFY(progressed.count() > 0);
-      const auto last = progressed.last().at(0).value<RunProgress>();
+      const auto last = progressed.last().at(0).value<sp::core::RunProgress>();
       QCOMPARE(last.patterns_so_far, outcome->run.result.patterns);
     }
     // Brute force cancelled through the capture tap: it stops and keeps nothing.
     AcquisitionSession session;
     QSignalSpy finished(&session, &AcquisitionSession::finished);
     QSignalSpy progressed(&session, &AcquisitionSession::progressed);
-    RunOptions o;
+    sp::core::RunOptions o;
     o.method.method = sp::core::Method::kBrute;
     o.pace = 0.005;
     QVERIFY(session.start(source, o));
     QTRY_VERIFY_WITH_TIMEOUT(progressed.count() > 0, 30000);
     session.cancel();
     QVERIFY(finished.wait(30000));
-    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY(outcome->cancelled);
     QVERIFY(outcome->run.result.patterns < 256);
   }

@@ -126,7 +126,7 @@ class TestCalibratedRig : public QObject {
     panel.start();
     QVERIFY2(panel.running(), "the run on the calibrated rig did not start");
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
-    const auto o = finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto o = finished.last().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY2(o->error.empty(), o->error.c_str());
     QVERIFY(o->run.result.complete);
     QVERIFY(o->run.result.tensor);
@@ -171,7 +171,7 @@ class TestCalibratedRig : public QObject {
     QVERIFY(panel.source() && panel.source()->calibrated());
     QCOMPARE(panel.source()->width(), 36);
     QVERIFY(QString::fromStdString(panel.source()->description()).contains("mirror-array.json"));
-    const auto o = finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto o = finished.last().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY2(o->error.empty(), o->error.c_str());
     QVERIFY(o->run.result.complete);
     QCOMPARE(o->run.result.tensor->width(), 36);

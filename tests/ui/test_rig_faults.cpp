@@ -146,8 +146,8 @@ void SetUp(AcquisitionPanel& panel, std::shared_ptr<Devices> d) {
   panel.setRigOpener(OpenerOf(std::move(d)));
 }
 
-std::shared_ptr<const RunOutcome> Outcome(QSignalSpy& finished) {
-  return finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+std::shared_ptr<const sp::core::RunOutcome> Outcome(QSignalSpy& finished) {
+  return finished.last().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
 }
 
 }  // namespace

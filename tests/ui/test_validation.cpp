@@ -18,6 +18,7 @@
 #include <set>
 
 #include "core/engine/forwarding_measurement.h"
+#include "core/run/run_controller.h"
 #include "tests/ui/ui_test_main.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
@@ -25,7 +26,6 @@
 #include "ui/acquisition/levels_view.h"
 #include "ui/image/image_view.h"
 #include "ui/main_window.h"
-#include "ui/session/run_controller.h"
 #include "ui/validation/validation_text.h"
 #include "ui/validation/validation_view.h"
 
@@ -65,18 +65,18 @@ class Recorder : public sp::core::ForwardingMeasurement {
 struct Run {
   std::mutex mutex;
   std::condition_variable done;
-  std::shared_ptr<const RunOutcome> outcome;
-  std::vector<RunProgress> progress;
+  std::shared_ptr<const sp::core::RunOutcome> outcome;
+  std::vector<sp::core::RunProgress> progress;
   std::atomic<int64_t> validation_taken{0};
 
-  RunCallbacks Callbacks() {
-    RunCallbacks cb;
-    cb.on_progress = [this](const RunProgress& p) {
+  sp::core::RunCallbacks Callbacks() {
+    sp::core::RunCallbacks cb;
+    cb.on_progress = [this](const sp::core::RunProgress& p) {
       std::lock_guard<std::mutex> lock(mutex);
       progress.push_back(p);
       if (p.validating) validation_taken = p.pattern;
     };
-    cb.on_finished = [this](std::shared_ptr<const RunOutcome> o) {
+    cb.on_finished = [this](std::shared_ptr<const sp::core::RunOutcome> o) {
       std::lock_guard<std::mutex> lock(mutex);
       outcome = std::move(o);
       done.notify_all();
@@ -87,10 +87,10 @@ struct Run {
     std::unique_lock<std::mutex> lock(mutex);
     return done.wait_for(lock, std::chrono::seconds(seconds), [this] { return outcome != nullptr; });
   }
-  std::vector<RunProgress> Validating() {
+  std::vector<sp::core::RunProgress> Validating() {
     std::lock_guard<std::mutex> lock(mutex);
-    std::vector<RunProgress> v;
-    for (const RunProgress& p : progress)
+    std::vector<sp::core::RunProgress> v;
+    for (const sp::core::RunProgress& p : progress)
       if (p.validating) v.push_back(p);
     return v;
   }
@@ -126,14 +126,14 @@ class TestValidation : public QObject {
     auto recorder = std::make_unique<Recorder>(*lab);
     Recorder* rec = recorder.get();
     Run run;
-    RunOptions o;
+    sp::core::RunOptions o;
     o.method.hierarchical.max_levels = max_levels;
     o.validation.captures = 32;
-    RunController c(std::move(recorder), o, run.Callbacks());
+    sp::core::RunController c(std::move(recorder), o, run.Callbacks());
     c.Start();
     QVERIFY(run.Wait());
     c.Join();
-    const RunOutcome& out = *run.outcome;
+    const sp::core::RunOutcome& out = *run.outcome;
     QVERIFY2(out.error.empty(), out.error.c_str());
     QVERIFY(!out.cancelled && !out.validation_cancelled);
     QVERIFY2(out.validation_error.empty(), out.validation_error.c_str());
@@ -208,7 +208,7 @@ class TestValidation : public QObject {
     QVERIFY(v.noise_ratio > 0.5 && v.noise_ratio < 2);  // the virtual lab's noise is its model's
     QVERIFY(!v.suspect);
     // Progress said so: validation i of 32, the acquisition's pattern count unchanged.
-    const std::vector<RunProgress> validating = run.Validating();
+    const std::vector<sp::core::RunProgress> validating = run.Validating();
     QVERIFY(!validating.empty());
     QCOMPARE(validating.back().pattern, int64_t(32));
     QCOMPARE(validating.back().level_patterns, int64_t(32));
@@ -223,15 +223,15 @@ class TestValidation : public QObject {
 
   void lanczosIsValidatedThroughItsModel() {
     Run run;
-    RunOptions o;
+    sp::core::RunOptions o;
     o.method.method = sp::core::Method::kLanczos;
     o.method.lanczos.pattern_budget = 40;
     o.validation.captures = 16;
-    RunController c(Lab(*source_), o, run.Callbacks());
+    sp::core::RunController c(Lab(*source_), o, run.Callbacks());
     c.Start();
     QVERIFY(run.Wait());
     c.Join();
-    const RunOutcome& out = *run.outcome;
+    const sp::core::RunOutcome& out = *run.outcome;
     QVERIFY2(out.error.empty(), out.error.c_str());
     QVERIFY(out.run.result.tensor == nullptr);
     QCOMPARE(out.validation.captures, int64_t(16));
@@ -250,15 +250,15 @@ class TestValidation : public QObject {
       auto recorder = std::make_unique<Recorder>(*lab);
       Recorder* rec = recorder.get();
       Run run;
-      RunOptions o;
+      sp::core::RunOptions o;
       o.method.method = brute ? sp::core::Method::kBrute : sp::core::Method::kSymmetric;
       o.validation.captures = brute ? 32 : 0;
-      RunController c(std::move(recorder), o, run.Callbacks());
+      sp::core::RunController c(std::move(recorder), o, run.Callbacks());
       QCOMPARE(c.options().validation.captures, 0);
       c.Start();
       QVERIFY(run.Wait());
       c.Join();
-      const RunOutcome& out = *run.outcome;
+      const sp::core::RunOutcome& out = *run.outcome;
       QVERIFY2(out.error.empty(), out.error.c_str());
       QCOMPARE(out.validation.captures, int64_t(0));
       QVERIFY(out.validation_samples.empty());
@@ -270,11 +270,11 @@ class TestValidation : public QObject {
   }
 
   void tooManyCapturesAreRefused() {
-    RunOptions o;
+    sp::core::RunOptions o;
     o.validation.captures = 257;  // more than the rays
     bool refused = false;
     try {
-      RunController c(Lab(*source_), o, RunCallbacks{});
+      sp::core::RunController c(Lab(*source_), o, sp::core::RunCallbacks{});
     } catch (const std::invalid_argument& e) {
       refused = QString::fromUtf8(e.what()).contains(QStringLiteral("rays"));
     }
@@ -289,17 +289,17 @@ class TestValidation : public QObject {
     Recorder* rec = recorder.get();
     Run run;
     std::atomic<int> levels{0};
-    RunCallbacks cb = run.Callbacks();
+    sp::core::RunCallbacks cb = run.Callbacks();
     cb.on_level = [&](const sp::core::LevelStats&) { ++levels; };
-    RunOptions o;
+    sp::core::RunOptions o;
     o.pace = 0.01;  // ~20 ms a capture
-    RunController c(std::move(recorder), o, cb);
+    sp::core::RunController c(std::move(recorder), o, cb);
     c.Start();
     QTRY_VERIFY_WITH_TIMEOUT(levels >= 2, 60000);
     c.Cancel();
     QVERIFY(run.Wait());
     c.Join();
-    const RunOutcome& out = *run.outcome;
+    const sp::core::RunOutcome& out = *run.outcome;
     QVERIFY(out.cancelled);
     QVERIFY(out.run.result.tensor != nullptr);  // the progressive result
     QVERIFY(!out.run.result.complete);
@@ -317,10 +317,10 @@ class TestValidation : public QObject {
     auto recorder = std::make_unique<Recorder>(*lab);
     Recorder* rec = recorder.get();
     Run run;
-    RunOptions o;
+    sp::core::RunOptions o;
     o.pace = 0.01;
     o.validation.captures = 64;
-    RunController c(std::move(recorder), o, run.Callbacks());
+    sp::core::RunController c(std::move(recorder), o, run.Callbacks());
     c.Start();
     QTRY_VERIFY_WITH_TIMEOUT(run.validation_taken >= 2, 120000);
     c.Pause();
@@ -333,7 +333,7 @@ class TestValidation : public QObject {
     c.Cancel();
     QVERIFY(run.Wait());
     c.Join();
-    const RunOutcome& out = *run.outcome;
+    const sp::core::RunOutcome& out = *run.outcome;
     QVERIFY2(out.error.empty(), out.error.c_str());
     QVERIFY(!out.cancelled);  // the acquisition itself had finished
     QVERIFY(out.run.result.complete);
@@ -351,9 +351,9 @@ class TestValidation : public QObject {
     int64_t patterns = 0;
     {
       Run run;
-      RunOptions o;
+      sp::core::RunOptions o;
       o.validation.captures = 0;
-      RunController c(Lab(*source_), o, run.Callbacks());
+      sp::core::RunController c(Lab(*source_), o, run.Callbacks());
       c.Start();
       QVERIFY(run.Wait());
       c.Join();
@@ -361,13 +361,13 @@ class TestValidation : public QObject {
     }
     auto lab = Lab(*source_);
     Run run;
-    RunOptions o;
+    sp::core::RunOptions o;
     o.validation.captures = 16;
-    RunController c(std::make_unique<Recorder>(*lab, patterns + 3), o, run.Callbacks());
+    sp::core::RunController c(std::make_unique<Recorder>(*lab, patterns + 3), o, run.Callbacks());
     c.Start();
     QVERIFY(run.Wait());
     c.Join();
-    const RunOutcome& out = *run.outcome;
+    const sp::core::RunOutcome& out = *run.outcome;
     QVERIFY2(out.error.empty(), out.error.c_str());
     QVERIFY(!out.cancelled);
     QCOMPARE(out.run.result.patterns, patterns);
@@ -389,12 +389,13 @@ class TestValidation : public QObject {
     auto* bar = panel.findChild<QProgressBar*>();
     QVERIFY(bar != nullptr);
     QStringList formats;
-    connect(panel.session(), &AcquisitionSession::progressed, this, [&](const RunProgress& p) {
-      if (p.validating) formats << bar->format();
-    });
+    connect(panel.session(), &AcquisitionSession::progressed, this,
+            [&](const sp::core::RunProgress& p) {
+              if (p.validating) formats << bar->format();
+            });
     panel.start();
     QVERIFY(finished.wait(120000));
-    const auto out = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto out = finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QCOMPARE(out->validation.captures, int64_t(12));
     QVERIFY(!formats.isEmpty());
     const QRegularExpression shape(
@@ -447,7 +448,7 @@ class TestValidation : public QObject {
     panel.setValidationCaptures(0);
     panel.start();
     QVERIFY(finished.wait(120000));
-    const auto none = finished.last().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto none = finished.last().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QCOMPARE(none->validation.captures, int64_t(0));
     QVERIFY(panel.validationText().isEmpty());
   }
@@ -462,7 +463,7 @@ class TestValidation : public QObject {
     panel->setValidationCaptures(20);
     panel->start();
     QVERIFY(finished.wait(120000));
-    const auto out = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto out = finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QCOMPARE(int(out->validation_samples.size()), 20);
     ValidationView* v = w.validationView();
     QCOMPARE(v->runValidation(), out);

@@ -97,7 +97,7 @@ class TestViews : public QObject {
     QVERIFY(MeanLuminance(p.cameraView()->image()) > 0);
     // Engine mode shows captures instead of the live camera.
     p.setEngineMode(true);
-    auto frame = std::make_shared<CaptureFrame>();
+    auto frame = std::make_shared<sp::core::CaptureFrame>();
     frame->width = frame->height = 16;
     frame->pattern = sp::core::Image::Ones(256, 1);
     frame->value = source_->Exact(frame->pattern);
@@ -197,7 +197,8 @@ class TestViews : public QObject {
     });
     panel->start();
     QVERIFY(finished.wait(240000));
-    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY(outcome->run.result.complete);
     const int final_levels = int(outcome->run.result.levels.size());
     QVERIFY(final_levels >= 4);
@@ -257,7 +258,8 @@ class TestViews : public QObject {
     QVERIFY(panel.running());
     QCOMPARE(panel.session()->source(), nullptr);
     QVERIFY(finished.wait(240000));
-    const auto outcome = finished.first().at(0).value<std::shared_ptr<const RunOutcome>>();
+    const auto outcome =
+        finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY2(outcome->error.empty(), outcome->error.c_str());
     const auto& t = outcome->run.result.tensor;
     QVERIFY(t != nullptr);

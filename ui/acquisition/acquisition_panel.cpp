@@ -355,8 +355,8 @@ void AcquisitionPanel::setSourceSpec(const SourceSpec& s) {
   formChanged();
 }
 
-RunOptions AcquisitionPanel::runOptions() const {
-  RunOptions o;
+core::RunOptions AcquisitionPanel::runOptions() const {
+  core::RunOptions o;
   o.method.method = static_cast<core::Method>(method_combo_->currentData().toInt());
   o.method.hierarchical.test.kind =
       static_cast<core::Rank1TestKind>(test_combo_->currentData().toInt());
@@ -498,7 +498,7 @@ void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   }
 }
 
-void AcquisitionPanel::startOnRig(const RunOptions& o) {
+void AcquisitionPanel::startOnRig(const core::RunOptions& o) {
   RigMeasurement rig;
   try {
     rig = rig_opener_(devices_, width_spin_->value(), height_spin_->value());
@@ -520,7 +520,7 @@ void AcquisitionPanel::startOnRig(const RunOptions& o) {
 
 void AcquisitionPanel::start() {
   if (session_->running()) return;
-  RunOptions o = runOptions();
+  core::RunOptions o = runOptions();
   try {
     o.Check();
   } catch (const std::invalid_argument& e) {
@@ -588,7 +588,7 @@ void AcquisitionPanel::onLevel(const core::LevelStats& s) {
   levels_->chart()->addLevel(std::max(run_time_s_, 1e-3), s);
 }
 
-void AcquisitionPanel::onProgress(const RunProgress& p) {
+void AcquisitionPanel::onProgress(const core::RunProgress& p) {
   if (p.validating) {
     progress_->setRange(0, static_cast<int>(std::max<int64_t>(1, p.level_patterns)));
     progress_->setValue(static_cast<int>(p.pattern));
@@ -620,7 +620,7 @@ void AcquisitionPanel::onProgress(const RunProgress& p) {
             .arg(RigTime(p.simulated_s)));
 }
 
-void AcquisitionPanel::onFinished(std::shared_ptr<const RunOutcome> o) {
+void AcquisitionPanel::onFinished(std::shared_ptr<const core::RunOutcome> o) {
   progress_->setRange(0, 1);
   progress_->setValue(o->error.empty() && !o->cancelled ? 1 : 0);
   progress_->setFormat(!o->error.empty() ? tr("failed")
@@ -737,7 +737,7 @@ void AcquisitionPanel::loadSettings(QSettings& st) {
 void AcquisitionPanel::saveSettings(QSettings& st) const {
   AcquisitionSettings a;
   a.source = sourceSpec();
-  const RunOptions o = runOptions();
+  const core::RunOptions o = runOptions();
   a.method = o.method.method;
   a.tolerance = o.method.hierarchical.test.tolerance;
   a.rms_test = o.method.hierarchical.test.kind == core::Rank1TestKind::kRms;

@@ -57,7 +57,7 @@ class AcquisitionPanel : public QWidget {
 
   SourceSpec sourceSpec() const;
   void setSourceSpec(const SourceSpec& spec);
-  RunOptions runOptions() const;
+  core::RunOptions runOptions() const;
   void setMethod(core::Method method);
   void setTolerance(double tolerance);
   void setPace(double pace);
@@ -97,7 +97,7 @@ class AcquisitionPanel : public QWidget {
   void sourceFailed(const QString& message);
   void runStarted();
   // The run ended (complete, cancelled or failed); the tensor is in outcome->run.result.
-  void runFinished(std::shared_ptr<const sp::ui::RunOutcome> outcome);
+  void runFinished(std::shared_ptr<const sp::core::RunOutcome> outcome);
   void statusMessage(const QString& message);
   // The user asked to open a saved session (a tensor file and its sidecar).
   void openSessionRequested();
@@ -108,11 +108,11 @@ class AcquisitionPanel : public QWidget {
   void updateEnabled();
   void onStarted(const QString& description);
   void onLevel(const core::LevelStats& stats);
-  void onProgress(const RunProgress& p);
-  void onFinished(std::shared_ptr<const RunOutcome> outcome);
+  void onProgress(const core::RunProgress& p);
+  void onFinished(std::shared_ptr<const core::RunOutcome> outcome);
   void onDeviceFault(core::FaultEvent event, const core::FaultStatus& status);
   void browseNpy();
-  void startOnRig(const RunOptions& options);
+  void startOnRig(const core::RunOptions& options);
   // The source's description, and whether the devices' calibration applies to it.
   QString sourceText() const;
 

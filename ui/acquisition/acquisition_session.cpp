@@ -13,7 +13,7 @@ AcquisitionSession::~AcquisitionSession() {
 }
 
 bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
-                               const RunOptions& options) {
+                               const core::RunOptions& options) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
     return false;
@@ -34,7 +34,7 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
 }
 
 bool AcquisitionSession::start(std::unique_ptr<core::Measurement> measurement, const QString& label,
-                               const RunOptions& options) {
+                               const core::RunOptions& options) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
     return false;
@@ -46,7 +46,7 @@ bool AcquisitionSession::start(std::unique_ptr<core::Measurement> measurement, c
   return startRun(std::move(measurement), nullptr, label, options, std::nullopt);
 }
 
-bool AcquisitionSession::start(RigMeasurement rig, const RunOptions& options,
+bool AcquisitionSession::start(RigMeasurement rig, const core::RunOptions& options,
                                const core::FaultToleranceOptions& faults) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
@@ -56,7 +56,7 @@ bool AcquisitionSession::start(RigMeasurement rig, const RunOptions& options,
     emit failed(tr("There is no measurement to run."));
     return false;
   }
-  DeviceFaultHandling handling;
+  core::DeviceFaultHandling handling;
   handling.options = faults;
   handling.reconnect = std::move(rig.reconnect);
   return startRun(std::move(rig.measurement), nullptr, QString::fromStdString(rig.label), options,
@@ -65,28 +65,28 @@ bool AcquisitionSession::start(RigMeasurement rig, const RunOptions& options,
 
 bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement,
                                   std::shared_ptr<const AcquisitionSource> source,
-                                  const QString& label, const RunOptions& options,
-                                  std::optional<DeviceFaultHandling> faults) {
+                                  const QString& label, const core::RunOptions& options,
+                                  std::optional<core::DeviceFaultHandling> faults) {
   const uint64_t run = ++run_id_;
-  RunCallbacks cb;
+  core::RunCallbacks cb;
   cb.on_level = [this, run](const core::LevelStats& s) {
     PostTo(this, [this, run, s] {
       if (run == run_id_) emit levelFinished(s);
     });
   };
-  cb.on_progress = [this, run](const RunProgress& p) {
+  cb.on_progress = [this, run](const core::RunProgress& p) {
     if (progress_slot_.Put(p))
       PostTo(this, [this, run] {
         if (run == run_id_) deliverProgress();
       });
   };
-  cb.on_capture = [this, run](std::shared_ptr<const CaptureFrame> f) {
+  cb.on_capture = [this, run](std::shared_ptr<const core::CaptureFrame> f) {
     if (frame_slot_.Put(std::move(f)))
       PostTo(this, [this, run] {
         if (run == run_id_) deliverFrame();
       });
   };
-  cb.on_snapshot = [this, run](int level, std::shared_ptr<const core::HierarchicalTensor> t) {
+  cb.on_tensor = [this, run](int level, std::shared_ptr<const core::HierarchicalTensor> t) {
     if (snapshot_slot_.Put({level, std::move(t)}))
       PostTo(this, [this, run] {
         if (run == run_id_ && controller_) deliverSnapshot();
@@ -100,7 +100,7 @@ bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement
       emit deviceFault(e, fault_);
     });
   };
-  cb.on_finished = [this, run](std::shared_ptr<const RunOutcome> o) {
+  cb.on_finished = [this, run](std::shared_ptr<const core::RunOutcome> o) {
     PostTo(this, [this, run, o] {
       if (run == run_id_) finish(o);
     });
@@ -109,8 +109,8 @@ bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement
     progress_slot_.Clear();
     frame_slot_.Clear();
     snapshot_slot_.Clear();
-    controller_ =
-        std::make_unique<RunController>(std::move(measurement), options, cb, std::move(faults));
+    controller_ = std::make_unique<core::RunController>(std::move(measurement), options, cb,
+                                                        std::move(faults));
   } catch (const std::exception& e) {
     controller_.reset();
     emit failed(tr("Cannot start the acquisition: %1").arg(QString::fromStdString(e.what())));
@@ -163,7 +163,7 @@ void AcquisitionSession::deliverSnapshot() {
   if (auto s = snapshot_slot_.Take()) emit levelSnapshot(s->first, s->second);
 }
 
-void AcquisitionSession::finish(std::shared_ptr<const RunOutcome> outcome) {
+void AcquisitionSession::finish(std::shared_ptr<const core::RunOutcome> outcome) {
   // on_finished is the run thread's last act: joining here waits only for its return.
   controller_->Join();
   controller_.reset();

@@ -4,20 +4,19 @@
 #include <QString>
 #include <memory>
 
+#include "core/run/run_controller.h"
 #include "ui/common/latest_slot.h"
 #include "ui/common/metatypes.h"
 #include "ui/devices/rig_measurement.h"
 #include "ui/session/acquisition_source.h"
-#include "ui/session/run_controller.h"
 
 namespace sp::ui {
 
 // The Qt face of one acquisition: owns a RunController and turns its callbacks (on the engine's
 // thread) into signals emitted on this object's (the GUI) thread, through queued calls carrying
 // immutable copies. Level statistics are all delivered, in order; progress, captured frames
-// and the tensor after each level (symmetric and dual runs: levelSnapshot, rebuilt by
-// LevelSnapshots) are "latest wins" (a slow GUI sees the newest, never a backlog); finished()
-// comes last.
+// and the tensor after each level (symmetric and dual runs: levelSnapshot, the engine's copy)
+// are "latest wins" (a slow GUI sees the newest, never a backlog); finished() comes last.
 //
 //   AcquisitionSession s;
 //   connect(&s, &AcquisitionSession::levelFinished, model, &LevelTableModel::appendLevel);
@@ -33,17 +32,17 @@ class AcquisitionSession : public QObject {
 
   // Starts a run on a fresh measurement of `source` (seeded with its spec's seed). Returns
   // false and emits failed() when a run is going on or the options are bad.
-  bool start(std::shared_ptr<const AcquisitionSource> source, const RunOptions& options);
+  bool start(std::shared_ptr<const AcquisitionSource> source, const core::RunOptions& options);
   // Starts a run on `measurement` (a rig over hardware devices; no source, no ground truth),
   // described by `label`. Returns false and emits failed() as above.
   bool start(std::unique_ptr<core::Measurement> measurement, const QString& label,
-             const RunOptions& options);
+             const core::RunOptions& options);
   // Starts a run on a rig that lives through device faults: a capture failing with a
   // core::DeviceFault pauses the run (deviceFault(), pausedByFault()) and is tried again every
   // `faults.retry_interval_ms` after rig.reconnect, until the device is back (by default
   // without end); resume() tries at once, cancel() ends the wait. Returns false and emits
   // failed() as above.
-  bool start(RigMeasurement rig, const RunOptions& options,
+  bool start(RigMeasurement rig, const core::RunOptions& options,
              const core::FaultToleranceOptions& faults = {});
   void pause();
   void resume();
@@ -60,33 +59,33 @@ class AcquisitionSession : public QObject {
  signals:
   void started(const QString& description);
   void levelFinished(const sp::core::LevelStats& stats);
-  void progressed(const sp::ui::RunProgress& progress);
-  void frameCaptured(std::shared_ptr<const sp::ui::CaptureFrame> frame);
+  void progressed(const sp::core::RunProgress& progress);
+  void frameCaptured(std::shared_ptr<const sp::core::CaptureFrame> frame);
   // The run's tensor after level `level` (the progressive approximation), while it runs.
   void levelSnapshot(int level, std::shared_ptr<const sp::core::HierarchicalTensor> tensor);
   void pausedChanged(bool paused);
   // A device fault of a run on a rig, in the order it happened: the status after `event`.
   void deviceFault(sp::core::FaultEvent event, const sp::core::FaultStatus& status);
-  void finished(std::shared_ptr<const sp::ui::RunOutcome> outcome);
+  void finished(std::shared_ptr<const sp::core::RunOutcome> outcome);
   void failed(const QString& message);
 
  private:
   bool startRun(std::unique_ptr<core::Measurement> measurement,
                 std::shared_ptr<const AcquisitionSource> source, const QString& label,
-                const RunOptions& options, std::optional<DeviceFaultHandling> faults);
+                const core::RunOptions& options, std::optional<core::DeviceFaultHandling> faults);
   void deliverProgress();
   void deliverFrame();
   void deliverSnapshot();
-  void finish(std::shared_ptr<const RunOutcome> outcome);
+  void finish(std::shared_ptr<const core::RunOutcome> outcome);
 
   std::shared_ptr<const AcquisitionSource> source_;
-  LatestSlot<RunProgress> progress_slot_;
-  LatestSlot<std::shared_ptr<const CaptureFrame>> frame_slot_;
+  LatestSlot<core::RunProgress> progress_slot_;
+  LatestSlot<std::shared_ptr<const core::CaptureFrame>> frame_slot_;
   LatestSlot<std::pair<int, std::shared_ptr<const core::HierarchicalTensor>>> snapshot_slot_;
   bool paused_ = false;
   core::FaultStatus fault_;
   uint64_t run_id_ = 0;                        // drops queued calls of an earlier run
-  std::unique_ptr<RunController> controller_;  // last: destroyed (joined) first
+  std::unique_ptr<core::RunController> controller_;  // last: destroyed (joined) first
 };
 
 }  // namespace sp::ui

@@ -7,17 +7,17 @@
 #include <utility>
 
 #include "core/engine/acquisition.h"
+#include "core/run/capture_tap.h"
+#include "core/run/run_controller.h"
 #include "core/tensor/hierarchical_tensor.h"
 #include "ui/session/acquisition_source.h"
-#include "ui/session/capture_tap.h"
-#include "ui/session/run_controller.h"
 
 // The immutable values that travel in the ui layer's signals. Declared once here so that
 // signals, QSignalSpy and queued connections all know them.
 Q_DECLARE_METATYPE(sp::core::LevelStats)
-Q_DECLARE_METATYPE(sp::ui::RunProgress)
-Q_DECLARE_METATYPE(std::shared_ptr<const sp::ui::CaptureFrame>)
-Q_DECLARE_METATYPE(std::shared_ptr<const sp::ui::RunOutcome>)
+Q_DECLARE_METATYPE(sp::core::RunProgress)
+Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::CaptureFrame>)
+Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::RunOutcome>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::ui::AcquisitionSource>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::HierarchicalTensor>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::Image>)

@@ -324,7 +324,7 @@ void PreviewPanel::showHdr(const core::Image& value, int width, int height, doub
   last_high_fraction_ = WhiteReference(value) / white;
 }
 
-void PreviewPanel::showCapture(std::shared_ptr<const CaptureFrame> frame) {
+void PreviewPanel::showCapture(std::shared_ptr<const core::CaptureFrame> frame) {
   if (!frame || !engine_mode_) return;
   const int w = frame->width, h = frame->height;
   showPattern(frame->pattern, w, h);

@@ -46,7 +46,7 @@ class PreviewPanel : public QWidget {
   // true: show the engine's captures (live camera held); false: back to the live camera.
   void setEngineMode(bool engine);
   bool engineMode() const { return engine_mode_; }
-  void showCapture(std::shared_ptr<const CaptureFrame> frame);
+  void showCapture(std::shared_ptr<const core::CaptureFrame> frame);
   void setExposure(double exposure_us);
   double exposure() const;
   void setGain(double gain);

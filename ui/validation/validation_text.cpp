@@ -40,7 +40,7 @@ QString LightClassLabel(core::LightClass c) {
   return QString::fromLatin1(core::LightClassName(c));
 }
 
-QString ValidationSummary(const RunOutcome& o) {
+QString ValidationSummary(const core::RunOutcome& o) {
   if (!o.error.empty() || o.cancelled) return {};
   if (!o.validation_error.empty())
     return Tr("Validation failed: %1. The acquisition's result is kept.")

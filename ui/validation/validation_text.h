@@ -3,7 +3,7 @@
 #include <QString>
 
 #include "core/eval/light_classes.h"
-#include "ui/session/run_controller.h"
+#include "core/run/run_controller.h"
 
 namespace sp::ui {
 
@@ -18,6 +18,6 @@ QString LightClassLabel(core::LightClass c);
 // 2.10 %" (true only where there is ground truth); or why there is none (cancelled, failed, no
 // capture saw light). Empty when the run asked for no validation or could have none (brute
 // force, a cancelled or failed acquisition).
-QString ValidationSummary(const RunOutcome& outcome);
+QString ValidationSummary(const core::RunOutcome& outcome);
 
 }  // namespace sp::ui

@@ -261,7 +261,7 @@ void ValidationView::updateRunPanel() {
                "with the relit prediction"));
 }
 
-void ValidationView::setRunValidation(std::shared_ptr<const RunOutcome> outcome) {
+void ValidationView::setRunValidation(std::shared_ptr<const core::RunOutcome> outcome) {
   run_ = std::move(outcome);
   sample_ = sampleCount() > 0 ? 0 : -1;
   fillRunTables();

@@ -4,11 +4,11 @@
 #include <memory>
 #include <vector>
 
+#include "core/run/run_controller.h"
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
 #include "ui/devices/device_choice.h"
 #include "ui/session/acquisition_source.h"
-#include "ui/session/run_controller.h"
 
 QT_BEGIN_NAMESPACE
 class QComboBox;
@@ -95,8 +95,8 @@ class ValidationView : public QWidget {
   // The last run's validation (its report and captures). With captures, the view turns to
   // kRunCaptures and shows the first. A later setTensor with another tensor than the run's
   // drops it. Null: none.
-  void setRunValidation(std::shared_ptr<const RunOutcome> outcome);
-  std::shared_ptr<const RunOutcome> runValidation() const { return run_; }
+  void setRunValidation(std::shared_ptr<const core::RunOutcome> outcome);
+  std::shared_ptr<const core::RunOutcome> runValidation() const { return run_; }
   // The run's validation captures kept (RunOutcome::validation_samples), the one shown (-1:
   // none), and showing another (kRunCaptures).
   int sampleCount() const;
@@ -144,7 +144,7 @@ class ValidationView : public QWidget {
   int view_tile_ = -1;
   DeviceChoice devices_;
   bool devices_in_use_ = false;
-  std::shared_ptr<const RunOutcome> run_;
+  std::shared_ptr<const core::RunOutcome> run_;
   std::vector<SampleScore> scores_;  // per sample of run_
   int sample_ = -1;
 

@@ -10,7 +10,7 @@
 
 #include "core/engine/forwarding_measurement.h"
 
-namespace sp::ui {
+namespace sp::core {
 
 // One image the engine took: the pattern the projector showed and what the camera returned.
 // Immutable once published.
@@ -18,8 +18,8 @@ struct CaptureFrame {
   int width = 0;
   int height = 0;
   int64_t index = 0;       // 0-based capture index within the run
-  core::Image pattern;     // rays x 1 (white) or rays x channels, values in [0, 1]
-  core::Image value;       // rays x channels: HDR image, black level removed, units of T
+  Image pattern;           // rays x 1 (white) or rays x channels, values in [0, 1]
+  Image value;             // rays x channels: HDR image, black level removed, units of T
   double simulated_s = 0;  // what the capture costs on the (simulated) rig, seconds
 };
 
@@ -39,12 +39,12 @@ class RunCancelled : public std::runtime_error {
 //   RunMethod(tap, options);
 //
 // Acquire runs on the engine's thread; Pause/Resume/Cancel may be called from any thread.
-class CaptureTap : public core::ForwardingMeasurement {
+class CaptureTap : public ForwardingMeasurement {
  public:
   using FrameCallback = std::function<void(std::shared_ptr<const CaptureFrame>)>;
 
-  CaptureTap(core::Measurement& inner, FrameCallback on_capture, bool gate);
-  core::Capture Acquire(const core::Pattern& pattern) override;
+  CaptureTap(Measurement& inner, FrameCallback on_capture, bool gate);
+  Capture Acquire(const Pattern& pattern) override;
 
   void Pause();
   void Resume();
@@ -64,4 +64,4 @@ class CaptureTap : public core::ForwardingMeasurement {
   std::atomic<double> simulated_s_{0};
 };
 
-}  // namespace sp::ui
+}  // namespace sp::core

@@ -1,19 +1,19 @@
-#include "ui/session/capture_tap.h"
+#include "core/run/capture_tap.h"
 
 #include <utility>
 
-namespace sp::ui {
+namespace sp::core {
 
-CaptureTap::CaptureTap(core::Measurement& inner, FrameCallback on_capture, bool gate)
-    : core::ForwardingMeasurement(inner), on_capture_(std::move(on_capture)), gate_(gate) {}
+CaptureTap::CaptureTap(Measurement& inner, FrameCallback on_capture, bool gate)
+    : ForwardingMeasurement(inner), on_capture_(std::move(on_capture)), gate_(gate) {}
 
-core::Capture CaptureTap::Acquire(const core::Pattern& pattern) {
+Capture CaptureTap::Acquire(const Pattern& pattern) {
   if (gate_) {
     std::unique_lock<std::mutex> lock(mutex_);
     wake_.wait(lock, [this] { return !paused_ || cancelled_; });
     if (cancelled_) throw RunCancelled();
   }
-  core::Capture c = ForwardingMeasurement::Acquire(pattern);
+  Capture c = ForwardingMeasurement::Acquire(pattern);
   const int64_t index = captures_++;
   simulated_s_ = simulated_s_ + c.simulated_s;
   if (on_capture_) {
@@ -50,4 +50,4 @@ void CaptureTap::Cancel() {
   wake_.notify_all();
 }
 
-}  // namespace sp::ui
+}  // namespace sp::core

@@ -1,4 +1,4 @@
-#include "ui/session/run_controller.h"
+#include "core/run/run_controller.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace sp::ui {
+namespace sp::core {
 
 void RunOptions::Check() const {
   method.hierarchical.Check();
@@ -17,52 +17,49 @@ void RunOptions::Check() const {
     throw std::invalid_argument("the rig pace must be a finite factor >= 0");
 }
 
-RunController::RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
-                             RunCallbacks callbacks,
+namespace {
+
+Measurement& Owned(const std::unique_ptr<Measurement>& m) {
+  if (!m) throw std::invalid_argument("RunController: no measurement");
+  return *m;
+}
+
+}  // namespace
+
+RunController::RunController(std::unique_ptr<Measurement> measurement, RunOptions options,
+                             RunCallbacks callbacks, std::optional<DeviceFaultHandling> faults)
+    : RunController(Owned(measurement), std::move(options), std::move(callbacks),
+                    std::move(faults)) {
+  owned_ = std::move(measurement);
+}
+
+RunController::RunController(Measurement& measurement, RunOptions options, RunCallbacks callbacks,
                              std::optional<DeviceFaultHandling> faults)
-    : measurement_(std::move(measurement)),
-      options_(std::move(options)),
-      callbacks_(std::move(callbacks)) {
-  if (!measurement_) throw std::invalid_argument("RunController: no measurement");
+    : measurement_(measurement), options_(std::move(options)), callbacks_(std::move(callbacks)) {
   options_.Check();
-  const int64_t rays = int64_t(measurement_->width()) * measurement_->height();
-  if (options_.method.method == core::Method::kBrute) options_.validation.captures = 0;
+  const int64_t rays = int64_t(measurement_.width()) * measurement_.height();
+  if (options_.method.method == Method::kBrute) options_.validation.captures = 0;
   options_.validation.Check(rays);
-  core::Measurement* inner = measurement_.get();
+  Measurement* inner = &measurement_;
   if (faults) {
     faults->options.Check();
-    core::FaultCallbacks fc;
+    FaultCallbacks fc;
     fc.reconnect = std::move(faults->reconnect);
-    fc.on_status = [this](core::FaultEvent e, const core::FaultStatus& s) {
+    fc.on_status = [this](FaultEvent e, const FaultStatus& s) {
       if (callbacks_.on_fault) callbacks_.on_fault(e, s);
     };
-    faults_ = std::make_unique<core::FaultTolerantMeasurement>(*inner, faults->options, std::move(fc));
+    faults_ = std::make_unique<FaultTolerantMeasurement>(*inner, faults->options, std::move(fc));
     inner = faults_.get();
   }
   if (options_.pace > 0) {
-    paced_ = std::make_unique<core::PacedMeasurement>(*inner, options_.pace);
+    paced_ = std::make_unique<PacedMeasurement>(*inner, options_.pace);
     inner = paced_.get();
   }
   tap_ = std::make_unique<CaptureTap>(
       *inner, [this](std::shared_ptr<const CaptureFrame> f) { OnCapture(std::move(f)); },
       !hierarchical());
   validation_tap_ = std::make_unique<CaptureTap>(*tap_, nullptr, true);
-  if (hierarchical()) {
-    core::AcquisitionOptions ao = options_.method.hierarchical;
-    ao.method = options_.method.method == core::Method::kDual ? core::AcquisitionMethod::kDual
-                                                              : core::AcquisitionMethod::kSymmetric;
-    core::AcquisitionCallbacks cb;
-    cb.on_level = [this](const core::LevelStats& s) { OnLevel(s); };
-    cb.on_progress = [this](const core::AcquisitionProgress& p) { OnEngineProgress(p); };
-    core::Measurement* engine_side = tap_.get();
-    if (callbacks_.on_snapshot) {
-      snapshots_ = std::make_unique<LevelSnapshots>(*tap_, ao, callbacks_.on_snapshot);
-      engine_side = &snapshots_->measurement();
-    }
-    controller_ = std::make_unique<core::AcquisitionController>(*engine_side, ao, cb);
-    controller_->AttachFaults(faults_.get());
-  }
-  baseline_patterns_ = options_.method.method == core::Method::kBrute
+  baseline_patterns_ = options_.method.method == Method::kBrute
                            ? (options_.method.brute.measure ? rays : 1)
                            : options_.method.lanczos.pattern_budget;
 }
@@ -72,10 +69,7 @@ RunController::~RunController() {
   Join();
 }
 
-bool RunController::hierarchical() const {
-  return options_.method.method == core::Method::kSymmetric ||
-         options_.method.method == core::Method::kDual;
-}
+bool RunController::hierarchical() const { return Hierarchical(options_.method.method); }
 
 void RunController::Start() {
   if (thread_.joinable() || running_)
@@ -86,33 +80,49 @@ void RunController::Start() {
 }
 
 void RunController::Pause() {
-  paused_ = true;
-  if (controller_) controller_->Pause();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    paused_ = true;
+  }
   tap_->Pause();
   validation_tap_->Pause();
 }
 
 void RunController::Resume() {
-  paused_ = false;
-  if (controller_)
-    controller_->Resume();  // with faults attached: also tries a waiting capture again now
-  else if (faults_)
-    faults_->RetryNow();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    paused_ = false;
+  }
+  wake_.notify_all();
+  if (faults_) faults_->RetryNow();  // a capture waiting for its device tries again now
   tap_->Resume();
   validation_tap_->Resume();
 }
 
 void RunController::Cancel() {
-  cancelled_ = true;
-  if (snapshots_) snapshots_->Stop();
-  if (controller_) controller_->Cancel();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cancelled_ = true;
+  }
+  wake_.notify_all();
   if (faults_) faults_->Cancel();
   tap_->Cancel();
   validation_tap_->Cancel();
 }
 
+bool RunController::ShouldStop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  wake_.wait(lock, [this] { return !paused_ || cancelled_; });
+  return cancelled_;
+}
+
 void RunController::Join() {
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+std::shared_ptr<const RunOutcome> RunController::Wait() {
+  Join();
+  return outcome_;
 }
 
 double RunController::Since(Clock::time_point t) const {
@@ -122,37 +132,53 @@ double RunController::Since(Clock::time_point t) const {
 void RunController::Run() {
   auto outcome = std::make_shared<RunOutcome>();
   outcome->run.method = options_.method.method;
-  outcome->width = measurement_->width();
-  outcome->height = measurement_->height();
+  outcome->width = measurement_.width();
+  outcome->height = measurement_.height();
   try {
-    if (controller_) {
-      controller_->Start();
-      outcome->run.result = controller_->Wait();
-      outcome->cancelled = cancelled_ && !outcome->run.result.complete;
-    } else {
-      lanczos_step_ = 0;
-      outcome->run = core::RunMethod(*tap_, options_.method,
-                                     [this](const core::LevelStats& s) { OnLevel(s); });
-    }
+    RunAcquisition(*outcome);
   } catch (const RunCancelled&) {
     outcome->cancelled = true;
-  } catch (const core::AcquisitionCancelled& e) {
+    outcome->exception = std::current_exception();
+  } catch (const AcquisitionCancelled& e) {
     outcome->cancelled = true;
     outcome->cancelled_waiting = e.what();
+    outcome->exception = std::current_exception();
   } catch (const std::exception& e) {
     outcome->error = e.what();
+    outcome->exception = std::current_exception();
+  } catch (...) {
+    outcome->error = "the acquisition failed with an unknown error";
+    outcome->exception = std::current_exception();
   }
-  if (snapshots_) snapshots_->Stop();  // the outcome carries the final tensor
   if (outcome->error.empty() && !outcome->cancelled) Validate(*outcome);
   outcome->wall_s = Since(start_);
+  outcome_ = outcome;
   running_ = false;
   if (callbacks_.on_finished) callbacks_.on_finished(std::move(outcome));
 }
 
+void RunController::RunAcquisition(RunOutcome& outcome) {
+  if (!hierarchical()) {
+    lanczos_step_ = 0;
+    outcome.run =
+        core::RunMethod(*tap_, options_.method, [this](const LevelStats& s) { OnLevel(s); });
+    return;
+  }
+  AcquisitionOptions ao = options_.method.hierarchical;
+  ao.method = options_.method.method;
+  AcquisitionCallbacks cb;
+  cb.on_level = [this](const LevelStats& s) { OnLevel(s); };
+  cb.on_progress = [this](const AcquisitionProgress& p) { OnEngineProgress(p); };
+  cb.on_tensor = callbacks_.on_tensor;
+  cb.should_stop = [this] { return ShouldStop(); };
+  outcome.run.result = Acquire(*tap_, ao, cb);
+  outcome.cancelled = cancelled_ && !outcome.run.result.complete;
+}
+
 void RunController::Validate(RunOutcome& o) {
-  core::ValidationOptions v = options_.validation;
-  const core::AcquisitionResult& r = o.run.result;
-  const bool lanczos = o.run.method == core::Method::kLanczos;
+  ValidationOptions v = options_.validation;
+  const AcquisitionResult& r = o.run.result;
+  const bool lanczos = o.run.method == Method::kLanczos;
   if (v.captures <= 0 || (!r.tensor && !lanczos)) return;
   if (cancelled_) {  // cancelled as the acquisition finished: keep it, skip the validation
     o.validation_cancelled = true;
@@ -160,7 +186,7 @@ void RunController::Validate(RunOutcome& o) {
   }
   // After the acquisition's own captures: simulations draw fresh noise, journals keep order.
   v.first_sequence = r.patterns;
-  const core::ErrorByClass* truth = r.error.valid() ? &r.error : nullptr;
+  const ErrorByClass* truth = r.error.valid() ? &r.error : nullptr;
   const auto start = Clock::now();
   const int level = r.levels.empty() ? 0 : r.levels.back().level;
   auto report = [&](int64_t taken) {
@@ -177,12 +203,13 @@ void RunController::Validate(RunOutcome& o) {
     callbacks_.on_progress(p);
   };
   int64_t taken = 0, bytes = 0;
-  auto on_sample = [&](const core::ValidationSample& s) {
+  auto on_sample = [&](const ValidationSample& s) {
     const int64_t b = int64_t(s.probe.image.size() + s.capture.value.size() +
                               s.capture.variance.size() + s.prediction.size()) *
                       int64_t(sizeof(double));
     // Once one sample is over the budget the later ones go too: the kept ones stay in order.
-    if (o.validation_samples_dropped == 0 && bytes + b <= RunOutcome::kMaxValidationSampleBytes) {
+    if (options_.keep_validation_samples && o.validation_samples_dropped == 0 &&
+        bytes + b <= RunOutcome::kMaxValidationSampleBytes) {
       o.validation_samples.push_back(s);
       bytes += b;
     } else {
@@ -194,30 +221,29 @@ void RunController::Validate(RunOutcome& o) {
   report(0);
   try {
     if (r.tensor)
-      o.validation = core::SelfValidate(*validation_tap_, *r.tensor, v, truth, on_sample);
+      o.validation = SelfValidate(*validation_tap_, *r.tensor, v, truth, on_sample);
     else
-      o.validation = core::SelfValidate(
-          *validation_tap_, [&o](const core::Image& p) { return o.run.lanczos.Render(p); }, v,
-          truth, on_sample);
+      o.validation = SelfValidate(
+          *validation_tap_, [&o](const Image& p) { return o.run.lanczos.Render(p); }, v, truth,
+          on_sample);
   } catch (const RunCancelled&) {
     o.validation_cancelled = true;
-  } catch (const core::AcquisitionCancelled&) {  // cancelled while a capture waited for a device
+  } catch (const AcquisitionCancelled&) {  // cancelled while a capture waited for a device
     o.validation_cancelled = true;
   } catch (const std::exception& e) {
     o.validation_error = e.what();
   }
-  if (o.validation_cancelled || !o.validation_error.empty()) o.validation = core::ValidationReport();
+  if (o.validation_cancelled || !o.validation_error.empty()) o.validation = ValidationReport();
   validating_ = false;
 }
 
-void RunController::OnLevel(const core::LevelStats& stats) {
+void RunController::OnLevel(const LevelStats& stats) {
   level_start_ = Clock::now();
   ++lanczos_step_;
   if (callbacks_.on_level) callbacks_.on_level(stats);
-  if (snapshots_) snapshots_->LevelDone(stats.level);
 }
 
-void RunController::OnEngineProgress(const core::AcquisitionProgress& p) {
+void RunController::OnEngineProgress(const AcquisitionProgress& p) {
   if (!callbacks_.on_progress) return;
   RunProgress r;
   r.level = p.level;
@@ -238,7 +264,7 @@ void RunController::OnCapture(std::shared_ptr<const CaptureFrame> frame) {
   // Brute force and Lanczos report no per-pattern progress of their own: count captures
   // against the run's known pattern count.
   RunProgress r;
-  r.level = options_.method.method == core::Method::kLanczos ? lanczos_step_ : 0;
+  r.level = options_.method.method == Method::kLanczos ? lanczos_step_ : 0;
   r.pattern = done;
   r.level_patterns = baseline_patterns_;
   r.patterns_so_far = done;
@@ -248,4 +274,4 @@ void RunController::OnCapture(std::shared_ptr<const CaptureFrame> frame) {
   callbacks_.on_progress(r);
 }
 
-}  // namespace sp::ui
+}  // namespace sp::core

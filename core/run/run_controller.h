@@ -2,32 +2,37 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 
-#include "core/engine/acquisition_controller.h"
+#include "core/engine/acquisition.h"
 #include "core/engine/forwarding_measurement.h"
 #include "core/eval/method_runner.h"
 #include "core/eval/self_validation.h"
-#include "ui/session/capture_tap.h"
-#include "ui/session/level_snapshots.h"
+#include "core/run/capture_tap.h"
 
-namespace sp::ui {
+namespace sp::core {
 
 // Options of one run: the method and its settings, the self-validation after it, and the pace
 // of the (simulated) rig.
 struct RunOptions {
-  core::MethodOptions method;  // which method, and each method's own options
+  MethodOptions method;  // which method, and each method's own options
   // After a finished run, this many validation patterns the acquisition never used are captured
-  // through the same measurement and predicted from its result (core::SelfValidate). Not for
+  // through the same measurement and predicted from its result (SelfValidate). Not for
   // brute force (it measures T whole); first_sequence is set by the run.
-  core::ValidationOptions validation;
+  ValidationOptions validation;
   // After every capture, sleep its simulated time times this factor (0: as fast as the
   // simulation goes; 1: the pace of the real rig). For demonstrations.
   double pace = 0;
+  // Keep the validation captures in the outcome (RunOutcome::validation_samples), for a view
+  // that shows them; false: only the report.
+  bool keep_validation_samples = true;
   // Throws std::invalid_argument naming the bad option.
   void Check() const;
 };
@@ -49,7 +54,7 @@ struct RunProgress {
 // How a run ended. `run.result.tensor` is set for the hierarchical methods (also when
 // cancelled: the progressive approximation of the last completed level).
 struct RunOutcome {
-  core::MethodRun run;
+  MethodRun run;
   int width = 0;   // the run's ray space (the validation samples' images are width x height)
   int height = 0;
   bool cancelled = false;
@@ -62,14 +67,17 @@ struct RunOutcome {
   // when none ran: brute force, no captures asked for, a cancelled or failed run, or a
   // validation that was cancelled or failed. Its true errors are set where the measurement has
   // ground truth.
-  core::ValidationReport validation;
+  ValidationReport validation;
   // The validation captures as taken (pattern, capture, prediction), in order, for the
   // validation view. Kept up to kMaxValidationSampleBytes of images in all; the captures past
   // that still count in `validation` but are not kept (validation_samples_dropped of them).
-  std::vector<core::ValidationSample> validation_samples;
+  std::vector<ValidationSample> validation_samples;
   int64_t validation_samples_dropped = 0;
   // A validation capture failed (the acquisition's result is kept): what happened; else empty.
   std::string validation_error;
+  // What ended a failed or cancelled run, for callers that tell errors apart by type (the
+  // command line's stop signal, a cancelled wait for a device); null when it ended normally.
+  std::exception_ptr exception;
   // Cancel came after the acquisition had finished: its result is kept, the validation was
   // stopped (or not started) and `validation` is empty; the captures taken are in the samples.
   bool validation_cancelled = false;
@@ -79,52 +87,55 @@ struct RunOutcome {
   static constexpr int64_t kMaxValidationSampleBytes = int64_t(256) << 20;
 };
 
-// How a run on a rig lives through device faults: a capture failing with a core::DeviceFault
-// pauses the run inside the capture (core::FaultTolerantMeasurement) until the device is back.
+// How a run on a rig lives through device faults: a capture failing with a DeviceFault
+// pauses the run inside the capture (FaultTolerantMeasurement) until the device is back.
 struct DeviceFaultHandling {
-  core::FaultToleranceOptions options;  // retry interval; waits until the device is back
+  FaultToleranceOptions options;  // retry interval; waits until the device is back
   // Gets the device back before each attempt (hw::RigReconnector); empty: just try again.
-  std::function<void(const core::DeviceFault&)> reconnect;
+  std::function<void(const DeviceFault&)> reconnect;
 };
 
 // What a run reports; every callback runs on a thread of the run (the engine's, or the
 // controller's own), never on the caller's. Any may be empty.
 struct RunCallbacks {
-  std::function<void(const core::LevelStats&)> on_level;
+  std::function<void(const LevelStats&)> on_level;
   std::function<void(const RunProgress&)> on_progress;
   std::function<void(std::shared_ptr<const CaptureFrame>)> on_capture;
-  // Symmetric and dual runs: the tensor after a completed level (LevelSnapshots; runs on the
-  // snapshot thread, before on_finished; levels may be skipped when they finish faster than
-  // they are rebuilt).
-  std::function<void(int level, std::shared_ptr<const core::HierarchicalTensor>)> on_snapshot;
+  // Symmetric and dual runs: after each completed level, just after on_level, a copy of the
+  // tensor so far (AcquisitionCallbacks::on_tensor), the callee's to keep.
+  std::function<void(int level, std::shared_ptr<const HierarchicalTensor>)> on_tensor;
   // Runs with DeviceFaultHandling: a capture waits for a device (kPaused, then kStillWaiting
   // after each failed attempt), got it back (kResumed), or the wait ended.
-  std::function<void(core::FaultEvent, const core::FaultStatus&)> on_fault;
+  std::function<void(FaultEvent, const FaultStatus&)> on_fault;
   std::function<void(std::shared_ptr<const RunOutcome>)> on_finished;  // last call of a run
 };
 
-// Runs any acquisition method on its own thread with pause, resume and cancel. The
-// hierarchical methods (symmetric, dual) go through core::AcquisitionController, which pauses
-// and cancels between patterns and keeps the progressive result; brute force and Lanczos are
-// paused and cancelled through the capture tap (a cancelled one keeps nothing). A run that
-// ends without being cancelled or failing is then validated (RunOptions::validation) on the
-// same measurement: its captures go through the same devices, pace and preview, pause holds
-// them, and Cancel ends the validation but keeps the acquisition's result.
+// Runs any acquisition method on its own thread with pause, resume and cancel: the one
+// controller of the GUI and the command line. The hierarchical methods (symmetric, dual) run
+// core::Acquire there, which pauses and cancels between patterns and keeps the progressive
+// result of the last completed level; brute force and Lanczos are paused and cancelled through
+// the capture tap (a cancelled one keeps nothing). A run that ends without being cancelled or
+// failing is then validated (RunOptions::validation) on the same measurement: its captures go
+// through the same devices, pace and preview, pause holds them, and Cancel ends the
+// validation but keeps the acquisition's result.
 //
 //   RunController run(source->NewMeasurement(1), options, callbacks);
 //   run.Start();  ...  run.Pause(); run.Resume(); run.Cancel();
-//   // callbacks.on_finished receives the outcome
+//   std::shared_ptr<const RunOutcome> outcome = run.Wait();  // also given to on_finished
 //
 // With DeviceFaultHandling (a rig) the measurement is wrapped in a FaultTolerantMeasurement:
 // paused_by_fault() is true while a capture waits for its device, Resume() tries again at
 // once, Cancel() ends the wait (the outcome is cancelled, with cancelled_waiting set).
 //
-// Qt-free. Start/Pause/Resume/Cancel/Join may be called from any thread but the run's own;
-// the destructor cancels and joins.
+// Start/Pause/Resume/Cancel/Wait may be called from any thread but the run's own; the
+// destructor cancels and joins.
 class RunController {
  public:
-  RunController(std::unique_ptr<core::Measurement> measurement, RunOptions options,
+  RunController(std::unique_ptr<Measurement> measurement, RunOptions options,
                 RunCallbacks callbacks,
+                std::optional<DeviceFaultHandling> faults = std::nullopt);
+  // Over a measurement the caller owns; it must outlive the controller.
+  RunController(Measurement& measurement, RunOptions options, RunCallbacks callbacks,
                 std::optional<DeviceFaultHandling> faults = std::nullopt);
   ~RunController();
   RunController(const RunController&) = delete;
@@ -137,11 +148,13 @@ class RunController {
   bool paused() const { return paused_; }
   // True while a capture waits for a device that failed; fault() says which and why.
   bool paused_by_fault() const { return faults_ && faults_->status().waiting; }
-  core::FaultStatus fault() const { return faults_ ? faults_->status() : core::FaultStatus(); }
+  FaultStatus fault() const { return faults_ ? faults_->status() : FaultStatus(); }
   // True from Start() until just before on_finished returns.
   bool running() const { return running_; }
   // Waits for the run's thread to end.
   void Join();
+  // Joins, then returns the outcome (null if the run never started).
+  std::shared_ptr<const RunOutcome> Wait();
 
   const RunOptions& options() const { return options_; }
 
@@ -149,24 +162,30 @@ class RunController {
   using Clock = std::chrono::steady_clock;
   bool hierarchical() const;
   void Run();
+  // Runs the method into `outcome`; throws what ended it.
+  void RunAcquisition(RunOutcome& outcome);
+  // The engine's pause point: blocks while paused, true once cancelled.
+  bool ShouldStop();
   // Validates the finished run of `outcome` into it; never throws.
   void Validate(RunOutcome& outcome);
-  void OnLevel(const core::LevelStats& stats);
-  void OnEngineProgress(const core::AcquisitionProgress& p);
+  void OnLevel(const LevelStats& stats);
+  void OnEngineProgress(const AcquisitionProgress& p);
   void OnCapture(std::shared_ptr<const CaptureFrame> frame);
   double Since(Clock::time_point t) const;
 
-  std::unique_ptr<core::Measurement> measurement_;
+  std::unique_ptr<Measurement> owned_;
+  Measurement& measurement_;
   RunOptions options_;
   RunCallbacks callbacks_;
-  std::unique_ptr<core::FaultTolerantMeasurement> faults_;  // runs with DeviceFaultHandling
-  std::unique_ptr<core::PacedMeasurement> paced_;
+  std::unique_ptr<FaultTolerantMeasurement> faults_;  // runs with DeviceFaultHandling
+  std::unique_ptr<PacedMeasurement> paced_;
   std::unique_ptr<CaptureTap> tap_;
   // The validation captures' gate over tap_ (pause and cancel for every method).
   std::unique_ptr<CaptureTap> validation_tap_;
-  std::unique_ptr<LevelSnapshots> snapshots_;  // hierarchical runs with on_snapshot only
-  std::unique_ptr<core::AcquisitionController> controller_;
   std::thread thread_;
+  std::shared_ptr<const RunOutcome> outcome_;  // set by the run's thread before it ends
+  std::mutex mutex_;                           // with wake_: the engine's pause point
+  std::condition_variable wake_;
   std::atomic<bool> paused_{false};
   std::atomic<bool> running_{false};
   std::atomic<bool> cancelled_{false};
@@ -178,4 +197,4 @@ class RunController {
   std::atomic<bool> validating_{false};
 };
 
-}  // namespace sp::ui
+}  // namespace sp::core
