@@ -6,6 +6,7 @@ sp_add_library(sp_ui
   SOURCES
     plots/curve_plot.cpp
     common/job_worker.cpp
+    common/flow_layout.cpp
     common/metatypes.cpp
     session/view_layout.cpp
     session/acquisition_source.cpp

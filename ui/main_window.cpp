@@ -12,8 +12,12 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QScreen>
+#include <QScrollArea>
 #include <QSettings>
+#include <QShowEvent>
 #include <QStatusBar>
+#include <QStyle>
 #include <QTabWidget>
 #include <cmath>
 #include <cstring>
@@ -64,6 +68,20 @@ bool ReadSidecar(const QString& path, TensorSession* s) {
   return true;
 }
 
+// `panel` in a scroll area without a frame, so that the dock holding it can be shorter than the
+// panel's own minimum on a small screen: it then scrolls up and down instead of drawing over
+// its neighbours. Never narrower than the panel (with room for the scroll bar).
+QScrollArea* Scrolled(QWidget* panel, QWidget* parent) {
+  auto* area = new QScrollArea(parent);
+  area->setWidgetResizable(true);
+  area->setFrameShape(QFrame::NoFrame);
+  area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  area->setWidget(panel);
+  area->setMinimumWidth(panel->minimumSizeHint().width() +
+                        area->style()->pixelMetric(QStyle::PM_ScrollBarExtent));
+  return area;
+}
+
 }  // namespace
 
 MainWindow::MainWindow(QSettings* settings, QWidget* parent)
@@ -72,6 +90,9 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   setObjectName(QStringLiteral("MainWindow"));
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks |
                  QMainWindow::AllowNestedDocks);
+  // The acquisition form runs the whole height, beside the Levels dock rather than above it,
+  // so that its Start button is in view on a small screen.
+  setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
   resize(1600, 1000);
 
   tabs_ = new QTabWidget(this);
@@ -87,7 +108,7 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   acquisition_ = new AcquisitionPanel(this);
   acquisition_dock_ = new QDockWidget(tr("Acquisition"), this);
   acquisition_dock_->setObjectName(QStringLiteral("AcquisitionDock"));
-  acquisition_dock_->setWidget(acquisition_);
+  acquisition_dock_->setWidget(Scrolled(acquisition_, acquisition_dock_));
   addDockWidget(Qt::LeftDockWidgetArea, acquisition_dock_);
 
   levels_dock_ = new QDockWidget(tr("Levels"), this);
@@ -98,13 +119,13 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   preview_ = new PreviewPanel(this);
   preview_dock_ = new QDockWidget(tr("Live preview"), this);
   preview_dock_->setObjectName(QStringLiteral("PreviewDock"));
-  preview_dock_->setWidget(preview_);
+  preview_dock_->setWidget(preview_);  // its images give way to a small screen: no scrolling
   addDockWidget(Qt::RightDockWidgetArea, preview_dock_);
 
   devices_ = new DevicesPanel(this);
   devices_dock_ = new QDockWidget(tr("Devices"), this);
   devices_dock_->setObjectName(QStringLiteral("DevicesDock"));
-  devices_dock_->setWidget(devices_);
+  devices_dock_->setWidget(Scrolled(devices_, devices_dock_));
   addDockWidget(Qt::RightDockWidgetArea, devices_dock_);
   tabifyDockWidget(preview_dock_, devices_dock_);
   preview_dock_->raise();
@@ -112,7 +133,11 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   resizeDocks({levels_dock_}, {260}, Qt::Vertical);
 
   tensor_label_ = new QLabel(tr("no tensor"), this);
-  statusBar()->addPermanentWidget(tensor_label_);
+  // Its text grows with the tensor's description; the window must not grow with it (the
+  // tooltip has the whole text).
+  tensor_label_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+  tensor_label_->setMinimumWidth(120);
+  statusBar()->addPermanentWidget(tensor_label_, 1);
 
   connect(acquisition_, &AcquisitionPanel::sourceReady, this, &MainWindow::onSourceReady);
   connect(acquisition_, &AcquisitionPanel::statusMessage, this, &MainWindow::showStatus);
@@ -439,5 +464,26 @@ void MainWindow::saveTensor(const QString& path) {
 }
 
 void MainWindow::showStatus(const QString& message) { statusBar()->showMessage(message, 15000); }
+
+void MainWindow::showEvent(QShowEvent* event) {
+  QMainWindow::showEvent(event);
+  if (!shown_) fitToScreen();
+  shown_ = true;
+}
+
+void MainWindow::fitToScreen() {
+  const QScreen* s = screen();
+  if (!s) return;
+  const QRect available = s->availableGeometry();
+  const QSize frame = frameGeometry().size() - geometry().size();  // the window manager's
+  const QSize inside = (available.size() - frame).expandedTo(minimumSize());
+  if (width() > inside.width() || height() > inside.height()) resize(size().boundedTo(inside));
+  QRect f = frameGeometry();
+  if (f.right() > available.right()) f.moveRight(available.right());
+  if (f.bottom() > available.bottom()) f.moveBottom(available.bottom());
+  if (f.left() < available.left()) f.moveLeft(available.left());
+  if (f.top() < available.top()) f.moveTop(available.top());
+  if (f.topLeft() != frameGeometry().topLeft()) move(f.topLeft());
+}
 
 }  // namespace sp::ui

@@ -88,9 +88,13 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent* event) override;
+  // On the first show: the window fits its screen's available area (see fitToScreen).
+  void showEvent(QShowEvent* event) override;
 
  private:
   void buildMenus();
+  // Shrinks the window to its screen's available area, if it is larger, and moves it inside.
+  void fitToScreen();
   void restoreSettings();
   void onSourceReady(std::shared_ptr<const AcquisitionSource> source);
   void onRunFinished(std::shared_ptr<const core::RunOutcome> outcome);
@@ -120,6 +124,7 @@ class MainWindow : public QMainWindow {
   QAction* open_action_ = nullptr;  // treat the ray image as 3 x 3 views
   QByteArray default_state_;
   bool showing_snapshot_ = false;  // the views show a running acquisition's level
+  bool shown_ = false;             // shown once (fitted to its screen)
 
   JobWorker io_worker_;  // last: joined first
 };

@@ -86,13 +86,16 @@ inline void Stop(pid_t& pid, int sig = SIGTERM) {
   pid = -1;
 }
 
-// An X server with two screens (1280 x 800 and 1024 x 768, 24 bits, no Xinerama, so Qt sees
-// two QScreens), on a display number Xvfb picks itself (-displayfd), stopped by its PID.
+// An X server with two screens by default (1280 x 800 and 1024 x 768, 24 bits, no Xinerama,
+// so Qt sees one QScreen per screen), on a display number Xvfb picks itself (-displayfd),
+// stopped by its PID.
 class XvfbServer {
  public:
   ~XvfbServer() { Stop(pid_); }
-  // False, with the reason, when Xvfb is not installed or does not start.
-  bool Start(std::string* why) {
+  // False, with the reason, when Xvfb is not installed or does not start. `screens`: one
+  // "WxHxD" per screen.
+  bool Start(std::string* why,
+             const std::vector<std::string>& screens = {"1280x800x24", "1024x768x24"}) {
     const std::string xvfb = FindProgram("Xvfb");
     if (xvfb.empty()) {
       *why = "Xvfb is not installed (apt-get install xvfb)";
@@ -103,9 +106,11 @@ class XvfbServer {
       *why = "cannot create a pipe for Xvfb";
       return false;
     }
-    pid_ = Spawn({xvfb, "-displayfd", std::to_string(fds[1]), "-screen", "0", "1280x800x24",
-                  "-screen", "1", "1024x768x24", "-nolisten", "tcp", "-noreset"},
-                 fds[1]);
+    std::vector<std::string> args = {xvfb, "-displayfd", std::to_string(fds[1])};
+    for (size_t i = 0; i < screens.size(); ++i)
+      args.insert(args.end(), {"-screen", std::to_string(i), screens[i]});
+    args.insert(args.end(), {"-nolisten", "tcp", "-noreset"});
+    pid_ = Spawn(args, fds[1]);
     ::close(fds[1]);
     std::string number;
     pollfd p{fds[0], POLLIN, 0};

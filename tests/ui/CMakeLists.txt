@@ -14,6 +14,9 @@ if(TARGET sp_hw)
   sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 400)
 endif()
 
+# The main window on three X screens (its own Xvfb, 1366x768 to 1920x1080): it fits, nothing overlaps.
+sp_add_test(ui window_fit SOURCES test_window_fit.cpp DEPS sp_ui LABELS x11 TIMEOUT 300)
+
 # The screenshot script under Xvfb: every view's PNG is written and none is blank.
 add_test(NAME ui/screenshots
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_screenshots.sh

@@ -239,6 +239,7 @@ void AcquisitionPanel::buildUi() {
   auto* rl = new QVBoxLayout(run_box);
   auto* buttons = new QHBoxLayout;
   start_button_ = new QPushButton(tr("Start"), run_box);
+  start_button_->setObjectName(QStringLiteral("startButton"));
   start_button_->setDefault(true);
   pause_button_ = new QPushButton(tr("Pause"), run_box);
   cancel_button_ = new QPushButton(tr("Cancel"), run_box);

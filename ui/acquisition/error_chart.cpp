@@ -68,7 +68,7 @@ ErrorChart::ErrorChart(QWidget* parent) : QChartView(parent) {
   y_->setRange(1e-3, 1);
   setChart(chart);
   setRenderHint(QPainter::Antialiasing);
-  setMinimumSize(320, 220);
+  setMinimumSize(240, 140);
   setToolTip(tr("Thick: the headline relit error (the worst class of light but floodlit); "
                 "dashed: point light (one ray), dotted: line light (one row or column), "
                 "dash-dotted: broad light (block mosaics and smooth light). Earlier runs keep "

@@ -69,13 +69,13 @@ void PreviewPanel::buildUi() {
   camera_view_ = new ImageView(this);
   camera_view_->setCaption(tr("Camera"));
   camera_view_->setPlaceholder(tr("Waiting for the scene\u2026"));
-  camera_view_->setMinimumHeight(200);
+  camera_view_->setMinimumHeight(140);
   root->addWidget(camera_view_, 3);
   histogram_ = new HistogramWidget(this);
   root->addWidget(histogram_);
   pattern_view_ = new ImageView(this);
   pattern_view_->setCaption(tr("Projector pattern"));
-  pattern_view_->setMinimumHeight(110);
+  pattern_view_->setMinimumHeight(70);
   root->addWidget(pattern_view_, 1);
 
   auto* grid = new QGridLayout;

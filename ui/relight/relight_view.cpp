@@ -21,6 +21,7 @@
 
 #include "core/io/image_file.h"
 #include "ui/common/file_warning.h"
+#include "ui/common/flow_layout.h"
 #include "ui/image/image_view.h"
 #include "ui/image/palette.h"
 
@@ -76,54 +77,41 @@ void RelightView::buildUi() {
   root->setContentsMargins(6, 6, 6, 6);
   root->setSpacing(6);
 
-  // Brush bar.
-  auto* brush = new QHBoxLayout;
-  brush->setSpacing(6);
+  // Brush bar: groups of a label and its control, wrapped onto more rows in a narrow window.
+  auto* brush = new FlowLayout(nullptr, 12);
   auto* brush_title = new QLabel(tr("<b>Brush</b>"), this);
-  brush->addWidget(brush_title);
-  brush->addWidget(new QLabel(tr("Size"), this));
   size_slider_ = Slider(1, 64, 6, 110, this);
   size_slider_->setToolTip(tr("Brush radius in ray pixels ([ and ] change it)"));
-  brush->addWidget(size_slider_);
   size_label_ = new QLabel(this);
   size_label_->setMinimumWidth(44);
-  brush->addWidget(size_label_);
-  brush->addWidget(new QLabel(tr("Hardness"), this));
+  brush->addWidget(
+      FlowGroup(this, {brush_title, new QLabel(tr("Size"), this), size_slider_, size_label_}));
   hardness_slider_ = Slider(0, 100, 60, 80, this);
   hardness_slider_->setToolTip(tr("Edge of the brush: 100% hard, 0% soft"));
-  brush->addWidget(hardness_slider_);
-  brush->addWidget(new QLabel(tr("Intensity"), this));
+  brush->addWidget(FlowGroup(this, {new QLabel(tr("Hardness"), this), hardness_slider_}));
   intensity_slider_ = Slider(0, 100, 100, 100, this);
   intensity_slider_->setToolTip(tr("Projector drive level painted"));
-  brush->addWidget(intensity_slider_);
   intensity_label_ = new QLabel(this);
   intensity_label_->setMinimumWidth(36);
-  brush->addWidget(intensity_label_);
+  brush->addWidget(
+      FlowGroup(this, {new QLabel(tr("Intensity"), this), intensity_slider_, intensity_label_}));
   colour_button_ = Button(tr("Colour"), tr("Colour of the painted light"), this);
   colour_button_->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
   colour_button_->setIcon(Swatch(colour_));
-  brush->addWidget(colour_button_);
   eraser_button_ = Button(tr("Eraser"), tr("Paint black (E)"), this);
   eraser_button_->setCheckable(true);
-  brush->addWidget(eraser_button_);
-  brush->addSpacing(12);
-  brush->addWidget(new QLabel(tr("Paint in"), this));
+  brush->addWidget(FlowGroup(this, {colour_button_, eraser_button_}));
   paint_tile_combo_ = new QComboBox(this);
   paint_tile_combo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   paint_tile_combo_->setToolTip(
       tr("Confine painting to one projector tile of the 3 x 3 light field"));
-  brush->addWidget(paint_tile_combo_);
-  brush->addSpacing(12);
+  brush->addWidget(FlowGroup(this, {new QLabel(tr("Paint in"), this), paint_tile_combo_}));
   undo_button_ = Button(tr("Undo"), tr("Undo the last stroke (Ctrl+Z)"), this);
   redo_button_ = Button(tr("Redo"), tr("Redo (Ctrl+Shift+Z)"), this);
   auto* clear_button = Button(tr("Clear"), tr("Black pattern"), this);
   auto* load_button =
       Button(tr("Load image\u2026"), tr("Load a PNG, JPEG or EXR image as the pattern"), this);
-  brush->addWidget(undo_button_);
-  brush->addWidget(redo_button_);
-  brush->addWidget(clear_button);
-  brush->addWidget(load_button);
-  brush->addStretch(1);
+  brush->addWidget(FlowGroup(this, {undo_button_, redo_button_, clear_button, load_button}));
   root->addLayout(brush);
 
   // The two images.
@@ -141,29 +129,24 @@ void RelightView::buildUi() {
   split->setStretchFactor(1, 1);
   root->addWidget(split, 1);
 
-  // Display bar.
-  auto* display = new QHBoxLayout;
-  display->setSpacing(6);
-  display->addWidget(new QLabel(tr("<b>View</b>"), this));
+  // Display bar, wrapped as the brush bar.
+  auto* display = new FlowLayout(nullptr, 12);
   view_combo_ = new QComboBox(this);
   view_combo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   view_combo_->setToolTip(tr("Show all views or one camera tile"));
-  display->addWidget(view_combo_);
-  display->addSpacing(8);
-  display->addWidget(new QLabel(tr("Exposure"), this));
+  display->addWidget(FlowGroup(this, {new QLabel(tr("<b>View</b>"), this), view_combo_}));
   exposure_slider_ = Slider(-80, 80, 0, 150, this);
   exposure_slider_->setToolTip(tr("Display exposure in stops, relative to the floodlit image"));
-  display->addWidget(exposure_slider_);
   exposure_label_ = new QLabel(this);
   exposure_label_->setMinimumWidth(56);
-  display->addWidget(exposure_label_);
-  display->addWidget(new QLabel(tr("Tone"), this));
+  display->addWidget(
+      FlowGroup(this, {new QLabel(tr("Exposure"), this), exposure_slider_, exposure_label_}));
   curve_combo_ = new QComboBox(this);
   curve_combo_->addItem(tr("Linear"), int(ToneCurve::kLinear));
   curve_combo_->addItem(tr("Reinhard (HDR)"), int(ToneCurve::kReinhard));
   curve_combo_->addItem(tr("Logarithmic"), int(ToneCurve::kLog));
   curve_combo_->setCurrentIndex(1);
-  display->addWidget(curve_combo_);
+  display->addWidget(FlowGroup(this, {new QLabel(tr("Tone"), this), curve_combo_}));
   dual_check_ = new QCheckBox(tr("Dual image p\u1d40T"), this);
   dual_check_->setToolTip(
       tr("Render the dual image (the view from the projector, lit from the camera) from the same "
@@ -172,9 +155,7 @@ void RelightView::buildUi() {
   auto* exr_button = Button(tr("Export EXR\u2026"),
                             tr("Write the relit image (linear) of the current view"), this);
   auto* png_button = Button(tr("Export PNG\u2026"), tr("Write the relit image as shown"), this);
-  display->addWidget(exr_button);
-  display->addWidget(png_button);
-  display->addStretch(1);
+  display->addWidget(FlowGroup(this, {exr_button, png_button}));
   status_ = new QLabel(this);
   status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   display->addWidget(status_);
