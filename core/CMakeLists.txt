@@ -1,5 +1,6 @@
 sp_add_library(sp_core
   SOURCES
+    base/format.cpp
     tensor/ray_space.cpp
     tensor/image.cpp
     tensor/hierarchical_tensor.cpp
@@ -11,11 +12,10 @@ sp_add_library(sp_core
     engine/rank1_test.cpp
     engine/acquisition.cpp
     engine/forwarding_measurement.cpp
-    eval/relit_error.cpp
-    eval/light_classes.cpp
+    engine/relit_error.cpp
+    engine/light_classes.cpp
     eval/self_validation.cpp
     eval/acquisition_report.cpp
-    eval/format.cpp
     baselines/lanczos.cpp
     baselines/brute_force.cpp
     eval/method_runner.cpp
@@ -27,6 +27,11 @@ sp_add_library(sp_core
 # at -O3 than at -O2 (relight_bench on a complete light field).
 set_source_files_properties(tensor/hierarchical_tensor.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")
+# The sensor models (camera response and noise, Bayer mosaic, HDR merge), below the virtual lab,
+# the calibration and the hardware layer alike.
+sp_add_library(sp_core_sensor
+  SOURCES sensor/camera_model.cpp sensor/hdr.cpp sensor/repeat_noise.cpp
+  DEPS sp_core)
 add_subdirectory(io)
 add_subdirectory(lab)
 add_subdirectory(calib)

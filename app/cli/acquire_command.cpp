@@ -36,7 +36,7 @@
 #include "core/io/tensor_file.h"
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_file.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "core/lab/virtual_lab.h"
 #include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"

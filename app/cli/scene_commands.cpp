@@ -4,7 +4,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/scene_source.h"
-#include "core/eval/relit_error.h"
+#include "core/engine/relit_error.h"
 #include "core/io/image_file.h"
 #include "core/io/npy.h"
 #include "core/lab/scenes.h"

@@ -1,4 +1,4 @@
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 #include <cstdarg>
 #include <cstdio>

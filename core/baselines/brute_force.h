@@ -4,7 +4,7 @@
 #include <functional>
 
 #include "core/engine/measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 
 namespace sp::core {
 
@@ -28,7 +28,7 @@ struct BruteForceResult {
 };
 
 // Lights one projector ray per pattern. The columns are not kept: each is accumulated into the
-// images of the error probes (core/eval/light_classes.h) as it arrives, so memory stays that of
+// images of the error probes (core/engine/light_classes.h) as it arrives, so memory stays that of
 // the probes.
 BruteForceResult AcquireBruteForce(Measurement& measurement, const BruteForceOptions& options,
                                    const std::function<void(int64_t done, int64_t total)>& progress = {});

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "core/engine/measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/tensor/image.h"
 
 namespace sp::core {

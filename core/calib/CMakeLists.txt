@@ -20,4 +20,8 @@ sp_add_library(sp_calib
     response_step.cpp
     calibration_session.cpp
     calibrated_measurement.cpp
-  DEPS sp_core sp_core_io sp_lab nlohmann_json::nlohmann_json)
+  DEPS sp_core sp_core_sensor sp_core_io nlohmann_json::nlohmann_json)
+
+# The mirror-array rig model (raw projector and camera over a virtual-lab ray-space scene), on
+# which the calibration is tested against known ground truth.
+sp_add_library(sp_lab_mirror SOURCES mirror_rig.cpp DEPS sp_lab sp_calib)

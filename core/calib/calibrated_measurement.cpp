@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/relit_error.h"
+#include "core/engine/relit_error.h"
 
 namespace sp::core {
 

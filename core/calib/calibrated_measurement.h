@@ -55,7 +55,7 @@ class CalibratedMeasurement : public Measurement {
   int64_t exposures_skipped() const override { return exposures_skipped_; }
 
   const Calibration& calibration() const { return calibration_; }
-  // The relative RMS difference, on the relit test patterns (core/eval/relit_error.h), between
+  // The relative RMS difference, on the relit test patterns (core/engine/relit_error.h), between
   // Exact() and the rig's ideal ray-space transport (RigTruth::ExactRays); -1 without ground
   // truth.
   double RaySpaceError() const;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::core {
 

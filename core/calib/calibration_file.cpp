@@ -11,7 +11,7 @@
 #include <optional>
 #include <sstream>
 
-#include "core/eval/format.h"
+#include "core/base/format.h"
 #include "core/io/atomic_file.h"
 #include "core/io/image_file.h"
 

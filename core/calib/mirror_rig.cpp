@@ -1,4 +1,4 @@
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 
 #include <algorithm>
 #include <cmath>

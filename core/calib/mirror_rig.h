@@ -10,7 +10,7 @@
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/raw_rig.h"
 #include "core/engine/forwarding_measurement.h"
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "core/lab/scene_transport.h"
 
 namespace sp::core {

@@ -4,7 +4,7 @@
 
 #include "core/calib/calibration_steps.h"
 #include "core/calib/step_util.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::core {
 

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "core/calib/homography.h"
-#include "core/lab/camera_model.h"
-#include "core/lab/hdr.h"
+#include "core/sensor/camera_model.h"
+#include "core/sensor/hdr.h"
 #include "core/tensor/image.h"
 #include "core/tensor/ray_space.h"
 

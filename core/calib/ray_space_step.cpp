@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "core/calib/calibration_steps.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::core {
 

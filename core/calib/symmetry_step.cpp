@@ -4,7 +4,7 @@
 
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_steps.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::core {
 

@@ -10,7 +10,7 @@
 #include "core/engine/measurement.h"
 #include "core/engine/method.h"
 #include "core/engine/rank1_test.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/tensor/hierarchical_tensor.h"
 
 namespace sp::core {
@@ -78,7 +78,7 @@ struct AcquisitionOptions {
   // (docs/ENGINE.md, "The guard").
   GuardAction guard = GuardAction::kTighten;
   bool evaluate_error = true;  // error by class of light after each level, with ground truth
-  LightProbeOptions probes;    // the probes of that error (core/eval/light_classes.h)
+  LightProbeOptions probes;    // the probes of that error (core/engine/light_classes.h)
   void Check() const;
 };
 

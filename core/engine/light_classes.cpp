@@ -1,4 +1,4 @@
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 
 #include <algorithm>
 #include <cmath>

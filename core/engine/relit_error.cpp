@@ -1,4 +1,4 @@
-#include "core/eval/relit_error.h"
+#include "core/engine/relit_error.h"
 
 #include <algorithm>
 #include <cmath>

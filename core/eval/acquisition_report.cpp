@@ -1,6 +1,6 @@
 #include "core/eval/acquisition_report.h"
 
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 #include <cmath>
 #include <cstdarg>

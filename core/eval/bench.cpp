@@ -1,6 +1,6 @@
 #include "core/eval/bench.h"
 
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 #include <algorithm>
 #include <cstdarg>

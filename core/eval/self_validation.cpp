@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::core {
 

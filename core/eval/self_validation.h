@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/engine/measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/tensor/hierarchical_tensor.h"
 
 namespace sp::core {

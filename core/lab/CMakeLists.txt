@@ -13,7 +13,8 @@ set(SP_LAB_SCENE_SOURCES
   scenes.cpp
   scene_transport.cpp)
 
-# Camera model, HDR and the virtual lab device: camera_sources.cmake sets SP_LAB_CAMERA_SOURCES.
+# The virtual lab device (over the sensor models of core/sensor): camera_sources.cmake sets
+# SP_LAB_CAMERA_SOURCES.
 include(${CMAKE_CURRENT_SOURCE_DIR}/camera_sources.cmake)
 
 # The stability suite: stiff, extreme and invalid cases run through the lab.
@@ -21,8 +22,5 @@ set(SP_LAB_SUITE_SOURCES stability_suite.cpp)
 
 sp_add_library(sp_lab
   SOURCES ${SP_LAB_SCENE_SOURCES} ${SP_LAB_CAMERA_SOURCES} ${SP_LAB_SUITE_SOURCES}
-  DEPS sp_core sp_core_io glm::glm)
+  DEPS sp_core sp_core_sensor sp_core_io glm::glm)
 
-# The mirror-array rig model (raw projector and camera over a ray-space scene), on which the
-# calibration (core/calib) is tested against known ground truth.
-sp_add_library(sp_lab_mirror SOURCES mirror_rig.cpp DEPS sp_lab sp_calib)

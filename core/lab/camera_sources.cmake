@@ -1,1 +1,1 @@
-set(SP_LAB_CAMERA_SOURCES camera_model.cpp hdr.cpp repeat_noise.cpp virtual_lab.cpp)
+set(SP_LAB_CAMERA_SOURCES virtual_lab.cpp)

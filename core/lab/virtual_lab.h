@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "core/engine/measurement.h"
-#include "core/lab/camera_model.h"
-#include "core/lab/hdr.h"
+#include "core/sensor/camera_model.h"
+#include "core/sensor/hdr.h"
 #include "core/lab/scene_transport.h"
 
 namespace sp::core {

@@ -1,7 +1,7 @@
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 
-#include "core/lab/demosaic.h"
-#include "core/eval/format.h"
+#include "core/sensor/demosaic.h"
+#include "core/base/format.h"
 
 #include <algorithm>
 #include <cassert>

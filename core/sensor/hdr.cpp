@@ -1,4 +1,4 @@
-#include "core/lab/hdr.h"
+#include "core/sensor/hdr.h"
 
 #include <algorithm>
 #include <array>

@@ -5,7 +5,7 @@
 #include <functional>
 #include <vector>
 
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "core/tensor/image.h"
 
 namespace sp::core {

@@ -1,4 +1,4 @@
-#include "core/lab/repeat_noise.h"
+#include "core/sensor/repeat_noise.h"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/lab/hdr.h"
+#include "core/sensor/hdr.h"
 
 namespace sp::core {
 

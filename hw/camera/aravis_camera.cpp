@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "hw/camera/raw_conversion.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wold-style-cast"

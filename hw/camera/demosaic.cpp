@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/lab/demosaic.h"
+#include "core/sensor/demosaic.h"
 
 namespace sp::hw {
 

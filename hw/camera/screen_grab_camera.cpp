@@ -16,7 +16,7 @@
 #include "hw/camera/raw_conversion.h"
 #include "hw/screen/gui_thread.h"
 #include "hw/screen/screens.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::hw {
 

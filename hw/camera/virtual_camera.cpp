@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "hw/camera/raw_conversion.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::hw {
 

@@ -6,7 +6,7 @@
 #include <mutex>
 #include <thread>
 
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "core/lab/scene_transport.h"
 #include "hw/camera/camera.h"
 #include "hw/projector/virtual_projector.h"

@@ -9,10 +9,10 @@
 #include <string>
 #include <utility>
 
-#include "core/lab/hdr.h"
-#include "core/lab/repeat_noise.h"
+#include "core/sensor/hdr.h"
+#include "core/sensor/repeat_noise.h"
 #include "hw/camera/demosaic.h"
-#include "core/eval/format.h"
+#include "core/base/format.h"
 
 namespace sp::hw {
 

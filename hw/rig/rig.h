@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "core/engine/measurement.h"
-#include "core/lab/camera_model.h"
-#include "core/lab/hdr.h"
+#include "core/sensor/camera_model.h"
+#include "core/sensor/hdr.h"
 #include "hw/camera/camera.h"
 #include "hw/projector/projector.h"
 #include "hw/rig/pixel_map.h"

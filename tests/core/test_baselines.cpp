@@ -8,7 +8,7 @@
 #include "core/baselines/brute_force.h"
 #include "core/baselines/lanczos.h"
 #include "core/engine/dense_measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"
 

@@ -7,7 +7,7 @@
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/engine/forwarding_measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 #include "tests/core/fixtures.h"

@@ -8,7 +8,7 @@
 
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/eval/self_validation.h"
 #include "tests/support/foreign_scenes.h"
 #include "tests/test_main.h"

@@ -1,4 +1,4 @@
-// Error by class of light and self-validation (core/eval/light_classes.h, self_validation.h).
+// Error by class of light and self-validation (core/engine/light_classes.h, self_validation.h).
 
 #include <cmath>
 #include <set>
@@ -7,7 +7,7 @@
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/engine/forwarding_measurement.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/eval/self_validation.h"
 #include "tests/core/fixtures.h"
 #include "tests/test_main.h"

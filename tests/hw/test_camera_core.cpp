@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "hw/camera/camera.h"
 #include "hw/camera/demosaic.h"
 #include "hw/camera/frame_stream.h"

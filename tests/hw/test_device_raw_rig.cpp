@@ -15,7 +15,7 @@
 #include "core/calib/calibration_file.h"
 #include "core/calib/calibration_session.h"
 #include "core/engine/acquisition.h"
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/lab/scenes.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/virtual_projector.h"

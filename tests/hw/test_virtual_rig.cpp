@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/engine/forwarding_measurement.h"
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "core/lab/scenes.h"
 #include "core/run/run_controller.h"
 #include "hw/camera/demosaic.h"

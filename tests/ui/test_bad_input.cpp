@@ -15,7 +15,7 @@
 #include "core/calib/calibration_file.h"
 #include "core/calib/calibration_session.h"
 #include "core/io/tensor_file.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "tests/ui/ui_test_main.h"
 #include "ui/common/file_warning.h"
 #include "ui/devices/devices_panel.h"

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "ui/image/palette.h"
 
 namespace sp::ui {

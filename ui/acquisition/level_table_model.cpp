@@ -2,7 +2,7 @@
 
 #include <QLocale>
 
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 
 #include "ui/common/metatypes.h"
 

@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "core/calib/calibration_session.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "ui/common/job_worker.h"
 #include "ui/devices/device_choice.h"
 

@@ -4,7 +4,7 @@
 #include <QWidget>
 #include <vector>
 
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "ui/common/job_worker.h"
 #include "ui/devices/device_choice.h"
 

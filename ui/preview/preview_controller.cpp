@@ -6,7 +6,7 @@
 #include <exception>
 #include <stdexcept>
 
-#include "core/lab/hdr.h"
+#include "core/sensor/hdr.h"
 
 namespace sp::ui {
 

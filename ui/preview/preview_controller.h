@@ -7,7 +7,7 @@
 #include <mutex>
 #include <thread>
 
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "ui/session/acquisition_source.h"
 
 namespace sp::ui {

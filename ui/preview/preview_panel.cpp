@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/eval/relit_error.h"
+#include "core/engine/relit_error.h"
 #include "ui/image/image_view.h"
 #include "ui/image/palette.h"
 #include "ui/image/tone_map.h"

@@ -7,7 +7,7 @@
 
 #include "core/calib/calibration_file.h"
 #include "core/io/npy.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 

@@ -6,7 +6,7 @@
 
 #include "core/engine/dense_measurement.h"
 #include "core/engine/measurement.h"
-#include "core/lab/camera_model.h"
+#include "core/sensor/camera_model.h"
 #include "core/lab/scene_transport.h"
 #include "ui/session/view_layout.h"
 

@@ -2,7 +2,7 @@
 
 #include <QString>
 
-#include "core/eval/light_classes.h"
+#include "core/engine/light_classes.h"
 #include "core/run/run_controller.h"
 
 namespace sp::ui {

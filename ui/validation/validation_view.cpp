@@ -13,7 +13,7 @@
 #include <cmath>
 #include <exception>
 
-#include "core/eval/relit_error.h"
+#include "core/engine/relit_error.h"
 #include "ui/devices/rig_measurement.h"
 #include "ui/image/image_view.h"
 #include "ui/image/tone_map.h"

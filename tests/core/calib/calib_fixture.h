@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "core/calib/calibration_session.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "core/lab/scenes.h"
 
 namespace sp::test {

@@ -9,7 +9,7 @@
 #include "core/eval/self_validation.h"
 #include "core/calib/gray_code.h"
 #include "core/calib/phase_shift.h"
-#include "core/lab/mirror_rig.h"
+#include "core/calib/mirror_rig.h"
 #include "tests/core/calib/calib_fixture.h"
 #include "tests/test_main.h"
 

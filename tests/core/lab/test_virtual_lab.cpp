@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/lab/camera_model.h"
-#include "core/lab/hdr.h"
-#include "core/lab/repeat_noise.h"
+#include "core/sensor/camera_model.h"
+#include "core/sensor/hdr.h"
+#include "core/sensor/repeat_noise.h"
 #include "core/lab/virtual_lab.h"
 #include "tests/test_main.h"
 
