@@ -6,4 +6,4 @@ sp_add_library(sp_core_io
     tensor_file.cpp
     image_file.cpp
     capture_journal.cpp
-  DEPS sp_core hdf5::hdf5 ZLIB::ZLIB OpenEXR::OpenEXR PNG::PNG)
+  DEPS sp_core_engine hdf5::hdf5 ZLIB::ZLIB OpenEXR::OpenEXR PNG::PNG)
