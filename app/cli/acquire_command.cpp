@@ -59,7 +59,7 @@ struct AcquireArgs {
   bool noise_relative_given = false;  // --noise-relative was
   uint64_t seed = 1;
   bool symmetrize = false;
-  double symmetry_tolerance = 1e-5;
+  double symmetry_tolerance = core::kSymmetryTolerance;
   int max_levels = -1;
   int64_t max_patterns = -1;
   std::string guard = "tighten";  // --guard: report, tighten or stop
@@ -743,9 +743,7 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--height", args->scene.height, "Ray image height H (for .npy scenes)")->check(kPositive);
   cmd->add_option("--size", args->scene.size,
                   "Ray image size WxH (instead of --width and --height); built-in scenes default to 128x128");
-  cmd->add_option("--channels", args->scene.channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
-      ->check(CLI::IsMember({1, 3}))
-      ->capture_default_str();
+  AddChannelsOption(cmd, &args->scene.channels);
   cmd->add_option("--method", args->method,
                   "symmetric (rank-1 and empty leaves), dual (dual photography: empty leaves only), "
                   "brute (one pattern per ray) or lanczos (Krylov, optical products)")
@@ -760,19 +758,16 @@ void AddAcquireCommand(CLI::App& app) {
   cmd->add_option("--test", args->test, "Rank-1 test: noise-aware, or rms (the paper's absolute RMS threshold)")
       ->check(CLI::IsMember({"noise-aware", "rms"}))
       ->capture_default_str();
-  cmd->add_option("--tolerance", args->tolerance,
-                  "Noise-aware test: accepted misfit relative to the measured signal (dimensionless)")
-      ->capture_default_str();
+  AddToleranceOption(cmd, &args->tolerance);
   cmd->add_option("--rms-threshold", args->rms_threshold, "RMS test (needed with --test rms, refused otherwise): accepted RMS misfit, in units of T")
       ->capture_default_str();
   cmd->add_option("--noise-sigma", args->noise_sigma,
                   ".npy scenes: Gaussian measurement noise added to every capture (standard deviation, "
-                  "units of T); the engine is told. Built-in scenes use the virtual camera's noise model")
+                  "units of T; or --noise-relative, not both); the engine is told. Built-in scenes use the "
+                  "virtual camera's noise model")
       ->capture_default_str();
-  cmd->add_option("--noise-relative", args->noise_relative,
-                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (instead of --noise-sigma, not with it)")
-      ->check(kNonNegative);
-  cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
+  AddNoiseRelativeOption(cmd, &args->noise_relative);
+  AddNoiseSeedOption(cmd, &args->seed);
   cmd->add_flag("--symmetrize", args->symmetrize, "Accept a non-symmetric matrix by using (T + T^T) / 2");
   cmd->add_option("--symmetry-tolerance", args->symmetry_tolerance,
                   "Largest accepted |T_ij - T_ji| relative to max |T| (>= 0)")
@@ -798,10 +793,7 @@ void AddAcquireCommand(CLI::App& app) {
          "affordable)")
       ->check(CLI::IsMember({"never", "when-needed", "always"}))
       ->capture_default_str();
-  cmd->add_option("--max-patterns", args->max_patterns,
-                  "Symmetric and dual: pattern budget; a level that would exceed it is not captured and "
-                  "the unresolved blocks keep their coarse estimates (-1: no budget)")
-      ->capture_default_str();
+  AddMaxPatternsOption(cmd, &args->max_patterns);
   cmd->add_option("--tensor", args->tensor_out, "Write the hierarchical tensor (HDF5) to this file");
   cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
   cmd->add_option("--session", args->session,

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "app/cli/scene_source.h"
 #include "core/eval/bench.h"
 #include "core/io/atomic_file.h"
@@ -198,31 +199,23 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--size", args->size, "Ray image size WxH of every scene")->capture_default_str();
   cmd->add_option("--scenes", args->scenes, "Scenes: built-in names or .npy files (default: every built-in scene)")
       ->delimiter(',');
-  cmd->add_option("--channels", args->channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
-      ->check(CLI::IsMember({1, 3}))
-      ->capture_default_str();
+  AddChannelsOption(cmd, &args->channels);
   cmd->add_option("--methods", args->methods, "Methods: brute, dual, symmetric, lanczos")
       ->delimiter(',')
       ->check(CLI::IsMember({"brute", "dual", "symmetric", "lanczos"}))
       ->capture_default_str();
-  cmd->add_option("--tolerance", args->tolerance, "Rank-1 tolerance of symmetric and dual")->capture_default_str();
+  AddToleranceOption(cmd, &args->tolerance);
   cmd->add_option("--sweep", args->sweep, "Comma-separated tolerances of the sweep (\"\": no sweep)")
       ->capture_default_str();
   cmd->add_option("--lanczos-budget", args->lanczos_budget,
                   "Lanczos pattern budget (0: the symmetric run's count on the same scene)")
       ->capture_default_str();
-  cmd->add_option("--max-patterns", args->max_patterns,
-                  "Symmetric and dual: pattern budget per acquisition; a level that would exceed it is "
-                  "not captured and the unresolved blocks keep their coarse estimates (-1: no budget)")
-      ->capture_default_str();
+  AddMaxPatternsOption(cmd, &args->max_patterns);
   cmd->add_option("--brute-measure-max-rays", args->brute_measure_max_rays,
                   "Brute force measures every column up to this many rays, and only counts above")
       ->capture_default_str();
-  cmd->add_option("--noise-relative", args->noise_relative,
-                  ".npy scenes: noise as a fraction of the brightest floodlit pixel (built-in scenes use the "
-                  "virtual camera's noise model)")
-      ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
+  AddNoiseRelativeOption(cmd, &args->noise_relative);
+  AddNoiseSeedOption(cmd, &args->seed);
   cmd->add_option("--out", args->out, "Directory for report.md, table.md/.csv, curves.csv, sweep.csv, plots")->required();
   cmd->add_flag("--no-plots", args->no_plots, "Skip the PNG plots");
   cmd->add_flag("--stability", args->stability,

@@ -94,4 +94,41 @@ std::string SuggestOptions(const CLI::App& app, int argc, char** argv) {
   return lines;
 }
 
+CLI::Option* AddToleranceOption(CLI::App* cmd, double* tolerance) {
+  return cmd
+      ->add_option("--tolerance", *tolerance,
+                   "Symmetric and dual, noise-aware rank-1 test: the accepted misfit relative to the "
+                   "measured signal (dimensionless; smaller splits more blocks)")
+      ->capture_default_str();
+}
+
+CLI::Option* AddChannelsOption(CLI::App* cmd, int* channels) {
+  return cmd->add_option("--channels", *channels, "Built-in scenes: 1 (grey) or 3 (RGB)")
+      ->check(CLI::IsMember({1, 3}))
+      ->capture_default_str();
+}
+
+CLI::Option* AddMaxPatternsOption(CLI::App* cmd, int64_t* max_patterns) {
+  return cmd
+      ->add_option("--max-patterns", *max_patterns,
+                   "Symmetric and dual: pattern budget of an acquisition; a level that would exceed "
+                   "it is not captured and the unresolved blocks keep their coarse estimates (-1: "
+                   "no budget)")
+      ->capture_default_str();
+}
+
+CLI::Option* AddNoiseRelativeOption(CLI::App* cmd, double* relative) {
+  return cmd
+      ->add_option("--noise-relative", *relative,
+                   ".npy scenes: Gaussian noise added to every capture, as a fraction of the "
+                   "brightest floodlit pixel (built-in scenes use the virtual camera's noise model)")
+      ->check(kNonNegative)
+      ->capture_default_str();
+}
+
+CLI::Option* AddNoiseSeedOption(CLI::App* cmd, uint64_t* seed) {
+  return cmd->add_option("--seed", *seed, "Noise seed: the same seed gives the same captures")
+      ->capture_default_str();
+}
+
 }  // namespace sp::app

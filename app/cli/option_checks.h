@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,14 @@ namespace sp::app {
 // ("--pace: must be a number >= 0, got -1"), where CLI11's own checks print the largest double.
 extern const CLI::Validator kNonNegative;  // a finite number >= 0
 extern const CLI::Validator kPositive;     // a finite number > 0
+
+// The options that several commands share (acquire and bench), each with its one help text:
+// add them through these, so that the commands cannot drift apart.
+CLI::Option* AddToleranceOption(CLI::App* cmd, double* tolerance);
+CLI::Option* AddChannelsOption(CLI::App* cmd, int* channels);
+CLI::Option* AddMaxPatternsOption(CLI::App* cmd, int64_t* max_patterns);
+CLI::Option* AddNoiseRelativeOption(CLI::App* cmd, double* relative);
+CLI::Option* AddNoiseSeedOption(CLI::App* cmd, uint64_t* seed);
 
 // The option of `command` (or, without one, of `app`) nearest to the unknown `word`
 // ("--tolernace" -> "--tolerance"), or "" when none is close: at most a third of its letters

@@ -99,21 +99,10 @@ std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
 
 void EnsureSymmetric(core::DenseTransport& t, const std::string& name, double tolerance,
                      bool symmetrize) {
-  const auto a = t.MeasureAsymmetry();
-  if (a.worst <= tolerance * a.max_abs) return;
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%s is not symmetric: |T[%lld][%lld] - T[%lld][%lld]| = %.6g in channel %d (rays %lld = "
-                "pixel (%lld, %lld) and %lld = pixel (%lld, %lld)), %.3g of max |T| = %.6g, above the "
-                "tolerance %.3g",
-                name.c_str(), static_cast<long long>(a.i), static_cast<long long>(a.j),
-                static_cast<long long>(a.j), static_cast<long long>(a.i), a.worst, a.channel,
-                static_cast<long long>(a.i), static_cast<long long>(a.i % t.width),
-                static_cast<long long>(a.i / t.width), static_cast<long long>(a.j),
-                static_cast<long long>(a.j % t.width), static_cast<long long>(a.j / t.width),
-                a.max_abs > 0 ? a.worst / a.max_abs : 0.0, a.max_abs, tolerance);
-  if (!symmetrize) throw std::runtime_error(std::string(buf) + "; pass --symmetrize to use (T + T^T) / 2");
-  std::fprintf(stderr, "warning: %s; using (T + T^T) / 2 as asked by --symmetrize\n", buf);
+  const std::string why = core::AsymmetryText(t, name, tolerance);
+  if (why.empty()) return;
+  if (!symmetrize) throw std::runtime_error(why + "; pass --symmetrize to use (T + T^T) / 2");
+  std::fprintf(stderr, "warning: %s; using (T + T^T) / 2 as asked by --symmetrize\n", why.c_str());
   t.Symmetrize();
 }
 

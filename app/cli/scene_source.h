@@ -27,7 +27,7 @@ struct DenseNoise {
   double sigma = 0;
   double relative = 0;
   bool symmetrize = false;
-  double symmetry_tolerance = 1e-5;
+  double symmetry_tolerance = core::kSymmetryTolerance;
 };
 
 // True when `path` is a name followed by `extension` (".png"): "a.png" yes, ".png" and "a.jpg" no.

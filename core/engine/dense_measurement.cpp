@@ -1,10 +1,26 @@
 #include "core/engine/dense_measurement.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 namespace sp::core {
+
+std::string AsymmetryText(const DenseTransport& t, const std::string& name, double tolerance) {
+  const DenseTransport::Asymmetry a = t.MeasureAsymmetry();
+  if (a.worst <= tolerance * a.max_abs) return {};
+  const auto ll = [](int64_t v) { return static_cast<long long>(v); };
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s is not symmetric: |T[%lld][%lld] - T[%lld][%lld]| = %.6g in channel %d (rays "
+                "%lld = pixel (%lld, %lld) and %lld = pixel (%lld, %lld)), %.3g of max |T| = "
+                "%.6g, above the tolerance %.3g",
+                name.c_str(), ll(a.i), ll(a.j), ll(a.j), ll(a.i), a.worst, a.channel, ll(a.i),
+                ll(a.i % t.width), ll(a.i / t.width), ll(a.j), ll(a.j % t.width), ll(a.j / t.width),
+                a.max_abs > 0 ? a.worst / a.max_abs : 0.0, a.max_abs, tolerance);
+  return buf;
+}
 
 DenseTransport::Asymmetry DenseTransport::MeasureAsymmetry() const {
   Asymmetry a;

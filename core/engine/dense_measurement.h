@@ -1,10 +1,10 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/engine/measurement.h"
 
@@ -29,6 +29,16 @@ struct DenseTransport {
   // Replaces T by (T + T^T) / 2.
   void Symmetrize();
 };
+
+// The largest |T_ij - T_ji| taken as reciprocity, relative to max |T|: float32 rounding of a
+// symmetric matrix stays far below it. The default of the command line and the GUI.
+inline constexpr double kSymmetryTolerance = 1e-5;
+
+// Where `t` is not symmetric within `tolerance` (relative to max |T|): a sentence naming
+// `name`, the worst pair of rays (indices and pixels), its difference and its share of max |T|;
+// empty when `t` is symmetric within it. The command line and the GUI refuse such a transport,
+// or symmetrize it when asked.
+std::string AsymmetryText(const DenseTransport& t, const std::string& name, double tolerance);
 
 // Options of the dense measurement's noise model.
 struct DenseMeasurementOptions {

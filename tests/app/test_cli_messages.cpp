@@ -104,6 +104,29 @@ class TestCliMessages : public QObject {
     QTest::newRow("prefix") << QStringList{"bench", "--brute-measure", "5"}
                             << "--brute-measure: did you mean --brute-measure-max-rays?";
   }
+  void sharedOptionsReadTheSame() {
+    // acquire and bench define these options once (app/cli/option_checks.h): the same help,
+    // word for word, defaults apart.
+    const Run acquire = Cli({"acquire", "--help"});
+    const Run bench = Cli({"bench", "--help"});
+    QCOMPARE(acquire.code, 0);
+    QCOMPARE(bench.code, 0);
+    // One option's help: from its name to the next option, the default and spacing dropped.
+    auto help = [](const QString& text, const QString& option) {
+      // The type and default run to two spaces or the line's end; the help follows.
+      const QRegularExpression re(QStringLiteral("\\n\\s+") + QRegularExpression::escape(option) +
+                                      QStringLiteral(" [^\\n]*?\\s{2,}(.*?)(?=\\n\\s+-)"),
+                                  QRegularExpression::DotMatchesEverythingOption);
+      return re.match(text).captured(1).simplified();
+    };
+    for (const QString option :
+         {"--tolerance", "--channels", "--max-patterns", "--noise-relative", "--seed"}) {
+      const QString a = help(acquire.out, option), b = help(bench.out, option);
+      QVERIFY2(!a.isEmpty(), qPrintable(option + " is missing from acquire --help"));
+      QVERIFY2(a == b, qPrintable(option + ": acquire says '" + a + "', bench '" + b + "'"));
+    }
+  }
+
   void mistypedOptionGetsASuggestion() {
     QFETCH(QStringList, args);
     QFETCH(QString, hint);

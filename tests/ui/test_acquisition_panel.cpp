@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/io/npy.h"
+#include "tests/core/fixtures.h"
 #include "tests/ui/ui_test_main.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
@@ -218,6 +220,32 @@ class TestAcquisitionPanel : public QObject {
         finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
     QVERIFY(outcome->cancelled);
     QVERIFY(outcome->run.result.patterns < 256);
+  }
+
+  void asymmetricTransportIsRefusedUnlessSymmetrized() {
+    // The same check as the command line's (core::AsymmetryText at core::kSymmetryTolerance):
+    // the worst pair of rays named, and the GUI's remedy.
+    sp::core::DenseTransport t = sp::test::LabScene("groove-textured", 8, 8);
+    t.channel[0](3, 40) += 0.01f;
+    const std::string path = sp::test::ScratchDir("acquisition_panel") + "/asymmetric.npy";
+    sp::core::WriteNpyTransport(path, t);
+    SourceSpec s;
+    s.kind = SourceKind::kNpy;
+    s.npy_path = path;
+    s.width = 8;
+    s.height = 8;
+    try {
+      AcquisitionSource::Build(s);
+      QFAIL("an asymmetric transport was accepted");
+    } catch (const std::exception& e) {
+      const QString message = QString::fromUtf8(e.what());
+      QVERIFY2(message.contains(QStringLiteral("is not symmetric: |T[40][3] - T[3][40]|")),
+               e.what());
+      QVERIFY2(message.contains(QStringLiteral("Tick \"Symmetrize\"")), e.what());
+    }
+    s.npy_symmetrize = true;
+    const auto source = AcquisitionSource::Build(s);
+    QVERIFY(source != nullptr);
   }
 
   void badSceneSaysWhatIsWrong() {

@@ -108,17 +108,12 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
                              ". Check the file and the ray image size (W x H must be "
                              "the matrix's side).");
   }
-  const auto a = t.MeasureAsymmetry();
-  if (a.worst > 1e-5 * a.max_abs) {
-    if (!spec.npy_symmetrize) {
-      char buf[256];
-      std::snprintf(
-          buf, sizeof buf,
-          "%s is not symmetric (|T_ij - T_ji| up to %.3g of max |T|); symmetric photography "
-          "needs reciprocity. Tick \"Symmetrize\" to measure (T + T^T) / 2 instead.",
-          spec.npy_path.c_str(), a.max_abs > 0 ? a.worst / a.max_abs : 0.0);
-      throw std::runtime_error(buf);
-    }
+  const std::string why = core::AsymmetryText(t, spec.npy_path, core::kSymmetryTolerance);
+  if (!why.empty()) {
+    if (!spec.npy_symmetrize)
+      throw std::runtime_error(why +
+                               "; symmetric photography needs reciprocity. Tick \"Symmetrize\" "
+                               "to measure (T + T^T) / 2 instead.");
     t.Symmetrize();
   }
   s->channels_ = t.channels();
