@@ -142,6 +142,36 @@ bool ChildrenAreTerminal(const BlockTree& tree, const Node& n) {
   return all_a || all_b;
 }
 
+// The engine time of one level's phases (EnginePhases): End adds the time since the last phase
+// ended to `phase` and starts the next; Restart leaves out what came between (a capture, the
+// caller's callbacks), which is not engine time.
+class PhaseClock {
+ public:
+  void End(double& phase) {
+    const auto now = Clock::now();
+    phase += Seconds(start_, now);
+    start_ = now;
+  }
+  void Restart() { start_ = Clock::now(); }
+
+ private:
+  Clock::time_point start_ = Clock::now();
+};
+
+// What the steps of one level share, from its plan to its observations.
+struct LevelWork {
+  // The blocks to light (the vertices of the conflict graph G), their vertex indices, and the
+  // regions to observe while each is lit.
+  std::unordered_map<BlockId, int32_t> index_of;
+  std::vector<BlockId> lit;
+  std::vector<std::vector<BlockId>> regions;
+  std::vector<std::pair<int32_t, int32_t>> unknown;  // child pairs of unknown transport: G's edges
+  Schedule schedule;                                 // the colours of G^2: one pattern each
+  std::unordered_map<BlockId, BlockId> unlit_of;     // block -> its unlit child
+  std::vector<Derivation> derivations;               // the unlit children's images to make
+  std::unordered_map<uint64_t, Observation> obs;     // Key(lit, region) -> the residual image
+};
+
 // Diagonal blocks of at least this many rays accepted as rank 1 over a structured floodlit image
 // are what the guard looks at.
 constexpr int64_t kGuardRays = 64;
@@ -161,7 +191,25 @@ class Engine {
   Capture CaptureChecked(Pattern pattern, int level);
   bool StopRequested() const { return cb_.should_stop && cb_.should_stop(); }
   void Level0(LevelStats& st);
+  // One level below level 0, in named steps (docs/ENGINE.md, "One acquisition"): false when
+  // it was stopped during its captures.
   bool RunLevel(int level, LevelStats& st);
+  // 1-2: the blocks to light, the regions to observe while each is lit, and G's edges.
+  void PlanLevel(LevelWork& w) const;
+  // 3: the colours of G^2 (the patterns), with one child of each block left unlit where the
+  // options ask for it.
+  void ScheduleLevel(LevelWork& w, LevelStats& st);
+  // The pattern budget would be passed: every unresolved node keeps its coarse estimate.
+  bool OverBudget(const LevelWork& w, LevelStats& st);
+  void ReportPlan(int level, const LevelWork& w) const;  // AcquisitionCallbacks::on_plan
+  // 4: each pattern captured, the known transport of the other lit blocks subtracted, per
+  // region; false when stopped.
+  bool CaptureLevel(int level, LevelWork& w, LevelStats& st, PhaseClock& clock);
+  // 4, the unlit children: their images, the block's less its lit children's.
+  void DeriveUnlit(LevelWork& w) const;
+  // 5-6: the rank-1 test of every unresolved node; the ones that fail are split, their
+  // children shrunk, culled, settled or left for the next level.
+  void TestAndSplit(int level, const LevelWork& w, LevelStats& st);
   // Sets e.s per channel: the total where it is significantly positive, else 0.
   void Totals(Estimate& e, bool diagonal) const;
   void RescaleSides(Estimate& e) const;
@@ -466,36 +514,23 @@ void Engine::Level0(LevelStats& st) {
   next_.clear();
 }
 
-bool Engine::RunLevel(int level, LevelStats& st) {
+void Engine::PlanLevel(LevelWork& w) const {
   const BlockTree& tree = t_->tree();
-  const int W = m_.width(), H = m_.height();
-  auto phase_start = Clock::now();
-  // Adds the time since the last phase ended to `phase` and starts the next.
-  auto phase_end = [&phase_start](double& phase) {
-    const auto now = Clock::now();
-    phase += Seconds(phase_start, now);
-    phase_start = now;
-  };
-
   // 1. The blocks to light and the regions to observe for each.
-  std::unordered_map<BlockId, int32_t> index_of;
-  std::vector<BlockId> lit;
-  std::vector<std::vector<BlockId>> regions;
   auto lit_index = [&](BlockId x) {
-    auto [it, inserted] = index_of.emplace(x, int32_t(lit.size()));
+    auto [it, inserted] = w.index_of.emplace(x, int32_t(w.lit.size()));
     if (inserted) {
-      lit.push_back(x);
-      regions.emplace_back();
+      w.lit.push_back(x);
+      w.regions.emplace_back();
     }
     return it->second;
   };
   auto need = [&](int32_t v, BlockId region) {
-    auto& r = regions[size_t(v)];
+    auto& r = w.regions[size_t(v)];
     for (BlockId y : r)
       if (y == region) return;
     r.push_back(region);
   };
-  std::vector<std::pair<int32_t, int32_t>> unknown;
   for (const auto& [node, est] : pending_) {
     const Node& n = t_->node(node);
     const auto ca = tree.children(n.a), cb = tree.children(n.b);
@@ -504,10 +539,11 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       for (BlockId ai : ca) need(lit_index(ai), n.b);
     // 2. Every child pair (a_i, b_j) has unknown transport: an edge of G.
     for (BlockId ai : ca)
-      for (BlockId bj : cb) unknown.emplace_back(lit_index(ai), lit_index(bj));
+      for (BlockId bj : cb) w.unknown.emplace_back(lit_index(ai), lit_index(bj));
   }
-  phase_end(st.phases.plan_s);
+}
 
+void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
   // 3. Colour G^2 over the lit blocks: each colour is one pattern.
   // A level may take at most sum (m - 1) patterns over the blocks whose m children it needs.
   // Then the patterns so far plus sum (|block| - 1) over those blocks (what finishing ray by ray
@@ -517,13 +553,10 @@ bool Engine::RunLevel(int level, LevelStats& st) {
   // at most): over region y, the unlit child's image is its block's own (the pending node's c
   // over a when the block is the node's b, its r over b when it is its a) less its lit siblings'.
   // A block whose image saturated has no sum to derive from: all of its children are lit.
-  std::vector<Derivation> derivations;
-  std::unordered_map<BlockId, BlockId> unlit_of;  // block -> its unlit child
-  Schedule schedule;
   const bool always = o_.unlit_child == UnlitChild::kAlways;
-  if (!always) schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown);
+  if (!always) w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown);
   if (always || (o_.unlit_child == UnlitChild::kWhenNeeded &&
-                 int64_t(schedule.patterns.size()) > DerivableBlocks())) {
+                 int64_t(w.schedule.patterns.size()) > DerivableBlocks())) {
     std::unordered_set<BlockId> clipped;
     for (const auto& [node, est] : pending_)
       if (est.clipped) {
@@ -532,25 +565,27 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       }
     auto derive = [&](BlockId block, BlockId region, size_t source, bool from_c) {
       if (clipped.count(block)) return;
-      auto it = unlit_of.find(block);
-      if (it == unlit_of.end()) it = unlit_of.emplace(block, UnlitChild(block)).first;
-      derivations.push_back({block, it->second, region, source, from_c});
+      auto it = w.unlit_of.find(block);
+      if (it == w.unlit_of.end()) it = w.unlit_of.emplace(block, UnlitChild(block)).first;
+      w.derivations.push_back({block, it->second, region, source, from_c});
     };
     for (size_t p = 0; p < pending_.size(); ++p) {
       const Node& n = t_->node(pending_[p].first);
       derive(n.b, n.a, p, true);
       if (!n.diagonal()) derive(n.a, n.b, p, false);
     }
-    std::vector<uint8_t> lit_flag(lit.size(), 1);
-    for (const auto& [block, child] : unlit_of) lit_flag[size_t(index_of.at(child))] = 0;
-    schedule = ScheduleLitBlocks(int32_t(lit.size()), unknown, lit_flag);
-    st.derived_blocks = int64_t(unlit_of.size());
+    std::vector<uint8_t> lit_flag(w.lit.size(), 1);
+    for (const auto& [block, child] : w.unlit_of) lit_flag[size_t(w.index_of.at(child))] = 0;
+    w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, lit_flag);
+    st.derived_blocks = int64_t(w.unlit_of.size());
   }
-  st.lit_blocks = int64_t(lit.size()) - st.derived_blocks;
-  phase_end(st.phases.schedule_s);
-  st.conflict_edges = schedule.conflict_edges;
-  st.square_edges = schedule.square_edges;
-  if (o_.max_patterns >= 0 && patterns_ + int64_t(schedule.patterns.size()) > o_.max_patterns) {
+  st.lit_blocks = int64_t(w.lit.size()) - st.derived_blocks;
+  st.conflict_edges = w.schedule.conflict_edges;
+  st.square_edges = w.schedule.square_edges;
+}
+
+bool Engine::OverBudget(const LevelWork& w, LevelStats& st) {
+  if (o_.max_patterns >= 0 && patterns_ + int64_t(w.schedule.patterns.size()) > o_.max_patterns) {
     // Over budget: keep what the parents' sums already say about every unresolved node.
     for (const auto& [node, est] : pending_) {
       t_->Resolve(node);
@@ -560,35 +595,42 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     result_.budget_reached = true;
     return true;
   }
-  if (cb_.on_plan) {
-    LevelPlan plan;
-    plan.level = level;
-    for (const auto& [node, est] : pending_)
-      plan.unresolved.emplace_back(tree.block(t_->node(node).a), tree.block(t_->node(node).b));
-    for (const auto& pat : schedule.patterns) {
-      plan.patterns.emplace_back();
-      for (int32_t v : pat) plan.patterns.back().push_back(tree.block(lit[size_t(v)]));
-    }
-    for (const auto& [block, child] : unlit_of) plan.derived.push_back(tree.block(child));
-    cb_.on_plan(plan);
-  }
+  return false;
+}
 
+void Engine::ReportPlan(int level, const LevelWork& w) const {
+  if (!cb_.on_plan) return;
+  const BlockTree& tree = t_->tree();
+  LevelPlan plan;
+  plan.level = level;
+  for (const auto& [node, est] : pending_)
+    plan.unresolved.emplace_back(tree.block(t_->node(node).a), tree.block(t_->node(node).b));
+  for (const auto& pat : w.schedule.patterns) {
+    plan.patterns.emplace_back();
+    for (int32_t v : pat) plan.patterns.back().push_back(tree.block(w.lit[size_t(v)]));
+  }
+  for (const auto& [block, child] : w.unlit_of) plan.derived.push_back(tree.block(child));
+  cb_.on_plan(plan);
+}
+
+bool Engine::CaptureLevel(int level, LevelWork& w, LevelStats& st, PhaseClock& clock) {
+  const BlockTree& tree = t_->tree();
+  const int W = m_.width(), H = m_.height();
   // 4. Capture each pattern and subtract the known transport of the other lit blocks.
-  std::unordered_map<uint64_t, Observation> obs;
   std::vector<uint8_t> mask(size_t(int64_t(W) * H));
-  const int64_t level_patterns = int64_t(schedule.patterns.size());
+  const int64_t level_patterns = int64_t(w.schedule.patterns.size());
   for (int64_t k = 0; k < level_patterns; ++k) {
     if (StopRequested()) return false;
-    const auto& members = schedule.patterns[size_t(k)];
+    const auto& members = w.schedule.patterns[size_t(k)];
     std::vector<Block> blocks;
-    for (int32_t v : members) blocks.push_back(tree.block(lit[size_t(v)]));
+    for (int32_t v : members) blocks.push_back(tree.block(w.lit[size_t(v)]));
     Pattern pattern = Pattern::Blocks(blocks);
     const Image lit_image = pattern.Rasterize(W, H);
-    phase_end(st.phases.subtract_s);
+    clock.End(st.phases.subtract_s);
     if (m_.wants_prediction()) pattern.predicted = t_->Render(lit_image, true);
-    phase_end(st.phases.predict_s);
+    clock.End(st.phases.predict_s);
     const Capture cap = CaptureChecked(std::move(pattern), level);
-    phase_start = Clock::now();  // the capture is not engine time
+    clock.Restart();  // the capture is not engine time
     st.capture_s += cap.simulated_s;
     ++st.patterns;
     const int64_t saturated = (cap.saturated != 0).count();
@@ -597,7 +639,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
 
     std::fill(mask.begin(), mask.end(), 0);
     for (int32_t v : members)
-      for (BlockId y : regions[size_t(v)]) {
+      for (BlockId y : w.regions[size_t(v)]) {
         const Block& yb = tree.block(y);
         for (int yy = 0; yy < yb.h; ++yy)
           std::fill_n(mask.begin() + (int64_t(yb.y + yy) * W + yb.x), yb.w, uint8_t(1));
@@ -605,7 +647,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     Image known = Image::Zero(int64_t(W) * H, t_->channels());
     t_->RenderInto(lit_image, Coverage(mask.data(), W, H), false, known);
     for (int32_t v : members)
-      for (BlockId y : regions[size_t(v)]) {
+      for (BlockId y : w.regions[size_t(v)]) {
         const Block& yb = tree.block(y);
         Observation o;
         o.value = CropToBlock(cap.value, W, yb) - CropToBlock(known, W, yb);
@@ -614,17 +656,22 @@ bool Engine::RunLevel(int level, LevelStats& st) {
           Image f = CropToBlock(flags, W, yb);
           if ((f.array() != 0).any()) o.saturated = std::move(f);
         }
-        obs.emplace(Key(lit[size_t(v)], y), std::move(o));
+        w.obs.emplace(Key(w.lit[size_t(v)], y), std::move(o));
       }
-    phase_end(st.phases.subtract_s);
+    clock.End(st.phases.subtract_s);
     if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
-    phase_start = Clock::now();  // nor is what the caller does with the progress
+    clock.Restart();  // nor is what the caller does with the progress
   }
+  return true;
+}
+
+void Engine::DeriveUnlit(LevelWork& w) const {
+  const BlockTree& tree = t_->tree();
   // The unlit children's images: the block's image less its lit children's, with the noise of
   // all. A value made from a saturated one is flagged, and is not a lower bound as a saturated
   // value is (a difference of bounds bounds nothing): it is set to 0, so that it takes the
   // parent's prediction (FillSaturated) like any flagged value.
-  for (const Derivation& d : derivations) {
+  for (const Derivation& d : w.derivations) {
     const Estimate& src = pending_[d.source].second;
     Observation o;
     o.value = d.from_c ? src.c : src.r;
@@ -632,7 +679,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     Image flags = d.from_c ? src.sat_c : src.sat_r;
     for (BlockId sibling : tree.children(d.block)) {
       if (sibling == d.child) continue;
-      const Observation& part = obs.at(Key(sibling, d.region));
+      const Observation& part = w.obs.at(Key(sibling, d.region));
       o.value -= part.value;
       o.variance += part.variance;
       if (part.saturated.size() > 0) {
@@ -644,9 +691,13 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       o.value = (flags.array() != 0).select(0.0, o.value);
       o.saturated = std::move(flags);
     }
-    obs.emplace(Key(d.child, d.region), std::move(o));
+    w.obs.emplace(Key(d.child, d.region), std::move(o));
   }
+}
 
+void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
+  const BlockTree& tree = t_->tree();
+  const int W = m_.width();
   // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
   const bool symmetric = o_.method == Method::kSymmetric;
   for (auto& [node, est] : pending_) {
@@ -662,7 +713,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       std::vector<Rank1Evidence> per_child;
       // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
       for (BlockId bj : cb) {
-        const Observation& o = obs.at(Key(bj, n.a));
+        const Observation& o = w.obs.at(Key(bj, n.a));
         const Eigen::RowVectorXd frac =
             SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)).cwiseProduct(inv_s);
         per_child.emplace_back();
@@ -672,7 +723,7 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       }
       if (!n.diagonal()) {
         for (BlockId ai : ca) {
-          const Observation& o = obs.at(Key(ai, n.b));
+          const Observation& o = w.obs.at(Key(ai, n.b));
           const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ai)).cwiseProduct(inv_s);
           per_child.emplace_back();
           per_child.back().Add(o.value, est.r * frac.asDiagonal(),
@@ -702,8 +753,8 @@ bool Engine::RunLevel(int level, LevelStats& st) {
     for (size_t k = 0; k < pairs.size(); ++k) {
       const auto [ai, bj] = pairs[k];
       // c = T[a_i, b_j] 1: lit b_j, seen over a. r = T[b_j, a_i] 1: lit a_i, seen over b.
-      const Observation& oc = obs.at(Key(bj, n.a));
-      const Observation& orr = obs.at(Key(ai, n.b));
+      const Observation& oc = w.obs.at(Key(bj, n.a));
+      const Observation& orr = w.obs.at(Key(ai, n.b));
       Estimate& e = kids[k];
       e.c = CropSubBlock(oc.value, a, tree.block(ai));
       e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
@@ -781,9 +832,23 @@ bool Engine::RunLevel(int level, LevelStats& st) {
       ++st.dim_kept;
     }
   }
+}
+
+bool Engine::RunLevel(int level, LevelStats& st) {
+  PhaseClock clock;
+  LevelWork w;
+  PlanLevel(w);
+  clock.End(st.phases.plan_s);
+  ScheduleLevel(w, st);
+  clock.End(st.phases.schedule_s);
+  if (OverBudget(w, st)) return true;
+  ReportPlan(level, w);
+  if (!CaptureLevel(level, w, st, clock)) return false;
+  DeriveUnlit(w);
+  TestAndSplit(level, w, st);
   pending_.swap(next_);
   next_.clear();
-  phase_end(st.phases.test_s);
+  clock.End(st.phases.test_s);
   return true;
 }
 
