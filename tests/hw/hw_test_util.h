@@ -162,28 +162,32 @@ inline std::string& X11SkipReason() {
   return reason;
 }
 
+// The main of a test that needs a real X server: starts an Xvfb with `screens` (stopped by its
+// PID when the test ends), points Qt's xcb platform at it and runs the tests of `Test` under an
+// `App` (QGuiApplication, or QApplication for widgets). Without Xvfb the tests run on the
+// offscreen platform and should skip with SP_SKIP_UNLESS_CI(sp::test::X11SkipReason()) (a
+// failure under CI).
+template <typename App, typename Test>
+int RunX11Test(int argc, char** argv,
+               const std::vector<std::string>& screens = {"1280x800x24", "1024x768x24"}) {
+  XvfbServer xvfb;
+  std::string why;
+  if (xvfb.Start(&why, screens)) {
+    UseXDisplay(xvfb.display());
+  } else {
+    qputenv("QT_QPA_PLATFORM", "offscreen");
+    X11SkipReason() = why;
+  }
+  std::srand(kSeed);
+  App app(argc, argv);
+  Test tc;
+  return QTest::qExec(&tc, argc, argv);
+}
+
 }  // namespace sp::test
 
-// The main of a test that needs a real X server: starts a two-screen Xvfb (stopped by its PID
-// when the test ends), points Qt's xcb platform at it and runs the tests under a
-// QGuiApplication. Without Xvfb the tests run on the offscreen platform and should skip with
-// SP_SKIP_UNLESS_CI(sp::test::X11SkipReason()) (a failure under CI).
-#define SP_X11_TEST_MAIN(TestClass)            \
-  int main(int argc, char** argv) {            \
-    sp::test::XvfbServer xvfb;                 \
-    std::string why;                           \
-    if (xvfb.Start(&why)) {                    \
-      sp::test::UseXDisplay(xvfb.display());   \
-    } else {                                   \
-      qputenv("QT_QPA_PLATFORM", "offscreen"); \
-      sp::test::X11SkipReason() = why;         \
-    }                                          \
-    std::srand(sp::test::kSeed);               \
-    int rc = 0;                                \
-    {                                          \
-      QGuiApplication app(argc, argv);         \
-      TestClass tc;                            \
-      rc = QTest::qExec(&tc, argc, argv);      \
-    }                                          \
-    return rc;                                 \
+// RunX11Test on the two default screens, under a QGuiApplication.
+#define SP_X11_TEST_MAIN(TestClass)                                      \
+  int main(int argc, char** argv) {                                      \
+    return sp::test::RunX11Test<QGuiApplication, TestClass>(argc, argv); \
   }

@@ -43,6 +43,15 @@ std::unique_ptr<QSettings> FreshSettings(const QString& name) {
   return std::make_unique<QSettings>(path, QSettings::IniFormat);
 }
 
+// Shows `w` on `screen` and waits until it is drawn there.
+bool ShowOn(MainWindow& w, QScreen* screen) {
+  w.setScreen(screen);
+  w.show();
+  if (!QTest::qWaitForWindowExposed(&w)) return false;
+  QTest::qWait(200);
+  return true;
+}
+
 // What is wrong with the window on `screen`, in sentences; empty when nothing is.
 QStringList Problems(const MainWindow& w, const QScreen* screen) {
   QStringList problems;
@@ -106,10 +115,7 @@ class TestWindowFit : public QObject {
     for (QScreen* screen : QGuiApplication::screens()) {
       auto settings = FreshSettings(screen->name());
       MainWindow w(settings.get());
-      w.setScreen(screen);
-      w.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&w));
-      QTest::qWait(200);
+      QVERIFY(ShowOn(w, screen));
       const QStringList problems = Problems(w, screen);
       QVERIFY2(problems.isEmpty(),
                qPrintable(Rect(screen->geometry()) + ": " + problems.join("; ")));
@@ -120,9 +126,7 @@ class TestWindowFit : public QObject {
     QScreen* small = QGuiApplication::screens().at(0);
     auto settings = FreshSettings("acquisition");
     MainWindow w(settings.get());
-    w.setScreen(small);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(ShowOn(w, small));
     const QRect before = w.frameGeometry();
     QSignalSpy finished(w.acquisitionPanel(), &AcquisitionPanel::runFinished);
     w.acquisitionPanel()->setSourceSpec(sp::test::Groove16());
@@ -139,41 +143,21 @@ class TestWindowFit : public QObject {
     auto settings = FreshSettings("saved");
     {
       MainWindow big(settings.get());
-      big.setScreen(QGuiApplication::screens().at(2));
-      big.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&big));
+      QVERIFY(ShowOn(big, QGuiApplication::screens().at(2)));
       big.resize(1900, 1060);
       QTest::qWait(100);
       big.saveSettings();
     }
     QScreen* small = QGuiApplication::screens().at(0);
     MainWindow w(settings.get());
-    w.setScreen(small);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
-    QTest::qWait(200);
+    QVERIFY(ShowOn(w, small));
     const QStringList problems = Problems(w, small);
     QVERIFY2(problems.isEmpty(), qPrintable(problems.join("; ")));
   }
 };
 
 int main(int argc, char** argv) {
-  sp::test::XvfbServer xvfb;
-  std::string why;
-  if (xvfb.Start(&why, kScreens)) {
-    sp::test::UseXDisplay(xvfb.display());
-  } else {
-    qputenv("QT_QPA_PLATFORM", "offscreen");
-    sp::test::X11SkipReason() = why;
-  }
-  std::srand(sp::test::kSeed);
-  int rc = 0;
-  {
-    QApplication app(argc, argv);
-    TestWindowFit tc;
-    rc = QTest::qExec(&tc, argc, argv);
-  }
-  return rc;
+  return sp::test::RunX11Test<QApplication, TestWindowFit>(argc, argv, kScreens);
 }
 
 #include "test_window_fit.moc"
