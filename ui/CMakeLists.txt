@@ -17,6 +17,8 @@ sp_add_library(sp_ui
     acquisition/level_table_model.cpp
     acquisition/error_chart.cpp
     acquisition/levels_view.cpp
+    acquisition/source_form.cpp
+    acquisition/method_form.cpp
     acquisition/acquisition_panel.cpp
     preview/preview_controller.cpp
     preview/histogram_widget.cpp

@@ -1,27 +1,18 @@
 #include "ui/acquisition/acquisition_panel.h"
 
-#include <QCheckBox>
-#include <QComboBox>
-#include <QDoubleSpinBox>
-#include <QFileDialog>
 #include <QFileInfo>
-#include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
-#include <QLineEdit>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
-#include <QSpinBox>
 #include <QTimer>
-#include <QToolButton>
 #include <QVBoxLayout>
 #include <cmath>
 #include <exception>
 
 #include "core/eval/acquisition_report.h"
-#include "core/lab/scenes.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
@@ -85,156 +76,10 @@ void AcquisitionPanel::buildUi() {
   root->setContentsMargins(6, 6, 6, 6);
   root->setSpacing(8);
 
-  auto* source_box = new QGroupBox(tr("Scene"), this);
-  auto* sf = new QFormLayout(source_box);
-  source_form_ = sf;
-  sf->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
-  kind_combo_ = new QComboBox(source_box);
-  kind_combo_->addItem(tr("Virtual lab scene"), int(SourceKind::kScene));
-  kind_combo_->addItem(tr("Dense transport (.npy)"), int(SourceKind::kNpy));
-  sf->addRow(tr("Source"), kind_combo_);
-  scene_combo_ = new QComboBox(source_box);
-  for (const core::SceneInfo& s : core::SceneCatalog()) {
-    scene_combo_->addItem(QString::fromStdString(s.name), QString::fromStdString(s.name));
-    scene_combo_->setItemData(scene_combo_->count() - 1, QString::fromStdString(s.description),
-                              Qt::ToolTipRole);
-  }
-  scene_combo_->setCurrentIndex(
-      std::max(0, scene_combo_->findData(QStringLiteral("groove-textured"))));
-  sf->addRow(tr("Scene"), scene_combo_);
-  auto* npy_row = new QHBoxLayout;
-  npy_row_ = npy_row;
-  npy_edit_ = new QLineEdit(source_box);
-  npy_edit_->setPlaceholderText(tr("transport.npy (n x n or n x n x 3, n = W H)"));
-  npy_browse_ = new QToolButton(source_box);
-  npy_browse_->setText(tr("\u2026"));
-  npy_row->addWidget(npy_edit_, 1);
-  npy_row->addWidget(npy_browse_);
-  sf->addRow(tr("File"), npy_row);
-  npy_noise_ = new QDoubleSpinBox(source_box);
-  npy_noise_->setDecimals(5);
-  npy_noise_->setRange(0, 0.5);
-  npy_noise_->setSingleStep(1e-4);
-  npy_noise_->setValue(1e-3);
-  npy_noise_->setToolTip(
-      tr("Gaussian noise of the dense measurement, as a fraction of the brightest floodlit pixel"));
-  sf->addRow(tr("Noise"), npy_noise_);
-  npy_symmetrize_ = new QCheckBox(tr("Symmetrize (T + T\u1d40) / 2"), source_box);
-  sf->addRow(QString(), npy_symmetrize_);
-  auto* size_row = new QHBoxLayout;
-  width_spin_ = new QSpinBox(source_box);
-  width_spin_->setRange(1, 4096);
-  width_spin_->setValue(64);
-  height_spin_ = new QSpinBox(source_box);
-  height_spin_->setRange(1, 4096);
-  height_spin_->setValue(64);
-  size_presets_ = new QComboBox(source_box);
-  size_presets_->addItem(tr("Presets"), QString());
-  for (const char* s : {"16x16", "32x32", "64x64", "96x96", "128x128", "310x350", "390x600"})
-    size_presets_->addItem(QString::fromLatin1(s), QString::fromLatin1(s));
-  size_presets_->setToolTip(
-      tr("310x350: the paper's Fig. 2 scenes; 390x600: 3x3 views of 130x200 (Fig. 7)"));
-  size_row->addWidget(width_spin_);
-  size_row->addWidget(new QLabel(QStringLiteral("\u00d7"), source_box));
-  size_row->addWidget(height_spin_);
-  size_row->addWidget(size_presets_, 1);
-  sf->addRow(tr("Rays"), size_row);
-  channels_combo_ = new QComboBox(source_box);
-  channels_combo_->addItem(tr("RGB"), 3);
-  channels_combo_->addItem(tr("Grey"), 1);
-  sf->addRow(tr("Channels"), channels_combo_);
-  seed_spin_ = new QSpinBox(source_box);
-  seed_spin_->setRange(0, 1 << 30);
-  seed_spin_->setValue(1);
-  seed_spin_->setToolTip(tr("Seed of the camera noise: the same seed gives the same captures"));
-  sf->addRow(tr("Noise seed"), seed_spin_);
-  source_label_ = new QLabel(source_box);
-  source_label_->setWordWrap(true);
-  source_label_->setStyleSheet(QStringLiteral("color: palette(mid);"));
-  sf->addRow(source_label_);
-  root->addWidget(source_box);
-
-  auto* method_box = new QGroupBox(tr("Method"), this);
-  auto* mf = new QFormLayout(method_box);
-  method_form_ = mf;
-  mf->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
-  method_combo_ = new QComboBox(method_box);
-  method_combo_->addItem(tr("Symmetric photography"), int(core::Method::kSymmetric));
-  method_combo_->addItem(tr("Dual photography"), int(core::Method::kDual));
-  method_combo_->addItem(tr("Brute force"), int(core::Method::kBrute));
-  method_combo_->addItem(tr("Lanczos (Krylov)"), int(core::Method::kLanczos));
-  mf->addRow(tr("Method"), method_combo_);
-  test_combo_ = new QComboBox(method_box);
-  test_combo_->addItem(tr("Noise-aware"), int(core::Rank1TestKind::kNoiseAware));
-  test_combo_->addItem(tr("RMS threshold (paper)"), int(core::Rank1TestKind::kRms));
-  mf->addRow(tr("Rank-1 test"), test_combo_);
-  tolerance_spin_ = new QDoubleSpinBox(method_box);
-  tolerance_spin_->setDecimals(3);
-  tolerance_spin_->setRange(0.001, 1);
-  tolerance_spin_->setSingleStep(0.01);
-  tolerance_spin_->setValue(core::Rank1TestOptions{}.tolerance);
-  tolerance_spin_->setToolTip(
-      tr("Accepted misfit relative to the measured signal (dimensionless)"));
-  mf->addRow(tr("Tolerance"), tolerance_spin_);
-  rms_spin_ = new QDoubleSpinBox(method_box);
-  rms_spin_->setDecimals(6);
-  rms_spin_->setRange(0, 10);
-  rms_spin_->setSingleStep(1e-4);
-  rms_spin_->setToolTip(tr("RMS test: accepted RMS misfit per pixel and channel, units of T"));
-  mf->addRow(tr("RMS threshold"), rms_spin_);
-  max_levels_spin_ = new QSpinBox(method_box);
-  max_levels_spin_->setRange(-1, 64);
-  max_levels_spin_->setValue(-1);
-  max_levels_spin_->setSpecialValueText(tr("until resolved"));
-  mf->addRow(tr("Levels"), max_levels_spin_);
-  guard_combo_ = new QComboBox(method_box);
-  guard_combo_->addItem(tr("Measure further"), int(core::GuardAction::kTighten));
-  guard_combo_->addItem(tr("Report only"), int(core::GuardAction::kReport));
-  guard_combo_->addItem(tr("Stop"), int(core::GuardAction::kStop));
-  guard_combo_->setToolTip(
-      tr("When the floodlit image varies from pixel to pixel less than its claimed noise would, "
-         "or a diagonal block of 64 rays or more passes as rank 1 or empty within that noise "
-         "although the floodlit image over it has real structure, the noise is overstated: the "
-         "tensor is marked suspect, and the variances are scaled down to what the floodlit image "
-         "allows and such blocks measured further, or it is only reported, or the run stops "
-         "after the level."));
-  mf->addRow(tr("Guard"), guard_combo_);
-  unlit_combo_ = new QComboBox(method_box);
-  unlit_combo_->setObjectName(QStringLiteral("unlitChildCombo"));
-  unlit_combo_->addItem(tr("All lit"), int(core::UnlitChild::kNever));
-  unlit_combo_->addItem(tr("One unlit where needed"), int(core::UnlitChild::kWhenNeeded));
-  unlit_combo_->addItem(tr("One unlit at every level"), int(core::UnlitChild::kAlways));
-  unlit_combo_->setToolTip(
-      tr("Which levels leave one child of every block they measure unlit: its image is the "
-         "block's image less its lit siblings', with the noise of all of them. All lit, as the "
-         "paper; one unlit only at a level that would otherwise cost more patterns than it can "
-         "save, so that no acquisition takes more patterns than brute force; or one unlit at "
-         "every level, for the fewest patterns where the extra noise is affordable."));
-  mf->addRow(tr("Children"), unlit_combo_);
-  budget_spin_ = new QSpinBox(method_box);
-  budget_spin_->setRange(2, 1000000);
-  budget_spin_->setValue(int(core::LanczosOptions{}.pattern_budget));
-  budget_spin_->setToolTip(tr("Lanczos: captures allowed"));
-  mf->addRow(tr("Budget"), budget_spin_);
-  validation_spin_ = new QSpinBox(method_box);
-  validation_spin_->setRange(0, 1024);
-  validation_spin_->setValue(core::ValidationOptions{}.captures);
-  validation_spin_->setSpecialValueText(tr("none"));
-  validation_spin_->setToolTip(
-      tr("After the run, capture this many patterns it never used (points, lines, edges, block "
-         "mosaics, smooth light), predict them from the result and estimate its error with an "
-         "interval and the noise floor; works on a rig too. Not for brute force."));
-  mf->addRow(tr("Validation captures"), validation_spin_);
-  pace_combo_ = new QComboBox(method_box);
-  pace_combo_->addItem(tr("As fast as simulated"), 0.0);
-  pace_combo_->addItem(tr("1% of the real rig"), 0.01);
-  pace_combo_->addItem(tr("10% of the real rig"), 0.1);
-  pace_combo_->addItem(tr("Real rig (2 s per HDR image)"), 1.0);
-  pace_combo_->setToolTip(
-      tr("Wait after each capture for a share of its simulated time, to watch the run"));
-  mf->addRow(tr("Pace"), pace_combo_);
-  root->addWidget(method_box);
-
+  source_form_ = new SourceForm(this);
+  root->addWidget(source_form_);
+  method_form_ = new MethodForm(this);
+  root->addWidget(method_form_);
   auto* run_box = new QGroupBox(tr("Run"), this);
   auto* rl = new QVBoxLayout(run_box);
   auto* buttons = new QHBoxLayout;
@@ -287,40 +132,11 @@ void AcquisitionPanel::buildUi() {
   connect(start_button_, &QPushButton::clicked, this, &AcquisitionPanel::start);
   connect(pause_button_, &QPushButton::clicked, this, &AcquisitionPanel::togglePause);
   connect(cancel_button_, &QPushButton::clicked, this, &AcquisitionPanel::cancel);
-  connect(npy_browse_, &QToolButton::clicked, this, &AcquisitionPanel::browseNpy);
-  connect(size_presets_, &QComboBox::activated, this, [this](int i) {
-    const QStringList wh = size_presets_->itemData(i).toString().split(QLatin1Char('x'));
-    if (wh.size() == 2) {
-      const QSignalBlocker b1(width_spin_), b2(height_spin_);
-      width_spin_->setValue(wh[0].toInt());
-      height_spin_->setValue(wh[1].toInt());
-      formChanged();
-    }
-    size_presets_->setCurrentIndex(0);
-  });
-  for (QComboBox* c : {kind_combo_, scene_combo_, channels_combo_})
-    connect(c, &QComboBox::currentIndexChanged, this, &AcquisitionPanel::formChanged);
-  for (QSpinBox* s : {width_spin_, height_spin_, seed_spin_})
-    connect(s, qOverload<int>(&QSpinBox::valueChanged), this, &AcquisitionPanel::formChanged);
-  connect(npy_edit_, &QLineEdit::editingFinished, this, &AcquisitionPanel::formChanged);
-  connect(npy_noise_, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
-          &AcquisitionPanel::formChanged);
-  connect(npy_symmetrize_, &QCheckBox::toggled, this, &AcquisitionPanel::formChanged);
-  connect(method_combo_, &QComboBox::currentIndexChanged, this, &AcquisitionPanel::updateEnabled);
-  connect(test_combo_, &QComboBox::currentIndexChanged, this, &AcquisitionPanel::updateEnabled);
+  connect(source_form_, &SourceForm::changed, this, &AcquisitionPanel::formChanged);
 }
 
 SourceSpec AcquisitionPanel::sourceSpec() const {
-  SourceSpec s;
-  s.kind = static_cast<SourceKind>(kind_combo_->currentData().toInt());
-  s.scene = scene_combo_->currentData().toString().toStdString();
-  s.npy_path = npy_edit_->text().toStdString();
-  s.width = width_spin_->value();
-  s.height = height_spin_->value();
-  s.channels = channels_combo_->currentData().toInt();
-  s.seed = uint64_t(seed_spin_->value());
-  s.npy_noise_relative = npy_noise_->value();
-  s.npy_symmetrize = npy_symmetrize_->isChecked();
+  SourceSpec s = source_form_->spec();
   // The Devices dock's calibration, on the virtual lab: its mirror-array rig sees only the 3 x 3
   // light field.
   if (devices_.virtual_lab() && s.kind == SourceKind::kScene && s.scene == "lightfield-3x3")
@@ -339,66 +155,27 @@ QString AcquisitionPanel::sourceText() const {
 }
 
 void AcquisitionPanel::setSourceSpec(const SourceSpec& s) {
-  {
-    const QSignalBlocker b1(kind_combo_), b2(scene_combo_), b3(npy_edit_), b4(width_spin_),
-        b5(height_spin_), b6(channels_combo_), b7(seed_spin_), b8(npy_noise_), b9(npy_symmetrize_);
-    kind_combo_->setCurrentIndex(std::max(0, kind_combo_->findData(int(s.kind))));
-    const int scene = scene_combo_->findData(QString::fromStdString(s.scene));
-    if (scene >= 0) scene_combo_->setCurrentIndex(scene);
-    npy_edit_->setText(QString::fromStdString(s.npy_path));
-    width_spin_->setValue(s.width);
-    height_spin_->setValue(s.height);
-    channels_combo_->setCurrentIndex(std::max(0, channels_combo_->findData(s.channels)));
-    seed_spin_->setValue(static_cast<int>(s.seed));
-    npy_noise_->setValue(s.npy_noise_relative);
-    npy_symmetrize_->setChecked(s.npy_symmetrize);
-  }
+  source_form_->setSpec(s);
   formChanged();
 }
 
-core::RunOptions AcquisitionPanel::runOptions() const {
-  core::RunOptions o;
-  o.method.method = static_cast<core::Method>(method_combo_->currentData().toInt());
-  o.method.hierarchical.test.kind =
-      static_cast<core::Rank1TestKind>(test_combo_->currentData().toInt());
-  o.method.hierarchical.test.tolerance = tolerance_spin_->value();
-  o.method.hierarchical.test.rms_threshold = rms_spin_->value();
-  o.method.hierarchical.max_levels = max_levels_spin_->value();
-  o.method.hierarchical.guard = static_cast<core::GuardAction>(guard_combo_->currentData().toInt());
-  o.method.hierarchical.unlit_child =
-      static_cast<core::UnlitChild>(unlit_combo_->currentData().toInt());
-  o.method.lanczos.pattern_budget = budget_spin_->value();
-  o.validation.captures = validation_spin_->value();
-  o.pace = pace_combo_->currentData().toDouble();
-  return o;
-}
+core::RunOptions AcquisitionPanel::runOptions() const { return method_form_->runOptions(); }
 
-void AcquisitionPanel::setMethod(core::Method method) {
-  method_combo_->setCurrentIndex(std::max(0, method_combo_->findData(int(method))));
-}
+void AcquisitionPanel::setMethod(core::Method method) { method_form_->setMethod(method); }
 
-void AcquisitionPanel::setTolerance(double tolerance) { tolerance_spin_->setValue(tolerance); }
+void AcquisitionPanel::setTolerance(double tolerance) { method_form_->setTolerance(tolerance); }
 
-void AcquisitionPanel::setMaxLevels(int levels) {
-  max_levels_spin_->setValue(std::max(-1, levels));
-}
+void AcquisitionPanel::setMaxLevels(int levels) { method_form_->setMaxLevels(levels); }
 
 void AcquisitionPanel::setValidationCaptures(int captures) {
-  validation_spin_->setValue(std::max(0, captures));
+  method_form_->setValidationCaptures(captures);
 }
 
 QString AcquisitionPanel::validationText() const {
   return validation_label_->isHidden() ? QString() : validation_label_->text();
 }
 
-void AcquisitionPanel::setPace(double pace) {
-  int best = 0;
-  for (int i = 0; i < pace_combo_->count(); ++i)
-    if (std::abs(pace_combo_->itemData(i).toDouble() - pace) <
-        std::abs(pace_combo_->itemData(best).toDouble() - pace))
-      best = i;
-  pace_combo_->setCurrentIndex(best);
-}
+void AcquisitionPanel::setPace(double pace) { method_form_->setPace(pace); }
 
 void AcquisitionPanel::formChanged() {
   updateEnabled();
@@ -416,7 +193,7 @@ void AcquisitionPanel::rebuildSource() {
   }
   source_.reset();
   building_ = true;
-  source_label_->setText(tr("Building %1\u2026").arg(QString::fromStdString(spec.Label())));
+  source_form_->setStatus(tr("Building %1\u2026").arg(QString::fromStdString(spec.Label())));
   updateEnabled();
   builder_.Submit([this, spec](uint64_t gen) {
     std::shared_ptr<const AcquisitionSource> s;
@@ -431,14 +208,14 @@ void AcquisitionPanel::rebuildSource() {
       building_ = false;
       source_ = s;
       if (!s) {
-        source_label_->setText(error);
+        source_form_->setStatus(error);
         start_when_ready_ = false;
         updateEnabled();
         emit sourceFailed(error);
         emit statusMessage(error);
         return;
       }
-      source_label_->setText(sourceText());
+      source_form_->setStatus(sourceText());
       updateEnabled();
       emit sourceReady(s);
       if (start_when_ready_) {
@@ -450,49 +227,27 @@ void AcquisitionPanel::rebuildSource() {
 }
 
 void AcquisitionPanel::updateEnabled() {
-  const bool npy = kind_combo_->currentData().toInt() == int(SourceKind::kNpy);
-  // Only the rows that apply are shown.
-  source_form_->setRowVisible(scene_combo_, !npy);
-  source_form_->setRowVisible(channels_combo_, !npy);
-  source_form_->setRowVisible(npy_row_, npy);
-  source_form_->setRowVisible(npy_noise_, npy);
-  source_form_->setRowVisible(npy_symmetrize_, npy);
-  const auto m = static_cast<core::Method>(method_combo_->currentData().toInt());
-  const bool hier = m == core::Method::kSymmetric || m == core::Method::kDual;
-  const bool rms = test_combo_->currentData().toInt() == int(core::Rank1TestKind::kRms);
-  method_form_->setRowVisible(test_combo_, m == core::Method::kSymmetric);
-  method_form_->setRowVisible(tolerance_spin_, m == core::Method::kSymmetric && !rms);
-  method_form_->setRowVisible(rms_spin_, m == core::Method::kSymmetric && rms);
-  method_form_->setRowVisible(max_levels_spin_, hier);
-  method_form_->setRowVisible(guard_combo_, hier);
-  method_form_->setRowVisible(unlit_combo_, hier);
-  method_form_->setRowVisible(budget_spin_, m == core::Method::kLanczos);
-  method_form_->setRowVisible(validation_spin_, m != core::Method::kBrute);
   const bool run = session_ && session_->running();
   start_button_->setEnabled(!run && !building_);
   pause_button_->setEnabled(run);
   cancel_button_->setEnabled(run);
   // The scene and the method are fixed while a run goes on.
-  for (QWidget* w : std::initializer_list<QWidget*>{
-           kind_combo_, scene_combo_, npy_edit_, npy_browse_, npy_noise_, npy_symmetrize_,
-           width_spin_, height_spin_, size_presets_, channels_combo_, seed_spin_, method_combo_,
-           test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, guard_combo_, unlit_combo_,
-           budget_spin_, validation_spin_, pace_combo_})
-    w->setEnabled(!run);
+  source_form_->setLocked(run);
+  method_form_->setLocked(run);
 }
 
 void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   devices_ = devices;
   if (devices_.virtual_lab()) {
-    source_label_->setText(sourceText());
+    source_form_->setStatus(sourceText());
     formChanged();  // the calibration is part of what to measure
   } else if (devices_.calibration.isEmpty()) {
-    source_label_->setText(
+    source_form_->setStatus(
         tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "
            "the camera sees.")
             .arg(devices_.camera));
   } else {
-    source_label_->setText(
+    source_form_->setStatus(
         tr("Acquisitions run on the devices (camera %1) in the ray space of the calibration %2 "
            "(its size, not the one above); the scene is what the camera sees.")
             .arg(devices_.camera, QFileInfo(devices_.calibration).fileName()));
@@ -502,7 +257,8 @@ void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
 void AcquisitionPanel::startOnRig(const core::RunOptions& o) {
   RigMeasurement rig;
   try {
-    rig = rig_opener_(devices_, width_spin_->value(), height_spin_->value());
+    const SourceSpec spec = source_form_->spec();
+    rig = rig_opener_(devices_, spec.width, spec.height);
   } catch (const std::exception& e) {
     const QString m = tr("Cannot start on the devices: %1").arg(QString::fromStdString(e.what()));
     summary_label_->setText(m);
@@ -710,25 +466,15 @@ void AcquisitionPanel::onDeviceFault(core::FaultEvent event, const core::FaultSt
   }
 }
 
-void AcquisitionPanel::browseNpy() {
-  const QString path = QFileDialog::getOpenFileName(this, tr("Dense transport"), npy_edit_->text(),
-                                                    tr("NumPy (*.npy)"));
-  if (path.isEmpty()) return;
-  npy_edit_->setText(path);
-  kind_combo_->setCurrentIndex(kind_combo_->findData(int(SourceKind::kNpy)));
-  formChanged();
-}
-
 void AcquisitionPanel::loadSettings(QSettings& st) {
   loading_settings_ = true;
   const AcquisitionSettings a = ReadAcquisitionSettings(st);
   setSourceSpec(a.source);
   setMethod(a.method);
   setTolerance(a.tolerance);
-  test_combo_->setCurrentIndex(a.rms_test ? 1 : 0);
-  rms_spin_->setValue(a.rms_threshold);
-  max_levels_spin_->setValue(a.max_levels);
-  budget_spin_->setValue(a.budget);
+  method_form_->setRmsTest(a.rms_test, a.rms_threshold);
+  method_form_->setMaxLevels(a.max_levels);
+  method_form_->setBudget(a.budget);
   setValidationCaptures(a.validation_captures);
   setPace(a.pace);
   loading_settings_ = false;

@@ -4,6 +4,8 @@
 #include <memory>
 
 #include "ui/acquisition/acquisition_session.h"
+#include "ui/acquisition/method_form.h"
+#include "ui/acquisition/source_form.h"
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
 #include "ui/devices/device_choice.h"
@@ -11,19 +13,11 @@
 #include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
-class QCheckBox;
-class QComboBox;
-class QDoubleSpinBox;
-class QFormLayout;
-class QHBoxLayout;
 class QLabel;
-class QLineEdit;
 class QProgressBar;
 class QPushButton;
 class QSettings;
-class QSpinBox;
 class QTimer;
-class QToolButton;
 QT_END_NAMESPACE
 
 namespace sp::ui {
@@ -111,7 +105,6 @@ class AcquisitionPanel : public QWidget {
   void onProgress(const core::RunProgress& p);
   void onFinished(std::shared_ptr<const core::RunOutcome> outcome);
   void onDeviceFault(core::FaultEvent event, const core::FaultStatus& status);
-  void browseNpy();
   void startOnRig(const core::RunOptions& options);
   // The source's description, and whether the devices' calibration applies to it.
   QString sourceText() const;
@@ -125,37 +118,14 @@ class AcquisitionPanel : public QWidget {
   RigOpener rig_opener_;
   core::FaultToleranceOptions fault_options_;  // the GUI waits for a device until it is back
 
-  QFormLayout* source_form_ = nullptr;
-  QFormLayout* method_form_ = nullptr;
-  QHBoxLayout* npy_row_ = nullptr;
-  QComboBox* kind_combo_ = nullptr;
-  QComboBox* scene_combo_ = nullptr;
-  QLineEdit* npy_edit_ = nullptr;
-  QToolButton* npy_browse_ = nullptr;
-  QDoubleSpinBox* npy_noise_ = nullptr;
-  QCheckBox* npy_symmetrize_ = nullptr;
-  QSpinBox* width_spin_ = nullptr;
-  QSpinBox* height_spin_ = nullptr;
-  QComboBox* size_presets_ = nullptr;
-  QComboBox* channels_combo_ = nullptr;
-  QSpinBox* seed_spin_ = nullptr;
-  QComboBox* method_combo_ = nullptr;
-  QComboBox* test_combo_ = nullptr;
-  QComboBox* guard_combo_ = nullptr;
-  QComboBox* unlit_combo_ = nullptr;
-  QDoubleSpinBox* tolerance_spin_ = nullptr;
-  QDoubleSpinBox* rms_spin_ = nullptr;
-  QSpinBox* max_levels_spin_ = nullptr;
-  QSpinBox* budget_spin_ = nullptr;
-  QSpinBox* validation_spin_ = nullptr;
-  QComboBox* pace_combo_ = nullptr;
+  SourceForm* source_form_ = nullptr;  // what to measure
+  MethodForm* method_form_ = nullptr;  // how
   QPushButton* start_button_ = nullptr;
   QPushButton* pause_button_ = nullptr;
   QPushButton* cancel_button_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* progress_label_ = nullptr;
   QLabel* fault_label_ = nullptr;  // shown while a capture waits for a device
-  QLabel* source_label_ = nullptr;
   QLabel* summary_label_ = nullptr;
   QLabel* validation_label_ = nullptr;  // the last run's validation
   QTimer* rebuild_timer_ = nullptr;
