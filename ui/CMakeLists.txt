@@ -10,6 +10,7 @@ sp_add_library(sp_ui
     common/metatypes.cpp
     session/view_layout.cpp
     session/acquisition_source.cpp
+    session/tensor_session.cpp
     image/palette.cpp
     image/tone_map.cpp
     image/image_view.cpp

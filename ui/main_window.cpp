@@ -4,11 +4,8 @@
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
-#include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -25,8 +22,6 @@
 #include <stdexcept>
 
 #include "core/eval/acquisition_report.h"
-#include "core/io/atomic_file.h"
-#include "core/io/tensor_file.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/calibration/calibration_wizard.h"
@@ -35,38 +30,11 @@
 #include "ui/hierarchy/hierarchy_view.h"
 #include "ui/preview/preview_panel.h"
 #include "ui/relight/relight_view.h"
-#include "ui/session/session_settings.h"
 #include "ui/validation/validation_view.h"
 
 namespace sp::ui {
 
 namespace {
-
-QString SidecarPath(const QString& tensor_path) {
-  return tensor_path + QStringLiteral(".session.json");
-}
-
-QByteArray SidecarJson(const TensorSession& s) { return WriteTensorSidecar({s.spec, s.method}); }
-
-// Reads a sidecar; false when there is none. A sidecar that is there but cannot be read (not
-// JSON, not a symphoto session, a field of the wrong type) throws std::runtime_error naming it
-// and the fault: the tensor beside it is not opened with a source it may not have.
-bool ReadSidecar(const QString& path, TensorSession* s) {
-  QFile f(path);
-  if (!f.exists()) return false;
-  auto fail = [&path](const QString& why) {
-    throw std::runtime_error(
-        QObject::tr("the session sidecar %1 %2; repair or remove it to open the tensor without it")
-            .arg(path, why)
-            .toStdString());
-  };
-  if (!f.open(QIODevice::ReadOnly)) fail(QObject::tr("cannot be read (%1)").arg(f.errorString()));
-  const TensorSidecar t = ReadTensorSidecar(f.readAll(), path);
-  s->spec = t.spec;
-  s->method = t.method;
-  s->spec_known = true;
-  return true;
-}
 
 // `panel` in a scroll area without a frame, so that the dock holding it can be shorter than the
 // panel's own minimum on a small screen: it then scrolls up and down instead of drawing over
@@ -393,11 +361,7 @@ void MainWindow::openTensor(const QString& path) {
     auto s = std::make_shared<TensorSession>();
     QString error;
     try {
-      s->tensor = std::make_shared<const core::HierarchicalTensor>(
-          core::ReadTensorFile(path.toStdString()));
-      s->file = path.toStdString();
-      s->suspect = s->tensor->suspect();
-      ReadSidecar(SidecarPath(path), s.get());
+      *s = ReadTensorSession(path);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
@@ -439,12 +403,7 @@ void MainWindow::saveTensor(const QString& path) {
   io_worker_.Submit([this, s, path](uint64_t) {
     QString error;
     try {
-      core::WriteTensorFile(path.toStdString(), *s.tensor, s.suspect);
-      if (s.spec_known) {
-        const QByteArray json = SidecarJson(s);
-        core::WriteFileAtomically(SidecarPath(path).toStdString(), json.constData(),
-                                  size_t(json.size()));
-      }
+      WriteTensorSession(path, s);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }

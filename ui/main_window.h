@@ -7,6 +7,7 @@
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
 #include "ui/session/acquisition_source.h"
+#include "ui/session/tensor_session.h"
 #include "ui/session/view_layout.h"
 
 QT_BEGIN_NAMESPACE
@@ -25,18 +26,6 @@ class HierarchyView;
 class PreviewPanel;
 class RelightView;
 class ValidationView;
-
-// The tensor the views are showing, and where it came from.
-struct TensorSession {
-  std::shared_ptr<const core::HierarchicalTensor> tensor;
-  SourceSpec spec;  // the scene it was measured from (as far as known)
-  bool spec_known = false;
-  std::string method;  // "symmetric", "dual", or empty
-  std::string file;    // the tensor file it was read from or saved to, or empty
-  // Why it is doubted (the engine's guard, the validation's noise check, or the file's note);
-  // empty when it is not. Saved with it.
-  std::string suspect;
-};
 
 // The lab GUI's main window: the relighting, hierarchy and validation views as tabs; docks
 // for the acquisition panel, its per-level table and error chart, the live preview and the
