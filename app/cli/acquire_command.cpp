@@ -664,7 +664,6 @@ void RunAcquire(const AcquireArgs& args) {
     core::RunController controller(*measurement, run_options, callbacks);
     controller.Start();
     outcome = controller.Wait();
-    progress.Clear();
     if (outcome->exception) std::rethrow_exception(outcome->exception);
   };
   // Ctrl-C and SIGTERM stop at the next capture boundary, until the files are written (so a

@@ -232,8 +232,8 @@ void AcquisitionPanel::updateEnabled() {
   pause_button_->setEnabled(run);
   cancel_button_->setEnabled(run);
   // The scene and the method are fixed while a run goes on.
-  source_form_->setLocked(run);
-  method_form_->setLocked(run);
+  source_form_->setEnabled(!run);
+  method_form_->setEnabled(!run);
 }
 
 void AcquisitionPanel::setDevices(const DeviceChoice& devices) {

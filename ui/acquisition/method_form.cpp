@@ -141,13 +141,6 @@ void MethodForm::setPace(double pace) {
   pace_combo_->setCurrentIndex(best);
 }
 
-void MethodForm::setLocked(bool locked) {
-  for (QWidget* w : std::initializer_list<QWidget*>{
-           method_combo_, test_combo_, tolerance_spin_, rms_spin_, max_levels_spin_, guard_combo_,
-           unlit_combo_, budget_spin_, validation_spin_, pace_combo_})
-    w->setEnabled(!locked);
-}
-
 void MethodForm::updateRows() {
   const auto m = static_cast<core::Method>(method_combo_->currentData().toInt());
   const bool hier = core::Hierarchical(m);

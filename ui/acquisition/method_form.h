@@ -41,9 +41,6 @@ class MethodForm : public QGroupBox {
   void setValidationCaptures(int captures);
   // The pace nearest to `pace` among the offered ones.
   void setPace(double pace);
-  // Fixed while a run goes on.
-  void setLocked(bool locked);
-
  private:
   void updateRows();
 

@@ -139,13 +139,6 @@ void SourceForm::setSpec(const SourceSpec& s) {
 
 void SourceForm::setStatus(const QString& text) { status_->setText(text); }
 
-void SourceForm::setLocked(bool locked) {
-  for (QWidget* w : std::initializer_list<QWidget*>{
-           kind_combo_, scene_combo_, npy_edit_, npy_browse_, npy_noise_, npy_symmetrize_,
-           width_spin_, height_spin_, size_presets_, channels_combo_, seed_spin_})
-    w->setEnabled(!locked);
-}
-
 void SourceForm::updateRows() {
   const bool npy = kind_combo_->currentData().toInt() == int(SourceKind::kNpy);
   form_->setRowVisible(scene_combo_, !npy);

@@ -39,9 +39,6 @@ class SourceForm : public QGroupBox {
   void setSpec(const SourceSpec& spec);
   // The line below the form: the source's description, or why it cannot be built.
   void setStatus(const QString& text);
-  // Fixed while a run goes on.
-  void setLocked(bool locked);
-
  signals:
   // The user changed what to measure.
   void changed();
