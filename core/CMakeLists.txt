@@ -29,7 +29,7 @@ sp_add_library(sp_core_engine
     engine/forwarding_measurement.cpp
     engine/relit_error.cpp
     engine/light_classes.cpp
-  DEPS sp_core_tensor)
+  DEPS sp_core_tensor sp_core_sensor)
 sp_add_library(sp_core_baselines
   SOURCES baselines/lanczos.cpp baselines/brute_force.cpp
   DEPS sp_core_engine)
@@ -42,7 +42,7 @@ sp_add_library(sp_core_eval
   DEPS sp_core_baselines nlohmann_json::nlohmann_json)
 sp_add_library(sp_core_run
   SOURCES run/capture_tap.cpp run/run_controller.cpp
-  DEPS sp_core_eval)
+  DEPS sp_core_eval sp_core_io)
 # sp_core: the numerics and the engine whole, for the layers above.
 add_library(sp_core INTERFACE)
 target_link_libraries(sp_core INTERFACE sp_core_run)

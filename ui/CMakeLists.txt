@@ -1,5 +1,5 @@
-# The settings and sidecar codec (Qt Core only, without widgets; fuzzed in tests/fuzz).
-sp_add_library(sp_ui_codec SOURCES session/session_settings.cpp DEPS sp_core Qt6::Core)
+# The settings, sidecar and run record codec (Qt Core only, without widgets; fuzzed in tests/fuzz).
+sp_add_library(sp_ui_codec SOURCES session/session_settings.cpp session/run_record.cpp DEPS sp_core Qt6::Core)
 
 # The Qt Widgets layer: the lab GUI's views and the Qt-free controllers they drive.
 sp_add_library(sp_ui
@@ -20,7 +20,9 @@ sp_add_library(sp_ui
     acquisition/levels_view.cpp
     acquisition/source_form.cpp
     acquisition/method_form.cpp
+    acquisition/run_status_view.cpp
     acquisition/acquisition_panel.cpp
+    acquisition/resume_offer.cpp
     preview/preview_controller.cpp
     preview/histogram_widget.cpp
     preview/preview_panel.cpp

@@ -24,6 +24,7 @@
 #include "core/eval/acquisition_report.h"
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/acquisition/resume_offer.h"
 #include "ui/calibration/calibration_wizard.h"
 #include "ui/common/file_warning.h"
 #include "ui/devices/devices_panel.h"
@@ -172,6 +173,8 @@ void MainWindow::buildMenus() {
     if (w)
       connect(w, &CalibrationWizard::calibrationWritten, devices_, &DevicesPanel::setCalibration);
   });
+  run->addAction(tr("&Resume an interrupted acquisition\u2026"), this,
+                 [this] { showStatus(OfferInterruptedRuns(this, acquisition_, devices_, true)); });
   run->addAction(tr("&Pause / resume"), QKeySequence(Qt::Key_F6), acquisition_,
                  &AcquisitionPanel::togglePause);
   run->addAction(tr("&Cancel"), QKeySequence(Qt::SHIFT | Qt::Key_F5), acquisition_,
@@ -233,7 +236,9 @@ void MainWindow::saveSettings() {
 
 void MainWindow::closeEvent(QCloseEvent* event) {
   saveSettings();
-  acquisition_->cancel();
+  // Not the panel's Cancel: a run stopped by closing the window keeps its session, which the
+  // next start offers to resume.
+  acquisition_->session()->cancel();
   event->accept();
 }
 
@@ -423,6 +428,11 @@ void MainWindow::saveTensor(const QString& path) {
 }
 
 void MainWindow::showStatus(const QString& message) { statusBar()->showMessage(message, 15000); }
+
+void MainWindow::offerInterruptedRuns() {
+  const QString line = OfferInterruptedRuns(this, acquisition_, devices_, false);
+  if (!line.isEmpty()) showStatus(line);
+}
 
 void MainWindow::showEvent(QShowEvent* event) {
   QMainWindow::showEvent(event);

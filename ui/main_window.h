@@ -69,6 +69,9 @@ class MainWindow : public QMainWindow {
   void saveTensor(const QString& path);
   // Writes the window layout and the session to the settings.
   void saveSettings();
+  // Offers to resume the newest acquisition that did not finish, if there is one
+  // (OfferInterruptedRuns); symphoto does this once it shows its window.
+  void offerInterruptedRuns();
 
  signals:
   void tensorLoaded(const QString& path);

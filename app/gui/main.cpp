@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   sp::ui::MainWindow window(settings.get());
   if (!cli.isSet(shots)) {
     window.show();
+    // An acquisition the last symphoto did not live to end is offered for resumption.
+    QTimer::singleShot(0, &window, &sp::ui::MainWindow::offerInterruptedRuns);
     return app.exec();
   }
 

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/sensor/camera_model.h"
+
 namespace sp::core {
 
 std::string AsymmetryText(const DenseTransport& t, const std::string& name, double tolerance) {
@@ -58,7 +60,7 @@ void DenseMeasurementOptions::Check() const {
 }
 
 DenseMeasurement::DenseMeasurement(DenseTransport transport, DenseMeasurementOptions options)
-    : t_(std::move(transport)), options_(options), rng_(options.seed) {
+    : t_(std::move(transport)), options_(options) {
   options_.Check();
   if (t_.channels() != 1 && t_.channels() != 3)
     throw std::invalid_argument("a dense transport needs 1 or 3 channels");
@@ -90,9 +92,11 @@ Capture DenseMeasurement::Acquire(const Pattern& pattern) {
   cap.value = Exact(pattern.Rasterize(t_.width, t_.height));
   const double var = options_.noise_sigma * options_.noise_sigma;
   if (options_.noise_sigma > 0) {
-    std::normal_distribution<double> noise(0.0, options_.noise_sigma);
+    // The engine's capture index keys the noise (as the virtual lab's), so that a resumed
+    // acquisition, which replays its first captures from a journal, sees the same noise after them.
+    NoiseStream noise(options_.seed, 0, uint64_t(pattern.sequence >= 0 ? pattern.sequence : captures_), 0);
     for (int c = 0; c < cap.value.cols(); ++c)
-      for (int64_t r = 0; r < cap.value.rows(); ++r) cap.value(r, c) += noise(rng_);
+      for (int64_t r = 0; r < cap.value.rows(); ++r) cap.value(r, c) += options_.noise_sigma * noise.Normal();
   }
   cap.variance = Image::Constant(cap.value.rows(), cap.value.cols(), var);
   cap.simulated_s = options_.seconds_per_capture;

@@ -2,7 +2,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -66,7 +65,6 @@ class DenseMeasurement : public Measurement {
  private:
   DenseTransport t_;
   DenseMeasurementOptions options_;
-  std::mt19937_64 rng_;
   int64_t captures_ = 0;
 };
 

@@ -27,14 +27,16 @@ Measurement& Owned(const std::unique_ptr<Measurement>& m) {
 }  // namespace
 
 RunController::RunController(std::unique_ptr<Measurement> measurement, RunOptions options,
-                             RunCallbacks callbacks, std::optional<DeviceFaultHandling> faults)
+                             RunCallbacks callbacks, std::optional<DeviceFaultHandling> faults,
+                             std::optional<SessionJournaling> journal)
     : RunController(Owned(measurement), std::move(options), std::move(callbacks),
-                    std::move(faults)) {
+                    std::move(faults), std::move(journal)) {
   owned_ = std::move(measurement);
 }
 
 RunController::RunController(Measurement& measurement, RunOptions options, RunCallbacks callbacks,
-                             std::optional<DeviceFaultHandling> faults)
+                             std::optional<DeviceFaultHandling> faults,
+                             std::optional<SessionJournaling> journal)
     : measurement_(measurement), options_(std::move(options)), callbacks_(std::move(callbacks)) {
   options_.Check();
   const int64_t rays = int64_t(measurement_.width()) * measurement_.height();
@@ -54,6 +56,17 @@ RunController::RunController(Measurement& measurement, RunOptions options, RunCa
   if (options_.pace > 0) {
     paced_ = std::make_unique<PacedMeasurement>(*inner, options_.pace);
     inner = paced_.get();
+  }
+  if (journal) {
+    // On top of the fault handling, so that a capture tried again keeps its place in the journal.
+    journal_ = std::make_unique<JournaledMeasurement>(*inner, journal->directory,
+                                                      std::move(journal->identity));
+    if (journal->capture_clock) journal_->set_capture_clock(std::move(journal->capture_clock));
+    journal->storage.on_status = [this](FaultEvent e, const StorageStatus& s) {
+      if (callbacks_.on_storage) callbacks_.on_storage(e, s);
+    };
+    journal_->WaitOnStorageFaults(std::move(journal->storage));
+    inner = journal_.get();
   }
   tap_ = std::make_unique<CaptureTap>(
       *inner, [this](std::shared_ptr<const CaptureFrame> f) { OnCapture(std::move(f)); },
@@ -106,6 +119,7 @@ void RunController::Cancel() {
   }
   wake_.notify_all();
   if (faults_) faults_->Cancel();
+  if (journal_) journal_->Cancel();
   tap_->Cancel();
   validation_tap_->Cancel();
 }
@@ -151,6 +165,12 @@ void RunController::Run() {
     outcome->exception = std::current_exception();
   }
   if (outcome->error.empty() && !outcome->cancelled) Validate(*outcome);
+  if (journal_) {
+    outcome->session_directory = journal_->directory();
+    outcome->session_replayed = journal_->replayed();
+    outcome->session_captured = journal_->captured();
+    outcome->session_recaptured = journal_->damaged_frame();
+  }
   outcome->wall_s = Since(start_);
   outcome_ = outcome;
   running_ = false;

@@ -15,6 +15,7 @@
 #include "core/engine/forwarding_measurement.h"
 #include "core/eval/method_runner.h"
 #include "core/eval/self_validation.h"
+#include "core/io/capture_journal.h"
 #include "core/run/capture_tap.h"
 
 namespace sp::core {
@@ -75,6 +76,13 @@ struct RunOutcome {
   int64_t validation_samples_dropped = 0;
   // A validation capture failed (the acquisition's result is kept): what happened; else empty.
   std::string validation_error;
+  // A journaled run (SessionJournaling): its session directory, the frames replayed from it and
+  // those captured live (validation included), and, when a frame on disk could not be replayed
+  // and was captured again with those after it, why (JournaledMeasurement::damaged_frame).
+  std::string session_directory;
+  int64_t session_replayed = 0;
+  int64_t session_captured = 0;
+  std::string session_recaptured;
   // What ended a failed or cancelled run, for callers that tell errors apart by type (the
   // command line's stop signal, a cancelled wait for a device); null when it ended normally.
   std::exception_ptr exception;
@@ -95,6 +103,21 @@ struct DeviceFaultHandling {
   std::function<void(const DeviceFault&)> reconnect;
 };
 
+// Every capture of a run journaled into a session directory (JournaledMeasurement, on top of
+// the devices, their fault handling and the pace): a run that was killed resumes from the same
+// directory, with the same identity, by replaying the frames on disk, and gives the tensor an
+// uninterrupted run gives. The validation's captures are journaled too, after the method's.
+struct SessionJournaling {
+  std::string directory;
+  JournalIdentity identity;  // what the session was started with; a resume must match it
+  // The inner measurement's capture clock (JournaledMeasurement::set_capture_clock); may be empty.
+  std::function<double()> capture_clock;
+  // A full disk or an unwritable directory pauses the run until the frame is stored (or Cancel
+  // ends the wait); give_up_after_s and the retry interval as given, on_status is the
+  // controller's (RunCallbacks::on_storage).
+  StorageFaultOptions storage;
+};
+
 // What a run reports; every callback runs on a thread of the run (the engine's, or the
 // controller's own), never on the caller's. Any may be empty.
 struct RunCallbacks {
@@ -107,6 +130,9 @@ struct RunCallbacks {
   // Runs with DeviceFaultHandling: a capture waits for a device (kPaused, then kStillWaiting
   // after each failed attempt), got it back (kResumed), or the wait ended.
   std::function<void(FaultEvent, const FaultStatus&)> on_fault;
+  // Journaled runs: the session directory refused a frame and the run waits for it (kPaused,
+  // kStillWaiting), stored it (kResumed), or the wait ended.
+  std::function<void(FaultEvent, const StorageStatus&)> on_storage;
   std::function<void(std::shared_ptr<const RunOutcome>)> on_finished;  // last call of a run
 };
 
@@ -123,6 +149,9 @@ struct RunCallbacks {
 //   run.Start();  ...  run.Pause(); run.Resume(); run.Cancel();
 //   std::shared_ptr<const RunOutcome> outcome = run.Wait();  // also given to on_finished
 //
+// With SessionJournaling every capture goes to a session directory first; the constructor
+// throws what JournaledMeasurement's does (SessionInUse, SessionMismatch, std::runtime_error).
+//
 // With DeviceFaultHandling (a rig) the measurement is wrapped in a FaultTolerantMeasurement:
 // paused_by_fault() is true while a capture waits for its device, Resume() tries again at
 // once, Cancel() ends the wait (the outcome is cancelled, with cancelled_waiting set).
@@ -133,10 +162,12 @@ class RunController {
  public:
   RunController(std::unique_ptr<Measurement> measurement, RunOptions options,
                 RunCallbacks callbacks,
-                std::optional<DeviceFaultHandling> faults = std::nullopt);
+                std::optional<DeviceFaultHandling> faults = std::nullopt,
+                std::optional<SessionJournaling> journal = std::nullopt);
   // Over a measurement the caller owns; it must outlive the controller.
   RunController(Measurement& measurement, RunOptions options, RunCallbacks callbacks,
-                std::optional<DeviceFaultHandling> faults = std::nullopt);
+                std::optional<DeviceFaultHandling> faults = std::nullopt,
+                std::optional<SessionJournaling> journal = std::nullopt);
   ~RunController();
   RunController(const RunController&) = delete;
   RunController& operator=(const RunController&) = delete;
@@ -179,6 +210,7 @@ class RunController {
   RunCallbacks callbacks_;
   std::unique_ptr<FaultTolerantMeasurement> faults_;  // runs with DeviceFaultHandling
   std::unique_ptr<PacedMeasurement> paced_;
+  std::unique_ptr<JournaledMeasurement> journal_;  // runs with SessionJournaling
   std::unique_ptr<CaptureTap> tap_;
   // The validation captures' gate over tap_ (pause and cancel for every method).
   std::unique_ptr<CaptureTap> validation_tap_;

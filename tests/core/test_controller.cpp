@@ -1,6 +1,7 @@
 // The run controller: every method on its own thread, pause, resume and cancel between
 // patterns, the tensor of each level, and the engine's errors in the outcome.
 
+#include <QTemporaryDir>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -127,6 +128,71 @@ class TestController : public QObject {
     QVERIFY(img.sum() > 0);
     QVERIFY(r.tensor->counts().unresolved > 0);
     QCOMPARE(outcome->validation.captures, int64_t(0));  // a cancelled run is not validated
+  }
+
+  void journaledRunResumesToTheSameTensor() {
+    // A journaled run stopped part way (here: cancelled after level 2; a killed process leaves
+    // its session the same way, tests/ui/test_gui_resume) resumes from its session directory, replaying the frames on disk, and ends
+    // with the tensor of a run never interrupted. The validation is journaled after them.
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    DenseMeasurementOptions noise;
+    noise.noise_sigma = 1e-4;
+    noise.seed = 7;
+    SessionJournaling journal;
+    journal.directory = dir.filePath(QStringLiteral("session")).toStdString();
+    journal.identity = JournalIdentity{"groove-textured", "method=symmetric", 16, 16, 1, 7};
+    RunOptions options;
+    options.validation.captures = 4;
+
+    // The reference is journaled too: a journal returns every capture as stored (float32).
+    SessionJournaling reference_journal = journal;
+    reference_journal.directory = dir.filePath(QStringLiteral("reference")).toStdString();
+    DenseMeasurement reference_m(Groove16(), noise);
+    RunController reference(reference_m, options, {}, std::nullopt, reference_journal);
+    reference.Start();
+    const auto uninterrupted = reference.Wait();
+    QVERIFY(uninterrupted->run.result.complete);
+    QCOMPARE(uninterrupted->session_captured, reference_m.captures());
+
+    int64_t first_captured = 0;
+    {
+      DenseMeasurement m(Groove16(), noise);
+      RunController* self = nullptr;
+      RunCallbacks cb;
+      cb.on_level = [&](const LevelStats& l) {
+        if (l.level == 2) self->Cancel();
+      };
+      RunController c(m, options, cb, std::nullopt, journal);
+      self = &c;
+      c.Start();
+      const auto cut = c.Wait();
+      QVERIFY(cut->cancelled);
+      QCOMPARE(cut->session_directory, journal.directory);
+      QCOMPARE(cut->session_replayed, int64_t(0));
+      QCOMPARE(cut->session_captured, m.captures());
+      first_captured = cut->session_captured;
+      QVERIFY(first_captured > 0);
+    }
+    DenseMeasurement m(Groove16(), noise);
+    auto resumed = std::make_unique<RunController>(m, options, RunCallbacks{}, std::nullopt, journal);
+    resumed->Start();
+    const auto outcome = resumed->Wait();
+    resumed.reset();  // releases the session
+    QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+    QVERIFY(outcome->run.result.complete);
+    QCOMPARE(outcome->session_replayed, first_captured);
+    QCOMPARE(outcome->session_captured, m.captures());  // only the frames not on disk
+    QVERIFY(outcome->session_recaptured.empty());
+    QVERIFY(outcome->run.result.tensor->factors() == uninterrupted->run.result.tensor->factors());
+    QCOMPARE(outcome->run.result.patterns, uninterrupted->run.result.patterns);
+    QCOMPARE(outcome->validation.estimate, uninterrupted->validation.estimate);
+
+    // Another identity is refused before anything runs.
+    SessionJournaling other = journal;
+    other.identity.seed = 8;
+    DenseMeasurement m2(Groove16(), noise);
+    QVERIFY_THROWS_EXCEPTION(SessionMismatch, RunController(m2, options, {}, std::nullopt, other));
   }
 
   void baselinesPauseAndCancel() {

@@ -1,10 +1,11 @@
-// Fuzzes the GUI's decoders (ui/session/session_settings.h): the first byte of the input chooses
-// the tensor sidecar (even: ReadTensorSidecar over the rest, JSON) or the acquisition settings
-// (odd: the rest written as an INI file, opened with QSettings and read by
-// ReadAcquisitionSettings). The sidecar's documented refusal is std::runtime_error; the settings
-// refuse nothing. Any other exception is a finding, and so is a setting that is not finite. A
-// decoded value is encoded again and decoded once more: the second reading must equal the first
-// (and a sidecar written by WriteTensorSidecar must never be refused).
+// Fuzzes the GUI's decoders (ui/session/session_settings.h, run_record.h): the first byte of the
+// input chooses the tensor sidecar (0 mod 4: ReadTensorSidecar over the rest, JSON), a run's
+// record (2 mod 4: ReadRunRecord, JSON) or the acquisition settings (odd: the rest written as an
+// INI file, opened with QSettings and read by ReadAcquisitionSettings). The sidecar's and the
+// record's documented refusal is std::runtime_error; the settings refuse nothing. Any other
+// exception is a finding, and so is a setting that is not finite. A decoded value is encoded
+// again and decoded once more: the second reading must equal the first (and what the writers
+// write must never be refused).
 
 #include <QSettings>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <stdexcept>
 
 #include "tests/fuzz/fuzz_util.h"
+#include "ui/session/run_record.h"
 #include "ui/session/session_settings.h"
 
 namespace {
@@ -39,6 +41,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace sp::ui;
   if (size < 1) return 0;
   const QByteArray rest(reinterpret_cast<const char*>(data + 1), qsizetype(size - 1));
+  if ((data[0] & 3) == 2) {
+    RunRecord r;
+    try {
+      r = ReadRunRecord(rest, QStringLiteral("input"));
+    } catch (const std::runtime_error&) {
+      return 0;
+    }
+    if (!std::isfinite(r.settings.tolerance) || !std::isfinite(r.settings.pace)) __builtin_trap();
+    const RunRecord again = ReadRunRecord(WriteRunRecord(r), QStringLiteral("again"));
+    if (!Same(again.settings, r.settings) || !(again.devices == r.devices) || again.label != r.label ||
+        again.started != r.started)
+      __builtin_trap();
+    return 0;
+  }
   if ((data[0] & 1) == 0) {
     TensorSidecar s;
     try {

@@ -26,6 +26,7 @@
 #include "core/io/tensor_file.h"
 #include "tests/fuzz/fuzz_util.h"
 #include "tests/fuzz/journal_session.h"
+#include "ui/session/run_record.h"
 #include "ui/session/session_settings.h"
 
 namespace fs = std::filesystem;
@@ -331,7 +332,8 @@ void JournalSeeds() {
   }
 }
 
-// --- gui_sidecar: selector byte (even sidecar JSON, odd settings INI), then the text ---
+// --- gui_sidecar: selector byte (0 sidecar JSON, 2 run record JSON, odd settings INI), then the
+// text ---
 
 void GuiSeeds() {
   ui::TensorSidecar s;
@@ -349,6 +351,14 @@ void GuiSeeds() {
        std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString());
   Seed("gui_sidecar", "damaged-sidecar-truncated.json",
        std::string(1, '\0') + ui::WriteTensorSidecar(s).toStdString().substr(0, 60));
+  ui::RunRecord r;
+  r.settings.source = s.spec;
+  r.settings.method = core::Method::kDual;
+  r.settings.pace = 0.05;
+  r.devices.calibration = QStringLiteral("/data/rig.json");
+  r.label = QStringLiteral("transport.npy 32x16 \u00b7 dual");
+  r.started = QDateTime(QDate(2026, 12, 24), QTime(18, 30, 5, 123), Qt::UTC);
+  Seed("gui_sidecar", "seed-run-record.json", std::string(1, '\2') + ui::WriteRunRecord(r).toStdString());
   for (const bool npy : {false, true}) {
     const fs::path ini = g_temp / (npy ? "npy.ini" : "scene.ini");
     fs::remove(ini);

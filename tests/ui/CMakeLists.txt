@@ -14,6 +14,15 @@ if(TARGET sp_hw)
   sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 400)
 endif()
 
+# The main window killed (SIGKILL) mid-run and started again: it resumes the run from its
+# session to the uninterrupted run's tensor. gui_run_process is that window as a process.
+add_executable(gui_run_process gui_run_process.cpp)
+target_link_libraries(gui_run_process PRIVATE sp_ui)
+target_include_directories(gui_run_process PRIVATE ${PROJECT_SOURCE_DIR})
+sp_apply_warnings(gui_run_process)
+sp_add_test(ui gui_resume SOURCES test_gui_resume.cpp DEPS sp_core_io TIMEOUT 600)
+add_dependencies(test_ui_gui_resume gui_run_process)
+
 # The main window on three X screens (its own Xvfb, 1366x768 to 1920x1080): it fits, nothing overlaps.
 sp_add_test(ui window_fit SOURCES test_window_fit.cpp DEPS sp_ui LABELS x11 TIMEOUT 300)
 

@@ -7,6 +7,7 @@
 #include <QProgressBar>
 #include <QRegularExpression>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QThread>
 #include <algorithm>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/hierarchy/hierarchy_analysis.h"
+#include "ui/session/run_record.h"
 
 using namespace sp::ui;
 using sp::test::Groove16;
@@ -127,6 +129,161 @@ class TestAcquisitionPanel : public QObject {
     QVERIFY(!outcome->run.result.complete);
     outcome->run.result.tensor->Validate();
     QCOMPARE(int(outcome->run.result.levels.size()), panel.levels()->model()->rowCount());
+  }
+
+  void everyRunIsJournaledAndAFinishedOneRemoved() {
+    QTemporaryDir root;
+    QVERIFY(root.isValid());
+    AcquisitionPanel panel;
+    panel.setSessionsRoot(root.path());
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    QSignalSpy levels(panel.session(), &AcquisitionSession::levelFinished);
+    panel.setSourceSpec(Groove16());
+    panel.setValidationCaptures(4);
+    panel.start();
+    QTRY_VERIFY_WITH_TIMEOUT(panel.running(), 60000);
+    const QString dir = panel.sessionDirectory();
+    QVERIFY(dir.startsWith(root.path()));
+    QVERIFY(QFile::exists(dir + QStringLiteral("/run.json")));
+    QVERIFY2(panel.sessionText().contains(dir), qPrintable(panel.sessionText()));
+    QVERIFY(finished.wait(60000));
+    auto outcome = finished.takeFirst().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
+    QVERIFY(outcome->run.result.complete);
+    // Every capture, the validation's too, went through the journal.
+    QCOMPARE(outcome->session_captured,
+             outcome->run.result.patterns + outcome->validation.captures +
+                 outcome->validation.noise_check_captures);
+    QVERIFY(!QFileInfo::exists(dir));  // a finished run's frames are not kept
+    QVERIFY2(panel.sessionText().contains(QStringLiteral("removed")), qPrintable(panel.sessionText()));
+
+    // Cancelled by the user: removed too.
+    panel.setPace(0.01);
+    panel.start();
+    QTRY_VERIFY_WITH_TIMEOUT(levels.count() >= 3, 60000);
+    const QString cancelled = panel.sessionDirectory();
+    panel.cancel();
+    QVERIFY(finished.wait(60000));
+    finished.clear();
+    QVERIFY(!QFileInfo::exists(cancelled));
+    QVERIFY(FindInterruptedRuns(root.path()).empty());
+  }
+
+  void aRunStoppedOtherwiseIsOfferedAndResumes() {
+    // The window closed mid-run (the session stopped, not the panel's Cancel): the session stays,
+    // is found as interrupted, and resumes from its frames to the end.
+    QTemporaryDir root;
+    QVERIFY(root.isValid());
+    QString dir;
+    int64_t kept = 0;
+    {
+      AcquisitionPanel panel;
+      panel.setSessionsRoot(root.path());
+      QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+      QSignalSpy levels(panel.session(), &AcquisitionSession::levelFinished);
+      panel.setSourceSpec(Groove16());
+      panel.setPace(0.01);
+      panel.start();
+      QTRY_VERIFY_WITH_TIMEOUT(levels.count() >= 3, 60000);
+      dir = panel.sessionDirectory();
+      panel.session()->cancel();
+      QVERIFY(finished.wait(60000));
+      QVERIFY(QFileInfo::exists(dir));
+      kept = finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>()->session_captured;
+      QVERIFY(kept > 0);
+      // While a process holds the session it is not offered.
+      sp::core::SessionLock held(dir.toStdString());
+      QVERIFY(FindInterruptedRuns(root.path()).empty());
+    }
+    // A damaged record is named, and skipped.
+    QVERIFY(QDir().mkpath(root.filePath(QStringLiteral("19990101-000000-000"))));
+    QFile bad(root.filePath(QStringLiteral("19990101-000000-000/run.json")));
+    QVERIFY(bad.open(QIODevice::WriteOnly));
+    bad.write("{\"format\": \"symphoto-gui-run\", \"source\": 3");
+    bad.close();
+    QStringList problems;
+    const std::vector<InterruptedRun> runs = FindInterruptedRuns(root.path(), &problems);
+    QCOMPARE(problems.size(), 1);
+    QVERIFY2(problems.front().contains(bad.fileName()) && problems.front().contains(QStringLiteral("not JSON")),
+             qPrintable(problems.front()));
+    QCOMPARE(int(runs.size()), 1);
+    QCOMPARE(runs.front().directory, dir);
+    QCOMPARE(runs.front().frames, kept);
+    QCOMPARE(runs.front().record.settings.source, Groove16());
+    QCOMPARE(runs.front().record.settings.pace, 0.01);
+
+    AcquisitionPanel panel;  // a new start, with the default form
+    panel.setSessionsRoot(root.path());
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    panel.resumeRun(runs.front());
+    QCOMPARE(panel.sourceSpec(), Groove16());
+    QVERIFY(finished.wait(120000));
+    const auto outcome = finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
+    QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+    QVERIFY(outcome->run.result.complete);
+    QCOMPARE(outcome->session_replayed, kept);
+    QCOMPARE(panel.sessionDirectory(), dir);
+    QVERIFY(!QFileInfo::exists(dir));
+  }
+
+  void runRecordReadsBackAndNamesItsFaults() {
+    RunRecord r;
+    r.settings.source = Groove16();
+    r.settings.source.kind = SourceKind::kNpy;
+    r.settings.source.npy_path = "/data/t.npy";
+    r.settings.source.seed = 42;
+    r.settings.source.npy_noise_relative = 2.5e-4;
+    r.settings.source.npy_symmetrize = true;
+    r.settings.source.calibration = "/data/rig.json";
+    r.settings.method = sp::core::Method::kDual;
+    r.settings.tolerance = 0.125;
+    r.settings.rms_test = true;
+    r.settings.rms_threshold = 3e-3;
+    r.settings.max_levels = 4;
+    r.settings.budget = 77;
+    r.settings.validation_captures = 9;
+    r.settings.pace = 0.5;
+    r.devices.camera = QStringLiteral("Aravis-Fake-1");
+    r.devices.screen = QStringLiteral("HDMI-1");
+    r.devices.calibration = QStringLiteral("/data/cal.json");
+    r.devices.noise_repeats = 3;
+    r.label = QStringLiteral("t.npy 16x16 \u00b7 dual");
+    r.started = QDateTime(QDate(2026, 12, 24), QTime(18, 30, 5, 123), Qt::UTC);
+    const RunRecord back = ReadRunRecord(WriteRunRecord(r), QStringLiteral("run.json"));
+    QCOMPARE(back.settings.source, r.settings.source);
+    QCOMPARE(back.settings.method, r.settings.method);
+    QCOMPARE(back.settings.tolerance, r.settings.tolerance);
+    QCOMPARE(back.settings.rms_test, r.settings.rms_test);
+    QCOMPARE(back.settings.rms_threshold, r.settings.rms_threshold);
+    QCOMPARE(back.settings.max_levels, r.settings.max_levels);
+    QCOMPARE(back.settings.budget, r.settings.budget);
+    QCOMPARE(back.settings.validation_captures, r.settings.validation_captures);
+    QCOMPARE(back.settings.pace, r.settings.pace);
+    QVERIFY(back.devices == r.devices);
+    QCOMPARE(back.label, r.label);
+    QCOMPARE(back.started, r.started);
+    // The identity a resume is checked against is the same from the record read back.
+    const sp::core::JournalIdentity a = RunIdentity(r, 16, 16, 3), b = RunIdentity(back, 16, 16, 3);
+    QVERIFY(sp::core::CompareIdentities(a, b).empty());
+    QVERIFY2(a.scene == "rig:Aravis-Fake-1@screen:HDMI-1 calibration:/data/cal.json", a.scene.c_str());
+    r.settings.tolerance = 0.25;
+    QCOMPARE(int(sp::core::CompareIdentities(a, RunIdentity(r, 16, 16, 3)).size()), 1);
+
+    auto fault = [](const QByteArray& json) {
+      try {
+        ReadRunRecord(json, QStringLiteral("/s/run.json"));
+      } catch (const std::runtime_error& e) {
+        return QString::fromStdString(e.what());
+      }
+      return QString();
+    };
+    QVERIFY(fault("[1]").contains(QStringLiteral("/s/run.json is not a JSON object")));
+    QVERIFY(fault("{\"format\": \"other\"}").contains(QStringLiteral("not a symphoto run record")));
+    const QString no_method =
+        fault("{\"format\": \"symphoto-gui-run\", \"source\": {}, \"devices\": {}, \"method\": {\"method\": \"x\"}}");
+    QVERIFY2(no_method.contains(QStringLiteral("names no method")), qPrintable(no_method));
+    const QString bad_width = fault(
+        "{\"format\": \"symphoto-gui-run\", \"source\": {\"width\": 1.5}, \"devices\": {}, \"method\": {}}");
+    QVERIFY2(bad_width.contains(QStringLiteral("\"width\" that is not a whole number")), qPrintable(bad_width));
   }
 
   void sessionShowsTheTensorOfEachLevel() {

@@ -1,7 +1,9 @@
 #pragma once
 
 // The main of the ui layer's widget tests: like SP_TEST_MAIN (fixed seeds, offscreen by
-// default) but with a QApplication, which widgets need. Also small helpers shared by the tests.
+// default) but with a QApplication, which widgets need, and the user's data directory (where the
+// acquisitions' sessions go) in the build tree's scratch space. Also small helpers shared by the
+// tests.
 
 #include <QApplication>
 #include <memory>
@@ -40,6 +42,7 @@ inline sp::ui::SourceSpec Groove16() {
   int main(int argc, char** argv) {                                                             \
     if (!qEnvironmentVariableIsSet("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen"); \
     std::srand(sp::test::kSeed);                                                                \
+    qputenv("XDG_DATA_HOME", sp::test::ScratchDir("ui_data/" #TestClass).c_str());             \
     QApplication app(argc, argv);                                                               \
     TestClass tc;                                                                               \
     return QTest::qExec(&tc, argc, argv);                                                       \

@@ -1,50 +1,28 @@
 #include "ui/acquisition/acquisition_panel.h"
 
+#include <QDateTime>
+#include <QDir>
 #include <QFileInfo>
 #include <QGroupBox>
 #include <QHBoxLayout>
-#include <QLabel>
-#include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
 #include <QTimer>
 #include <QVBoxLayout>
-#include <cmath>
 #include <exception>
 
-#include "core/eval/acquisition_report.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/acquisition/run_status_view.h"
 #include "ui/devices/rig_measurement.h"
-#include "ui/session/session_settings.h"
-#include "ui/validation/validation_text.h"
 
 namespace sp::ui {
-
-namespace {
-
-QString Clock(double s) {
-  if (!(s >= 0) || !std::isfinite(s)) return QStringLiteral("\u2013");
-  const int64_t t = static_cast<int64_t>(std::lround(s));
-  if (t >= 3600)
-    return QString::asprintf("%lld:%02lld:%02lld", static_cast<long long>(t / 3600),
-                             static_cast<long long>(t / 60 % 60), static_cast<long long>(t % 60));
-  return QString::asprintf("%lld:%02lld", static_cast<long long>(t / 60),
-                           static_cast<long long>(t % 60));
-}
-
-QString RigTime(double s) {
-  if (s < 120) return QString::number(s, 'f', 1) + QStringLiteral(" s");
-  if (s < 7200) return QString::number(s / 60, 'f', 1) + QStringLiteral(" min");
-  return QString::number(s / 3600, 'f', 2) + QStringLiteral(" h");
-}
-
-}  // namespace
 
 AcquisitionPanel::AcquisitionPanel(QWidget* parent) : QWidget(parent) {
   RegisterMetaTypes();
   rig_opener_ = OpenRigForAcquisition;
+  sessions_root_ = SessionsDirectory();
   session_ = new AcquisitionSession(this);
   levels_ = new LevelsView(this);
   levels_->hide();
@@ -58,12 +36,13 @@ AcquisitionPanel::AcquisitionPanel(QWidget* parent) : QWidget(parent) {
   connect(session_, &AcquisitionSession::progressed, this, &AcquisitionPanel::onProgress);
   connect(session_, &AcquisitionSession::finished, this, &AcquisitionPanel::onFinished);
   connect(session_, &AcquisitionSession::deviceFault, this, &AcquisitionPanel::onDeviceFault);
+  connect(session_, &AcquisitionSession::storageFault, this, &AcquisitionPanel::onStorageFault);
   connect(session_, &AcquisitionSession::pausedChanged, this, [this](bool paused) {
     pause_button_->setText(paused ? tr("Resume") : tr("Pause"));
-    progress_label_->setText(paused ? tr("Paused between patterns") : progress_label_->text());
+    status_->showPaused(paused);
   });
   connect(session_, &AcquisitionSession::failed, this, [this](const QString& m) {
-    summary_label_->setText(m);
+    status_->setSummary(m);
     emit statusMessage(m);
   });
   updateEnabled();
@@ -92,35 +71,8 @@ void AcquisitionPanel::buildUi() {
   buttons->addWidget(pause_button_);
   buttons->addWidget(cancel_button_);
   rl->addLayout(buttons);
-  progress_ = new QProgressBar(run_box);
-  progress_->setRange(0, 1);
-  progress_->setValue(0);
-  progress_->setTextVisible(true);
-  progress_->setFormat(tr("idle"));
-  rl->addWidget(progress_);
-  progress_label_ = new QLabel(run_box);
-  progress_label_->setWordWrap(true);
-  rl->addWidget(progress_label_);
-  fault_label_ = new QLabel(run_box);
-  fault_label_->setObjectName(QStringLiteral("faultLabel"));
-  fault_label_->setWordWrap(true);
-  fault_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  fault_label_->setStyleSheet(QStringLiteral("color: #b35c00; font-weight: bold;"));
-  fault_label_->hide();
-  rl->addWidget(fault_label_);
-  summary_label_ = new QLabel(run_box);
-  summary_label_->setWordWrap(true);
-  summary_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  rl->addWidget(summary_label_);
-  validation_label_ = new QLabel(run_box);
-  validation_label_->setWordWrap(true);
-  validation_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  validation_label_->setToolTip(
-      tr("The error estimated from the validation captures (the worst class of light), a 90% "
-         "interval, the error a perfect result would show on these noisy captures, and the true "
-         "error where the scene has ground truth; per class in the Validation tab"));
-  validation_label_->hide();
-  rl->addWidget(validation_label_);
+  status_ = new RunStatusView(run_box);
+  rl->addWidget(status_);
   root->addWidget(run_box);
   auto* open_session = new QPushButton(tr("Open a saved session\u2026"), this);
   open_session->setToolTip(
@@ -171,9 +123,7 @@ void AcquisitionPanel::setValidationCaptures(int captures) {
   method_form_->setValidationCaptures(captures);
 }
 
-QString AcquisitionPanel::validationText() const {
-  return validation_label_->isHidden() ? QString() : validation_label_->text();
-}
+QString AcquisitionPanel::validationText() const { return status_->validationText(); }
 
 void AcquisitionPanel::setPace(double pace) { method_form_->setPace(pace); }
 
@@ -210,6 +160,7 @@ void AcquisitionPanel::rebuildSource() {
       if (!s) {
         source_form_->setStatus(error);
         start_when_ready_ = false;
+        resume_dir_.clear();
         updateEnabled();
         emit sourceFailed(error);
         emit statusMessage(error);
@@ -261,7 +212,7 @@ void AcquisitionPanel::startOnRig(const core::RunOptions& o) {
     rig = rig_opener_(devices_, spec.width, spec.height);
   } catch (const std::exception& e) {
     const QString m = tr("Cannot start on the devices: %1").arg(QString::fromStdString(e.what()));
-    summary_label_->setText(m);
+    status_->setSummary(m);
     emit statusMessage(m);
     return;
   }
@@ -269,9 +220,13 @@ void AcquisitionPanel::startOnRig(const core::RunOptions& o) {
   run_time_s_ = 0;
   const std::string label = rig.label;
   const QString method = QString::fromLatin1(core::MethodName(o.method.method));
-  if (session_->start(std::move(rig), o, fault_options_))
+  auto journal = journalFor(rig.measurement->width(), rig.measurement->height(),
+                            rig.measurement->channels(), QString::fromStdString(label) +
+                                                             QStringLiteral(" \u00b7 ") + method);
+  if (session_->start(std::move(rig), o, fault_options_, journal))
     levels_->chart()->beginRun(
         QStringLiteral("%1 \u00b7 %2").arg(method, QString::fromStdString(label)), method);
+  journalStarted(journal, session_->running());
   updateEnabled();
 }
 
@@ -281,7 +236,8 @@ void AcquisitionPanel::start() {
   try {
     o.Check();
   } catch (const std::invalid_argument& e) {
-    summary_label_->setText(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
+    status_->setSummary(tr("Bad option: %1").arg(QString::fromStdString(e.what())));
+    resume_dir_.clear();
     return;
   }
   if (!devices_.virtual_lab()) {
@@ -291,17 +247,18 @@ void AcquisitionPanel::start() {
   if (!source_ || source_->spec() != sourceSpec()) {
     start_when_ready_ = true;
     if (!building_ || rebuild_timer_->isActive()) rebuildSource();
-    summary_label_->setText(tr("Building the scene; the acquisition starts when it is ready."));
+    status_->setSummary(tr("Building the scene; the acquisition starts when it is ready."));
     return;
   }
   levels_->model()->clear();
   run_time_s_ = 0;
   const QString method = QString::fromLatin1(core::MethodName(o.method.method));
-  if (session_->start(source_, o)) {
-    levels_->chart()->beginRun(
-        QStringLiteral("%1 \u00b7 %2").arg(method, QString::fromStdString(source_->spec().Label())),
-        method);
-  }
+  const QString label = QString::fromStdString(source_->spec().Label());
+  auto journal = journalFor(source_->width(), source_->height(), source_->channels(),
+                            label + QStringLiteral(" \u00b7 ") + method);
+  if (session_->start(source_, o, journal))
+    levels_->chart()->beginRun(QStringLiteral("%1 \u00b7 %2").arg(method, label), method);
+  journalStarted(journal, session_->running());
   updateEnabled();
 }
 
@@ -310,7 +267,7 @@ void AcquisitionPanel::setRigOpener(RigOpener opener) {
 }
 
 QString AcquisitionPanel::faultMessage() const {
-  return session_->pausedByFault() ? fault_label_->text() : QString();
+  return session_->pausedByFault() ? status_->faultText() : QString();
 }
 
 void AcquisitionPanel::togglePause() {
@@ -322,17 +279,13 @@ void AcquisitionPanel::togglePause() {
     session_->pause();
 }
 
-void AcquisitionPanel::cancel() { session_->cancel(); }
+void AcquisitionPanel::cancel() {
+  if (session_->running()) cancel_requested_ = true;
+  session_->cancel();
+}
 
 void AcquisitionPanel::onStarted(const QString& description) {
-  progress_->setRange(0, 0);  // busy until the first pattern reports
-  progress_->setFormat(tr("level 0 \u00b7 floodlit image"));
-  progress_label_->setText(tr("Running %1").arg(description));
-  summary_label_->clear();
-  validation_label_->clear();
-  validation_label_->hide();
-  fault_label_->clear();
-  fault_label_->hide();
+  status_->begin(description);
   pause_button_->setText(tr("Pause"));
   updateEnabled();
   emit runStarted();
@@ -346,129 +299,139 @@ void AcquisitionPanel::onLevel(const core::LevelStats& s) {
 }
 
 void AcquisitionPanel::onProgress(const core::RunProgress& p) {
-  if (p.validating) {
-    progress_->setRange(0, static_cast<int>(std::max<int64_t>(1, p.level_patterns)));
-    progress_->setValue(static_cast<int>(p.pattern));
-    progress_->setFormat(tr("validation \u00b7 capture %1 / %2 \u00b7 ETA %3")
-                             .arg(p.pattern)
-                             .arg(p.level_patterns)
-                             .arg(Clock(p.eta_s)));
-  } else if (p.level_patterns > 0) {
-    progress_->setRange(0, static_cast<int>(std::min<int64_t>(p.level_patterns, 1 << 30)));
-    progress_->setValue(static_cast<int>(std::min<int64_t>(p.pattern, 1 << 30)));
-    progress_->setFormat(tr("level %1 \u00b7 pattern %2 / %3 \u00b7 ETA %4")
-                             .arg(p.level)
-                             .arg(p.pattern)
-                             .arg(p.level_patterns)
-                             .arg(Clock(p.eta_s)));
-  }
-  if (!session_->paused() && !session_->pausedByFault() && p.validating)
-    progress_label_->setText(
-        tr("Validating: capturing patterns the run never used \u00b7 elapsed %1 \u00b7 rig "
-           "time %2")
-            .arg(Clock(p.elapsed_s))
-            .arg(RigTime(p.simulated_s)));
-  else if (!session_->paused() && !session_->pausedByFault())
-    progress_label_->setText(
-        tr("ETA of the level %1 \u00b7 elapsed %2 \u00b7 %3 patterns \u00b7 rig time %4")
-            .arg(Clock(p.eta_s))
-            .arg(Clock(p.elapsed_s))
-            .arg(p.patterns_so_far)
-            .arg(RigTime(p.simulated_s)));
+  status_->showProgress(p, session_->paused() || session_->pausedByFault());
 }
 
 void AcquisitionPanel::onFinished(std::shared_ptr<const core::RunOutcome> o) {
-  progress_->setRange(0, 1);
-  progress_->setValue(o->error.empty() && !o->cancelled ? 1 : 0);
-  progress_->setFormat(!o->error.empty() ? tr("failed")
-                       : o->cancelled    ? tr("cancelled")
-                                         : tr("done"));
-  QString text;
-  if (!o->error.empty()) {
-    text = tr("The acquisition failed: %1").arg(QString::fromStdString(o->error));
-  } else {
-    text = QString::fromStdString(core::SummaryLine(o->run.result));
-    if (o->cancelled && !o->cancelled_waiting.empty())
-      text = tr("Cancelled while waiting for a device: %1. The captures of this run are not kept.")
-                 .arg(QString::fromStdString(o->cancelled_waiting));
-    else if (o->cancelled)
-      text = o->run.result.tensor
-                 ? tr("Cancelled; kept the progressive result of the last level: %1").arg(text)
-                 : tr("Cancelled; this method keeps no partial result.");
-    text += tr(" \u00b7 wall %1").arg(Clock(o->wall_s));
-    if (o->run.result.suspect)
-      text += tr(". SUSPECT TENSOR: %1").arg(QString::fromStdString(o->run.result.suspect_reason));
-  }
-  summary_label_->setText(text);
-  const QString validation = ValidationSummary(*o);
-  validation_label_->setText(validation);
-  validation_label_->setVisible(!validation.isEmpty());
-  if (!validation.isEmpty()) text += QStringLiteral(" \u00b7 ") + validation;
-  fault_label_->clear();
-  fault_label_->hide();
-  pause_button_->setText(tr("Pause"));
   QString counts = tr("%1 patterns in %2 levels")
                        .arg(levels_->model()->totalPatterns())
                        .arg(levels_->model()->rowCount());
   if (o->validation.captures > 0)
     counts += tr(", then %1 validation captures").arg(o->validation.captures);
-  progress_label_->setText(counts);
+  const QString text = status_->showFinished(*o, counts);
+  pause_button_->setText(tr("Pause"));
+  settleJournal(*o);
   updateEnabled();
   emit runFinished(o);
   emit statusMessage(text);
 }
 
 void AcquisitionPanel::onDeviceFault(core::FaultEvent event, const core::FaultStatus& s) {
-  const QString device = QString::fromStdString(s.device);
-  const QString what = QString::fromStdString(s.message);
-  switch (event) {
-    case core::FaultEvent::kPaused:
-    case core::FaultEvent::kStillWaiting: {
-      const QString where =
-          s.capture >= 0 ? tr("Paused at capture %1: ").arg(s.capture + 1) : tr("Paused: ");
-      const QString limit =
-          fault_options_.give_up_after_s >= 0
-              ? tr(" for up to %1 s").arg(fault_options_.give_up_after_s)
-              : QString();
-      QString text = where + what + QLatin1Char('\n') +
-                     tr("Waiting for the %1 to come back, retrying every %2 s%3. Resume tries "
-                        "again now; Cancel ends the run.")
-                         .arg(device)
-                         .arg(fault_options_.retry_interval_ms / 1000.0)
-                         .arg(limit);
-      if (event == core::FaultEvent::kStillWaiting)
-        text += QLatin1Char(' ') + tr("Waited %1 s, %2 attempt(s).")
-                                       .arg(s.waited_s, 0, 'f', 0)
-                                       .arg(s.attempts);
-      fault_label_->setText(text);
-      fault_label_->show();
-      pause_button_->setText(tr("Resume"));
-      progress_->setFormat(tr("paused: waiting for the %1").arg(device));
-      progress_label_->setText(tr("Paused by a device fault"));
-      if (event == core::FaultEvent::kPaused) emit statusMessage(where + what);
-      break;
-    }
-    case core::FaultEvent::kResumed: {
-      const QString text =
-          tr("The %1 is back after %2 s; continuing.").arg(device).arg(s.waited_s, 0, 'f', 1);
-      fault_label_->clear();
-      fault_label_->hide();
-      pause_button_->setText(session_->paused() ? tr("Resume") : tr("Pause"));
-      progress_label_->setText(text);
-      emit statusMessage(text);
-      break;
-    }
-    case core::FaultEvent::kGaveUp:
-    case core::FaultEvent::kCancelled:
-      fault_label_->clear();
-      fault_label_->hide();
-      break;
-  }
+  const QString text = status_->showDeviceFault(event, s, fault_options_);
+  if (event == core::FaultEvent::kPaused || event == core::FaultEvent::kStillWaiting)
+    pause_button_->setText(tr("Resume"));
+  else if (event == core::FaultEvent::kResumed)
+    pause_button_->setText(session_->paused() ? tr("Resume") : tr("Pause"));
+  if (!text.isEmpty()) emit statusMessage(text);
 }
 
-void AcquisitionPanel::loadSettings(QSettings& st) {
+void AcquisitionPanel::onStorageFault(core::FaultEvent event, const core::StorageStatus& s) {
+  const QString text = status_->showStorageFault(event, s);
+  if (!text.isEmpty()) emit statusMessage(text);
+}
+
+std::optional<core::SessionJournaling> AcquisitionPanel::journalFor(int width, int height,
+                                                                     int channels,
+                                                                     const QString& label) {
+  RunRecord record;
+  record.settings = settings();
+  record.devices = devices_;
+  record.label = label;
+  record.started = QDateTime::currentDateTimeUtc();
+  core::SessionJournaling journal;
+  session_new_ = resume_dir_.isEmpty();
+  const QString dir = session_new_ ? NewSessionDirectory(sessions_root_) : resume_dir_;
+  resume_dir_.clear();
+  if (session_new_) {
+    try {
+      WriteRunRecordFile(dir, record);
+    } catch (const std::exception& e) {
+      status_->setSessionText(
+          tr("Not journaled: %1. The captures of this run are lost if symphoto ends before it.")
+              .arg(QString::fromStdString(e.what())));
+      RemoveSession(dir);
+      session_new_ = false;
+      return std::nullopt;
+    }
+  }
+  session_dir_ = dir;
+  journal.directory = dir.toStdString();
+  journal.identity = RunIdentity(record, width, height, channels);
+  journal.storage.retry_interval_ms = 1000;  // waits until the directory takes the frame
+  return journal;
+}
+
+void AcquisitionPanel::journalStarted(const std::optional<core::SessionJournaling>& journal,
+                                      bool started) {
+  cancel_requested_ = false;
+  if (!journal) {
+    if (started) session_dir_.clear();
+    return;
+  }
+  const QString dir = QString::fromStdString(journal->directory);
+  if (!started) {
+    if (session_new_) RemoveSession(dir);  // the run never began: nothing to keep
+    session_dir_.clear();
+    return;
+  }
+  status_->setSessionText(session_new_
+                              ? tr("Journaled in %1").arg(QDir::toNativeSeparators(dir))
+                              : tr("Resuming the session %1: its frames are replayed, the rest "
+                                   "captured")
+                                    .arg(QDir::toNativeSeparators(dir)));
+}
+
+void AcquisitionPanel::settleJournal(const core::RunOutcome& o) {
+  if (session_dir_.isEmpty() || o.session_directory.empty()) return;
+  const QString dir = QDir::toNativeSeparators(session_dir_);
+  const QString counts = tr("%1 frames replayed, %2 captured")
+                             .arg(o.session_replayed)
+                             .arg(o.session_captured);
+  // A failed run keeps its captures for a resume, and so does one stopped by other means than
+  // Cancel (the window closed); a finished run or one the user cancelled needs none.
+  const bool finished = o.error.empty() && !o.cancelled;
+  if (!finished && !cancel_requested_) {
+    status_->setSessionText(tr("The session %1 keeps this run's captures (%2): Acquisition \u25b8 Resume "
+                               "an interrupted acquisition continues it")
+                                .arg(dir, counts));
+    return;
+  }
+  QString error;
+  if (RemoveSession(session_dir_, &error))
+    status_->setSessionText(tr("Session %1 (%2) removed: the run %3")
+                                .arg(dir, counts,
+                                     o.cancelled ? tr("was cancelled") : tr("is complete")));
+  else
+    status_->setSessionText(error);
+}
+
+QString AcquisitionPanel::sessionText() const { return status_->sessionText(); }
+
+void AcquisitionPanel::resumeRun(const InterruptedRun& run) {
+  if (session_->running()) return;
+  setDevices(run.record.devices);
+  applySettings(run.record.settings);
+  resume_dir_ = run.directory;
+  start();
+}
+
+AcquisitionSettings AcquisitionPanel::settings() const {
+  AcquisitionSettings a;
+  a.source = sourceSpec();
+  const core::RunOptions o = runOptions();
+  a.method = o.method.method;
+  a.tolerance = o.method.hierarchical.test.tolerance;
+  a.rms_test = o.method.hierarchical.test.kind == core::Rank1TestKind::kRms;
+  a.rms_threshold = o.method.hierarchical.test.rms_threshold;
+  a.max_levels = o.method.hierarchical.max_levels;
+  a.budget = int(o.method.lanczos.pattern_budget);
+  a.validation_captures = o.validation.captures;
+  a.pace = o.pace;
+  return a;
+}
+
+void AcquisitionPanel::applySettings(const AcquisitionSettings& a) {
   loading_settings_ = true;
-  const AcquisitionSettings a = ReadAcquisitionSettings(st);
   setSourceSpec(a.source);
   setMethod(a.method);
   setTolerance(a.tolerance);
@@ -481,19 +444,8 @@ void AcquisitionPanel::loadSettings(QSettings& st) {
   rebuildSource();
 }
 
-void AcquisitionPanel::saveSettings(QSettings& st) const {
-  AcquisitionSettings a;
-  a.source = sourceSpec();
-  const core::RunOptions o = runOptions();
-  a.method = o.method.method;
-  a.tolerance = o.method.hierarchical.test.tolerance;
-  a.rms_test = o.method.hierarchical.test.kind == core::Rank1TestKind::kRms;
-  a.rms_threshold = o.method.hierarchical.test.rms_threshold;
-  a.max_levels = o.method.hierarchical.max_levels;
-  a.budget = int(o.method.lanczos.pattern_budget);
-  a.validation_captures = o.validation.captures;
-  a.pace = o.pace;
-  WriteAcquisitionSettings(a, st);
-}
+void AcquisitionPanel::loadSettings(QSettings& st) { applySettings(ReadAcquisitionSettings(st)); }
+
+void AcquisitionPanel::saveSettings(QSettings& st) const { WriteAcquisitionSettings(settings(), st); }
 
 }  // namespace sp::ui

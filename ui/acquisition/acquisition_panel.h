@@ -11,10 +11,9 @@
 #include "ui/devices/device_choice.h"
 #include "ui/devices/rig_measurement.h"
 #include "ui/session/acquisition_source.h"
+#include "ui/session/run_record.h"
 
 QT_BEGIN_NAMESPACE
-class QLabel;
-class QProgressBar;
 class QPushButton;
 class QSettings;
 class QTimer;
@@ -23,6 +22,7 @@ QT_END_NAMESPACE
 namespace sp::ui {
 
 class LevelsView;
+class RunStatusView;
 
 // The acquisition panel: what to measure (a built-in virtual-lab scene or a .npy transport, its
 // size and channels, the noise seed), how (method, rank-1 test and tolerance, level limit,
@@ -36,6 +36,12 @@ class LevelsView;
 // device fault there pauses the run, the panel says which device failed, what happened and
 // that the run waits for it to come back, and the run continues by itself once it is back
 // (Resume tries again at once, Cancel ends the wait).
+//
+// Every run is journaled (see ui/session/run_record.h): its captures go to a session directory
+// under sessionsRoot() as they are taken, which the panel names under the progress. A run that
+// finishes or that the user cancels has its session removed; one that fails keeps it, and so
+// does a run the process did not live to end. resumeRun() continues such a run: the form takes
+// the run's settings and devices, and the start replays the frames on disk.
 //
 //   AcquisitionPanel p;
 //   p.setSourceSpec({.scene = "groove-textured", .width = 16, .height = 16});
@@ -78,11 +84,24 @@ class AcquisitionPanel : public QWidget {
   bool running() const { return session_->running(); }
   void loadSettings(QSettings& settings);
   void saveSettings(QSettings& settings) const;
+  // The form as settings (the source with its calibration, the method and its options), and back.
+  AcquisitionSettings settings() const;
+  void applySettings(const AcquisitionSettings& settings);
+  // Where the runs' sessions go (default: SessionsDirectory()).
+  QString sessionsRoot() const { return sessions_root_; }
+  void setSessionsRoot(const QString& root) { sessions_root_ = root; }
+  // The session directory of the current (or last) run; empty when it was not journaled.
+  QString sessionDirectory() const { return session_dir_; }
+  // What the panel says of the run's session (where it is journaled, what was replayed).
+  QString sessionText() const;
 
  public slots:
   void start();
   void togglePause();
   void cancel();
+  // Continues an interrupted run (FindInterruptedRuns): takes its settings and devices and
+  // starts, replaying the frames of its session. The devices of a rig are opened as by start.
+  void resumeRun(const sp::ui::InterruptedRun& run);
   // Builds the scene of the form now (instead of after the typing pause).
   void rebuildSource();
 
@@ -105,6 +124,16 @@ class AcquisitionPanel : public QWidget {
   void onProgress(const core::RunProgress& p);
   void onFinished(std::shared_ptr<const core::RunOutcome> outcome);
   void onDeviceFault(core::FaultEvent event, const core::FaultStatus& status);
+  void onStorageFault(core::FaultEvent event, const core::StorageStatus& status);
+  // The journal of a run about to start on `width` x `height` rays of `channels`: a new session
+  // (its record written) or the one resumeRun chose. Empty, and said so, when the session
+  // directory cannot be written: the run then goes unjournaled.
+  std::optional<core::SessionJournaling> journalFor(int width, int height, int channels,
+                                                    const QString& label);
+  // After the start: shows the session, or removes a new one the run did not start in.
+  void journalStarted(const std::optional<core::SessionJournaling>& journal, bool started);
+  // After the run: a finished or cancelled run's session is removed, a failed one kept.
+  void settleJournal(const core::RunOutcome& outcome);
   void startOnRig(const core::RunOptions& options);
   // The source's description, and whether the devices' calibration applies to it.
   QString sourceText() const;
@@ -117,17 +146,18 @@ class AcquisitionPanel : public QWidget {
   DeviceChoice devices_;
   RigOpener rig_opener_;
   core::FaultToleranceOptions fault_options_;  // the GUI waits for a device until it is back
+  QString sessions_root_;      // where new sessions go
+  QString session_dir_;        // the current (or last) run's session
+  bool session_new_ = false;   // session_dir_ was created for the current run
+  QString resume_dir_;         // the next start resumes this session (resumeRun)
+  bool cancel_requested_ = false;  // the user cancelled the current run
 
   SourceForm* source_form_ = nullptr;  // what to measure
   MethodForm* method_form_ = nullptr;  // how
   QPushButton* start_button_ = nullptr;
   QPushButton* pause_button_ = nullptr;
   QPushButton* cancel_button_ = nullptr;
-  QProgressBar* progress_ = nullptr;
-  QLabel* progress_label_ = nullptr;
-  QLabel* fault_label_ = nullptr;  // shown while a capture waits for a device
-  QLabel* summary_label_ = nullptr;
-  QLabel* validation_label_ = nullptr;  // the last run's validation
+  RunStatusView* status_ = nullptr;  // progress, session, faults, summary, validation
   QTimer* rebuild_timer_ = nullptr;
 
   AcquisitionSession* session_ = nullptr;

@@ -3,7 +3,24 @@
 #include <exception>
 #include <utility>
 
+#include "core/calib/mirror_rig.h"
+#include "core/lab/virtual_lab.h"
+
 namespace sp::ui {
+
+namespace {
+
+// The capture clock of a simulated measurement (core::JournaledMeasurement::set_capture_clock):
+// a resumed session's first live capture counts without the one-time black-level frames.
+std::function<double()> CaptureClock(const core::Measurement& m) {
+  if (const auto* lab = dynamic_cast<const core::VirtualLab*>(&m))
+    return [lab] { return lab->simulated_s(); };
+  if (const auto* mirror = dynamic_cast<const core::CalibratedMirrorRig*>(&m))
+    return [c = &mirror->calibrated()] { return c->pattern_capture_s(); };
+  return {};
+}
+
+}  // namespace
 
 AcquisitionSession::AcquisitionSession(QObject* parent) : QObject(parent) { RegisterMetaTypes(); }
 
@@ -13,7 +30,8 @@ AcquisitionSession::~AcquisitionSession() {
 }
 
 bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
-                               const core::RunOptions& options) {
+                               const core::RunOptions& options,
+                               std::optional<core::SessionJournaling> journal) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
     return false;
@@ -30,11 +48,14 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
     return false;
   }
   const QString label = QString::fromStdString(source->spec().Label());
-  return startRun(std::move(m), std::move(source), label, options, std::nullopt);
+  if (journal && !journal->capture_clock) journal->capture_clock = CaptureClock(*m);
+  return startRun(std::move(m), std::move(source), label, options, std::nullopt,
+                  std::move(journal));
 }
 
 bool AcquisitionSession::start(std::unique_ptr<core::Measurement> measurement, const QString& label,
-                               const core::RunOptions& options) {
+                               const core::RunOptions& options,
+                               std::optional<core::SessionJournaling> journal) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
     return false;
@@ -43,11 +64,13 @@ bool AcquisitionSession::start(std::unique_ptr<core::Measurement> measurement, c
     emit failed(tr("There is no measurement to run."));
     return false;
   }
-  return startRun(std::move(measurement), nullptr, label, options, std::nullopt);
+  return startRun(std::move(measurement), nullptr, label, options, std::nullopt,
+                  std::move(journal));
 }
 
 bool AcquisitionSession::start(RigMeasurement rig, const core::RunOptions& options,
-                               const core::FaultToleranceOptions& faults) {
+                               const core::FaultToleranceOptions& faults,
+                               std::optional<core::SessionJournaling> journal) {
   if (controller_) {
     emit failed(tr("An acquisition is already running; cancel it first."));
     return false;
@@ -60,13 +83,14 @@ bool AcquisitionSession::start(RigMeasurement rig, const core::RunOptions& optio
   handling.options = faults;
   handling.reconnect = std::move(rig.reconnect);
   return startRun(std::move(rig.measurement), nullptr, QString::fromStdString(rig.label), options,
-                  std::move(handling));
+                  std::move(handling), std::move(journal));
 }
 
 bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement,
                                   std::shared_ptr<const AcquisitionSource> source,
                                   const QString& label, const core::RunOptions& options,
-                                  std::optional<core::DeviceFaultHandling> faults) {
+                                  std::optional<core::DeviceFaultHandling> faults,
+                                  std::optional<core::SessionJournaling> journal) {
   const uint64_t run = ++run_id_;
   core::RunCallbacks cb;
   cb.on_level = [this, run](const core::LevelStats& s) {
@@ -100,6 +124,11 @@ bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement
       emit deviceFault(e, fault_);
     });
   };
+  cb.on_storage = [this, run](core::FaultEvent e, const core::StorageStatus& st) {
+    PostTo(this, [this, run, e, st] {
+      if (run == run_id_) emit storageFault(e, st);
+    });
+  };
   cb.on_finished = [this, run](std::shared_ptr<const core::RunOutcome> o) {
     PostTo(this, [this, run, o] {
       if (run == run_id_) finish(o);
@@ -110,7 +139,7 @@ bool AcquisitionSession::startRun(std::unique_ptr<core::Measurement> measurement
     frame_slot_.Clear();
     snapshot_slot_.Clear();
     controller_ = std::make_unique<core::RunController>(std::move(measurement), options, cb,
-                                                        std::move(faults));
+                                                        std::move(faults), std::move(journal));
   } catch (const std::exception& e) {
     controller_.reset();
     emit failed(tr("Cannot start the acquisition: %1").arg(QString::fromStdString(e.what())));

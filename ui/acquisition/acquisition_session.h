@@ -31,19 +31,25 @@ class AcquisitionSession : public QObject {
   ~AcquisitionSession() override;
 
   // Starts a run on a fresh measurement of `source` (seeded with its spec's seed). Returns
-  // false and emits failed() when a run is going on or the options are bad.
-  bool start(std::shared_ptr<const AcquisitionSource> source, const core::RunOptions& options);
+  // false and emits failed() when a run is going on, the options are bad or the session given
+  // cannot be journaled into (another process holds it, it was started with other options).
+  // With `journal` every capture is journaled into its directory first (a session with frames
+  // on disk is resumed: they are replayed); the outcome says how many were replayed and taken.
+  bool start(std::shared_ptr<const AcquisitionSource> source, const core::RunOptions& options,
+             std::optional<core::SessionJournaling> journal = std::nullopt);
   // Starts a run on `measurement` (a rig over hardware devices; no source, no ground truth),
   // described by `label`. Returns false and emits failed() as above.
   bool start(std::unique_ptr<core::Measurement> measurement, const QString& label,
-             const core::RunOptions& options);
+             const core::RunOptions& options,
+             std::optional<core::SessionJournaling> journal = std::nullopt);
   // Starts a run on a rig that lives through device faults: a capture failing with a
   // core::DeviceFault pauses the run (deviceFault(), pausedByFault()) and is tried again every
   // `faults.retry_interval_ms` after rig.reconnect, until the device is back (by default
   // without end); resume() tries at once, cancel() ends the wait. Returns false and emits
   // failed() as above.
   bool start(RigMeasurement rig, const core::RunOptions& options,
-             const core::FaultToleranceOptions& faults = {});
+             const core::FaultToleranceOptions& faults = {},
+             std::optional<core::SessionJournaling> journal = std::nullopt);
   void pause();
   void resume();
   void cancel();
@@ -66,13 +72,17 @@ class AcquisitionSession : public QObject {
   void pausedChanged(bool paused);
   // A device fault of a run on a rig, in the order it happened: the status after `event`.
   void deviceFault(sp::core::FaultEvent event, const sp::core::FaultStatus& status);
+  // A journaled run's session directory refused a frame (kPaused, kStillWaiting), stored it
+  // after all (kResumed), or the wait ended; the run waits while it refuses.
+  void storageFault(sp::core::FaultEvent event, const sp::core::StorageStatus& status);
   void finished(std::shared_ptr<const sp::core::RunOutcome> outcome);
   void failed(const QString& message);
 
  private:
   bool startRun(std::unique_ptr<core::Measurement> measurement,
                 std::shared_ptr<const AcquisitionSource> source, const QString& label,
-                const core::RunOptions& options, std::optional<core::DeviceFaultHandling> faults);
+                const core::RunOptions& options, std::optional<core::DeviceFaultHandling> faults,
+                std::optional<core::SessionJournaling> journal);
   void deliverProgress();
   void deliverFrame();
   void deliverSnapshot();

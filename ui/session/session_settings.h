@@ -1,8 +1,10 @@
 #pragma once
 
 #include <QByteArray>
+#include <QJsonObject>
 #include <QString>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "core/baselines/lanczos.h"
@@ -39,6 +41,17 @@ struct AcquisitionSettings {
 AcquisitionSettings ReadAcquisitionSettings(const QSettings& settings);
 void WriteAcquisitionSettings(const AcquisitionSettings& s, QSettings& settings);
 
+// A source as JSON fields of `o` ("source": "scene" or "npy", "scene", "npy", "width", "height",
+// "channels", "seed", "npy_noise", "npy_symmetrize", "calibration"), as the tensor sidecar and a
+// GUI run's record (ui/session/run_record.h) keep it. Reading calls `fail` (which throws) with
+// the fault when a field has the wrong type: a text that is not a text, a size or channel count
+// that is not a whole number >= 0, a seed that is not a whole number (written signed: a seed
+// >= 2^63 reads back negative), a noise that is not a finite number >= 0, a symmetrize that is not a
+// boolean. A missing field reads as "" (texts), 0 (width, height), 3 (channels), 1 (seed) or
+// SourceSpec's default.
+SourceSpec ReadSourceJson(const QJsonObject& o, const std::function<void(const QString&)>& fail);
+void WriteSourceJson(const SourceSpec& spec, QJsonObject& o);
+
 // What the session sidecar beside a tensor file (TENSOR.session.json) says about the tensor.
 struct TensorSidecar {
   SourceSpec spec;     // the scene or .npy it was measured from
@@ -47,11 +60,8 @@ struct TensorSidecar {
 
 // Decodes a sidecar (`name`: its path, for messages). Throws std::runtime_error with a sentence
 // naming it and the fault when it is not JSON, not an object, not a symphoto session ("format"
-// is not "symphoto-session"), or has a "source", "scene", "npy" or "method" that is not a text,
-// a "width", "height" or "channels" that is not a whole number >= 0, or a "seed" that is not a
-// whole number (written signed: a seed >= 2^63 reads back negative). A missing field reads as ""
-// (texts), 0 (width, height), 3 (channels) or 1 (seed). MainWindow reads sidecars with it. Any
-// thread.
+// is not "symphoto-session"), has a "method" that is not a text or a source field of the wrong
+// type (ReadSourceJson). MainWindow reads sidecars with it. Any thread.
 TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name);
 QByteArray WriteTensorSidecar(const TensorSidecar& sidecar);
 
