@@ -13,7 +13,7 @@ sp_add_executable(symphoto-cli
     cli/rig_options.cpp
     cli/option_checks.cpp
     cli/progress_line.cpp
-  DEPS sp_core sp_core_io sp_lab sp_hw sp_ui sp_calib sp_lab_mirror CLI11::CLI11)
+  DEPS sp_core sp_core_io sp_core_source sp_lab sp_hw sp_ui sp_calib sp_lab_mirror CLI11::CLI11)
 target_include_directories(symphoto-cli PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
 add_subdirectory(gui)
 

@@ -1,5 +1,5 @@
 # The settings, sidecar and run record codec (Qt Core only, without widgets; fuzzed in tests/fuzz).
-sp_add_library(sp_ui_codec SOURCES session/session_settings.cpp session/run_record.cpp DEPS sp_core Qt6::Core)
+sp_add_library(sp_ui_codec SOURCES session/session_settings.cpp session/run_record.cpp DEPS sp_core_source Qt6::Core)
 
 # The Qt Widgets layer: the lab GUI's views and the Qt-free controllers they drive.
 sp_add_library(sp_ui
@@ -8,8 +8,6 @@ sp_add_library(sp_ui
     common/job_worker.cpp
     common/flow_layout.cpp
     common/metatypes.cpp
-    session/view_layout.cpp
-    session/acquisition_source.cpp
     session/tensor_session.cpp
     image/palette.cpp
     image/tone_map.cpp
@@ -39,7 +37,7 @@ sp_add_library(sp_ui
     calibration/calibration_wizard.cpp
     main_window.cpp
     screenshot_tour.cpp
-  DEPS sp_ui_codec sp_core_io sp_lab sp_calib sp_lab_mirror Qt6::Widgets Qt6::Charts)
+  DEPS sp_ui_codec sp_core_source Qt6::Widgets Qt6::Charts)
 set_target_properties(sp_ui PROPERTIES AUTOMOC ON)
 # The hardware layer's cameras in the devices panel, when it is part of the build.
 if(TARGET sp_hw)

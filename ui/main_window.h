@@ -8,7 +8,7 @@
 #include "ui/common/metatypes.h"
 #include "ui/session/acquisition_source.h"
 #include "ui/session/tensor_session.h"
-#include "ui/session/view_layout.h"
+#include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
 class QAction;

@@ -271,24 +271,24 @@ std::function<std::unique_ptr<core::Measurement>()> CalibratedMeasurementFactory
         " was made with the virtual lab's " + std::to_string(calib->rig.camera_channels) +
         "-channel camera, which measures every scene in " +
         std::to_string(calib->rig.camera_channels) + " channels; leave out --channels");
-  core::SceneOptions so;
-  so.width = w;
-  so.height = h;
-  so.channels = spec.channels;
-  std::shared_ptr<const core::SceneTransport> scene = core::MakeScene(spec.scene, so);
-  // Throws when the calibration does not fit the rig.
-  const double ray_space =
-      core::CalibratedMirrorRig(scene, RigOptions(seed), *calib, calibration)
-          .calibrated()
-          .RaySpaceError();
+  // Through core's one builder: the mirror-array rig seeded as calibrate --seed seeded it. It
+  // throws when the calibration does not fit the rig.
+  core::SourceSpec source;
+  source.scene = spec.scene;
+  source.width = w;
+  source.height = h;
+  source.channels = spec.channels;
+  source.seed = seed;
+  source.rig_seed = seed;
+  source.calibration = calibration;
+  const std::shared_ptr<const core::AcquisitionSource> built = BuildSource(source);
+  const double ray_space = built->ray_space_error();
   if (ray_space >= 0)
     std::printf(
         "calibrated ray space: %.2f%% from the virtual rig's ideal rays (resampling and mapping "
         "error); the relit error below is against what the calibrated rig reads without noise\n",
         100 * ray_space);
-  return [scene, calib, calibration, seed]() -> std::unique_ptr<core::Measurement> {
-    return std::make_unique<core::CalibratedMirrorRig>(scene, RigOptions(seed), *calib, calibration);
-  };
+  return [built, seed] { return built->NewMeasurement(seed); };
 }
 
 void AddCalibrateCommand(CLI::App& app) {

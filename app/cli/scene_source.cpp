@@ -42,68 +42,66 @@ void Size(const SceneSpec& spec, int* w, int* h) {
   if (!spec.size.empty()) ParseSize(spec.size, w, h);
 }
 
-std::shared_ptr<const core::SceneTransport> BuildScene(const SceneSpec& spec) {
-  int w = 0, h = 0;
-  Size(spec, &w, &h);
-  core::SceneOptions o;
-  if (w > 0) o.width = w;
-  if (h > 0) o.height = h;
-  o.channels = spec.channels;
+}  // namespace
+
+std::shared_ptr<const core::AcquisitionSource> BuildSource(const core::SourceSpec& source) {
   try {
-    return core::MakeScene(spec.scene, o);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string(e.what()) + " (a scene is a .npy file or a built-in name: see `symphoto-cli scenes`)");
+    return core::AcquisitionSource::Build(source);
+  } catch (const core::SourceError& e) {
+    const std::string& field = e.field();
+    if (field == "symmetry") throw std::runtime_error(std::string(e.what()) + "; pass --symmetrize to use (T + T^T) / 2");
+    if (field == "scene")
+      throw std::runtime_error(std::string(e.what()) +
+                               " (a scene is a .npy file or a built-in name: see `symphoto-cli scenes`)");
+    if (field == "noise") throw std::runtime_error("--noise-sigma: " + std::string(e.what()));
+    if (field == "size") throw std::runtime_error("--size: " + std::string(e.what()));
+    if (field == "channels") throw std::runtime_error("--channels: " + std::string(e.what()));
+    if (field == "calibration") throw std::runtime_error("--calibration: " + std::string(e.what()));
+    throw std::runtime_error(e.what());
   }
 }
-
-}  // namespace
 
 std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
     const SceneSpec& spec, const DenseNoise& noise, uint64_t seed,
     const std::function<void(const std::string&)>& log) {
+  core::SourceSpec source;
+  source.seed = seed;
+  source.channels = spec.channels;
+  int w = 0, h = 0;
+  Size(spec, &w, &h);
   if (!IsNpy(spec.scene)) {
     if (noise.sigma > 0 || noise.relative > 0 || noise.symmetrize)
       throw std::runtime_error("--scene " + spec.scene + " is measured through the virtual lab's camera, whose "
                                "model sets the noise: --noise-sigma, --noise-relative and --symmetrize apply "
                                "to .npy files only");
-    std::shared_ptr<const core::SceneTransport> scene = BuildScene(spec);
-    return [scene, seed] { return std::make_unique<core::VirtualLab>(scene, core::CameraModelOptions{}, seed); };
+    source.kind = core::SourceKind::kScene;
+    source.scene = spec.scene;
+    const core::SceneOptions defaults;
+    source.width = w > 0 ? w : defaults.width;
+    source.height = h > 0 ? h : defaults.height;
+  } else {
+    if (w < 1 || h < 1)
+      throw std::runtime_error(spec.scene + ": give the ray image size with --width W --height H (or --size WxH)");
+    CheckReadable(spec.scene, "--scene");
+    source.kind = core::SourceKind::kNpy;
+    source.npy_path = spec.scene;
+    source.width = w;
+    source.height = h;
+    source.npy_noise_relative = noise.relative;
+    source.npy_noise_sigma = noise.sigma;
+    source.npy_symmetrize = noise.symmetrize;
+    source.symmetry_tolerance = noise.symmetry_tolerance;
   }
-  int w = 0, h = 0;
-  Size(spec, &w, &h);
-  if (w < 1 || h < 1)
-    throw std::runtime_error(spec.scene + ": give the ray image size with --width W --height H (or --size WxH)");
-  CheckReadable(spec.scene, "--scene");
-  auto t = std::make_shared<core::DenseTransport>(core::ReadNpyTransport(spec.scene, w, h));
-  EnsureSymmetric(*t, spec.scene, noise.symmetry_tolerance, noise.symmetrize);
-  core::DenseMeasurementOptions mo;
-  mo.seed = seed;
-  mo.noise_sigma = noise.sigma;
-  if (noise.relative > 0) {
-    const double flood_max = core::DenseMeasurement(*t, {}).Exact(core::Image::Ones(t->rays(), 1)).maxCoeff();
-    mo.noise_sigma = noise.relative * flood_max;
-    if (log) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "noise sigma %.6g (%.3g of the brightest floodlit pixel, %.6g)",
-                    mo.noise_sigma, noise.relative, flood_max);
-      log(buf);
-    }
+  std::shared_ptr<const core::AcquisitionSource> built = BuildSource(source);
+  if (!built->symmetrized().empty())
+    std::fprintf(stderr, "warning: %s; using (T + T^T) / 2 as asked by --symmetrize\n", built->symmetrized().c_str());
+  if (noise.relative > 0 && log) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "noise sigma %.6g (%.3g of the brightest floodlit pixel, %.6g)", built->dense_sigma(),
+                  noise.relative, built->flood_max());
+    log(buf);
   }
-  try {
-    mo.Check();
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("--noise-sigma: ") + e.what());
-  }
-  return [t, mo] { return std::make_unique<core::DenseMeasurement>(*t, mo); };
-}
-
-void EnsureSymmetric(core::DenseTransport& t, const std::string& name, double tolerance,
-                     bool symmetrize) {
-  const std::string why = core::AsymmetryText(t, name, tolerance);
-  if (why.empty()) return;
-  if (!symmetrize) throw std::runtime_error(why + "; pass --symmetrize to use (T + T^T) / 2");
-  std::fprintf(stderr, "warning: %s; using (T + T^T) / 2 as asked by --symmetrize\n", why.c_str());
-  t.Symmetrize();
+  return [built, seed] { return built->NewMeasurement(seed); };
 }
 
 void CheckWritable(const std::string& path, const std::string& what) {

@@ -8,6 +8,7 @@
 
 #include "core/engine/dense_measurement.h"
 #include "core/engine/measurement.h"
+#include "core/source/acquisition_source.h"
 
 namespace sp::app {
 
@@ -44,18 +45,18 @@ void ParseSize(const std::string& text, int* width, int* height, const std::stri
 std::vector<std::string> BuiltInSceneNames();
 
 // A factory of fresh measurements of a scene; every call gives the same seed and noise, so
-// several methods can run on one scene. A .npy file is read once, checked for symmetry, and
-// measured as a dense matrix with `noise`; a built-in scene is built once and measured through
-// the virtual lab's camera model (its own noise; `noise` must then be zero). `log` (optional)
-// hears what was decided (noise level, symmetrisation).
+// several methods can run on one scene. The options map onto a core::SourceSpec, built once
+// (BuildSource): a .npy file is read, checked for symmetry, and measured as a dense matrix with
+// `noise`; a built-in scene is measured through the virtual lab's camera model (its own noise;
+// `noise` must then be zero). `log` (optional) hears the noise level a relative noise gives; a
+// symmetrisation is a warning on stderr.
 std::function<std::unique_ptr<core::Measurement>()> MeasurementFactory(
     const SceneSpec& spec, const DenseNoise& noise, uint64_t seed,
     const std::function<void(const std::string&)>& log = {});
 
-// Refuses a transport that is not symmetric within `tolerance` (relative to max |T|), naming
-// the worst entry, unless `symmetrize`, which replaces T by (T + T^T) / 2 and says so.
-void EnsureSymmetric(core::DenseTransport& t, const std::string& name, double tolerance,
-                     bool symmetrize);
+// core's one builder (core/source), its faults named as the command line's options: the
+// symmetry check's with --symmetrize, an unknown scene with `symphoto-cli scenes`.
+std::shared_ptr<const core::AcquisitionSource> BuildSource(const core::SourceSpec& source);
 
 // Throws when the directory that would hold `path` does not exist, before any long work.
 void CheckWritable(const std::string& path, const std::string& what);

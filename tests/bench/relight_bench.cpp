@@ -28,7 +28,7 @@
 #include "core/lab/virtual_lab.h"
 #include "ui/relight/light_pattern.h"
 #include "ui/relight/relight_renderer.h"
-#include "ui/session/view_layout.h"
+#include "ui/session/acquisition_source.h"
 
 using Clock = std::chrono::steady_clock;
 using sp::core::Image;

@@ -27,6 +27,7 @@ const std::vector<std::string> kCoreOrder = {
     "run",        // the run controller
     "lab",        // the virtual lab's scenes and device
     "calib",      // calibration, and the mirror-array rig model over the lab
+    "source",     // what to measure (SourceSpec) and the one builder of its measurements
 };
 
 // The top-level layers, from the bottom up.

@@ -20,16 +20,8 @@
 
 namespace {
 
-// Field by field (SourceSpec::operator== lives in the widget library).
-bool SameSpec(const sp::ui::SourceSpec& a, const sp::ui::SourceSpec& b) {
-  return a.kind == b.kind && a.scene == b.scene && a.npy_path == b.npy_path && a.width == b.width &&
-         a.height == b.height && a.channels == b.channels && a.seed == b.seed &&
-         a.npy_noise_relative == b.npy_noise_relative && a.npy_symmetrize == b.npy_symmetrize &&
-         a.calibration == b.calibration;
-}
-
 bool Same(const sp::ui::AcquisitionSettings& a, const sp::ui::AcquisitionSettings& b) {
-  return SameSpec(a.source, b.source) && a.method == b.method && a.tolerance == b.tolerance &&
+  return a.source == b.source && a.method == b.method && a.tolerance == b.tolerance &&
          a.rms_test == b.rms_test && a.rms_threshold == b.rms_threshold &&
          a.max_levels == b.max_levels && a.budget == b.budget &&
          a.validation_captures == b.validation_captures && a.pace == b.pace;
@@ -63,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       return 0;
     }
     const TensorSidecar again = ReadTensorSidecar(WriteTensorSidecar(s), QStringLiteral("again"));
-    if (again.method != s.method || !SameSpec(again.spec, s.spec)) __builtin_trap();
+    if (again.method != s.method || !(again.spec == s.spec)) __builtin_trap();
     return 0;
   }
   // QSettings keeps a cache of INI files by name: a fresh name per run reads this input.

@@ -18,6 +18,7 @@
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
+#include "ui/acquisition/source_form.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/hierarchy/hierarchy_analysis.h"
 #include "ui/session/run_record.h"
@@ -394,11 +395,12 @@ class TestAcquisitionPanel : public QObject {
     try {
       AcquisitionSource::Build(s);
       QFAIL("an asymmetric transport was accepted");
-    } catch (const std::exception& e) {
-      const QString message = QString::fromUtf8(e.what());
+    } catch (const SourceError& e) {
+      QCOMPARE(e.field(), std::string("symmetry"));
+      const QString message = SourceForm::failureText(e);
       QVERIFY2(message.contains(QStringLiteral("is not symmetric: |T[40][3] - T[3][40]|")),
                e.what());
-      QVERIFY2(message.contains(QStringLiteral("Tick \"Symmetrize\"")), e.what());
+      QVERIFY2(message.contains(QStringLiteral("Tick \"Symmetrize\"")), qPrintable(message));
     }
     s.npy_symmetrize = true;
     const auto source = AcquisitionSource::Build(s);

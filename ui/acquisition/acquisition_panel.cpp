@@ -150,6 +150,8 @@ void AcquisitionPanel::rebuildSource() {
     QString error;
     try {
       s = AcquisitionSource::Build(spec);
+    } catch (const SourceError& e) {
+      error = SourceForm::failureText(e);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }

@@ -161,4 +161,22 @@ void SourceForm::browseNpy() {
   emit changed();
 }
 
+QString SourceForm::failureText(const core::SourceError& e) {
+  const QString what = QString::fromStdString(e.what());
+  const std::string& field = e.field();
+  if (field == "symmetry")
+    return tr("%1; symmetric photography needs reciprocity. Tick \"Symmetrize\" to measure "
+              "(T + T^T) / 2 instead.")
+        .arg(what);
+  if (field == "npy")
+    return tr("%1. Check the file and the ray image size (W x H must be the matrix's side).")
+        .arg(what);
+  if (field == "scene" || field == "calibration") {
+    QString s = what;
+    if (!s.isEmpty()) s[0] = s[0].toUpper();
+    return s + QLatin1Char('.');
+  }
+  return tr("The acquisition settings are incomplete: %1.").arg(what);
+}
+
 }  // namespace sp::ui

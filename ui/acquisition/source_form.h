@@ -32,6 +32,8 @@ class SourceForm : public QGroupBox {
   Q_OBJECT
 
  public:
+  // Why the source of the form cannot be built, as a sentence saying what to change in it.
+  static QString failureText(const core::SourceError& error);
   explicit SourceForm(QWidget* parent = nullptr);
 
   // The spec of the form (its calibration left empty: the devices choose that).

@@ -9,7 +9,7 @@
 #include "ui/image/tone_map.h"
 #include "ui/relight/light_pattern.h"
 #include "ui/relight/relight_renderer.h"
-#include "ui/session/view_layout.h"
+#include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
 class QCheckBox;

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "core/source/source_spec_json.h"
+
 namespace sp::ui {
 
 namespace {
@@ -88,55 +90,17 @@ void WriteAcquisitionSettings(const AcquisitionSettings& a, QSettings& st) {
 }
 
 SourceSpec ReadSourceJson(const QJsonObject& o, const std::function<void(const QString&)>& fail) {
-  for (const char* key : {"source", "scene", "npy", "calibration"})
-    if (o.contains(QLatin1String(key)) && !o.value(QLatin1String(key)).isString())
-      fail(QObject::tr("has a \"%1\" that is not a text").arg(QLatin1String(key)));
-  for (const char* key : {"width", "height", "channels", "seed"}) {
-    const QJsonValue v = o.value(QLatin1String(key));
-    // The seed is written as a signed 64-bit number (a seed >= 2^63 reads back negative).
-    const bool signed_ok = std::strcmp(key, "seed") == 0;
-    if (o.contains(QLatin1String(key)) && (!v.isDouble() || (!signed_ok && v.toDouble() < 0) ||
-                                           v.toDouble() != std::floor(v.toDouble())))
-      fail(signed_ok ? QObject::tr("has a \"seed\" that is not a whole number")
-                     : QObject::tr("has a \"%1\" that is not a whole number >= 0")
-                           .arg(QLatin1String(key)));
-  }
-  if (o.contains(QStringLiteral("npy_noise")) &&
-      !(o.value(QStringLiteral("npy_noise")).isDouble() &&
-        o.value(QStringLiteral("npy_noise")).toDouble() >= 0 &&
-        std::isfinite(o.value(QStringLiteral("npy_noise")).toDouble())))
-    fail(QObject::tr("has a \"npy_noise\" that is not a finite number >= 0"));
-  if (o.contains(QStringLiteral("npy_symmetrize")) &&
-      !o.value(QStringLiteral("npy_symmetrize")).isBool())
-    fail(QObject::tr("has a \"npy_symmetrize\" that is not true or false"));
-  SourceSpec s;
-  s.kind = o.value(QStringLiteral("source")).toString() == QLatin1String("npy")
-               ? SourceKind::kNpy
-               : SourceKind::kScene;
-  s.scene = o.value(QStringLiteral("scene")).toString().toStdString();
-  s.npy_path = o.value(QStringLiteral("npy")).toString().toStdString();
-  s.width = o.value(QStringLiteral("width")).toInt();
-  s.height = o.value(QStringLiteral("height")).toInt();
-  s.channels = o.value(QStringLiteral("channels")).toInt(3);
-  s.seed = uint64_t(o.value(QStringLiteral("seed")).toInteger(1));
-  s.npy_noise_relative = o.value(QStringLiteral("npy_noise")).toDouble(s.npy_noise_relative);
-  s.npy_symmetrize = o.value(QStringLiteral("npy_symmetrize")).toBool(s.npy_symmetrize);
-  s.calibration = o.value(QStringLiteral("calibration")).toString().toStdString();
-  return s;
+  // core's codec over the same fields (Qt writes its numbers so that they read back exactly).
+  const nlohmann::json j =
+      nlohmann::json::parse(QJsonDocument(o).toJson(QJsonDocument::Compact).toStdString());
+  return core::ReadSourceJson(j, [&fail](const std::string& m) { fail(QString::fromStdString(m)); });
 }
 
 void WriteSourceJson(const SourceSpec& s, QJsonObject& o) {
-  o[QStringLiteral("source")] =
-      s.kind == SourceKind::kNpy ? QStringLiteral("npy") : QStringLiteral("scene");
-  o[QStringLiteral("scene")] = QString::fromStdString(s.scene);
-  o[QStringLiteral("npy")] = QString::fromStdString(s.npy_path);
-  o[QStringLiteral("width")] = s.width;
-  o[QStringLiteral("height")] = s.height;
-  o[QStringLiteral("channels")] = s.channels;
-  o[QStringLiteral("seed")] = static_cast<qint64>(s.seed);
-  o[QStringLiteral("npy_noise")] = s.npy_noise_relative;
-  o[QStringLiteral("npy_symmetrize")] = s.npy_symmetrize;
-  o[QStringLiteral("calibration")] = QString::fromStdString(s.calibration);
+  nlohmann::json j = nlohmann::json::object();
+  core::WriteSourceJson(s, j);
+  const QJsonObject fields = QJsonDocument::fromJson(QByteArray::fromStdString(j.dump())).object();
+  for (auto it = fields.begin(); it != fields.end(); ++it) o[it.key()] = it.value();
 }
 
 TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name) {

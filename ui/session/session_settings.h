@@ -41,14 +41,9 @@ struct AcquisitionSettings {
 AcquisitionSettings ReadAcquisitionSettings(const QSettings& settings);
 void WriteAcquisitionSettings(const AcquisitionSettings& s, QSettings& settings);
 
-// A source as JSON fields of `o` ("source": "scene" or "npy", "scene", "npy", "width", "height",
-// "channels", "seed", "npy_noise", "npy_symmetrize", "calibration"), as the tensor sidecar and a
-// GUI run's record (ui/session/run_record.h) keep it. Reading calls `fail` (which throws) with
-// the fault when a field has the wrong type: a text that is not a text, a size or channel count
-// that is not a whole number >= 0, a seed that is not a whole number (written signed: a seed
-// >= 2^63 reads back negative), a noise that is not a finite number >= 0, a symmetrize that is not a
-// boolean. A missing field reads as "" (texts), 0 (width, height), 3 (channels), 1 (seed) or
-// SourceSpec's default.
+// A source as JSON fields of `o`, as the tensor sidecar and a GUI run's record
+// (ui/session/run_record.h) keep it: core's codec (core/source/source_spec_json.h) over Qt's JSON
+// objects. Reading calls `fail` (which throws) with the fault when a field has the wrong type.
 SourceSpec ReadSourceJson(const QJsonObject& o, const std::function<void(const QString&)>& fail);
 void WriteSourceJson(const SourceSpec& spec, QJsonObject& o);
 

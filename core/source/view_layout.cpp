@@ -1,6 +1,6 @@
-#include "ui/session/view_layout.h"
+#include "core/source/view_layout.h"
 
-namespace sp::ui {
+namespace sp::core {
 
 ViewLayout ViewLayout::Single(int width, int height) {
   ViewLayout l;
@@ -42,4 +42,4 @@ std::string ViewLayout::ViewName(int k) const {
          std::to_string(k % cols + 1) + ")";
 }
 
-}  // namespace sp::ui
+}  // namespace sp::core

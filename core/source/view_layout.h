@@ -5,7 +5,7 @@
 
 #include "core/tensor/ray_space.h"
 
-namespace sp::ui {
+namespace sp::core {
 
 // How the ray image divides into views. Most scenes have one view (the whole image); the
 // lightfield-3x3 scene sees the scene through a 3 x 3 mirror array, so its ray image holds nine
@@ -38,4 +38,4 @@ struct ViewLayout {
   std::string ViewName(int k) const;
 };
 
-}  // namespace sp::ui
+}  // namespace sp::core

@@ -1,5 +1,6 @@
-#include "ui/session/acquisition_source.h"
+#include "core/source/acquisition_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,27 +12,41 @@
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 
-namespace sp::ui {
+namespace sp::core {
 
 namespace {
+
 constexpr const char* kMirrorScene = "lightfield-3x3";
+
+// The mirror-array rig a calibration was made on: the default rig, seeded as it was.
+MirrorRigOptions RigOptions(const SourceSpec& spec) {
+  MirrorRigOptions o;
+  o.seed = spec.rig_seed;
+  return o;
+}
+
 }  // namespace
 
 void SourceSpec::Check() const {
   if (width < 1 || height < 1)
-    throw std::invalid_argument("the ray image size must be at least 1x1, not " +
-                                std::to_string(width) + "x" + std::to_string(height));
+    throw SourceError("size", "the ray image size must be at least 1x1, not " + std::to_string(width) +
+                                  "x" + std::to_string(height));
   if (channels != 1 && channels != 3)
-    throw std::invalid_argument("channels must be 1 or 3, not " + std::to_string(channels));
-  if (kind == SourceKind::kScene && scene.empty())
-    throw std::invalid_argument("no scene is chosen");
-  if (kind == SourceKind::kNpy && npy_path.empty())
-    throw std::invalid_argument("no .npy file is chosen");
+    throw SourceError("channels", "channels must be 1 or 3, not " + std::to_string(channels));
+  if (kind == SourceKind::kScene && scene.empty()) throw SourceError("scene", "no scene is chosen");
+  if (kind == SourceKind::kNpy && npy_path.empty()) throw SourceError("npy", "no .npy file is chosen");
   if (!(npy_noise_relative >= 0) || !std::isfinite(npy_noise_relative))
-    throw std::invalid_argument("the .npy noise must be a finite fraction >= 0");
+    throw SourceError("noise", "the .npy noise must be a finite fraction >= 0, not " +
+                                   std::to_string(npy_noise_relative));
+  if (!(npy_noise_sigma >= 0) || !std::isfinite(npy_noise_sigma))
+    throw SourceError("noise", "the .npy noise sigma must be finite and >= 0, not " +
+                                   std::to_string(npy_noise_sigma));
+  if (!(symmetry_tolerance >= 0) || !std::isfinite(symmetry_tolerance))
+    throw SourceError("symmetry", "the symmetry tolerance must be finite and >= 0, not " +
+                                      std::to_string(symmetry_tolerance));
   if (!calibration.empty() && (kind != SourceKind::kScene || scene != kMirrorScene))
-    throw std::invalid_argument("a calibration applies to the mirror-array scene " +
-                                std::string(kMirrorScene) + " only");
+    throw SourceError("calibration", "a calibration applies to the mirror-array scene " +
+                                         std::string(kMirrorScene) + " only");
 }
 
 std::string SourceSpec::Label() const {
@@ -43,17 +58,13 @@ std::string SourceSpec::Label() const {
 bool SourceSpec::operator==(const SourceSpec& o) const {
   return kind == o.kind && scene == o.scene && npy_path == o.npy_path && width == o.width &&
          height == o.height && channels == o.channels && seed == o.seed &&
-         npy_noise_relative == o.npy_noise_relative && npy_symmetrize == o.npy_symmetrize &&
-         calibration == o.calibration;
+         npy_noise_relative == o.npy_noise_relative && npy_noise_sigma == o.npy_noise_sigma &&
+         npy_symmetrize == o.npy_symmetrize && symmetry_tolerance == o.symmetry_tolerance &&
+         calibration == o.calibration && rig_seed == o.rig_seed;
 }
 
 std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSpec& spec) {
-  try {
-    spec.Check();
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("The acquisition settings are incomplete: ") + e.what() +
-                             ".");
-  }
+  spec.Check();
   std::shared_ptr<AcquisitionSource> s(new AcquisitionSource);
   s->spec_ = spec;
   s->width_ = spec.width;
@@ -65,7 +76,7 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
         calibration =
             std::make_shared<const core::Calibration>(core::ReadCalibration(spec.calibration));
       } catch (const std::exception& e) {
-        throw std::runtime_error(std::string("Cannot use the calibration: ") + e.what());
+        throw SourceError("calibration", std::string("cannot use the calibration: ") + e.what());
       }
       s->width_ = calibration->ray_width;
       s->height_ = calibration->ray_height;
@@ -77,18 +88,17 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
     try {
       s->scene_ = core::MakeScene(spec.scene, o);
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(std::string("Cannot build the scene: ") + e.what() + ".");
+      throw SourceError("scene", std::string("cannot build the scene: ") + e.what());
     }
     s->channels_ = s->scene_->channels();
     s->description_ = s->scene_->description();
     s->layout_ = ViewLayout::ForScene(spec.scene, s->width_, s->height_);
     if (calibration) {
       try {
-        s->calibrated_ =
-            std::make_shared<const core::CalibratedMirrorRig>(
-            s->scene_, core::MirrorRigOptions{}, *calibration, spec.calibration);
+        s->calibrated_ = std::make_shared<const core::CalibratedMirrorRig>(
+            s->scene_, RigOptions(spec), *calibration, spec.calibration);
       } catch (const std::exception& e) {
-        throw std::runtime_error(std::string("Cannot use the calibration: ") + e.what());
+        throw SourceError("calibration", std::string("cannot use the calibration: ") + e.what());
       }
       char buf[200];
       std::snprintf(buf, sizeof buf,
@@ -104,29 +114,30 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
   try {
     t = core::ReadNpyTransport(spec.npy_path, spec.width, spec.height);
   } catch (const std::exception& e) {
-    throw std::runtime_error(std::string(e.what()) +
-                             ". Check the file and the ray image size (W x H must be "
-                             "the matrix's side).");
+    throw SourceError("npy", e.what());
   }
-  const std::string why = core::AsymmetryText(t, spec.npy_path, core::kSymmetryTolerance);
+  const std::string why = core::AsymmetryText(t, spec.npy_path, spec.symmetry_tolerance);
   if (!why.empty()) {
-    if (!spec.npy_symmetrize)
-      throw std::runtime_error(why +
-                               "; symmetric photography needs reciprocity. Tick \"Symmetrize\" "
-                               "to measure (T + T^T) / 2 instead.");
+    if (!spec.npy_symmetrize) throw SourceError("symmetry", why);
     t.Symmetrize();
+    s->symmetrized_ = why;
   }
   s->channels_ = t.channels();
   s->dense_ = std::make_shared<const core::DenseTransport>(std::move(t));
   s->dense_exact_ =
       std::make_shared<const core::DenseMeasurement>(*s->dense_, core::DenseMeasurementOptions{});
-  const double flood_max = s->dense_exact_->Exact(core::Image::Ones(s->rays(), 1)).maxCoeff();
-  s->dense_sigma_ = spec.npy_noise_relative * std::max(0.0, flood_max);
+  s->flood_max_ = std::max(0.0, s->dense_exact_->Exact(core::Image::Ones(s->rays(), 1)).maxCoeff());
+  s->dense_sigma_ =
+      spec.npy_noise_relative > 0 ? spec.npy_noise_relative * s->flood_max_ : spec.npy_noise_sigma;
   char buf[160];
-  std::snprintf(
-      buf, sizeof buf,
-      "dense transport from a .npy file, noise sigma %.3g (%.2g of the brightest floodlit pixel)",
-      s->dense_sigma_, spec.npy_noise_relative);
+  if (spec.npy_noise_relative > 0)
+    std::snprintf(buf, sizeof buf,
+                  "dense transport from a .npy file, noise sigma %.3g (%.2g of the brightest "
+                  "floodlit pixel)",
+                  s->dense_sigma_, spec.npy_noise_relative);
+  else
+    std::snprintf(buf, sizeof buf, "dense transport from a .npy file, noise sigma %.3g",
+                  s->dense_sigma_);
   s->description_ = buf;
   s->layout_ = ViewLayout::Single(spec.width, spec.height);
   return s;
@@ -134,15 +145,18 @@ std::shared_ptr<const AcquisitionSource> AcquisitionSource::Build(const SourceSp
 
 std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t seed) const {
   if (calibrated_)
-    // The layout the wizard calibrates (the rig's default options).
     return std::make_unique<core::CalibratedMirrorRig>(
-        scene_, core::MirrorRigOptions{}, calibrated_->calibrated().calibration(), spec_.calibration);
+        scene_, RigOptions(spec_), calibrated_->calibrated().calibration(), spec_.calibration);
   if (scene_) return std::make_unique<core::VirtualLab>(scene_, camera_, seed);
   core::DenseMeasurementOptions o;
   o.noise_sigma = dense_sigma_;
   o.seed = seed;
   o.seconds_per_capture = 0;
   return std::make_unique<core::DenseMeasurement>(*dense_, o);
+}
+
+double AcquisitionSource::ray_space_error() const {
+  return calibrated_ ? calibrated_->calibrated().RaySpaceError() : -1;
 }
 
 core::Image AcquisitionSource::Exact(const core::Image& pattern) const {
@@ -157,4 +171,4 @@ core::Image AcquisitionSource::Radiance(const core::Image& pattern) const {
   return scene_->Apply((pattern.array() * (1 - b) + b).matrix());
 }
 
-}  // namespace sp::ui
+}  // namespace sp::core
