@@ -93,7 +93,20 @@ class SurfaceTransport : public SceneTransport {
     std::vector<double> lobe_weight;
   };
 
+  struct Traced;  // what tracing the rays hands to the later steps (in the .cpp)
+
+  // Precomputes the operator in four steps, one per term of T.
   void Build(const SceneSetup& setup, const SceneOptions& options);
+  // D and diag(t): traces the rays' sub-samples (also the summary's per-hit figures).
+  Traced TraceRays(const SceneSetup& setup, const SceneOptions& options, const RayRig& rig);
+  // X: the fine cells shared by several views (none with a single view).
+  void BuildCrossView(const SceneSetup& setup, double a_ref, const Traced& traced);
+  // B and F: the coarse patches and their one-bounce kernel (none without inter-reflection).
+  void BuildInterreflection(const SceneSetup& setup, const SceneOptions& options, double a_ref,
+                            const Traced& traced);
+  // S: the translucent objects' rectangles and Gaussian lobes.
+  void BuildSubsurface(const SceneSetup& setup, const Traced& traced);
+
   void AddCrossView(const Image& q, Image& out) const;
   void AddInterreflection(const Image& q, Image& out) const;
   void AddSubsurface(const Image& q, Image& out) const;
