@@ -29,6 +29,8 @@ sp_add_library(sp_ui
     hierarchy/hierarchy_view.cpp
     relight/light_pattern.cpp
     relight/relight_renderer.cpp
+    relight/pattern_image.cpp
+    relight/relight_bars.cpp
     relight/relight_view.cpp
     validation/validation_text.cpp
     validation/validation_view.cpp

@@ -1,59 +1,25 @@
 #include "ui/relight/relight_view.h"
 
-#include <QCheckBox>
-#include <QColorDialog>
-#include <QComboBox>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QHBoxLayout>
-#include <QImageReader>
-#include <QLabel>
 #include <QPainter>
 #include <QPainterPath>
 #include <QShortcut>
-#include <QSlider>
 #include <QSplitter>
-#include <QToolButton>
 #include <QVBoxLayout>
 #include <algorithm>
-#include <cmath>
 #include <exception>
 
 #include "core/io/image_file.h"
 #include "ui/common/file_warning.h"
-#include "ui/common/flow_layout.h"
 #include "ui/image/image_view.h"
 #include "ui/image/palette.h"
+#include "ui/relight/pattern_image.h"
+#include "ui/relight/relight_bars.h"
 
 namespace sp::ui {
 
 namespace {
-
-QToolButton* Button(const QString& text, const QString& tip, QWidget* parent) {
-  auto* b = new QToolButton(parent);
-  b->setText(text);
-  b->setToolTip(tip);
-  b->setToolButtonStyle(Qt::ToolButtonTextOnly);
-  b->setAutoRaise(false);
-  return b;
-}
-
-QSlider* Slider(int lo, int hi, int value, int width, QWidget* parent) {
-  auto* s = new QSlider(Qt::Horizontal, parent);
-  s->setRange(lo, hi);
-  s->setValue(value);
-  s->setFixedWidth(width);
-  return s;
-}
-
-QIcon Swatch(const QColor& c) {
-  QPixmap pm(16, 16);
-  pm.fill(c);
-  QPainter p(&pm);
-  p.setPen(QColor(0, 0, 0, 140));
-  p.drawRect(0, 0, 15, 15);
-  return QIcon(pm);
-}
 
 // The ambient light a new pattern starts with: dim floodlight, so the scene is visible and
 // painted light stands out.
@@ -77,42 +43,8 @@ void RelightView::buildUi() {
   root->setContentsMargins(6, 6, 6, 6);
   root->setSpacing(6);
 
-  // Brush bar: groups of a label and its control, wrapped onto more rows in a narrow window.
-  auto* brush = new FlowLayout(nullptr, 12);
-  auto* brush_title = new QLabel(tr("<b>Brush</b>"), this);
-  size_slider_ = Slider(1, 64, 6, 110, this);
-  size_slider_->setToolTip(tr("Brush radius in ray pixels ([ and ] change it)"));
-  size_label_ = new QLabel(this);
-  size_label_->setMinimumWidth(44);
-  brush->addWidget(
-      FlowGroup(this, {brush_title, new QLabel(tr("Size"), this), size_slider_, size_label_}));
-  hardness_slider_ = Slider(0, 100, 60, 80, this);
-  hardness_slider_->setToolTip(tr("Edge of the brush: 100% hard, 0% soft"));
-  brush->addWidget(FlowGroup(this, {new QLabel(tr("Hardness"), this), hardness_slider_}));
-  intensity_slider_ = Slider(0, 100, 100, 100, this);
-  intensity_slider_->setToolTip(tr("Projector drive level painted"));
-  intensity_label_ = new QLabel(this);
-  intensity_label_->setMinimumWidth(36);
-  brush->addWidget(
-      FlowGroup(this, {new QLabel(tr("Intensity"), this), intensity_slider_, intensity_label_}));
-  colour_button_ = Button(tr("Colour"), tr("Colour of the painted light"), this);
-  colour_button_->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
-  colour_button_->setIcon(Swatch(colour_));
-  eraser_button_ = Button(tr("Eraser"), tr("Paint black (E)"), this);
-  eraser_button_->setCheckable(true);
-  brush->addWidget(FlowGroup(this, {colour_button_, eraser_button_}));
-  paint_tile_combo_ = new QComboBox(this);
-  paint_tile_combo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-  paint_tile_combo_->setToolTip(
-      tr("Confine painting to one projector tile of the 3 x 3 light field"));
-  brush->addWidget(FlowGroup(this, {new QLabel(tr("Paint in"), this), paint_tile_combo_}));
-  undo_button_ = Button(tr("Undo"), tr("Undo the last stroke (Ctrl+Z)"), this);
-  redo_button_ = Button(tr("Redo"), tr("Redo (Ctrl+Shift+Z)"), this);
-  auto* clear_button = Button(tr("Clear"), tr("Black pattern"), this);
-  auto* load_button =
-      Button(tr("Load image\u2026"), tr("Load a PNG, JPEG or EXR image as the pattern"), this);
-  brush->addWidget(FlowGroup(this, {undo_button_, redo_button_, clear_button, load_button}));
-  root->addLayout(brush);
+  brush_bar_ = new BrushBar(this);
+  root->addWidget(brush_bar_);
 
   // The two images.
   auto* split = new QSplitter(Qt::Horizontal, this);
@@ -129,37 +61,8 @@ void RelightView::buildUi() {
   split->setStretchFactor(1, 1);
   root->addWidget(split, 1);
 
-  // Display bar, wrapped as the brush bar.
-  auto* display = new FlowLayout(nullptr, 12);
-  view_combo_ = new QComboBox(this);
-  view_combo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-  view_combo_->setToolTip(tr("Show all views or one camera tile"));
-  display->addWidget(FlowGroup(this, {new QLabel(tr("<b>View</b>"), this), view_combo_}));
-  exposure_slider_ = Slider(-80, 80, 0, 150, this);
-  exposure_slider_->setToolTip(tr("Display exposure in stops, relative to the floodlit image"));
-  exposure_label_ = new QLabel(this);
-  exposure_label_->setMinimumWidth(56);
-  display->addWidget(
-      FlowGroup(this, {new QLabel(tr("Exposure"), this), exposure_slider_, exposure_label_}));
-  curve_combo_ = new QComboBox(this);
-  curve_combo_->addItem(tr("Linear"), int(ToneCurve::kLinear));
-  curve_combo_->addItem(tr("Reinhard (HDR)"), int(ToneCurve::kReinhard));
-  curve_combo_->addItem(tr("Logarithmic"), int(ToneCurve::kLog));
-  curve_combo_->setCurrentIndex(1);
-  display->addWidget(FlowGroup(this, {new QLabel(tr("Tone"), this), curve_combo_}));
-  dual_check_ = new QCheckBox(tr("Dual image p\u1d40T"), this);
-  dual_check_->setToolTip(
-      tr("Render the dual image (the view from the projector, lit from the camera) from the same "
-         "tensor"));
-  display->addWidget(dual_check_);
-  auto* exr_button = Button(tr("Export EXR\u2026"),
-                            tr("Write the relit image (linear) of the current view"), this);
-  auto* png_button = Button(tr("Export PNG\u2026"), tr("Write the relit image as shown"), this);
-  display->addWidget(FlowGroup(this, {exr_button, png_button}));
-  status_ = new QLabel(this);
-  status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  display->addWidget(status_);
-  root->addLayout(display);
+  display_bar_ = new DisplayBar(this);
+  root->addWidget(display_bar_);
 
   // Wiring.
   connect(canvas_, &ImageView::mousePressed, this, [this](const QPointF& p, Qt::MouseButtons b) {
@@ -176,46 +79,33 @@ void RelightView::buildUi() {
     hover_ = false;
     canvas_->update();
   });
-  for (QSlider* s : {size_slider_, hardness_slider_, intensity_slider_})
-    connect(s, &QSlider::valueChanged, this, [this] { readBrushControls(); });
-  connect(eraser_button_, &QToolButton::toggled, this, [this] { readBrushControls(); });
-  connect(colour_button_, &QToolButton::clicked, this, [this] {
-    const QColor c = QColorDialog::getColor(colour_, this, tr("Colour of the painted light"));
-    if (!c.isValid()) return;
-    colour_ = c;
-    colour_button_->setIcon(Swatch(c));
-    readBrushControls();
-  });
-  connect(undo_button_, &QToolButton::clicked, this, &RelightView::undo);
-  connect(redo_button_, &QToolButton::clicked, this, &RelightView::redo);
-  connect(clear_button, &QToolButton::clicked, this, &RelightView::clearPattern);
-  connect(load_button, &QToolButton::clicked, this, [this] {
+  connect(brush_bar_, &BrushBar::brushChanged, this, &RelightView::readBrushControls);
+  connect(brush_bar_, &BrushBar::undoClicked, this, &RelightView::undo);
+  connect(brush_bar_, &BrushBar::redoClicked, this, &RelightView::redo);
+  connect(brush_bar_, &BrushBar::clearClicked, this, &RelightView::clearPattern);
+  connect(brush_bar_, &BrushBar::loadClicked, this, [this] {
     const QString path = QFileDialog::getOpenFileName(
         this, tr("Load a pattern"), QString(), tr("Images (*.png *.jpg *.jpeg *.bmp *.exr)"));
     if (!path.isEmpty()) openPattern(path);
   });
-  connect(paint_tile_combo_, &QComboBox::activated, this,
-          [this](int i) { setPaintTile(paint_tile_combo_->itemData(i).toInt()); });
-  connect(view_combo_, &QComboBox::activated, this,
-          [this](int i) { setViewTile(view_combo_->itemData(i).toInt()); });
-  connect(exposure_slider_, &QSlider::valueChanged, this, [this](int v) { setExposure(v / 10.0); });
-  connect(curve_combo_, &QComboBox::activated, this, [this](int i) {
-    setToneCurve(static_cast<ToneCurve>(curve_combo_->itemData(i).toInt()));
-  });
-  connect(dual_check_, &QCheckBox::toggled, this, &RelightView::setDual);
-  connect(exr_button, &QToolButton::clicked, this, [this] {
+  connect(brush_bar_, &BrushBar::paintTileChosen, this, &RelightView::setPaintTile);
+  connect(display_bar_, &DisplayBar::viewChosen, this, &RelightView::setViewTile);
+  connect(display_bar_, &DisplayBar::exposureChanged, this, &RelightView::setExposure);
+  connect(display_bar_, &DisplayBar::toneCurveChosen, this, &RelightView::setToneCurve);
+  connect(display_bar_, &DisplayBar::dualToggled, this, &RelightView::setDual);
+  connect(display_bar_, &DisplayBar::exportExrClicked, this, [this] {
     const QString path = QFileDialog::getSaveFileName(
         this, tr("Export the relit image"), QStringLiteral("relit.exr"), tr("OpenEXR (*.exr)"));
     QString error;
     if (!path.isEmpty())
-      status_->setText(exportExr(path, &error) ? tr("Wrote %1").arg(path) : error);
+      display_bar_->setStatus(exportExr(path, &error) ? tr("Wrote %1").arg(path) : error);
   });
-  connect(png_button, &QToolButton::clicked, this, [this] {
+  connect(display_bar_, &DisplayBar::exportPngClicked, this, [this] {
     const QString path = QFileDialog::getSaveFileName(
         this, tr("Export the relit image"), QStringLiteral("relit.png"), tr("PNG (*.png)"));
     QString error;
     if (!path.isEmpty())
-      status_->setText(exportPng(path, &error) ? tr("Wrote %1").arg(path) : error);
+      display_bar_->setStatus(exportPng(path, &error) ? tr("Wrote %1").arg(path) : error);
   });
   auto* undo_key = new QShortcut(QKeySequence::Undo, this);
   undo_key->setContext(Qt::WidgetWithChildrenShortcut);
@@ -225,46 +115,25 @@ void RelightView::buildUi() {
   connect(redo_key, &QShortcut::activated, this, &RelightView::redo);
   auto* smaller = new QShortcut(QKeySequence(Qt::Key_BracketLeft), this);
   smaller->setContext(Qt::WidgetWithChildrenShortcut);
-  connect(smaller, &QShortcut::activated, this,
-          [this] { size_slider_->setValue(size_slider_->value() - 1); });
+  connect(smaller, &QShortcut::activated, this, [this] { brush_bar_->stepRadius(-1); });
   auto* larger = new QShortcut(QKeySequence(Qt::Key_BracketRight), this);
   larger->setContext(Qt::WidgetWithChildrenShortcut);
-  connect(larger, &QShortcut::activated, this,
-          [this] { size_slider_->setValue(size_slider_->value() + 1); });
+  connect(larger, &QShortcut::activated, this, [this] { brush_bar_->stepRadius(1); });
   auto* eraser_key = new QShortcut(QKeySequence(Qt::Key_E), this);
   eraser_key->setContext(Qt::WidgetWithChildrenShortcut);
-  connect(eraser_key, &QShortcut::activated, eraser_button_, &QToolButton::toggle);
+  connect(eraser_key, &QShortcut::activated, brush_bar_, &BrushBar::toggleEraser);
   readBrushControls();
 }
 
 void RelightView::readBrushControls() {
-  Brush b;
-  b.radius_px = size_slider_->value();
-  b.hardness = hardness_slider_->value() / 100.0;
-  b.intensity = intensity_slider_->value() / 100.0;
-  b.rgb[0] = colour_.redF();
-  b.rgb[1] = colour_.greenF();
-  b.rgb[2] = colour_.blueF();
-  b.eraser = eraser_button_->isChecked();
-  if (pattern_.width() > 0) pattern_.SetBrush(b);
-  size_label_->setText(tr("%1 px").arg(size_slider_->value()));
-  intensity_label_->setText(tr("%1 %").arg(intensity_slider_->value()));
+  if (pattern_.width() > 0) pattern_.SetBrush(brush_bar_->brush());
   canvas_->update();
 }
 
 void RelightView::setBrush(const Brush& brush) {
   brush.Check();
-  const QSignalBlocker b1(size_slider_), b2(hardness_slider_), b3(intensity_slider_),
-      b4(eraser_button_);
-  size_slider_->setValue(static_cast<int>(std::lround(brush.radius_px)));
-  hardness_slider_->setValue(static_cast<int>(std::lround(brush.hardness * 100)));
-  intensity_slider_->setValue(static_cast<int>(std::lround(brush.intensity * 100)));
-  eraser_button_->setChecked(brush.eraser);
-  colour_ = QColor::fromRgbF(float(brush.rgb[0]), float(brush.rgb[1]), float(brush.rgb[2]));
-  colour_button_->setIcon(Swatch(colour_));
+  brush_bar_->setBrush(brush);
   if (pattern_.width() > 0) pattern_.SetBrush(brush);
-  size_label_->setText(tr("%1 px").arg(size_slider_->value()));
-  intensity_label_->setText(tr("%1 %").arg(intensity_slider_->value()));
 }
 
 void RelightView::setTensor(std::shared_ptr<const core::HierarchicalTensor> tensor,
@@ -283,7 +152,7 @@ void RelightView::setTensor(std::shared_ptr<const core::HierarchicalTensor> tens
     pattern_.Assign(all, core::Image::Constant(all.size(), 3, kAmbient));
     pattern_.ClearHistory();
     // A brush of about a twentieth of the image by default.
-    size_slider_->setMaximum(std::max(8, std::min(pattern_.width(), pattern_.height()) / 2));
+    brush_bar_->setMaxRadius(std::max(8, std::min(pattern_.width(), pattern_.height()) / 2));
     Brush nb = b;
     nb.radius_px = std::max(1.5, std::min(pattern_.width(), pattern_.height()) / 16.0);
     setBrush(nb);
@@ -378,24 +247,20 @@ void RelightView::setViewTile(int tile) {
 
 void RelightView::setExposure(double stops) {
   exposure_stops_ = std::clamp(stops, -8.0, 8.0);
-  const QSignalBlocker block(exposure_slider_);
-  exposure_slider_->setValue(static_cast<int>(std::lround(exposure_stops_ * 10)));
-  exposure_label_->setText(QString::asprintf("%+.1f EV", exposure_stops_));
+  display_bar_->setExposure(exposure_stops_);
   refreshRelit();
 }
 
 void RelightView::setToneCurve(ToneCurve curve) {
   curve_ = curve;
-  const QSignalBlocker block(curve_combo_);
-  curve_combo_->setCurrentIndex(curve_combo_->findData(int(curve)));
+  display_bar_->setToneCurve(curve);
   refreshRelit();
 }
 
 void RelightView::setDual(bool dual) {
   if (dual == dual_) return;
   dual_ = dual;
-  const QSignalBlocker block(dual_check_);
-  dual_check_->setChecked(dual);
+  display_bar_->setDual(dual);
   renderer_->SetDual(dual);
 }
 
@@ -421,7 +286,7 @@ void RelightView::deliverFrame() {
                          .arg(frame_.incremental ? tr("incremental (%1 merged)").arg(frame_.merged)
                                                  : tr("full render"))
                    : QString();
-  status_->setText(text);
+  display_bar_->setStatus(text);
   emit relitUpdated(frame_.generation, frame_.update_ms, frame_.incremental);
 }
 
@@ -503,40 +368,18 @@ void RelightView::drawCanvasOverlay(QPainter& p) const {
 
 void RelightView::updateControls() {
   const bool have = tensor_ != nullptr;
-  undo_button_->setEnabled(have && pattern_.CanUndo());
-  redo_button_->setEnabled(have && pattern_.CanRedo());
-  {
-    const QSignalBlocker b1(paint_tile_combo_), b2(view_combo_);
-    paint_tile_combo_->clear();
-    view_combo_->clear();
-    paint_tile_combo_->addItem(layout_.tiled() ? tr("All tiles") : tr("Whole image"), -1);
-    view_combo_->addItem(layout_.tiled() ? tr("All 9 views") : tr("The camera view"), -1);
-    if (layout_.tiled()) {
-      for (int k = 0; k < layout_.views(); ++k) {
-        paint_tile_combo_->addItem(tr("Projector tile %1").arg(k + 1), k);
-        view_combo_->addItem(tr("View %1 (row %2, col %3)")
-                                 .arg(k + 1)
-                                 .arg(k / layout_.cols + 1)
-                                 .arg(k % layout_.cols + 1),
-                             k);
-      }
-    }
-    paint_tile_combo_->setCurrentIndex(paint_tile_combo_->findData(paint_tile_));
-    view_combo_->setCurrentIndex(view_combo_->findData(view_tile_));
-  }
-  paint_tile_combo_->setEnabled(layout_.tiled());
-  view_combo_->setEnabled(layout_.tiled());
-  exposure_label_->setText(QString::asprintf("%+.1f EV", exposure_stops_));
-  for (QWidget* w : std::initializer_list<QWidget*>{
-           size_slider_, hardness_slider_, intensity_slider_, colour_button_, eraser_button_,
-           exposure_slider_, curve_combo_, dual_check_})
-    w->setEnabled(have);
+  brush_bar_->setHistory(have && pattern_.CanUndo(), have && pattern_.CanRedo());
+  brush_bar_->setTiles(layout_, paint_tile_);
+  display_bar_->setViews(layout_, view_tile_);
+  display_bar_->setExposure(exposure_stops_);
+  brush_bar_->setBrushEnabled(have);
+  display_bar_->setRenderEnabled(have);
 }
 
 bool RelightView::openPattern(const QString& path) {
   QString error;
   if (loadPattern(path, &error)) return true;
-  status_->setText(error);
+  display_bar_->setStatus(error);
   ShowFileWarning(this, tr("Cannot load the pattern"),
                   tr("Cannot load %1 as the light pattern:\n\n%2\n\nThe pattern painted before is kept.")
                       .arg(path, error));
@@ -548,45 +391,11 @@ bool RelightView::loadPattern(const QString& path, QString* error) {
     if (error) *error = tr("There is no tensor to relight yet.");
     return false;
   }
-  QImage img;
-  QString reason;  // the image reader's, when it fails
-  try {
-    if (path.endsWith(QStringLiteral(".exr"), Qt::CaseInsensitive)) {
-      const core::ImageFile f = core::ReadImageFile(path.toStdString());
-      ToneMapping drive;
-      drive.srgb = false;
-      img = ToQImage(f.pixels, f.width, f.height, drive);
-    } else {
-      QImageReader reader(path);
-      img = reader.read();
-      if (img.isNull()) reason = reader.errorString();
-    }
-  } catch (const std::exception& e) {
-    if (error) *error = QString::fromStdString(e.what());
-    return false;
-  }
-  if (img.isNull()) {
-    if (error)
-      *error = reason.isEmpty() ? tr("Cannot read %1 as an image (PNG, JPEG, BMP or EXR).").arg(path)
-                                : tr("Cannot read %1 as an image (PNG, JPEG, BMP or EXR): %2.").arg(path, reason);
-    return false;
-  }
   const core::Block region = paintRegion();
-  const QImage scaled =
-      img.convertToFormat(QImage::Format_RGB32)
-          .scaled(region.w, region.h, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
-  core::Image values(region.size(), 3);
-  for (int y = 0; y < region.h; ++y) {
-    const auto* line = reinterpret_cast<const QRgb*>(scaled.constScanLine(y));
-    for (int x = 0; x < region.w; ++x) {
-      const int64_t q = int64_t(y) * region.w + x;
-      values(q, 0) = qRed(line[x]) / 255.0;
-      values(q, 1) = qGreen(line[x]) / 255.0;
-      values(q, 2) = qBlue(line[x]) / 255.0;
-    }
-  }
+  core::Image values;
+  if (!ReadPatternImage(path, region.w, region.h, &values, error)) return false;
   assignPattern(region, values);
-  status_->setText(tr("Pattern loaded from %1").arg(QFileInfo(path).fileName()));
+  display_bar_->setStatus(tr("Pattern loaded from %1").arg(QFileInfo(path).fileName()));
   return true;
 }
 

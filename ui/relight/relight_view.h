@@ -11,16 +11,10 @@
 #include "ui/relight/relight_renderer.h"
 #include "ui/session/acquisition_source.h"
 
-QT_BEGIN_NAMESPACE
-class QCheckBox;
-class QComboBox;
-class QLabel;
-class QSlider;
-class QToolButton;
-QT_END_NAMESPACE
-
 namespace sp::ui {
 
+class BrushBar;
+class DisplayBar;
 class ImageView;
 
 // The relighting view: paint the incident light field with a brush on the projector's ray
@@ -124,25 +118,10 @@ class RelightView : public QWidget {
   bool hover_ = false;
   QPointF hover_pos_;
 
+  BrushBar* brush_bar_ = nullptr;
   ImageView* canvas_ = nullptr;
   ImageView* relit_view_ = nullptr;
-  QSlider* size_slider_ = nullptr;
-  QSlider* hardness_slider_ = nullptr;
-  QSlider* intensity_slider_ = nullptr;
-  QToolButton* colour_button_ = nullptr;
-  QToolButton* eraser_button_ = nullptr;
-  QToolButton* undo_button_ = nullptr;
-  QToolButton* redo_button_ = nullptr;
-  QComboBox* paint_tile_combo_ = nullptr;
-  QComboBox* view_combo_ = nullptr;
-  QSlider* exposure_slider_ = nullptr;
-  QLabel* exposure_label_ = nullptr;
-  QComboBox* curve_combo_ = nullptr;
-  QCheckBox* dual_check_ = nullptr;
-  QLabel* status_ = nullptr;
-  QLabel* size_label_ = nullptr;
-  QLabel* intensity_label_ = nullptr;
-  QColor colour_ = Qt::white;
+  DisplayBar* display_bar_ = nullptr;
 
   LatestSlot<RelitFrame> frame_slot_;
   std::unique_ptr<RelightRenderer> renderer_;  // last: stopped first
