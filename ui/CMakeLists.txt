@@ -33,6 +33,8 @@ sp_add_library(sp_ui
     relight/relight_bars.cpp
     relight/relight_view.cpp
     validation/validation_text.cpp
+    validation/validation_result.cpp
+    validation/run_validation_panel.cpp
     validation/validation_view.cpp
     devices/devices_panel.cpp
     devices/rig_measurement.cpp

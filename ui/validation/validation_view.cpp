@@ -3,11 +3,9 @@
 #include <QComboBox>
 #include <QGridLayout>
 #include <QHBoxLayout>
-#include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
 #include <QSplitter>
-#include <QTableWidget>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
@@ -17,44 +15,12 @@
 #include "ui/devices/rig_measurement.h"
 #include "ui/image/image_view.h"
 #include "ui/image/tone_map.h"
+#include "ui/validation/run_validation_panel.h"
 #include "ui/validation/validation_text.h"
 
 namespace sp::ui {
 
 namespace {
-
-// The prediction's error against the truth: relative RMS and RMS in units of T.
-void Score(ValidationResult& r) {
-  const double truth2 = r.truth.squaredNorm(), err2 = (r.prediction - r.truth).squaredNorm();
-  r.relative_rms = truth2 > 0 ? std::sqrt(err2 / truth2) : 0;
-  r.rms = std::sqrt(err2 / double(std::max<int64_t>(1, r.truth.size())));
-}
-
-// A read-only table of a few narrow columns, one row selected at a time.
-QTableWidget* NewTable(QWidget* parent, const QStringList& headers, const QStringList& tips) {
-  auto* t = new QTableWidget(0, int(headers.size()), parent);
-  t->setHorizontalHeaderLabels(headers);
-  for (int c = 0; c < headers.size() && c < tips.size(); ++c)
-    t->horizontalHeaderItem(c)->setToolTip(tips[c]);
-  t->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  t->setSelectionBehavior(QAbstractItemView::SelectRows);
-  t->setSelectionMode(QAbstractItemView::SingleSelection);
-  t->setAlternatingRowColors(true);
-  t->setWordWrap(false);
-  t->verticalHeader()->setVisible(false);
-  t->verticalHeader()->setDefaultSectionSize(t->fontMetrics().height() + 6);
-  t->horizontalHeader()->setStretchLastSection(true);
-  return t;
-}
-
-// A cell with its text and, in Qt::UserRole, the raw figure.
-QTableWidgetItem* Cell(const QString& text, const QVariant& raw = {}, bool right = true) {
-  auto* item = new QTableWidgetItem(text);
-  if (raw.isValid()) item->setData(Qt::UserRole, raw);
-  item->setTextAlignment(right ? Qt::AlignRight | Qt::AlignVCenter
-                               : Qt::AlignLeft | Qt::AlignVCenter);
-  return item;
-}
 
 // Shows `difference` (over the whole ray space, `width` wide) inside `view` at four times its
 // RMS there, so that its structure shows whatever its size; returns that scale.
@@ -68,28 +34,6 @@ double ShowDifference(ImageView& out, const core::Image& difference, int width, 
 }
 
 }  // namespace
-
-SampleScore ScoreValidationSample(const core::ValidationSample& s) {
-  SampleScore score;
-  const core::Image& m = s.capture.value;
-  const core::Image& var = s.capture.variance;
-  if (m.size() == 0 || m.rows() != s.prediction.rows() || m.cols() != s.prediction.cols() ||
-      var.rows() != m.rows() || var.cols() != m.cols())
-    return score;
-  const double noise = var.sum();
-  const double raw = (s.prediction - m).squaredNorm();
-  const double energy = m.squaredNorm();
-  score.raw = energy > 0 ? std::sqrt(raw / energy) : 0;
-  const double signal = energy - noise;
-  // The same test as core::SelfValidate: the light must stand 3 sigma of the energy clear.
-  const double sigma_energy =
-      std::sqrt(2 * var.array().square().sum() + 4 * (m.array().square() * var.array()).sum());
-  if (!(signal > 3 * sigma_energy && signal > 0)) return score;
-  score.scored = true;
-  score.error = std::sqrt(std::max(0.0, raw - noise) / signal);
-  score.noise_floor = std::sqrt(noise / signal);
-  return score;
-}
 
 ValidationView::ValidationView(QWidget* parent) : QWidget(parent) {
   RegisterMetaTypes();
@@ -136,40 +80,7 @@ void ValidationView::buildUi() {
   root->addWidget(metrics_);
   auto* body = new QSplitter(Qt::Horizontal, this);
   body->setChildrenCollapsible(false);
-  run_panel_ = new QWidget(body);
-  auto* rp = new QVBoxLayout(run_panel_);
-  rp->setContentsMargins(0, 0, 0, 0);
-  run_summary_ = new QLabel(run_panel_);
-  run_summary_->setWordWrap(true);
-  run_summary_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  rp->addWidget(run_summary_);
-  class_table_ = NewTable(
-      run_panel_,
-      {tr("Light"), tr("n"), tr("Estimate"), tr("90%"), tr("Floor"), tr("True")},
-      {tr("The class of light of the validation patterns"),
-       tr("Captures of the class with light above the noise"),
-       tr("Estimated relative RMS error of the result under this light, its noise removed"),
-       tr("Interval of the estimate, in %: 5% to 95% of a bootstrap over the captures"),
-       tr("Noise floor: what a perfect result would show on these noisy captures"),
-       tr("The true error from ground truth (virtual lab), where the scene has it")});
-  class_table_->setSelectionMode(QAbstractItemView::NoSelection);
-  class_table_->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  class_table_->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  class_table_->horizontalHeader()->setStretchLastSection(false);
-  class_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-  rp->addWidget(class_table_);
-  auto* captures_title = new QLabel(tr("<b>Captures</b> (choose one to see it)"), run_panel_);
-  rp->addWidget(captures_title);
-  sample_table_ = NewTable(
-      run_panel_, {tr("#"), tr("Light"), tr("Error"), tr("Floor")},
-      {tr("The capture's place in the validation, after the acquisition's own captures"),
-       tr("The class of light of the pattern"),
-       tr("Relative error of the prediction against this capture, its noise removed (\u2013: "
-          "no light above the noise, left out of the estimate)"),
-       tr("This capture's noise floor")});
-  sample_table_->horizontalHeader()->setStretchLastSection(false);
-  sample_table_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::Stretch);
-  rp->addWidget(sample_table_, 1);
+  run_panel_ = new RunValidationPanel(body);
   body->addWidget(run_panel_);
   auto* images = new QWidget(body);
   auto* grid = new QGridLayout(images);
@@ -201,10 +112,9 @@ void ValidationView::buildUi() {
     updateRunPanel();
     validate();
   });
-  connect(sample_table_, &QTableWidget::currentCellChanged, this,
-          [this](int row, int, int, int) {
-            if (row >= 0 && row != sample_) selectSample(row);
-          });
+  connect(run_panel_, &RunValidationPanel::sampleChosen, this, [this](int row) {
+    if (row != sample_) selectSample(row);
+  });
   connect(view_combo_, &QComboBox::activated, this,
           [this](int i) { setViewTile(view_combo_->itemData(i).toInt()); });
   connect(run_button_, &QPushButton::clicked, this, &ValidationView::validate);
@@ -228,7 +138,7 @@ void ValidationView::setTensor(std::shared_ptr<const core::HierarchicalTensor> t
   if (run_ && tensor_ != run_->run.result.tensor) {
     run_.reset();
     sample_ = -1;
-    fillRunTables();
+    run_panel_->setRun(nullptr, sample_);
   }
   view_combo_->clear();
   view_combo_->addItem(layout_.tiled() ? tr("All 9 views") : tr("The camera view"), -1);
@@ -264,10 +174,14 @@ void ValidationView::updateRunPanel() {
 void ValidationView::setRunValidation(std::shared_ptr<const core::RunOutcome> outcome) {
   run_ = std::move(outcome);
   sample_ = sampleCount() > 0 ? 0 : -1;
-  fillRunTables();
+  run_panel_->setRun(run_.get(), sample_);
   if (sampleCount() > 0) setPatternChoice(kRunCaptures);
   if (choice_ == kRunCaptures) showSample();
 }
+
+QTableWidget* ValidationView::classTable() const { return run_panel_->classTable(); }
+
+QTableWidget* ValidationView::sampleTable() const { return run_panel_->sampleTable(); }
 
 int ValidationView::sampleCount() const {
   return run_ ? int(run_->validation_samples.size()) : 0;
@@ -280,104 +194,20 @@ void ValidationView::selectSample(int index) {
   showSample();
 }
 
-void ValidationView::fillRunTables() {
-  scores_.clear();
-  const QSignalBlocker block(sample_table_);
-  class_table_->setRowCount(0);
-  sample_table_->setRowCount(0);
-  if (!run_) {
-    run_summary_->setText(tr("No run has been validated yet."));
-    return;
-  }
-  QString summary = ValidationSummary(*run_);
-  if (summary.isEmpty())
-    summary = run_->cancelled ? tr("The last run was cancelled: it has no validation.")
-              : !run_->error.empty() ? tr("The last run failed: it has no validation.")
-              : run_->run.method == core::Method::kBrute
-                  ? tr("Brute force measures T whole: it has no validation.")
-                  : tr("The last run took no validation captures (Validation captures: none).");
-  if (run_->validation_samples_dropped > 0)
-    summary += QLatin1Char(' ') + tr("The last %1 captures are not listed (memory).")
-                                      .arg(run_->validation_samples_dropped);
-  run_summary_->setText(summary);
-  const core::ValidationReport& v = run_->validation;
-  class_table_->setRowCount(int(v.classes.size()));
-  for (int row = 0; row < int(v.classes.size()); ++row) {
-    const core::ClassEstimate& c = v.classes[size_t(row)];
-    class_table_->setItem(row, 0, Cell(LightClassLabel(c.cls), int(c.cls), false));
-    QTableWidgetItem* scored = Cell(c.below_noise > 0 ? tr("%1 (+%2 below noise)").arg(c.captures).arg(c.below_noise)
-                                                      : QString::number(c.captures),
-                                    qlonglong(c.captures));
-    if (c.below_noise > 0)
-      scored->setToolTip(tr("%1 captures of this class were within 3 sigma of the capture noise. They stand for "
-                            "%2 % of the class, which the estimate does not cover.")
-                             .arg(c.below_noise)
-                             .arg(100 * c.unscored_share, 0, 'f', 1));
-    class_table_->setItem(row, 1, scored);
-    class_table_->setItem(row, 2, Cell(PercentText(c.estimate), c.estimate));
-    class_table_->setItem(
-        row, 3,
-        Cell(c.estimate >= 0 ? QStringLiteral("%1\u2013%2")
-                                   .arg(QString::number(100 * c.low, 'f', 2),
-                                        QString::number(100 * c.high, 'f', 2))
-                             : QStringLiteral("\u2013"),
-             QVariant::fromValue(QPointF(c.low, c.high))));
-    class_table_->setItem(row, 4, Cell(PercentText(c.noise_floor), c.noise_floor));
-    class_table_->setItem(row, 5, Cell(PercentText(c.truth), c.truth));
-  }
-  // Tall enough for every class, no more.
-  int h = class_table_->horizontalHeader()->height() + 2 * class_table_->frameWidth();
-  for (int row = 0; row < class_table_->rowCount(); ++row) h += class_table_->rowHeight(row);
-  class_table_->setFixedHeight(h);
-  class_table_->setVisible(!v.classes.empty());
-  const auto& samples = run_->validation_samples;
-  scores_.reserve(samples.size());
-  sample_table_->setRowCount(int(samples.size()));
-  for (int row = 0; row < int(samples.size()); ++row) {
-    const SampleScore sc = ScoreValidationSample(samples[size_t(row)]);
-    scores_.push_back(sc);
-    sample_table_->setItem(row, 0, Cell(QString::number(row + 1), row + 1));
-    sample_table_->setItem(
-        row, 1, Cell(LightClassLabel(samples[size_t(row)].probe.cls),
-                     int(samples[size_t(row)].probe.cls), false));
-    sample_table_->setItem(row, 2, Cell(PercentText(sc.error), sc.error));
-    sample_table_->setItem(row, 3, Cell(PercentText(sc.noise_floor), sc.noise_floor));
-  }
-  sample_table_->resizeColumnsToContents();
-  run_panel_->setMinimumWidth(class_table_->horizontalHeader()->length() +
-                              2 * class_table_->frameWidth());
-  if (sample_ >= 0) sample_table_->setCurrentCell(sample_, 0);
-}
-
 void ValidationView::showSample() {
   worker_.Submit([](uint64_t) {});  // a capture still on its way must not replace this
   if (sample_ < 0 || sample_ >= sampleCount()) {
     result_.reset();
     redraw();
-    metrics_->setText(run_ ? run_summary_->text()
+    metrics_->setText(run_ ? run_panel_->summaryText()
                            : tr("No validation captures yet: run an acquisition with Validation "
                                 "captures above none (Acquisition dock); they are listed here "
                                 "without taking new ones."));
     return;
   }
-  {
-    const QSignalBlocker block(sample_table_);
-    sample_table_->setCurrentCell(sample_, 0);
-  }
-  const core::ValidationSample& s = run_->validation_samples[size_t(sample_)];
-  auto r = std::make_shared<ValidationResult>();
-  r->width = run_->width;
-  r->height = run_->height;
-  r->pattern = s.probe.Rasterize(r->width, r->height);
-  r->truth = s.capture.value;
-  r->capture = s.capture.value;
-  r->prediction = s.prediction;
-  r->capture_s = s.capture.simulated_s;
-  r->run_sample = sample_;
-  r->relative_rms = scores_[size_t(sample_)].error;
-  r->rms = std::sqrt((r->prediction - r->capture).squaredNorm() /
-                     double(std::max<Eigen::Index>(1, r->capture.size())));
-  showResult(r);
+  run_panel_->setCurrentSample(sample_);
+  showResult(std::make_shared<ValidationResult>(
+      RunSampleResult(*run_, sample_, run_panel_->score(sample_))));
 }
 
 void ValidationView::setViewTile(int tile) {
@@ -444,20 +274,7 @@ void ValidationView::validate() {
     auto r = std::make_shared<ValidationResult>();
     QString error;
     try {
-      r->width = tensor->width();
-      r->height = tensor->height();
-      r->pattern = pattern;
-      r->truth = source->Exact(pattern);
-      r->prediction = tensor->Render(pattern);
-      core::Pattern p = core::Pattern::Full(pattern);
-      if (lab->wants_prediction()) p.predicted = r->prediction;
-      const core::Capture c = lab->Acquire(p);
-      r->capture = c.value;
-      r->capture_s = c.simulated_s;
-      Score(*r);
-      const double truth2 = r->truth.squaredNorm();
-      r->capture_relative_rms =
-          truth2 > 0 ? std::sqrt((r->capture - r->truth).squaredNorm() / truth2) : 0;
+      *r = CaptureOnLab(*source, *lab, *tensor, pattern);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
@@ -500,18 +317,7 @@ void ValidationView::validateOnRig() {
     auto r = std::make_shared<ValidationResult>();
     QString error;
     try {
-      r->width = tensor->width();
-      r->height = tensor->height();
-      r->pattern = pattern;
-      r->through_rig = true;
-      r->prediction = tensor->Render(pattern);
-      core::Pattern p = core::Pattern::Full(pattern);
-      if (rig->wants_prediction()) p.predicted = r->prediction;
-      const core::Capture c = rig->Acquire(p);
-      r->truth = c.value;
-      r->capture = c.value;
-      r->capture_s = c.simulated_s;
-      Score(*r);
+      *r = CaptureOnRig(*rig, *tensor, pattern);
     } catch (const std::exception& e) {
       error = QString::fromStdString(e.what());
     }
@@ -598,7 +404,7 @@ void ValidationView::redraw() {
 
 void ValidationView::drawRunSample(const ValidationResult& r, const core::Block& view) {
   const core::ValidationSample& s = run_->validation_samples[size_t(r.run_sample)];
-  const SampleScore& sc = scores_[size_t(r.run_sample)];
+  const SampleScore& sc = run_panel_->score(r.run_sample);
   // The pattern as the projector showed it (drive levels in [0, 1]).
   ToneMapping drive;
   drive.white = 1;

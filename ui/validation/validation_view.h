@@ -9,6 +9,7 @@
 #include "ui/common/metatypes.h"
 #include "ui/devices/device_choice.h"
 #include "ui/session/acquisition_source.h"
+#include "ui/validation/validation_result.h"
 
 QT_BEGIN_NAMESPACE
 class QComboBox;
@@ -20,40 +21,7 @@ QT_END_NAMESPACE
 namespace sp::ui {
 
 class ImageView;
-
-// What a validation computed for one pattern.
-struct ValidationResult {
-  int width = 0;
-  int height = 0;
-  core::Image pattern;      // the pattern (rays x 1 or rays x 3)
-  core::Image truth;        // the lab's noise-free T p
-  core::Image capture;      // a noisy HDR capture of the same pattern through the virtual lab
-  core::Image prediction;   // the tensor's relit image
-  double relative_rms = 0;  // ||prediction - truth|| / ||truth||
-  double capture_relative_rms = 0;  // ||capture - truth|| / ||truth||: the camera's own noise
-  double rms = 0;                   // RMS of prediction - truth per pixel and channel, units of T
-  double capture_s = 0;             // simulated time of the capture
-  // True when the pattern went through the rig: `truth` is then the rig's capture (there is no
-  // exact image), `capture` the same, and the errors are against it.
-  bool through_rig = false;
-  // One of the run's own validation captures (no new capture): `truth` and `capture` are that
-  // capture, `relative_rms` the sample's error with the capture's noise removed
-  // (ScoreValidationSample), -1 when the capture saw no light above the noise.
-  int run_sample = -1;
-};
-
-// What one of a run's validation captures says, computed as core::SelfValidate does: with q the
-// prediction, m the capture and noise the sum of its variances, the error
-// sqrt(max(0, ||q - m||^2 - noise) / (||m||^2 - noise)) and the noise floor
-// sqrt(noise / (||m||^2 - noise)); `scored` is false for a capture whose light does not stand
-// 3 sigma clear of the noise (the report leaves it out; error and floor are then -1).
-struct SampleScore {
-  bool scored = false;
-  double error = -1;
-  double noise_floor = -1;
-  double raw = 0;  // ||q - m|| / ||m||, noise included
-};
-SampleScore ScoreValidationSample(const core::ValidationSample& sample);
+class RunValidationPanel;
 
 // The validation view (the paper's Fig. 1 b against c): one pattern through the virtual lab —
 // its exact ground truth and a noisy capture — or, with hardware devices chosen (setDevices),
@@ -104,8 +72,8 @@ class ValidationView : public QWidget {
   void selectSample(int index);
   // The report's estimate per class of light (one row per class), and the run's captures (one
   // row per sample: index, class, error, noise floor; Qt::UserRole holds the raw figures).
-  QTableWidget* classTable() const { return class_table_; }
-  QTableWidget* sampleTable() const { return sample_table_; }
+  QTableWidget* classTable() const;
+  QTableWidget* sampleTable() const;
   // The latest result (null before the first) and whether it answers the latest request.
   const ValidationResult* result() const { return result_.get(); }
   bool upToDate() const { return !worker_.busy() && result_ != nullptr; }
@@ -127,8 +95,6 @@ class ValidationView : public QWidget {
   void validateOnRig();
   void finish(uint64_t gen, std::shared_ptr<ValidationResult> r, const QString& error,
               std::shared_ptr<const core::HierarchicalTensor> tensor);
-  // Fills the class and sample tables from run_.
-  void fillRunTables();
   // Shows the run's sample `sample_` (kRunCaptures).
   void showSample();
   void updateRunPanel();
@@ -145,17 +111,13 @@ class ValidationView : public QWidget {
   DeviceChoice devices_;
   bool devices_in_use_ = false;
   std::shared_ptr<const core::RunOutcome> run_;
-  std::vector<SampleScore> scores_;  // per sample of run_
   int sample_ = -1;
 
   QComboBox* pattern_combo_ = nullptr;
   QComboBox* view_combo_ = nullptr;
   QPushButton* run_button_ = nullptr;
   QLabel* metrics_ = nullptr;
-  QWidget* run_panel_ = nullptr;  // the run's validation (kRunCaptures)
-  QLabel* run_summary_ = nullptr;
-  QTableWidget* class_table_ = nullptr;
-  QTableWidget* sample_table_ = nullptr;
+  RunValidationPanel* run_panel_ = nullptr;  // the run's validation (kRunCaptures)
   ImageView* truth_view_ = nullptr;
   ImageView* capture_view_ = nullptr;
   ImageView* prediction_view_ = nullptr;
