@@ -38,6 +38,8 @@ sp_add_library(sp_ui
     validation/validation_view.cpp
     devices/devices_panel.cpp
     devices/rig_measurement.cpp
+    calibration/photon_transfer_chart.cpp
+    calibration/device_setup_dialog.cpp
     calibration/calibration_wizard.cpp
     main_window.cpp
     screenshot_tour.cpp

@@ -1,19 +1,10 @@
 #include "ui/calibration/calibration_wizard.h"
 
-#include <QCheckBox>
 #include <QtCharts/QChart>
 #include <QtCharts/QChartView>
-#include <QtCharts/QLineSeries>
-#include <QtCharts/QLogValueAxis>
-#include <QtCharts/QScatterSeries>
-#include <cmath>
-#include <QComboBox>
 #include <QCoreApplication>
-#include <QDialog>
-#include <QDialogButtonBox>
 #include <QDir>
 #include <QFileInfo>
-#include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -21,13 +12,14 @@
 #include <QMessageBox>
 #include <QPointer>
 #include <QPushButton>
-#include <QSpinBox>
 #include <QTableWidget>
 #include <QVBoxLayout>
 #include <exception>
 #include <functional>
 
 #include "core/calib/calibration_file.h"
+#include "ui/calibration/device_setup_dialog.h"
+#include "ui/calibration/photon_transfer_chart.h"
 #include "ui/devices/rig_measurement.h"
 #include "ui/image/image_view.h"
 #include "ui/image/tone_map.h"
@@ -164,56 +156,9 @@ void CalibrationStepPage::refresh() {
 }
 
 void CalibrationStepPage::fillNoiseChart() {
-  auto* chart = new QChart;
-  chart->setTitle(tr("Photon transfer"));
-  chart->legend()->setAlignment(Qt::AlignBottom);
   const auto& noise = wizard_->session().noise();
-  if (noise) {
-    const core::CameraNoiseProfile& p = noise->profile;
-    auto* fitted = new QScatterSeries;
-    fitted->setName(tr("fitted"));
-    fitted->setMarkerSize(7);
-    auto* other = new QScatterSeries;
-    other->setName(tr("not fitted"));
-    other->setMarkerSize(7);
-    auto* line = new QLineSeries;
-    line->setName(tr("K = %1 DN/e").arg(p.gain_dn_per_e, 0, 'g', 4));
-    double lo = 0, hi = 0, ylo = 0, yhi = 0;
-    for (const core::PhotonTransferPoint& q : p.points) {
-      const double x = q.mean_dn - q.dark_mean_dn, y = q.variance_dn2 - q.dark_variance_dn2;
-      if (!(x > 0) || !(y > 0)) continue;  // a log axis holds positive values only
-      (q.fitted ? fitted : other)->append(x, y);
-      lo = lo > 0 ? std::min(lo, x) : x;
-      hi = std::max(hi, x);
-      ylo = ylo > 0 ? std::min(ylo, y) : y;
-      yhi = std::max(yhi, y);
-    }
-    if (p.gain_dn_per_e > 0 && hi > lo)
-      for (int k = 0; k <= 16; ++k) {
-        const double x = lo * std::pow(hi / lo, k / 16.0);
-        line->append(x, p.gain_dn_per_e * x);
-      }
-    QList<QAbstractSeries*> all{fitted, other, line};
-    for (QAbstractSeries* s : all) chart->addSeries(s);
-    auto* ax = new QLogValueAxis;
-    ax->setTitleText(tr("signal above dark (DN)"));
-    ax->setLabelFormat(QStringLiteral("%g"));
-    auto* ay = new QLogValueAxis;
-    ay->setTitleText(tr("temporal variance less dark (DN\u00b2)"));
-    ay->setLabelFormat(QStringLiteral("%g"));
-    chart->addAxis(ax, Qt::AlignBottom);
-    chart->addAxis(ay, Qt::AlignLeft);
-    for (QAbstractSeries* s : all) {
-      s->attachAxis(ax);
-      s->attachAxis(ay);
-    }
-    if (hi > lo && yhi > ylo) {  // every point in view, a little inside the frame
-      ax->setRange(lo / 1.5, hi * 1.5);
-      ay->setRange(ylo / 1.5, yhi * 1.5);
-    }
-  }
   QChart* old = noise_chart_->chart();
-  noise_chart_->setChart(chart);
+  noise_chart_->setChart(PhotonTransferChart(noise ? &noise->profile : nullptr));
   delete old;
 }
 
@@ -436,41 +381,12 @@ CalibrationWizard* OpenCalibrationWizard(QWidget* parent, const DeviceChoice& ch
     w = CalibrationWizard::ForVirtualLab(48, parent);
   } else {
     // What the devices' calibration is for: the views and the ray space.
-    QDialog setup(parent);
-    setup.setWindowTitle(CalibrationWizard::tr("Calibrate the rig"));
-    auto* form = new QFormLayout(&setup);
-    form->addRow(new QLabel(CalibrationWizard::tr("Camera <b>%1</b>, projector <b>%2</b>")
-                                .arg(choice.camera.toHtmlEscaped(), choice.screen.toHtmlEscaped())));
-    auto* views = new QComboBox;
-    views->addItem(CalibrationWizard::tr("3 \u00d7 3 mirror array"), 3);
-    views->addItem(CalibrationWizard::tr("1 \u00d7 1 (coaxial rig, no mirrors)"), 1);
-    form->addRow(CalibrationWizard::tr("Views"), views);
-    auto* width = new QSpinBox;
-    auto* height = new QSpinBox;
-    for (QSpinBox* b : {width, height}) {
-      b->setRange(3, 8192);
-      b->setValue(48);
-      b->setSuffix(CalibrationWizard::tr(" rays"));
-    }
-    form->addRow(CalibrationWizard::tr("Ray space width"), width);
-    form->addRow(CalibrationWizard::tr("Ray space height"), height);
-    auto* prompt = new QCheckBox(
-        CalibrationWizard::tr("Ask me to switch the projector off for the dark image"));
-    prompt->setToolTip(CalibrationWizard::tr(
-        "Without it the projector's black level is not measured: its black counts as dark"));
-    form->addRow(prompt);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
-    QObject::connect(buttons, &QDialogButtonBox::accepted, &setup, &QDialog::accept);
-    QObject::connect(buttons, &QDialogButtonBox::rejected, &setup, &QDialog::reject);
-    form->addRow(buttons);
-    if (setup.exec() != QDialog::Accepted) return nullptr;
     core::CalibrationOptions o;
-    o.views_x = o.views_y = views->currentData().toInt();
-    o.ray_width = width->value();
-    o.ray_height = height->value();
+    bool prompt = false;
+    if (!AskDeviceCalibrationSetup(parent, choice, &o, &prompt)) return nullptr;
     try {
       o.Check();
-      w = CalibrationWizard::ForDevices(choice, o, prompt->isChecked(), parent);
+      w = CalibrationWizard::ForDevices(choice, o, prompt, parent);
     } catch (const std::exception& e) {
       QMessageBox::warning(parent, CalibrationWizard::tr("Calibration wizard"),
                            CalibrationWizard::tr("The calibration cannot start: %1")
