@@ -5,7 +5,7 @@
 
 #include "ui/image/tone_map.h"
 #include "ui/relight/light_pattern.h"
-#include "ui/session/view_layout.h"
+#include "ui/session/acquisition_source.h"
 
 QT_BEGIN_NAMESPACE
 class QCheckBox;
