@@ -6,6 +6,7 @@
 #include <QComboBox>
 #include <QProgressBar>
 #include <QRegularExpression>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QThread>
@@ -22,6 +23,7 @@
 #include "ui/acquisition/levels_view.h"
 #include "ui/hierarchy/hierarchy_analysis.h"
 #include "ui/session/run_record.h"
+#include "ui/session/session_settings.h"
 
 using namespace sp::ui;
 using sp::test::Groove16;
@@ -285,6 +287,36 @@ class TestAcquisitionPanel : public QObject {
     const QString bad_width = fault(
         "{\"format\": \"symphoto-gui-run\", \"source\": {\"width\": 1.5}, \"devices\": {}, \"method\": {}}");
     QVERIFY2(bad_width.contains(QStringLiteral("\"width\" that is not a whole number")), qPrintable(bad_width));
+  }
+
+  void settingsKeepTheSourceAsJson() {
+    // Settings written before the source was one JSON text are read, and written back as one.
+    QTemporaryDir dir;
+    const QString ini = dir.filePath(QStringLiteral("s.ini"));
+    {
+      QSettings st(ini, QSettings::IniFormat);
+      st.setValue(QStringLiteral("session/kind"), 1);
+      st.setValue(QStringLiteral("session/npy"), QStringLiteral("/data/t.npy"));
+      st.setValue(QStringLiteral("session/width"), 24);
+      st.setValue(QStringLiteral("session/height"), 12);
+      st.setValue(QStringLiteral("session/seed"), 9);
+      st.setValue(QStringLiteral("session/npy_noise"), 0.002);
+      st.setValue(QStringLiteral("session/method"), QStringLiteral("dual"));
+    }
+    QSettings st(ini, QSettings::IniFormat);
+    const AcquisitionSettings old = ReadAcquisitionSettings(st);
+    QCOMPARE(old.source.kind, SourceKind::kNpy);
+    QCOMPARE(old.source.npy_path, std::string("/data/t.npy"));
+    QCOMPARE(old.source.width, 24);
+    QCOMPARE(old.source.seed, uint64_t(9));
+    QCOMPARE(old.source.npy_noise_relative, 0.002);
+    QCOMPARE(old.method, sp::core::Method::kDual);
+    WriteAcquisitionSettings(old, st);
+    QVERIFY(!st.contains(QStringLiteral("session/width")));
+    QVERIFY(st.value(QStringLiteral("session/source")).toString().contains(QStringLiteral("\"npy\":\"/data/t.npy\"")));
+    QCOMPARE(ReadAcquisitionSettings(st).source, old.source);
+    st.setValue(QStringLiteral("session/source"), QStringLiteral("{\"width\": -3}"));  // not a source
+    QCOMPARE(ReadAcquisitionSettings(st).source, SourceSpec());
   }
 
   void sessionShowsTheTensorOfEachLevel() {

@@ -333,7 +333,8 @@ class TestViews : public QObject {
       w.saveSettings();
     }
     QSettings settings(ini, QSettings::IniFormat);
-    QCOMPARE(settings.value("session/scene").toString(), QStringLiteral("groove-white"));
+    QVERIFY2(settings.value("session/source").toString().contains(QStringLiteral("\"scene\":\"groove-white\"")),
+             qPrintable(settings.value("session/source").toString()));
     QCOMPARE(settings.value("session/method").toString(), QStringLiteral("dual"));
     QCOMPARE(settings.value("session/tensor").toString(), tensor_path);
     MainWindow w(&settings);

@@ -31,11 +31,9 @@ int Int(const QSettings& st, const QString& key, int fallback) {
   return ok ? v : fallback;
 }
 
-}  // namespace
-
-AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
-  AcquisitionSettings a;
-  SourceSpec& s = a.source;
+// The source as settings before it was kept as one JSON text (session/source): a key per field.
+SourceSpec ReadLegacySource(const QSettings& st) {
+  SourceSpec s;
   s.kind = Int(st, QStringLiteral("session/kind"), 0) == 1 ? SourceKind::kNpy : SourceKind::kScene;
   s.scene = st.value(QStringLiteral("session/scene"), QString::fromStdString(s.scene))
                 .toString()
@@ -50,6 +48,37 @@ AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
   s.npy_noise_relative =
       FiniteDouble(st, QStringLiteral("session/npy_noise"), s.npy_noise_relative);
   s.npy_symmetrize = st.value(QStringLiteral("session/npy_symmetrize"), false).toBool();
+  // Within what the source's codec reads back: a negative size or noise is not a setting.
+  const SourceSpec defaults;
+  if (s.width < 0) s.width = defaults.width;
+  if (s.height < 0) s.height = defaults.height;
+  if (s.channels < 0) s.channels = defaults.channels;
+  if (s.npy_noise_relative < 0) s.npy_noise_relative = defaults.npy_noise_relative;
+  return s;
+}
+
+}  // namespace
+
+AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
+  AcquisitionSettings a;
+  // The source's JSON (the codec of the sidecar and the run record); a text that is not one
+  // gives the defaults, as any bad setting does.
+  const QVariant json = st.value(QStringLiteral("session/source"));
+  if (json.isValid()) {
+    QJsonParseError parse{};
+    const QJsonDocument doc = QJsonDocument::fromJson(json.toString().toUtf8(), &parse);
+    try {
+      if (parse.error == QJsonParseError::NoError && doc.isObject())
+        a.source = ReadSourceJson(doc.object(), [](const QString& why) {
+          throw std::runtime_error(why.toStdString());
+        });
+    } catch (const std::runtime_error&) {
+      a.source = SourceSpec();
+    }
+  } else {
+    a.source = ReadLegacySource(st);
+  }
+  a.source.calibration.clear();  // the Devices dock keeps the calibration
   const QString method =
       st.value(QStringLiteral("session/method"), QStringLiteral("symmetric")).toString();
   try {
@@ -69,16 +98,15 @@ AcquisitionSettings ReadAcquisitionSettings(const QSettings& st) {
 }
 
 void WriteAcquisitionSettings(const AcquisitionSettings& a, QSettings& st) {
-  const SourceSpec& s = a.source;
-  st.setValue(QStringLiteral("session/kind"), s.kind == SourceKind::kNpy ? 1 : 0);
-  st.setValue(QStringLiteral("session/scene"), QString::fromStdString(s.scene));
-  st.setValue(QStringLiteral("session/npy"), QString::fromStdString(s.npy_path));
-  st.setValue(QStringLiteral("session/width"), s.width);
-  st.setValue(QStringLiteral("session/height"), s.height);
-  st.setValue(QStringLiteral("session/channels"), s.channels);
-  st.setValue(QStringLiteral("session/seed"), static_cast<qulonglong>(s.seed));
-  st.setValue(QStringLiteral("session/npy_noise"), s.npy_noise_relative);
-  st.setValue(QStringLiteral("session/npy_symmetrize"), s.npy_symmetrize);
+  SourceSpec s = a.source;
+  s.calibration.clear();
+  QJsonObject source;
+  WriteSourceJson(s, source);
+  st.setValue(QStringLiteral("session/source"),
+              QString::fromUtf8(QJsonDocument(source).toJson(QJsonDocument::Compact)));
+  for (const char* key : {"kind", "scene", "npy", "width", "height", "channels", "seed", "npy_noise",
+                          "npy_symmetrize"})
+    st.remove(QStringLiteral("session/") + QLatin1String(key));  // the form before session/source
   st.setValue(QStringLiteral("session/method"), QString::fromLatin1(core::MethodName(a.method)));
   st.setValue(QStringLiteral("session/tolerance"), a.tolerance);
   st.setValue(QStringLiteral("session/test"), a.rms_test ? 1 : 0);

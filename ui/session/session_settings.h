@@ -17,8 +17,10 @@ class QSettings;
 
 namespace sp::ui {
 
-// The acquisition form's last session as kept in QSettings (keys "session/..."): decoded and
-// encoded here, Qt Core only, so that the decoding can be tested without widgets.
+// The acquisition form's last session as kept in QSettings (keys "session/..."; the source as
+// one JSON text, session/source, in the codec of the sidecar and the run record): decoded and
+// encoded here, Qt Core only, so that the decoding can be tested without widgets. Settings
+// written before session/source (a key per field) are still read.
 //
 //   AcquisitionSettings s = ReadAcquisitionSettings(settings);  // defaults for what is missing
 //   panel.apply(s);  ...  WriteAcquisitionSettings(s, settings);
