@@ -10,6 +10,7 @@
 #include <QTimer>
 #include <QVBoxLayout>
 #include <exception>
+#include <filesystem>
 
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/level_table_model.h"
@@ -376,11 +377,21 @@ void AcquisitionPanel::journalStarted(const std::optional<core::SessionJournalin
     session_dir_.clear();
     return;
   }
+  // What the journal costs: a capture's value and variance in float32, and the room there is.
+  const core::JournalIdentity& id = journal->identity;
+  const double frame_mb = double(id.width) * id.height * id.channels * 2 * 4 / 1e6;
+  std::error_code ec;
+  const std::filesystem::space_info space = std::filesystem::space(journal->directory, ec);
+  const QString size = QString::number(frame_mb, 'g', 3);
+  const QString cost = ec ? tr("%1 MB a capture").arg(size)
+                          : tr("%1 MB a capture, %2 GB free")
+                                .arg(size)
+                                .arg(double(space.available) / 1e9, 0, 'f', 1);
   status_->setSessionText(session_new_
-                              ? tr("Journaled in %1").arg(QDir::toNativeSeparators(dir))
+                              ? tr("Journaled in %1 (%2)").arg(QDir::toNativeSeparators(dir), cost)
                               : tr("Resuming the session %1: its frames are replayed, the rest "
-                                   "captured")
-                                    .arg(QDir::toNativeSeparators(dir)));
+                                   "captured (%2)")
+                                    .arg(QDir::toNativeSeparators(dir), cost));
 }
 
 void AcquisitionPanel::settleJournal(const core::RunOutcome& o) {
