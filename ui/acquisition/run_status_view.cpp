@@ -183,21 +183,21 @@ QString RunStatusView::showDeviceFault(core::FaultEvent event, const core::Fault
       progress_label_->setText(tr("Paused by a device fault"));
       return event == core::FaultEvent::kPaused ? where + what : QString();
     }
-    case core::FaultEvent::kResumed: {
-      const QString text =
-          tr("The %1 is back after %2 s; continuing.").arg(device).arg(s.waited_s, 0, 'f', 1);
-      fault_label_->clear();
-      fault_label_->hide();
-      progress_label_->setText(text);
-      return text;
-    }
+    case core::FaultEvent::kResumed:
+      return endFault(
+          tr("The %1 is back after %2 s; continuing.").arg(device).arg(s.waited_s, 0, 'f', 1));
     case core::FaultEvent::kGaveUp:
     case core::FaultEvent::kCancelled:
-      fault_label_->clear();
-      fault_label_->hide();
-      break;
+      return endFault(QString());
   }
   return QString();
+}
+
+QString RunStatusView::endFault(const QString& text) {
+  fault_label_->clear();
+  fault_label_->hide();
+  if (!text.isEmpty()) progress_label_->setText(text);
+  return text;
 }
 
 QString RunStatusView::showStorageFault(core::FaultEvent event, const core::StorageStatus& s) {
@@ -216,19 +216,12 @@ QString RunStatusView::showStorageFault(core::FaultEvent event, const core::Stor
       progress_label_->setText(tr("Paused by the session directory"));
       return event == core::FaultEvent::kPaused ? QString::fromStdString(s.message) : QString();
     }
-    case core::FaultEvent::kResumed: {
-      const QString text = tr("The session directory takes frames again after %1 s; continuing.")
-                               .arg(s.waited_s, 0, 'f', 1);
-      fault_label_->clear();
-      fault_label_->hide();
-      progress_label_->setText(text);
-      return text;
-    }
+    case core::FaultEvent::kResumed:
+      return endFault(tr("The session directory takes frames again after %1 s; continuing.")
+                          .arg(s.waited_s, 0, 'f', 1));
     case core::FaultEvent::kGaveUp:
     case core::FaultEvent::kCancelled:
-      fault_label_->clear();
-      fault_label_->hide();
-      break;
+      return endFault(QString());
   }
   return QString();
 }

@@ -56,6 +56,9 @@ class RunStatusView : public QWidget {
   QString validationText() const;
 
  private:
+  // The fault is over: hides it and shows `text` (when not empty) in its place; returns `text`.
+  QString endFault(const QString& text);
+
   QProgressBar* progress_ = nullptr;
   QLabel* progress_label_ = nullptr;
   QLabel* session_label_ = nullptr;

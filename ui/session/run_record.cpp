@@ -5,7 +5,6 @@
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QJsonParseError>
 #include <QJsonValue>
 #include <QObject>
 #include <QStandardPaths>
@@ -59,12 +58,7 @@ RunRecord ReadRunRecord(const QByteArray& json, const QString& name) {
     throw std::runtime_error(
         QObject::tr("the run record %1 %2").arg(name, why).toStdString());
   };
-  QJsonParseError parse{};
-  const QJsonDocument doc = QJsonDocument::fromJson(json, &parse);
-  if (parse.error != QJsonParseError::NoError)
-    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
-  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
-  const QJsonObject o = doc.object();
+  const QJsonObject o = ReadJsonObject(json, fail);
   if (o.value(QStringLiteral("format")).toString() != QLatin1String(kFormat))
     fail(QObject::tr("is not a symphoto run record (its \"format\" is not \"%1\")")
              .arg(QLatin1String(kFormat)));

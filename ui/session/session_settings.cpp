@@ -117,6 +117,15 @@ void WriteAcquisitionSettings(const AcquisitionSettings& a, QSettings& st) {
   st.setValue(QStringLiteral("session/pace"), a.pace);
 }
 
+QJsonObject ReadJsonObject(const QByteArray& json, const std::function<void(const QString&)>& fail) {
+  QJsonParseError parse{};
+  const QJsonDocument doc = QJsonDocument::fromJson(json, &parse);
+  if (parse.error != QJsonParseError::NoError)
+    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
+  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
+  return doc.object();
+}
+
 SourceSpec ReadSourceJson(const QJsonObject& o, const std::function<void(const QString&)>& fail) {
   // core's codec over the same fields (Qt writes its numbers so that they read back exactly).
   const nlohmann::json j =
@@ -138,12 +147,7 @@ TensorSidecar ReadTensorSidecar(const QByteArray& json, const QString& name) {
             .arg(name, why)
             .toStdString());
   };
-  QJsonParseError parse{};
-  const QJsonDocument doc = QJsonDocument::fromJson(json, &parse);
-  if (parse.error != QJsonParseError::NoError)
-    fail(QObject::tr("is not JSON (%1 at byte %2)").arg(parse.errorString()).arg(parse.offset));
-  if (!doc.isObject()) fail(QObject::tr("is not a JSON object"));
-  const QJsonObject o = doc.object();
+  const QJsonObject o = ReadJsonObject(json, fail);
   if (o.value(QStringLiteral("format")).toString() != QLatin1String("symphoto-session"))
     fail(QObject::tr("is not a symphoto session (its \"format\" is not \"symphoto-session\")"));
   if (o.contains(QStringLiteral("method")) && !o.value(QStringLiteral("method")).isString())

@@ -47,6 +47,9 @@ void WriteAcquisitionSettings(const AcquisitionSettings& s, QSettings& settings)
 // (ui/session/run_record.h) keep it: core's codec (core/source/source_spec_json.h) over Qt's JSON
 // objects. Reading calls `fail` (which throws) with the fault when a field has the wrong type.
 SourceSpec ReadSourceJson(const QJsonObject& o, const std::function<void(const QString&)>& fail);
+// `json` as an object; calls `fail` (which throws) when it is not JSON ("is not JSON (garbage at
+// the end of the document at byte 7)") or not an object.
+QJsonObject ReadJsonObject(const QByteArray& json, const std::function<void(const QString&)>& fail);
 void WriteSourceJson(const SourceSpec& spec, QJsonObject& o);
 
 // What the session sidecar beside a tensor file (TENSOR.session.json) says about the tensor.
