@@ -4,6 +4,7 @@
 
 #include <QAbstractItemModelTester>
 #include <QComboBox>
+#include <QLabel>
 #include <QProgressBar>
 #include <QRegularExpression>
 #include <QSettings>
@@ -226,6 +227,49 @@ class TestAcquisitionPanel : public QObject {
     QCOMPARE(outcome->session_replayed, kept);
     QCOMPARE(panel.sessionDirectory(), dir);
     QVERIFY(!QFileInfo::exists(dir));
+  }
+
+  void aFullDiskPausesTheRunUntilItTakesFramesAgain() {
+    // The session directory refuses frames (ENOSPC, through the journal's test hook): the run
+    // waits with the capture in memory and says why; once the disk takes frames again it goes
+    // on, and ends as a run that never waited.
+    QTemporaryDir root;
+    const QString fault = root.filePath(QStringLiteral("write-fault"));
+    qputenv("SP_TEST_WRITE_FAULT", fault.toLocal8Bit());
+    AcquisitionPanel panel;
+    panel.setSessionsRoot(root.filePath(QStringLiteral("sessions")));
+    QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
+    QSignalSpy levels(panel.session(), &AcquisitionSession::levelFinished);
+    QSignalSpy storage(panel.session(), &AcquisitionSession::storageFault);
+    panel.setSourceSpec(Groove16());
+    panel.setValidationCaptures(0);
+    panel.setPace(0.01);
+    panel.start();
+    QTRY_VERIFY_WITH_TIMEOUT(levels.count() >= 2, 60000);
+    {
+      QFile f(fault);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("ENOSPC /frames/");
+    }
+    auto* label = panel.findChild<QLabel*>(QStringLiteral("faultLabel"));
+    QVERIFY(label);
+    QTRY_VERIFY_WITH_TIMEOUT(!label->isHidden(), 30000);
+    QVERIFY2(label->text().contains(QStringLiteral("No space left on device")) &&
+                 label->text().contains(QStringLiteral("kept in memory")),
+             qPrintable(label->text()));
+    const int held = levels.count();
+    QTest::qWait(1500);  // no capture goes by while the disk refuses it
+    QCOMPARE(levels.count(), held);
+    QVERIFY(panel.running());
+    QVERIFY(QFile::remove(fault));
+    QVERIFY(finished.wait(120000));
+    qunsetenv("SP_TEST_WRITE_FAULT");
+    const auto outcome = finished.first().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
+    QVERIFY2(outcome->error.empty(), outcome->error.c_str());
+    QVERIFY(outcome->run.result.complete);
+    QVERIFY(storage.count() >= 2);  // paused, then resumed
+    QCOMPARE(outcome->session_captured, outcome->run.result.patterns);
+    QVERIFY(label->isHidden());
   }
 
   void runRecordReadsBackAndNamesItsFaults() {

@@ -10,6 +10,8 @@ void RegisterMetaTypes() {
   qRegisterMetaType<std::shared_ptr<const sp::ui::AcquisitionSource>>();
   qRegisterMetaType<std::shared_ptr<const sp::core::HierarchicalTensor>>();
   qRegisterMetaType<std::shared_ptr<const sp::core::Image>>();
+  qRegisterMetaType<sp::core::FaultEvent>();
+  qRegisterMetaType<sp::core::StorageStatus>();
 }
 
 }  // namespace sp::ui

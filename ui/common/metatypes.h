@@ -21,6 +21,8 @@ Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::RunOutcome>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::ui::AcquisitionSource>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::HierarchicalTensor>)
 Q_DECLARE_METATYPE(std::shared_ptr<const sp::core::Image>)
+Q_DECLARE_METATYPE(sp::core::FaultEvent)
+Q_DECLARE_METATYPE(sp::core::StorageStatus)
 
 #if defined(__SANITIZE_THREAD__)
 #define SP_TSAN 1
