@@ -1,7 +1,7 @@
 # One library per folder, each linking only the folders below it (tests/core/test_layers.cpp
 # checks the same order from the #include lines): base, tensor, sensor, engine, io, baselines,
 # eval, run; lab and calib in their own folders.
-sp_add_library(sp_core_base SOURCES base/format.cpp)
+sp_add_library(sp_core_base SOURCES base/format.cpp base/check.cpp)
 sp_add_library(sp_core_tensor
   SOURCES
     tensor/ray_space.cpp

@@ -590,7 +590,10 @@ void RunAcquire(const AcquireArgs& args) {
   try {
     validation.Check(int64_t(width) * height);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("--validate: ") + e.what());
+    // The message names its field: captures (--validate) or classes (--validate-classes).
+    const std::string what = e.what();
+    const bool classes = what.rfind("classes", 0) == 0;
+    throw std::runtime_error((classes ? "--validate-classes: " : "--validate: ") + what);
   }
   std::unique_ptr<core::PacedMeasurement> paced;
   if (args.pace > 0) {

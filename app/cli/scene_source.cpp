@@ -53,7 +53,12 @@ std::shared_ptr<const core::AcquisitionSource> BuildSource(const core::SourceSpe
     if (field == "scene")
       throw std::runtime_error(std::string(e.what()) +
                                " (a scene is a .npy file or a built-in name: see `symphoto-cli scenes`)");
-    if (field == "noise") throw std::runtime_error("--noise-sigma: " + std::string(e.what()));
+    if (field == "noise") {
+      // The message names npy_noise_relative or npy_noise_sigma: the option of either.
+      const std::string what = e.what();
+      const bool relative = what.rfind("npy_noise_relative", 0) == 0;
+      throw std::runtime_error((relative ? "--noise-relative: " : "--noise-sigma: ") + what);
+    }
     if (field == "size") throw std::runtime_error("--size: " + std::string(e.what()));
     if (field == "channels") throw std::runtime_error("--channels: " + std::string(e.what()));
     if (field == "calibration") throw std::runtime_error("--calibration: " + std::string(e.what()));

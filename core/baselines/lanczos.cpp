@@ -6,13 +6,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/check.h"
 
 namespace sp::core {
 
 void LanczosOptions::Check() const {
-  if (pattern_budget < 1)
-    throw std::invalid_argument("the Lanczos pattern budget must be at least 1, got " +
-                                std::to_string(pattern_budget));
+  CheckOption(pattern_budget >= 1, "pattern_budget", "at least 1", pattern_budget);
 }
 
 LowRankTransport::LowRankTransport(int width, int height, std::vector<Eigen::MatrixXd> q,

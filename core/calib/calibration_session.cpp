@@ -2,34 +2,35 @@
 
 #include <stdexcept>
 
+#include "core/base/check.h"
 #include "core/calib/calibration_file.h"
 
 namespace sp::core {
 
 void CalibrationOptions::Check() const {
-  auto bad = [](const std::string& field, double v, const std::string& why) {
-    throw std::invalid_argument("CalibrationOptions::" + field + " = " + std::to_string(v) + ": " +
-                                why);
-  };
-  if (views_x < 1 || views_x > 8) bad("views_x", views_x, "must be in 1..8");
-  if (views_y < 1 || views_y > 8) bad("views_y", views_y, "must be in 1..8");
-  if (ray_width < views_x) bad("ray_width", ray_width, "must be at least one ray per view");
-  if (ray_height < views_y) bad("ray_height", ray_height, "must be at least one ray per view");
-  if (!(exposure.target_fraction > 0.05 && exposure.target_fraction < 0.95))
-    bad("exposure.target_fraction", exposure.target_fraction, "must be in (0.05, 0.95)");
-  if (correspondence.stripe_px < 1)
-    bad("correspondence.stripe_px", correspondence.stripe_px, "must be >= 1");
-  if (alignment.tolerance_px <= 0)
-    bad("alignment.tolerance_px", alignment.tolerance_px, "must be positive");
-  if (symmetry.blocks_per_view < 1)
-    bad("symmetry.blocks_per_view", symmetry.blocks_per_view, "must be >= 1");
-  if (response.levels < 3) bad("response.levels", response.levels, "must be >= 3");
-  if (!(noise.exposure_factor > 1.05 && noise.exposure_factor <= 4))
-    bad("noise.exposure_factor", noise.exposure_factor, "must be in (1.05, 4]");
-  if (!(noise.first_exposure_fraction > 0 && noise.first_exposure_fraction < 1))
-    bad("noise.first_exposure_fraction", noise.first_exposure_fraction, "must be in (0, 1)");
-  if (noise.max_points < noise.min_fit_points || noise.min_fit_points < 2)
-    bad("noise.max_points", noise.max_points, "must be at least noise.min_fit_points (>= 2)");
+  CheckOption(views_x >= 1 && views_x <= 8, "views_x", "in 1..8", views_x);
+  CheckOption(views_y >= 1 && views_y <= 8, "views_y", "in 1..8", views_y);
+  CheckOption(ray_width >= views_x, "ray_width",
+              "at least one ray per view (views_x = " + std::to_string(views_x) + ")", ray_width);
+  CheckOption(ray_height >= views_y, "ray_height",
+              "at least one ray per view (views_y = " + std::to_string(views_y) + ")", ray_height);
+  CheckOption(exposure.target_fraction > 0.05 && exposure.target_fraction < 0.95,
+              "exposure.target_fraction", "in (0.05, 0.95)", exposure.target_fraction);
+  CheckOption(correspondence.stripe_px >= 1, "correspondence.stripe_px", ">= 1",
+              correspondence.stripe_px);
+  CheckOption(!(alignment.tolerance_px <= 0), "alignment.tolerance_px", "> 0",
+              alignment.tolerance_px);
+  CheckOption(symmetry.blocks_per_view >= 1, "symmetry.blocks_per_view", ">= 1",
+              symmetry.blocks_per_view);
+  CheckOption(response.levels >= 3, "response.levels", ">= 3", response.levels);
+  CheckOption(noise.exposure_factor > 1.05 && noise.exposure_factor <= 4, "noise.exposure_factor",
+              "in (1.05, 4]", noise.exposure_factor);
+  CheckOption(noise.first_exposure_fraction > 0 && noise.first_exposure_fraction < 1,
+              "noise.first_exposure_fraction", "in (0, 1)", noise.first_exposure_fraction);
+  CheckOption(noise.min_fit_points >= 2, "noise.min_fit_points", ">= 2", noise.min_fit_points);
+  CheckOption(noise.max_points >= noise.min_fit_points, "noise.max_points",
+              "at least noise.min_fit_points (" + std::to_string(noise.min_fit_points) + ")",
+              noise.max_points);
 }
 
 CalibrationSession::CalibrationSession(RawRig& rig, CalibrationOptions options)

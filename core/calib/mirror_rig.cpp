@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "core/base/check.h"
 #include "core/calib/calibration_steps.h"
 #include "core/lab/scenes.h"
 #include "core/lab/surface_transport.h"
@@ -20,12 +21,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Throws unless lo <= v <= hi, naming the field.
-void Require(bool ok, const std::string& field, double value, const std::string& range) {
-  if (!ok)
-    throw std::invalid_argument("MirrorRigOptions::" + field + " = " + std::to_string(value) +
-                                " is out of range; it must be " + range);
-}
-
 // A uniform variate in [0, 1) from a 64-bit Mersenne twister, the same with every library.
 double Uniform(std::mt19937_64& g) { return double(g() >> 11) * (1.0 / 9007199254740992.0); }
 
@@ -55,33 +50,33 @@ constexpr int kEmitPoints = 4;
 }  // namespace
 
 void MirrorRigOptions::Check() const {
-  Require(projector_width >= 0, "projector_width", projector_width, ">= 0");
-  Require(projector_height >= 0, "projector_height", projector_height, ">= 0");
-  Require(camera_width >= 0, "camera_width", camera_width, ">= 0");
-  Require(camera_height >= 0, "camera_height", camera_height, ">= 0");
-  Require(projector_px_per_ray >= 0.5 && projector_px_per_ray <= 8, "projector_px_per_ray",
-          projector_px_per_ray, "in [0.5, 8]");
-  Require(camera_px_per_ray >= 0.5 && camera_px_per_ray <= 8, "camera_px_per_ray",
-          camera_px_per_ray, "in [0.5, 8]");
-  Require(view_fill >= 0.3 && view_fill <= 0.95, "view_fill", view_fill, "in [0.3, 0.95]");
-  Require(keystone >= 0 && keystone <= 0.2, "keystone", keystone, "in [0, 0.2]");
-  Require(std::abs(view_rotation_deg) <= 10, "view_rotation_deg", view_rotation_deg,
-          "in [-10, 10]");
-  Require(std::isfinite(misalignment_x_px) && std::abs(misalignment_x_px) <= 50,
-          "misalignment_x_px", misalignment_x_px, "in [-50, 50]");
-  Require(std::isfinite(misalignment_y_px) && std::abs(misalignment_y_px) <= 50,
-          "misalignment_y_px", misalignment_y_px, "in [-50, 50]");
-  Require(std::isfinite(misalignment_deg) && std::abs(misalignment_deg) <= 10, "misalignment_deg",
-          misalignment_deg, "in [-10, 10]");
-  Require(vignetting >= 0 && vignetting <= 0.8, "vignetting", vignetting, "in [0, 0.8]");
-  Require(gamma >= 0.5 && gamma <= 4, "gamma", gamma, "in [0.5, 4]");
-  Require(projector_black_level >= 0 && projector_black_level < 0.2, "projector_black_level",
-          projector_black_level, "in [0, 0.2)");
-  Require(ghost >= 0 && ghost <= 0.5, "ghost", ghost, "in [0, 0.5]");
-  Require(global_illumination >= 0 && global_illumination <= 20, "global_illumination",
-          global_illumination, "in [0, 20]");
-  Require(global_radius_rays >= 1 && global_radius_rays <= 100, "global_radius_rays",
-          global_radius_rays, "in [1, 100]");
+  CheckOption(projector_width >= 0, "projector_width", ">= 0", projector_width);
+  CheckOption(projector_height >= 0, "projector_height", ">= 0", projector_height);
+  CheckOption(camera_width >= 0, "camera_width", ">= 0", camera_width);
+  CheckOption(camera_height >= 0, "camera_height", ">= 0", camera_height);
+  CheckOption(projector_px_per_ray >= 0.5 && projector_px_per_ray <= 8, "projector_px_per_ray",
+              "in [0.5, 8]", projector_px_per_ray);
+  CheckOption(camera_px_per_ray >= 0.5 && camera_px_per_ray <= 8, "camera_px_per_ray",
+              "in [0.5, 8]", camera_px_per_ray);
+  CheckOption(view_fill >= 0.3 && view_fill <= 0.95, "view_fill", "in [0.3, 0.95]", view_fill);
+  CheckOption(keystone >= 0 && keystone <= 0.2, "keystone", "in [0, 0.2]", keystone);
+  CheckOption(std::abs(view_rotation_deg) <= 10, "view_rotation_deg", "in [-10, 10]",
+              view_rotation_deg);
+  CheckOption(std::isfinite(misalignment_x_px) && std::abs(misalignment_x_px) <= 50,
+              "misalignment_x_px", "in [-50, 50]", misalignment_x_px);
+  CheckOption(std::isfinite(misalignment_y_px) && std::abs(misalignment_y_px) <= 50,
+              "misalignment_y_px", "in [-50, 50]", misalignment_y_px);
+  CheckOption(std::isfinite(misalignment_deg) && std::abs(misalignment_deg) <= 10,
+              "misalignment_deg", "in [-10, 10]", misalignment_deg);
+  CheckOption(vignetting >= 0 && vignetting <= 0.8, "vignetting", "in [0, 0.8]", vignetting);
+  CheckOption(gamma >= 0.5 && gamma <= 4, "gamma", "in [0.5, 4]", gamma);
+  CheckOption(projector_black_level >= 0 && projector_black_level < 0.2, "projector_black_level",
+              "in [0, 0.2)", projector_black_level);
+  CheckOption(ghost >= 0 && ghost <= 0.5, "ghost", "in [0, 0.5]", ghost);
+  CheckOption(global_illumination >= 0 && global_illumination <= 20, "global_illumination",
+              "in [0, 20]", global_illumination);
+  CheckOption(global_radius_rays >= 1 && global_radius_rays <= 100, "global_radius_rays",
+              "in [1, 100]", global_radius_rays);
   camera.Check();
 }
 

@@ -9,24 +9,24 @@
 #include <unordered_set>
 #include <vector>
 
+#include "core/base/check.h"
 #include "core/engine/scheduler.h"
 
 namespace sp::core {
 
 void AcquisitionOptions::Check() const {
-  if (!Hierarchical(method))
-    throw std::invalid_argument(
-        std::string("the hierarchy runs symmetric or dual photography, not ") + MethodName(method));
+  CheckOption(Hierarchical(method), "method", "symmetric or dual", std::string(MethodName(method)));
   test.Check();
   probes.Check();
-  if (!(empty_significance >= 0) || !std::isfinite(empty_significance))
-    throw std::invalid_argument("empty significance must be a finite value >= 0");
-  if (!(precision_floor >= 0) || !(precision_floor < 1))
-    throw std::invalid_argument("precision floor must be in [0, 1)");
-  if (max_levels < -1) throw std::invalid_argument("max_levels must be -1 (no limit) or >= 0");
-  if (max_patterns < -1) throw std::invalid_argument("max_patterns must be -1 (no limit) or >= 0");
-  if (guard != GuardAction::kReport && guard != GuardAction::kTighten && guard != GuardAction::kStop)
-    throw std::invalid_argument("the guard's action must be report, tighten or stop");
+  CheckOption(empty_significance >= 0 && std::isfinite(empty_significance), "empty_significance",
+              "a finite value >= 0", empty_significance);
+  CheckOption(precision_floor >= 0 && precision_floor < 1, "precision_floor", "in [0, 1)",
+              precision_floor);
+  CheckOption(max_levels >= -1, "max_levels", "-1 (no limit) or >= 0", max_levels);
+  CheckOption(max_patterns >= -1, "max_patterns", "-1 (no limit) or >= 0", max_patterns);
+  CheckOption(guard == GuardAction::kReport || guard == GuardAction::kTighten ||
+                  guard == GuardAction::kStop,
+              "guard", "report, tighten or stop", static_cast<int>(guard));
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/check.h"
 #include "core/sensor/camera_model.h"
 
 namespace sp::core {
@@ -53,10 +54,10 @@ void DenseTransport::Symmetrize() {
 }
 
 void DenseMeasurementOptions::Check() const {
-  if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
-    throw std::invalid_argument("noise_sigma must be a finite value >= 0, got " + std::to_string(noise_sigma));
-  if (!(seconds_per_capture >= 0) || !std::isfinite(seconds_per_capture))
-    throw std::invalid_argument("seconds_per_capture must be >= 0");
+  CheckOption(noise_sigma >= 0 && std::isfinite(noise_sigma), "noise_sigma", "a finite value >= 0",
+              noise_sigma);
+  CheckOption(seconds_per_capture >= 0 && std::isfinite(seconds_per_capture), "seconds_per_capture",
+              "a finite value >= 0", seconds_per_capture);
 }
 
 DenseMeasurement::DenseMeasurement(DenseTransport transport, DenseMeasurementOptions options)

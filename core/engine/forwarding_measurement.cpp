@@ -9,6 +9,8 @@
 #include <string>
 #include <thread>
 
+#include "core/base/check.h"
+
 namespace sp::core {
 
 PacedMeasurement::PacedMeasurement(Measurement& inner, double factor)
@@ -25,14 +27,10 @@ Capture PacedMeasurement::Acquire(const Pattern& pattern) {
 }
 
 void FaultToleranceOptions::Check() const {
-  if (retry_interval_ms < 1 || retry_interval_ms > 3600000)
-    throw std::invalid_argument(
-        "FaultToleranceOptions::retry_interval_ms must be in [1, 3600000], got " +
-        std::to_string(retry_interval_ms));
-  if (std::isnan(give_up_after_s))
-    throw std::invalid_argument(
-        "FaultToleranceOptions::give_up_after_s is NaN; give seconds, or -1 to wait until "
-        "cancelled");
+  CheckOption(retry_interval_ms >= 1 && retry_interval_ms <= 3600000, "retry_interval_ms",
+              "in [1, 3600000]", retry_interval_ms);
+  CheckOption(!std::isnan(give_up_after_s), "give_up_after_s",
+              "a number of seconds (-1: wait until cancelled)", give_up_after_s);
 }
 
 std::string FaultEventName(FaultEvent event) {

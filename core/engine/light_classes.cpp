@@ -6,6 +6,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/base/check.h"
+
 namespace sp::core {
 
 namespace {
@@ -130,9 +132,12 @@ Image ClassPattern::Rasterize(int width, int height) const {
 }
 
 void LightProbeOptions::Check() const {
-  if (all_points_up_to < 0 || point_samples < 0 || all_lines_up_to < 0 || edges < 0 ||
-      blocks_per_scale < 0 || smooth < 0)
-    throw std::invalid_argument("light probe counts must be >= 0");
+  CheckOption(all_points_up_to >= 0, "all_points_up_to", ">= 0", all_points_up_to);
+  CheckOption(point_samples >= 0, "point_samples", ">= 0", point_samples);
+  CheckOption(all_lines_up_to >= 0, "all_lines_up_to", ">= 0", all_lines_up_to);
+  CheckOption(edges >= 0, "edges", ">= 0", edges);
+  CheckOption(blocks_per_scale >= 0, "blocks_per_scale", ">= 0", blocks_per_scale);
+  CheckOption(smooth >= 0, "smooth", ">= 0", smooth);
 }
 
 std::vector<ClassPattern> LightProbes(int width, int height, const LightProbeOptions& o) {

@@ -6,15 +6,17 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/check.h"
+
 namespace sp::core {
 
 void Rank1TestOptions::Check() const {
-  if (!(tolerance >= 0) || !std::isfinite(tolerance))
-    throw std::invalid_argument("tolerance must be a finite value >= 0, got " + std::to_string(tolerance));
-  if (!(rms_threshold >= 0) || !std::isfinite(rms_threshold))
-    throw std::invalid_argument("rms threshold must be a finite value >= 0, got " + std::to_string(rms_threshold));
-  if (!(significance >= 0) || !std::isfinite(significance))
-    throw std::invalid_argument("significance must be a finite value >= 0, got " + std::to_string(significance));
+  CheckOption(tolerance >= 0 && std::isfinite(tolerance), "tolerance", "a finite value >= 0",
+              tolerance);
+  CheckOption(rms_threshold >= 0 && std::isfinite(rms_threshold), "rms_threshold",
+              "a finite value >= 0", rms_threshold);
+  CheckOption(significance >= 0 && std::isfinite(significance), "significance",
+              "a finite value >= 0", significance);
 }
 
 void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Image& var,

@@ -7,21 +7,26 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/base/check.h"
 #include "core/base/format.h"
 
 namespace sp::core {
 
 void ValidationOptions::Check(int64_t rays) const {
-  if (captures < 0) throw std::invalid_argument("the number of validation captures must be >= 0");
-  if (captures > rays)
-    throw std::invalid_argument("validation captures (" + std::to_string(captures) +
-                                ") must not exceed the rays (" + std::to_string(rays) +
-                                "): brute force would measure T exactly with that many");
-  if (captures > 0 && classes.empty()) throw std::invalid_argument("no class of light to validate with");
+  CheckOption(captures >= 0, "captures", ">= 0", captures);
+  // With as many captures as rays, brute force would measure T exactly.
+  CheckOption(
+      captures <= rays, "captures",
+      "at most the rays (" + std::to_string(rays) + "), where brute force measures T exactly",
+      captures);
+  CheckOption(captures == 0 || !classes.empty(), "classes",
+              "one class of light or more when captures > 0", std::string("none"));
   for (LightClass c : classes)
-    if (c == LightClass::kFloodlit)
-      throw std::invalid_argument("floodlit light is the acquisition's own first capture; it cannot validate it");
-  if (first_sequence < 0) throw std::invalid_argument("the first validation sequence number must be >= 0");
+    CheckOption(
+        c != LightClass::kFloodlit, "classes",
+        "classes other than floodlit (the acquisition's own first capture cannot validate it)",
+        std::string(LightClassName(c)));
+  CheckOption(first_sequence >= 0, "first_sequence", ">= 0", first_sequence);
 }
 
 namespace {

@@ -19,6 +19,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "core/base/check.h"
 #include "core/io/atomic_file.h"
 #include "core/io/image_file.h"
 
@@ -402,12 +403,10 @@ Capture JournaledMeasurement::Acquire(const Pattern& pattern) {
 }
 
 void JournaledMeasurement::WaitOnStorageFaults(StorageFaultOptions options) {
-  if (options.retry_interval_ms < 1 || options.retry_interval_ms > 3600000)
-    throw std::invalid_argument("StorageFaultOptions::retry_interval_ms must be in [1, 3600000], got " +
-                                std::to_string(options.retry_interval_ms));
-  if (std::isnan(options.give_up_after_s))
-    throw std::invalid_argument(
-        "StorageFaultOptions::give_up_after_s is NaN; give seconds, or -1 to wait until cancelled");
+  CheckOption(options.retry_interval_ms >= 1 && options.retry_interval_ms <= 3600000,
+              "retry_interval_ms", "in [1, 3600000]", options.retry_interval_ms);
+  CheckOption(!std::isnan(options.give_up_after_s), "give_up_after_s",
+              "a number of seconds (-1: wait until cancelled)", options.give_up_after_s);
   storage_ = std::move(options);
   wait_on_storage_ = true;
 }

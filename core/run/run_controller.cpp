@@ -7,14 +7,15 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/base/check.h"
+
 namespace sp::core {
 
 void RunOptions::Check() const {
   method.hierarchical.Check();
   method.lanczos.Check();
   validation.Check(std::numeric_limits<int64_t>::max());  // the rays: RunController checks them
-  if (!(pace >= 0) || !std::isfinite(pace))
-    throw std::invalid_argument("the rig pace must be a finite factor >= 0");
+  CheckOption(pace >= 0 && std::isfinite(pace), "pace", "a finite factor >= 0", pace);
 }
 
 namespace {

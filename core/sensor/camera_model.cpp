@@ -1,13 +1,14 @@
 #include "core/sensor/camera_model.h"
 
-#include "core/sensor/demosaic.h"
-#include "core/base/format.h"
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "core/base/check.h"
+#include "core/base/format.h"
+#include "core/sensor/demosaic.h"
 
 namespace sp::core {
 
@@ -16,10 +17,6 @@ namespace {
 // Below this mean the shot noise is drawn from the exact Poisson law; above it from a Gaussian
 // of the same mean and variance (the sensor's DN quantisation hides the difference).
 constexpr double kExactPoissonBelowE = 30;
-
-void Require(bool ok, const std::string& sentence) {
-  if (!ok) throw std::invalid_argument(sentence);
-}
 
 bool Finite(double v) { return std::isfinite(v); }
 
@@ -34,67 +31,63 @@ uint64_t Mix(uint64_t z) {
 }  // namespace
 
 void CameraModelOptions::Check() const {
-  Require(bits >= 8 && bits <= 16,
-          "camera bits must be between 8 and 16, got " + std::to_string(bits));
-  Require(Finite(full_well_e) && full_well_e > 0,
-          "camera full_well_e must be a finite number of electrons > 0, got " + ShortNumber(full_well_e));
-  Require(
-      Finite(gain_e_per_dn) && gain_e_per_dn > 0,
-      "camera gain_e_per_dn must be finite and > 0 electrons per DN, got " + ShortNumber(gain_e_per_dn));
-  Require(Finite(read_noise_e) && read_noise_e >= 0,
-          "camera read_noise_e must be finite and >= 0 electrons, got " + ShortNumber(read_noise_e));
-  Require(Finite(dark_level_dn) && dark_level_dn >= 0 && dark_level_dn < 0.5 * max_dn(),
-          "camera dark_level_dn must be >= 0 and below half of the DN range (" +
-              std::to_string(max_dn()) + "), got " + ShortNumber(dark_level_dn));
-  Require(dark_level_dn >= 4 * read_noise_e / gain_e_per_dn,
-          "camera dark_level_dn (" + ShortNumber(dark_level_dn) +
-              " DN) must be at least 4 read-noise deviations (" +
-              ShortNumber(4 * read_noise_e / gain_e_per_dn) +
-              " DN) above 0, otherwise the ADC clips negative noise and biases dim pixels");
-  Require(saturation_dn() - dark_level_dn >= 16,
-          "camera full well and gain leave fewer than 16 DN above the dark level (saturation at " +
-              std::to_string(saturation_dn()) + " DN)");
-  Require(Finite(sensitivity_e_per_unit_us) && sensitivity_e_per_unit_us > 0,
-          "camera sensitivity_e_per_unit_us must be finite and > 0, got " +
-              ShortNumber(sensitivity_e_per_unit_us));
-  Require(
-      Finite(base_exposure_us) && base_exposure_us > 0,
-      "camera base_exposure_us must be finite and > 0 microseconds, got " + ShortNumber(base_exposure_us));
-  Require(Finite(bracket_stops) && bracket_stops >= 0.5 && bracket_stops <= 4,
-          "camera bracket_stops must be between 0.5 and 4 stops, got " + ShortNumber(bracket_stops));
-  Require(max_exposures >= 1 && max_exposures <= 16,
-          "camera max_exposures must be between 1 and 16, got " + std::to_string(max_exposures));
-  Require(exposures_above_base >= 0 && exposures_above_base < max_exposures,
-          "camera exposures_above_base must be between 0 and max_exposures - 1 (" +
-              std::to_string(max_exposures - 1) + "), got " + std::to_string(exposures_above_base));
-  Require(Finite(exposure_us(max_exposures - 1)) && exposure_us(max_exposures - 1) > 0 &&
-              Finite(exposure_us(0)) && exposure_us(0) < 1e9,
-          "camera exposure bracket leaves the range (0, 1000 s): check base_exposure_us and "
-          "bracket_stops");
-  Require(Finite(overhead_per_exposure_s) && overhead_per_exposure_s >= 0,
-          "camera overhead_per_exposure_s must be finite and >= 0 seconds, got " +
-              ShortNumber(overhead_per_exposure_s));
-  Require(
-      Finite(overhead_per_hdr_s) && overhead_per_hdr_s >= 0,
-      "camera overhead_per_hdr_s must be finite and >= 0 seconds, got " + ShortNumber(overhead_per_hdr_s));
-  Require(
+  CheckOption(bits >= 8 && bits <= 16, "bits", "between 8 and 16", bits);
+  CheckOption(Finite(full_well_e) && full_well_e > 0, "full_well_e",
+              "a finite number of electrons > 0", full_well_e);
+  CheckOption(Finite(gain_e_per_dn) && gain_e_per_dn > 0, "gain_e_per_dn",
+              "finite and > 0 electrons per DN", gain_e_per_dn);
+  CheckOption(Finite(read_noise_e) && read_noise_e >= 0, "read_noise_e",
+              "finite and >= 0 electrons", read_noise_e);
+  CheckOption(Finite(dark_level_dn) && dark_level_dn >= 0 && dark_level_dn < 0.5 * max_dn(),
+              "dark_level_dn",
+              ">= 0 and below half of the DN range (" + std::to_string(max_dn()) + ")",
+              dark_level_dn);
+  // Below that, the ADC clips negative noise and biases dim pixels.
+  CheckOption(dark_level_dn >= 4 * read_noise_e / gain_e_per_dn, "dark_level_dn",
+              "at least 4 read-noise deviations (" + ShortNumber(4 * read_noise_e / gain_e_per_dn) +
+                  " DN) above 0, or the ADC clips negative noise",
+              dark_level_dn);
+  CheckOption(saturation_dn() - dark_level_dn >= 16, "saturation_dn - dark_level_dn",
+              "at least 16 DN (full_well_e, read_noise_e and gain_e_per_dn set the saturation)",
+              saturation_dn() - dark_level_dn);
+  CheckOption(Finite(sensitivity_e_per_unit_us) && sensitivity_e_per_unit_us > 0,
+              "sensitivity_e_per_unit_us", "finite and > 0", sensitivity_e_per_unit_us);
+  CheckOption(Finite(base_exposure_us) && base_exposure_us > 0, "base_exposure_us",
+              "finite and > 0 microseconds", base_exposure_us);
+  CheckOption(Finite(bracket_stops) && bracket_stops >= 0.5 && bracket_stops <= 4, "bracket_stops",
+              "between 0.5 and 4 stops", bracket_stops);
+  CheckOption(max_exposures >= 1 && max_exposures <= 16, "max_exposures", "between 1 and 16",
+              max_exposures);
+  CheckOption(exposures_above_base >= 0 && exposures_above_base < max_exposures,
+              "exposures_above_base",
+              "between 0 and max_exposures - 1 (" + std::to_string(max_exposures - 1) + ")",
+              exposures_above_base);
+  const double shortest_us = exposure_us(max_exposures - 1), longest_us = exposure_us(0);
+  CheckOption(Finite(shortest_us) && shortest_us > 0 && Finite(longest_us) && longest_us < 1e9,
+              "the exposure bracket",
+              "within (0, 1000 s) (base_exposure_us, bracket_stops and exposures_above_base "
+              "set it)",
+              ShortNumber(shortest_us) + " to " + ShortNumber(longest_us) + " us");
+  CheckOption(Finite(overhead_per_exposure_s) && overhead_per_exposure_s >= 0,
+              "overhead_per_exposure_s", "finite and >= 0 seconds", overhead_per_exposure_s);
+  CheckOption(Finite(overhead_per_hdr_s) && overhead_per_hdr_s >= 0, "overhead_per_hdr_s",
+              "finite and >= 0 seconds", overhead_per_hdr_s);
+  CheckOption(
       Finite(projector_black_level) && projector_black_level >= 0 && projector_black_level < 0.5,
-      "projector_black_level must be a fraction of white in [0, 0.5), got " +
-          ShortNumber(projector_black_level));
-  Require(black_frame_captures >= 1 && black_frame_captures <= 1000,
-          "black_frame_captures must be between 1 and 1000, got " +
-              std::to_string(black_frame_captures));
-  Require(Finite(plan_headroom) && plan_headroom > 0 && plan_headroom <= 1,
-          "plan_headroom must be a fraction in (0, 1], got " + ShortNumber(plan_headroom));
-  Require(Finite(plan_dim_fraction) && plan_dim_fraction > 0 && plan_dim_fraction < 1,
-          "plan_dim_fraction must be a fraction in (0, 1), got " + ShortNumber(plan_dim_fraction));
-  Require(Finite(plan_ignore_below) && plan_ignore_below >= 0 && plan_ignore_below < 1,
-          "plan_ignore_below must be a fraction in [0, 1), got " + ShortNumber(plan_ignore_below));
-  Require(Finite(extend_above_fraction) && extend_above_fraction > 0 && extend_above_fraction <= 1,
-          "extend_above_fraction must be a fraction in (0, 1], got " + ShortNumber(extend_above_fraction));
-  Require(
-      Finite(certify_sigmas) && certify_sigmas >= 1 && certify_sigmas <= 10,
-      "certify_sigmas must be between 1 and 10 standard deviations, got " + ShortNumber(certify_sigmas));
+      "projector_black_level", "a fraction of white in [0, 0.5)", projector_black_level);
+  CheckOption(black_frame_captures >= 1 && black_frame_captures <= 1000, "black_frame_captures",
+              "between 1 and 1000", black_frame_captures);
+  CheckOption(Finite(plan_headroom) && plan_headroom > 0 && plan_headroom <= 1, "plan_headroom",
+              "a fraction in (0, 1]", plan_headroom);
+  CheckOption(Finite(plan_dim_fraction) && plan_dim_fraction > 0 && plan_dim_fraction < 1,
+              "plan_dim_fraction", "a fraction in (0, 1)", plan_dim_fraction);
+  CheckOption(Finite(plan_ignore_below) && plan_ignore_below >= 0 && plan_ignore_below < 1,
+              "plan_ignore_below", "a fraction in [0, 1)", plan_ignore_below);
+  CheckOption(
+      Finite(extend_above_fraction) && extend_above_fraction > 0 && extend_above_fraction <= 1,
+      "extend_above_fraction", "a fraction in (0, 1]", extend_above_fraction);
+  CheckOption(Finite(certify_sigmas) && certify_sigmas >= 1 && certify_sigmas <= 10,
+              "certify_sigmas", "between 1 and 10 standard deviations", certify_sigmas);
 }
 
 int CameraModelOptions::saturation_dn() const {

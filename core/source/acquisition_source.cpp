@@ -6,9 +6,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/base/check.h"
 #include "core/calib/calibration_file.h"
-#include "core/io/npy.h"
 #include "core/calib/mirror_rig.h"
+#include "core/io/npy.h"
 #include "core/lab/scenes.h"
 #include "core/lab/virtual_lab.h"
 
@@ -29,24 +30,30 @@ MirrorRigOptions RigOptions(const SourceSpec& spec) {
 
 void SourceSpec::Check() const {
   if (width < 1 || height < 1)
-    throw SourceError("size", "the ray image size must be at least 1x1, not " + std::to_string(width) +
-                                  "x" + std::to_string(height));
+    throw SourceError("size", OptionMessage("size", "at least 1x1",
+                                            std::to_string(width) + "x" + std::to_string(height)));
   if (channels != 1 && channels != 3)
-    throw SourceError("channels", "channels must be 1 or 3, not " + std::to_string(channels));
-  if (kind == SourceKind::kScene && scene.empty()) throw SourceError("scene", "no scene is chosen");
-  if (kind == SourceKind::kNpy && npy_path.empty()) throw SourceError("npy", "no .npy file is chosen");
+    throw SourceError("channels", OptionMessage("channels", "1 or 3", channels));
+  if (kind == SourceKind::kScene && scene.empty())
+    throw SourceError("scene", OptionMessage("scene", "a built-in scene's name", scene));
+  if (kind == SourceKind::kNpy && npy_path.empty())
+    throw SourceError("npy", OptionMessage("npy_path", "a .npy file", npy_path));
   if (!(npy_noise_relative >= 0) || !std::isfinite(npy_noise_relative))
-    throw SourceError("noise", "the .npy noise must be a finite fraction >= 0, not " +
-                                   std::to_string(npy_noise_relative));
+    throw SourceError(
+        "noise", OptionMessage("npy_noise_relative", "a finite fraction >= 0", npy_noise_relative));
   if (!(npy_noise_sigma >= 0) || !std::isfinite(npy_noise_sigma))
-    throw SourceError("noise", "the .npy noise sigma must be finite and >= 0, not " +
-                                   std::to_string(npy_noise_sigma));
+    throw SourceError("noise",
+                      OptionMessage("npy_noise_sigma", "finite and >= 0", npy_noise_sigma));
   if (!(symmetry_tolerance >= 0) || !std::isfinite(symmetry_tolerance))
-    throw SourceError("symmetry", "the symmetry tolerance must be finite and >= 0, not " +
-                                      std::to_string(symmetry_tolerance));
+    throw SourceError("symmetry",
+                      OptionMessage("symmetry_tolerance", "finite and >= 0", symmetry_tolerance));
   if (!calibration.empty() && (kind != SourceKind::kScene || scene != kMirrorScene))
-    throw SourceError("calibration", "a calibration applies to the mirror-array scene " +
-                                         std::string(kMirrorScene) + " only");
+    throw SourceError("calibration",
+                      OptionMessage("calibration",
+                                    std::string("empty unless the source is the mirror-array "
+                                                "scene ") +
+                                        kMirrorScene,
+                                    calibration));
 }
 
 std::string SourceSpec::Label() const {

@@ -146,9 +146,11 @@ class TestCli : public QObject {
     QTest::newRow("bad tolerance") << "tolerance" << "tolerance";
     QTest::newRow("unknown scene") << "scene" << "unknown scene";
     QTest::newRow("json directory missing") << "json-dir" << "does not exist";
-    QTest::newRow("more validation captures than rays") << "validate" << "must not exceed the rays (64)";
+    QTest::newRow("more validation captures than rays")
+        << "validate" << "--validate: captures must be at most the rays (64)";
     QTest::newRow("unknown class of light") << "class" << "unknown class of light 'spot'";
-    QTest::newRow("floodlit validation") << "floodlit" << "floodlit light is the acquisition's own first capture";
+    QTest::newRow("floodlit validation")
+        << "floodlit" << "--validate-classes: classes must be classes other than floodlit";
   }
   void progressBetweenLevelLines() {
     // Not on a terminal (a pipe here), --progress-every 0 prints a progress line after every

@@ -10,6 +10,8 @@ sp_add_test(core controller SOURCES test_controller.cpp DEPS sp_core sp_lab LABE
 sp_add_test(core faults SOURCES test_faults.cpp DEPS sp_core sp_core_io sp_lab LABELS tsan)
 sp_add_test(core baselines SOURCES test_baselines.cpp DEPS sp_core sp_lab)
 sp_add_test(core light_classes SOURCES test_light_classes.cpp DEPS sp_core)
+# The message of a refused option, from the option structs across core.
+sp_add_test(core check SOURCES test_check.cpp DEPS sp_core sp_lab sp_calib sp_core_source)
 # The layers point down, from the #include lines of core, hw, ui and app.
 sp_add_test(core layers SOURCES test_layers.cpp)
 add_subdirectory(io)
