@@ -216,6 +216,7 @@ void AcquisitionPanel::startOnRig(const core::RunOptions& o) {
   } catch (const std::exception& e) {
     const QString m = tr("Cannot start on the devices: %1").arg(QString::fromStdString(e.what()));
     status_->setSummary(m);
+    resume_dir_.clear();  // a resume waits for the next offer, not for the next Start
     emit statusMessage(m);
     return;
   }
