@@ -622,12 +622,9 @@ void RunAcquire(const AcquireArgs& args) {
     }
     // The virtual lab's first capture carries its black-level frames, and so does a calibrated
     // measurement's: a resumed run counts them once, as the run that started the session did.
-    if (const auto* lab = dynamic_cast<const core::VirtualLab*>(device.get()))
-      journal->set_capture_clock([lab] { return lab->simulated_s(); });
-    const core::CalibratedMeasurement* through = calibrated.get();
-    if (const auto* mirror = dynamic_cast<const core::CalibratedMirrorRig*>(device.get()))
-      through = &mirror->calibrated();
-    if (through) journal->set_capture_clock([through] { return through->pattern_capture_s(); });
+    const core::Measurement* clocked = calibrated ? calibrated.get() : device.get();
+    if (clocked)
+      if (auto clock = core::CaptureClock(*clocked)) journal->set_capture_clock(std::move(clock));
     // A full disk or an unwritable directory pauses the acquisition as a lost device does.
     journal->WaitOnStorageFaults(PrintStorageFaults());
     measurement = journal.get();

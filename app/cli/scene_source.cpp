@@ -4,9 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "core/io/npy.h"
 #include "core/lab/scenes.h"
-#include "core/lab/virtual_lab.h"
 
 namespace sp::app {
 

@@ -162,6 +162,14 @@ std::unique_ptr<core::Measurement> AcquisitionSource::NewMeasurement(uint64_t se
   return std::make_unique<core::DenseMeasurement>(*dense_, o);
 }
 
+std::function<double()> CaptureClock(const Measurement& m) {
+  if (const auto* lab = dynamic_cast<const VirtualLab*>(&m)) return [lab] { return lab->simulated_s(); };
+  const CalibratedMeasurement* calibrated = dynamic_cast<const CalibratedMeasurement*>(&m);
+  if (const auto* mirror = dynamic_cast<const CalibratedMirrorRig*>(&m)) calibrated = &mirror->calibrated();
+  if (calibrated) return [calibrated] { return calibrated->pattern_capture_s(); };
+  return {};
+}
+
 double AcquisitionSource::ray_space_error() const {
   return calibrated_ ? calibrated_->calibrated().RaySpaceError() : -1;
 }

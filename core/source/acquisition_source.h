@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -136,5 +137,12 @@ class AcquisitionSource {
   std::string symmetrized_;
   std::shared_ptr<const core::CalibratedMirrorRig> calibrated_;  // the rig and measurement Exact() reads
 };
+
+// The capture clock a journal needs of a simulated or calibrated measurement
+// (JournaledMeasurement::set_capture_clock): the seconds of its pattern captures without the
+// one-time black-level frames of its first (a VirtualLab's simulated_s(), a calibrated
+// measurement's pattern_capture_s(), also inside a CalibratedMirrorRig). Empty for any other
+// measurement. The measurement must outlive the clock.
+std::function<double()> CaptureClock(const Measurement& measurement);
 
 }  // namespace sp::core

@@ -3,24 +3,7 @@
 #include <exception>
 #include <utility>
 
-#include "core/calib/mirror_rig.h"
-#include "core/lab/virtual_lab.h"
-
 namespace sp::ui {
-
-namespace {
-
-// The capture clock of a simulated measurement (core::JournaledMeasurement::set_capture_clock):
-// a resumed session's first live capture counts without the one-time black-level frames.
-std::function<double()> CaptureClock(const core::Measurement& m) {
-  if (const auto* lab = dynamic_cast<const core::VirtualLab*>(&m))
-    return [lab] { return lab->simulated_s(); };
-  if (const auto* mirror = dynamic_cast<const core::CalibratedMirrorRig*>(&m))
-    return [c = &mirror->calibrated()] { return c->pattern_capture_s(); };
-  return {};
-}
-
-}  // namespace
 
 AcquisitionSession::AcquisitionSession(QObject* parent) : QObject(parent) { RegisterMetaTypes(); }
 
@@ -48,7 +31,7 @@ bool AcquisitionSession::start(std::shared_ptr<const AcquisitionSource> source,
     return false;
   }
   const QString label = QString::fromStdString(source->spec().Label());
-  if (journal && !journal->capture_clock) journal->capture_clock = CaptureClock(*m);
+  if (journal && !journal->capture_clock) journal->capture_clock = core::CaptureClock(*m);
   return startRun(std::move(m), std::move(source), label, options, std::nullopt,
                   std::move(journal));
 }
