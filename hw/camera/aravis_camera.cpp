@@ -79,6 +79,14 @@ std::string BackendOf(const std::string& protocol) {
 
 std::string Str(const char* s) { return s ? std::string(s) : std::string(); }
 
+// Aravis' device list is global: its discovery (arv_update_device_list, which arv_camera_new
+// also runs) must not run on two threads at once, as the devices panel's scan and a live
+// preview's reconnection would otherwise do.
+std::mutex& DiscoveryMutex() {
+  static std::mutex m;
+  return m;
+}
+
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -163,9 +171,12 @@ struct AravisCamera::Impl {
   }
 
   void Open() {
-    arv_update_device_list();
     Error e;
-    camera = arv_camera_new(id.c_str(), e.out());
+    {
+      std::lock_guard<std::mutex> lock(DiscoveryMutex());
+      arv_update_device_list();
+      camera = arv_camera_new(id.c_str(), e.out());
+    }
     if (!camera)
       throw DeviceError(core::FaultKind::kDisconnected, Name(),
                         Name() + " could not be opened through Aravis: " + e.message() +
@@ -205,6 +216,16 @@ struct AravisCamera::Impl {
       if (e) Fail("reading the gain range", e);
       gain = arv_camera_get_gain(camera, e.out());
       if (e) Fail("reading the gain", e);
+    }
+    caps.has_frame_rate = arv_camera_is_frame_rate_available(camera, e.out());
+    if (e) {
+      caps.has_frame_rate = false;  // a device without the feature may say so by an error
+      (void)e.out();                // clears it
+    }
+    if (caps.has_frame_rate) {
+      arv_camera_get_frame_rate_bounds(camera, &caps.frame_rate_min, &caps.frame_rate_max,
+                                       e.out());
+      if (e) Fail("reading the frame rate range", e);
     }
     guint n = 0;
     const char** names = arv_camera_dup_available_pixel_formats_as_strings(camera, &n, e.out());
@@ -490,6 +511,31 @@ double AravisCamera::set_gain(double gain) {
   return applied;
 }
 
+double AravisCamera::frame_rate() const {
+  impl_->CheckAlive();
+  if (!impl_->caps.has_frame_rate) return 0;
+  Error e;
+  const double v = arv_camera_get_frame_rate(impl_->camera, e.out());
+  if (e) impl_->Fail("reading the frame rate", e);
+  return v;
+}
+
+double AravisCamera::set_frame_rate(double frames_per_s) {
+  const CameraCapabilities& c = impl_->caps;
+  if (!c.has_frame_rate)
+    throw std::invalid_argument(impl_->Name() + " has no frame rate control");
+  if (!std::isfinite(frames_per_s) || frames_per_s < c.frame_rate_min ||
+      frames_per_s > c.frame_rate_max)
+    throw std::invalid_argument("frame rate " + core::ShortNumber(frames_per_s) + " is outside " +
+                                impl_->Name() + "'s range " + core::ShortNumber(c.frame_rate_min) +
+                                " .. " + core::ShortNumber(c.frame_rate_max) + " frames/s");
+  impl_->CheckAlive();
+  Error e;
+  arv_camera_set_frame_rate(impl_->camera, frames_per_s, e.out());
+  if (e) impl_->Fail("setting the frame rate", e);
+  return frame_rate();
+}
+
 PixelFormat AravisCamera::pixel_format() const {
   impl_->CheckAlive();
   Error e;
@@ -569,6 +615,7 @@ std::string AravisCamera::GetFeature(const std::string& name) const {
 }
 
 std::vector<CameraInfo> ListAravisCameras() {
+  std::lock_guard<std::mutex> lock(DiscoveryMutex());
   arv_update_device_list();
   std::vector<CameraInfo> out;
   const unsigned n = arv_get_n_devices();

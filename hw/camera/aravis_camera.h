@@ -36,6 +36,8 @@ class AravisCamera : public Camera {
   double set_exposure_us(double exposure_us) override;
   double gain() const override;
   double set_gain(double gain) override;
+  double frame_rate() const override;
+  double set_frame_rate(double frames_per_s) override;
   PixelFormat pixel_format() const override;
   void set_pixel_format(PixelFormat format) override;
   Frame Snap(int timeout_ms) override;

@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "core/base/format.h"
 #include "core/lab/scenes.h"
 #include "hw/camera/aravis_camera.h"
 #include "hw/camera/screen_grab_camera.h"
@@ -41,6 +42,11 @@ std::unique_ptr<Camera> OpenVirtual(const std::string& scene_name) {
 }
 
 }  // namespace
+
+double Camera::set_frame_rate(double frames_per_s) {
+  throw std::invalid_argument("camera '" + info().id + "' has no frame rate control (asked for " +
+                              core::ShortNumber(frames_per_s) + " frames/s)");
+}
 
 std::string CameraIdentity(const CameraInfo& camera) {
   std::string id = Joined(Joined(camera.vendor, camera.model), camera.serial);

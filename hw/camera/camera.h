@@ -36,6 +36,9 @@ struct CameraCapabilities {
   double gain_min = 0;    // gain range, in the device's own units (dB, raw steps, factor)
   double gain_max = 0;
   std::vector<PixelFormat> pixel_formats;  // formats the device offers that hw converts
+  bool has_frame_rate = false;  // false: set_frame_rate is refused (the device sets its own)
+  double frame_rate_min = 0;    // frame rate range of the free-running stream, frames/s
+  double frame_rate_max = 0;
   // True when Snap() triggers exactly one exposure by software; false when it takes the first
   // frame of a free-running stream that started after the call (the previous one is dropped).
   bool software_trigger = false;
@@ -74,6 +77,12 @@ class Camera {
   // Pixel format of the frames; set_pixel_format refuses formats not in capabilities().
   virtual PixelFormat pixel_format() const = 0;
   virtual void set_pixel_format(PixelFormat format) = 0;
+
+  // Frame rate of the free-running stream (live preview), frames per second; 0 where the
+  // device has no such control. set_frame_rate refuses values outside the capability range
+  // (std::invalid_argument) and returns the rate the device applied.
+  virtual double frame_rate() const { return 0; }
+  virtual double set_frame_rate(double frames_per_s);
 
   // Whether Bayer frames are demosaiced to RGB (true, the default) or delivered as 1-channel
   // mosaics tagged with their Cfa (for a merge in the sensor's domain, as the rig does).

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/sensor/camera_model.h"
 #include "hw/camera/pixel_format.h"
 
 namespace sp::hw {
@@ -42,5 +43,9 @@ struct Frame {
   // The raw value of a sample, recovered from its linear value.
   int raw(int x, int y, int c = 0) const;
 };
+
+// The frame's raw values as core's sensor frame (pixels x channels, DN), exposed for the
+// frame's reported exposure, or `exposure_us` when it reports none.
+core::Frame ToSensorFrame(const Frame& frame, double exposure_us);
 
 }  // namespace sp::hw

@@ -87,6 +87,7 @@ VirtualCamera::VirtualCamera(std::shared_ptr<const core::SceneTransport> scene,
   if (!projector_)
     throw std::invalid_argument("VirtualCamera needs a virtual projector, got a null pointer");
   options_.Check();
+  frame_period_ms_ = options_.frame_period_ms;
   if (scene_->channels() != 1 && scene_->channels() != 3)
     throw std::invalid_argument("VirtualCamera needs a scene of 1 or 3 channels, got " +
                                 std::to_string(scene_->channels()));
@@ -138,6 +139,9 @@ CameraCapabilities VirtualCamera::capabilities() const {
   c.gain_min = 1;
   c.gain_max = 16;
   c.pixel_formats = Formats();
+  c.has_frame_rate = true;
+  c.frame_rate_min = 1;
+  c.frame_rate_max = 100;
   c.software_trigger = true;
   c.simulated = true;
   return c;
@@ -150,6 +154,15 @@ double VirtualCamera::set_exposure_us(double exposure_us) {
                                 " is outside the virtual camera's range 1 .. 1e7 us");
   exposure_us_ = exposure_us;
   return exposure_us;
+}
+
+double VirtualCamera::set_frame_rate(double frames_per_s) {
+  CheckFault();
+  if (!std::isfinite(frames_per_s) || frames_per_s < 1 || frames_per_s > 100)
+    throw std::invalid_argument("frame rate " + core::ShortNumber(frames_per_s) +
+                                " is outside the virtual camera's range 1 .. 100 frames/s");
+  frame_period_ms_ = 1000 / frames_per_s;
+  return frames_per_s;
 }
 
 double VirtualCamera::set_gain(double gain) {
@@ -266,7 +279,6 @@ void VirtualCamera::StartStream(FrameCallback callback) {
   stop_stream_ = false;
   streaming_ = true;
   stream_thread_ = std::thread([this, gen] {
-    const auto period = std::chrono::duration<double, std::milli>(options_.frame_period_ms);
     auto next = std::chrono::steady_clock::now();
     while (!stop_stream_ && fault_ != Fault::kDisconnected) {
       try {
@@ -274,6 +286,7 @@ void VirtualCamera::StartStream(FrameCallback callback) {
       } catch (const std::exception&) {
         break;  // a broken scene ends the live view; Snap() reports the reason
       }
+      const auto period = std::chrono::duration<double, std::milli>(frame_period_ms_.load());
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       std::this_thread::sleep_until(next);
     }

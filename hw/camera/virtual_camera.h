@@ -20,7 +20,7 @@ struct VirtualCameraOptions {
   // (BayerRG formats); the bracket and merge fields are not used by the camera itself.
   core::CameraModelOptions sensor;
   uint64_t seed = 1;            // noise seed: the noise of frame k depends only on (seed, k)
-  double frame_period_ms = 33;  // frame period of the live stream, milliseconds
+  double frame_period_ms = 33;  // frame period of the live stream, milliseconds (set_frame_rate)
   // Throws std::invalid_argument naming the bad field.
   void Check() const;
 };
@@ -61,6 +61,9 @@ class VirtualCamera : public Camera {
   double set_gain(double gain) override;
   PixelFormat pixel_format() const override { return format_; }
   void set_pixel_format(PixelFormat format) override;
+  // 1 to 100 frames/s; a running stream takes the new period from its next frame.
+  double frame_rate() const override { return 1000 / frame_period_ms_; }
+  double set_frame_rate(double frames_per_s) override;
   Frame Snap(int timeout_ms) override;
   void StartStream(FrameCallback callback) override;
   void StopStream() override;
@@ -85,6 +88,7 @@ class VirtualCamera : public Camera {
   VirtualCameraOptions options_;
   std::atomic<double> exposure_us_{10000};
   std::atomic<double> gain_{1};
+  std::atomic<double> frame_period_ms_{33};
   std::atomic<PixelFormat> format_{PixelFormat::kUnknown};
   std::atomic<Fault> fault_{Fault::kNone};
   std::atomic<uint64_t> sequence_{0};

@@ -194,17 +194,7 @@ core::Frame Rig::TakeFrame(double exposure_us) {
                           " channel(s) instead of " + std::to_string(camera_width_) + " x " +
                           std::to_string(camera_height_) + " x " + std::to_string(cols) +
                           ". Restore its region of interest, or reopen it, and retry.");
-  core::Frame out;
-  out.exposure_us = f.exposure_us > 0 ? f.exposure_us : applied;
-  const int64_t n = int64_t(f.width) * f.height;
-  const double full = f.full_scale();
-  out.dn.resize(n, cols);
-  for (int64_t r = 0; r < n; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const double v = std::lround(double(f.pixels[size_t(r) * size_t(cols) + size_t(c)]) * full);
-      out.dn(r, c) = uint16_t(std::clamp(v, 0.0, 65535.0));
-    }
-  return out;
+  return ToSensorFrame(f, applied);
 }
 
 void Rig::ShowProjectorImage(const core::Image& image) {

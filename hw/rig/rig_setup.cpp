@@ -108,6 +108,31 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
   return out;
 }
 
+CameraNoise RigCameraModel(Camera& camera, const RigSetup& setup) {
+  const PixelFormat format =
+      setup.pixel_format.empty() ? camera.pixel_format() : ParsePixelFormat(setup.pixel_format);
+  if (format == PixelFormat::kUnknown)
+    throw std::invalid_argument("camera '" + setup.camera +
+                                "' is set to a pixel format hw does not convert; choose one of " +
+                                SupportedPixelFormatNames());
+  core::CameraModelOptions m;
+  m.bits = PixelFormatBits(format);
+  // The default sensor model is 12-bit: keep its range in electrons and its dark level as a
+  // fraction of the range (the noise model is nominal until calibrated).
+  m.dark_level_dn = std::ldexp(m.dark_level_dn, m.bits - 12);
+  m.gain_e_per_dn = std::ldexp(m.gain_e_per_dn, 12 - m.bits);
+  if (setup.base_exposure_us > 0) m.base_exposure_us = setup.base_exposure_us;
+  if (setup.exposures > 0) {
+    m.max_exposures = setup.exposures;
+    m.exposures_above_base = std::min(m.exposures_above_base, setup.exposures - 1);
+  }
+  if (!camera.capabilities().has_exposure) {
+    m.max_exposures = 1;
+    m.exposures_above_base = 0;
+  }
+  return ResolveCameraNoise(camera, setup, m);
+}
+
 OpenedRig OpenRig(const RigSetup& setup) {
   setup.Check();
   std::shared_ptr<Camera> camera(OpenCamera(setup.camera));
@@ -137,26 +162,8 @@ OpenedRig OpenRig(const RigSetup& setup) {
   ro.pixel_format = setup.pixel_format;
   const PixelFormat format =
       setup.pixel_format.empty() ? camera->pixel_format() : ParsePixelFormat(setup.pixel_format);
-  if (format == PixelFormat::kUnknown)
-    throw std::invalid_argument("camera '" + setup.camera +
-                                "' is set to a pixel format hw does not convert; choose one of " +
-                                SupportedPixelFormatNames());
-  ro.camera.bits = PixelFormatBits(format);
-  // The default sensor model is 12-bit: keep its range in electrons and its dark level as a
-  // fraction of the range (the noise model is nominal until calibrated).
-  ro.camera.dark_level_dn = std::ldexp(ro.camera.dark_level_dn, ro.camera.bits - 12);
-  ro.camera.gain_e_per_dn = std::ldexp(ro.camera.gain_e_per_dn, 12 - ro.camera.bits);
-  if (setup.base_exposure_us > 0) ro.camera.base_exposure_us = setup.base_exposure_us;
-  if (setup.exposures > 0) {
-    ro.camera.max_exposures = setup.exposures;
-    ro.camera.exposures_above_base = std::min(ro.camera.exposures_above_base, setup.exposures - 1);
-  }
   const CameraCapabilities caps = camera->capabilities();
-  if (!caps.has_exposure) {
-    ro.camera.max_exposures = 1;
-    ro.camera.exposures_above_base = 0;
-  }
-  const CameraNoise noise = ResolveCameraNoise(*camera, setup, ro.camera);
+  const CameraNoise noise = RigCameraModel(*camera, setup);
   ro.camera = noise.model;
   out.noise = noise.source;
   out.noise_nominal = noise.nominal;

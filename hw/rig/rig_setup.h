@@ -77,6 +77,13 @@ struct CameraNoise {
 CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
                                const core::CameraModelOptions& nominal);
 
+// The camera model a rig of `setup` measures `camera` with: the nominal sensor at the pixel
+// format's bits (setup.pixel_format, else the camera's), the bracket of setup.base_exposure_us
+// and setup.exposures (one exposure for a camera without exposure control), and the noise
+// that ResolveCameraNoise finds. Throws std::invalid_argument for a pixel format hw does not
+// convert, and what ResolveCameraNoise throws.
+CameraNoise RigCameraModel(Camera& camera, const RigSetup& setup);
+
 // Opens the camera and the projector of `setup` and sets up the rig. Call on the GUI thread
 // of a QGuiApplication when a projector screen is named (the window is created there); destroy
 // the result there too. Throws DeviceError when a device is not found (the message lists what
