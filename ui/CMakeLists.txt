@@ -22,6 +22,7 @@ sp_add_library(sp_ui
     acquisition/acquisition_panel.cpp
     acquisition/resume_offer.cpp
     preview/preview_controller.cpp
+    preview/preview_patterns.cpp
     preview/histogram_widget.cpp
     preview/preview_panel.cpp
     hierarchy/hierarchy_analysis.cpp
@@ -38,6 +39,7 @@ sp_add_library(sp_ui
     validation/validation_view.cpp
     devices/devices_panel.cpp
     devices/rig_measurement.cpp
+    devices/device_lease.cpp
     calibration/photon_transfer_chart.cpp
     calibration/device_setup_dialog.cpp
     calibration/calibration_wizard.cpp
@@ -49,4 +51,6 @@ set_target_properties(sp_ui PROPERTIES AUTOMOC ON)
 if(TARGET sp_hw)
   target_link_libraries(sp_ui PUBLIC sp_hw)
   target_compile_definitions(sp_ui PRIVATE SP_UI_HAVE_HW)
+  # The live preview of a hardware camera and its projector output.
+  target_sources(sp_ui PRIVATE preview/device_preview.cpp preview/preview_projector.cpp)
 endif()

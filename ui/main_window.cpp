@@ -119,6 +119,10 @@ MainWindow::MainWindow(QSettings* settings, QWidget* parent)
   connect(acquisition_->session(), &AcquisitionSession::levelSnapshot, this,
           &MainWindow::onLevelSnapshot);
   connect(devices_, &DevicesPanel::choiceChanged, acquisition_, &AcquisitionPanel::setDevices);
+  // On hardware devices the preview streams the chosen camera; its exposure is the one
+  // acquisitions there take as their bracket's base.
+  connect(devices_, &DevicesPanel::choiceChanged, preview_, &PreviewPanel::setDevices);
+  connect(preview_, &PreviewPanel::exposureChosen, devices_, &DevicesPanel::setExposure);
   connect(devices_, &DevicesPanel::choiceChanged, validation_, &ValidationView::setDevices);
   connect(acquisition_, &AcquisitionPanel::runStarted, validation_,
           [this] { validation_->setDevicesInUse(true); });

@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "hw/camera/aravis_camera.h"
 #include "hw/screen/gui_thread.h"
 #include "tests/test_main.h"
 
@@ -151,6 +152,58 @@ inline void UseXDisplay(const std::string& display) {
     ::setenv("XDG_RUNTIME_DIR", dir.c_str(), 1);
   }
 }
+
+// arv-fake-gv-camera-0.8 on 127.0.0.1 with a serial of its own, so that the test opens its
+// own instance ("Aravis-Fake-<serial>").
+class FakeGvCamera {
+ public:
+  ~FakeGvCamera() { Kill(); }
+  std::string id() const { return "Aravis-Fake-" + serial_; }
+  // Starts the camera and waits until Aravis discovers it. The GigE Vision port on 127.0.0.1
+  // takes one camera at a time: if another one holds it, retry for a while.
+  bool Start(std::string* why) {
+    const std::string program = FindProgram("arv-fake-gv-camera-0.8");
+    if (program.empty()) {
+      *why = "arv-fake-gv-camera-0.8 is not installed (apt-get install aravis-tools)";
+      return false;
+    }
+    serial_ = "SP" + std::to_string(::getpid());
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < deadline) {
+      pid_ = Spawn({program, "-i", "127.0.0.1", "-s", serial_});
+      for (int i = 0; i < 50; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        int status = 0;
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) {  // exited: the port is taken
+          pid_ = -1;
+          break;
+        }
+        for (const sp::hw::CameraInfo& c : sp::hw::ListAravisCameras())
+          if (c.id == id()) return true;
+      }
+      Stop(pid_);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    *why = "the fake GigE Vision camera did not come up on 127.0.0.1 (is another one running?)";
+    return false;
+  }
+  // Kills it abruptly, like pulling its cable.
+  void Kill() { Stop(pid_, SIGKILL); }
+  // Powers it up again without looking for it (whoever reconnects does; two threads running
+  // Aravis' discovery at once is asking for trouble). False if it exits at once.
+  bool Restart() {
+    pid_ = Spawn(
+        {FindProgram("arv-fake-gv-camera-0.8"), "-i", "127.0.0.1", "-s", serial_});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;
+    return pid_ > 0;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::string serial_;
+};
 
 // Runs `fn` off the GUI thread while it runs an event loop, as the engine's thread and the GUI
 // thread do in the application.

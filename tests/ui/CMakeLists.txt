@@ -12,6 +12,9 @@ sp_add_test(ui bad_input SOURCES test_bad_input.cpp DEPS sp_ui TIMEOUT 300)
 if(TARGET sp_hw)
   sp_add_test(ui rig_faults SOURCES test_rig_faults.cpp DEPS sp_ui sp_hw TIMEOUT 300)
   sp_add_test(ui calibrated_rig SOURCES test_calibrated_rig.cpp DEPS sp_ui sp_hw TIMEOUT 400)
+  # The live preview on the fake GigE Vision camera (127.0.0.1, one at a time) and a second screen.
+  sp_add_test(ui device_preview SOURCES test_device_preview.cpp DEPS sp_ui sp_hw LABELS x11 TIMEOUT 300)
+  set_tests_properties(ui/device_preview PROPERTIES RESOURCE_LOCK gige_vision_loopback)
 endif()
 
 # The main window killed (SIGKILL) mid-run and started again: it resumes the run from its

@@ -20,12 +20,16 @@ struct DeviceChoice {
   // Uncalibrated hardware rigs: the camera's noise measured on every capture from this many
   // repeats of it (hw::RigSetup::noise_repeats); 0: the camera's known noise, or refused.
   int noise_repeats = 0;
+  // Uncalibrated hardware rigs: the HDR bracket's base exposure, microseconds (hw::RigSetup::
+  // base_exposure_us), as set in the live preview and checked by the set-up checklist; 0: the
+  // rig's default. (A calibrated rig takes the calibration's exposure.)
+  double exposure_us = 0;
 
   // True when acquisitions run on the virtual lab (no hardware layer involved).
   bool virtual_lab() const { return camera == QLatin1String(kLabCamera); }
   bool operator==(const DeviceChoice& o) const {
     return camera == o.camera && screen == o.screen && calibration == o.calibration &&
-           noise_repeats == o.noise_repeats;
+           noise_repeats == o.noise_repeats && exposure_us == o.exposure_us;
   }
   bool operator!=(const DeviceChoice& o) const { return !(*this == o); }
 };

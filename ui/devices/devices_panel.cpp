@@ -13,6 +13,7 @@
 #include <QStandardItemModel>
 #include <QTreeView>
 #include <QVBoxLayout>
+#include <cmath>
 #include <exception>
 
 #include "core/calib/calibration_file.h"
@@ -212,6 +213,13 @@ bool DevicesPanel::useCalibration(const QString& path) {
   return true;
 }
 
+void DevicesPanel::setExposure(double exposure_us) {
+  if (!std::isfinite(exposure_us) || exposure_us < 0) return;
+  if (exposure_us == choice_.exposure_us) return;
+  choice_.exposure_us = exposure_us;
+  emit choiceChanged(choice_);
+}
+
 void DevicesPanel::setCalibration(const QString& path) {
   if (path == choice_.calibration) return;
   choice_.calibration = path;
@@ -325,6 +333,8 @@ void DevicesPanel::loadSettings(QSettings& s) {
   if (choice_.camera.isEmpty()) choice_.camera = QString::fromLatin1(DeviceChoice::kLabCamera);
   choice_.calibration = s.value(QStringLiteral("devices/calibration")).toString();
   choice_.noise_repeats = s.value(QStringLiteral("devices/noise_repeats"), 0).toInt() > 0 ? kNoiseRepeats : 0;
+  const double exposure = s.value(QStringLiteral("devices/exposure_us"), 0.0).toDouble();
+  choice_.exposure_us = std::isfinite(exposure) && exposure > 0 ? exposure : 0;
   refresh();
   emit choiceChanged(choice_);
 }
@@ -334,6 +344,7 @@ void DevicesPanel::saveSettings(QSettings& s) const {
   s.setValue(QStringLiteral("devices/camera"), choice_.camera);
   s.setValue(QStringLiteral("devices/calibration"), choice_.calibration);
   s.setValue(QStringLiteral("devices/noise_repeats"), choice_.noise_repeats);
+  s.setValue(QStringLiteral("devices/exposure_us"), choice_.exposure_us);
 }
 
 }  // namespace sp::ui

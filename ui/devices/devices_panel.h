@@ -49,6 +49,9 @@ class DevicesPanel : public QWidget {
   // and "Uncalibrated" set it, and so does the wizard when it writes one for these devices.
   QString calibration() const { return choice_.calibration; }
   void setCalibration(const QString& path);
+  // The base exposure of acquisitions on uncalibrated hardware rigs (DeviceChoice::exposure_us;
+  // the live preview's, when the user takes it from there); 0: the rig's default.
+  void setExposure(double exposure_us);
   // What "Use calibration…" does with the file chosen: reads it (core::ReadCalibration) and
   // sets it when it is a calibration; when it cannot be read (missing, not JSON, a wrong or
   // missing field, a damaged map) the calibration in use is kept, a warning box

@@ -13,6 +13,7 @@
 #include "hw/camera/virtual_camera.h"
 #include "hw/rig/device_raw_rig.h"
 #include "hw/rig/rig_setup.h"
+#include "ui/devices/device_lease.h"
 #endif
 
 namespace sp::ui {
@@ -20,14 +21,19 @@ namespace sp::ui {
 #if defined(SP_UI_HAVE_HW)
 namespace {
 
+// Taken before the devices are opened, returned after they are destroyed: the live preview
+// lets go of them meanwhile.
+using Lease = std::shared_ptr<DeviceLease>;
+
 // The rig, owning its devices (and what reopens them).
 class OwnedRig : public core::ForwardingMeasurement {
  public:
-  explicit OwnedRig(hw::OpenedRig opened)
-      : core::ForwardingMeasurement(*opened.rig), opened_(std::move(opened)) {}
+  OwnedRig(hw::OpenedRig opened, Lease lease)
+      : core::ForwardingMeasurement(*opened.rig), lease_(std::move(lease)), opened_(std::move(opened)) {}
   hw::RigReconnector& reconnector() { return *opened_.reconnect; }
 
  private:
+  Lease lease_;  // first: returned last
   hw::OpenedRig opened_;
 };
 
@@ -35,11 +41,15 @@ class OwnedRig : public core::ForwardingMeasurement {
 class OwnedCalibratedRig : public core::ForwardingMeasurement {
  public:
   OwnedCalibratedRig(std::unique_ptr<hw::DeviceRawRig> raw,
-                     std::unique_ptr<core::CalibratedMeasurement> m)
-      : core::ForwardingMeasurement(*m), raw_(std::move(raw)), measurement_(std::move(m)) {}
+                     std::unique_ptr<core::CalibratedMeasurement> m, Lease lease)
+      : core::ForwardingMeasurement(*m),
+        lease_(std::move(lease)),
+        raw_(std::move(raw)),
+        measurement_(std::move(m)) {}
   hw::RigReconnector& reconnector() { return raw_->reconnector(); }
 
  private:
+  Lease lease_;  // first: returned last
   std::unique_ptr<hw::DeviceRawRig> raw_;  // outlives the measurement over it
   std::unique_ptr<core::CalibratedMeasurement> measurement_;
 };
@@ -72,7 +82,10 @@ hw::RigSetup SetupFor(const DeviceChoice& choice, int width, int height, bool ra
   setup.width = width;
   setup.height = height;
   setup.require_known_noise = !raw;
-  if (!raw && choice.calibration.isEmpty()) setup.noise_repeats = choice.noise_repeats;
+  if (!raw && choice.calibration.isEmpty()) {
+    setup.noise_repeats = choice.noise_repeats;
+    setup.base_exposure_us = choice.exposure_us;
+  }
   // The hardware layer's virtual camera renders its own simulated projector, which no screen
   // can replace; any other camera needs the screen its projector is connected to.
   const bool simulated = setup.camera == "virtual" || setup.camera.rfind("virtual:", 0) == 0;
@@ -115,6 +128,7 @@ RigMeasurement OpenCalibratedRig(const DeviceChoice& choice) {
   const std::string path = choice.calibration.toStdString();
   // Read first: a bad file is refused before the devices are touched.
   core::Calibration calibration = core::ReadCalibration(path);
+  Lease lease = std::make_shared<DeviceLease>();
   std::unique_ptr<hw::DeviceRawRig> raw = OpenChosenRawRig(choice, {});
   if (!calibration.noise.measured && raw->noise_nominal())
     throw std::runtime_error(
@@ -126,7 +140,7 @@ RigMeasurement OpenCalibratedRig(const DeviceChoice& choice) {
   out.label = "rig: " + raw->label() + ", calibrated (" +
               QFileInfo(choice.calibration).fileName().toStdString() + ", " +
               std::to_string(m->width()) + "x" + std::to_string(m->height()) + " rays)";
-  auto rig = std::make_unique<OwnedCalibratedRig>(std::move(raw), std::move(m));
+  auto rig = std::make_unique<OwnedCalibratedRig>(std::move(raw), std::move(m), std::move(lease));
   hw::RigReconnector* reconnector = &rig->reconnector();
   out.reconnect = [reconnector](const core::DeviceFault& fault) { (*reconnector)(fault); };
   out.measurement = std::move(rig);
@@ -142,11 +156,12 @@ RigMeasurement OpenRigForAcquisition(const DeviceChoice& choice, int width, int 
         "the virtual lab's camera is chosen: acquisitions run on the virtual lab, not the rig");
 #if defined(SP_UI_HAVE_HW)
   if (!choice.calibration.isEmpty()) return OpenCalibratedRig(choice);
+  Lease lease = std::make_shared<DeviceLease>();
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
   ReopenVirtualCameraInPlace(opened);
   RigMeasurement out;
   out.label = "rig: " + opened.label + "; camera noise: " + opened.noise;
-  auto rig = std::make_unique<OwnedRig>(std::move(opened));
+  auto rig = std::make_unique<OwnedRig>(std::move(opened), std::move(lease));
   hw::RigReconnector* reconnector = &rig->reconnector();
   out.reconnect = [reconnector](const core::DeviceFault& fault) { (*reconnector)(fault); };
   out.measurement = std::move(rig);
@@ -169,7 +184,10 @@ std::shared_ptr<core::RawRig> OpenRawRigFor(const DeviceChoice& choice,
 #if defined(SP_UI_HAVE_HW)
   hw::DeviceRawRigOptions o;
   o.switch_projector = std::move(switch_projector);
-  std::shared_ptr<hw::DeviceRawRig> rig = OpenChosenRawRig(choice, std::move(o));
+  Lease lease = std::make_shared<DeviceLease>();
+  // The lease goes with the deleter: returned once the devices are destroyed.
+  std::shared_ptr<hw::DeviceRawRig> rig(OpenChosenRawRig(choice, std::move(o)).release(),
+                                        [lease](hw::DeviceRawRig* r) { delete r; });
   if (label) *label = rig->label();
   return rig;
 #else
@@ -191,9 +209,10 @@ std::unique_ptr<core::Measurement> OpenRigMeasurement(const DeviceChoice& choice
     if (label) *label = calibrated.label;
     return std::move(calibrated.measurement);
   }
+  Lease lease = std::make_shared<DeviceLease>();
   hw::OpenedRig opened = OpenChosenRig(choice, width, height);
   if (label) *label = "rig: " + opened.label + "; camera noise: " + opened.noise;
-  return std::make_unique<OwnedRig>(std::move(opened));
+  return std::make_unique<OwnedRig>(std::move(opened), std::move(lease));
 #else
   (void)width;
   (void)height;

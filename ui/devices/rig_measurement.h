@@ -22,6 +22,9 @@ namespace sp::ui {
 //   std::string label;
 //   std::unique_ptr<core::Measurement> rig = OpenRigMeasurement(choice, 64, 64, &label);
 //
+// Every function here takes a DeviceLease (device_lease.h) before it touches the devices and
+// returns it once they are destroyed, so the live preview lets go of them meanwhile.
+//
 // GUI thread. Throws std::runtime_error with a sentence saying what is wrong and what to do
 // (no hardware layer in this build, the virtual lab chosen, a camera or screen not found, a
 // size that does not fit the devices).

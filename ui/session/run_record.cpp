@@ -49,6 +49,7 @@ QByteArray WriteRunRecord(const RunRecord& r) {
   devices[QStringLiteral("screen")] = r.devices.screen;
   devices[QStringLiteral("calibration")] = r.devices.calibration;
   devices[QStringLiteral("noise_repeats")] = r.devices.noise_repeats;
+  devices[QStringLiteral("exposure_us")] = r.devices.exposure_us;
   o[QStringLiteral("devices")] = devices;
   return QJsonDocument(o).toJson();
 }
@@ -109,6 +110,7 @@ RunRecord ReadRunRecord(const QByteArray& json, const QString& name) {
   r.devices.screen = text(d, "screen");
   r.devices.calibration = text(d, "calibration");
   r.devices.noise_repeats = int(number(d, "noise_repeats", 0, true));
+  r.devices.exposure_us = number(d, "exposure_us", 0, false);
   return r;
 }
 
@@ -144,7 +146,11 @@ core::JournalIdentity RunIdentity(const RunRecord& r, int width, int height, int
                   s.npy_symmetrize ? 1 : 0);
     id.setup += setup;
   }
-  if (!r.devices.virtual_lab()) id.setup += " noise_repeats=" + std::to_string(r.devices.noise_repeats);
+  if (!r.devices.virtual_lab()) {
+    std::snprintf(setup, sizeof setup, " noise_repeats=%d exposure_us=%.12g",
+                  r.devices.noise_repeats, r.devices.exposure_us);
+    id.setup += setup;
+  }
   id.width = width;
   id.height = height;
   id.channels = channels;
