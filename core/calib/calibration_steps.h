@@ -10,6 +10,7 @@
 #include "core/calib/gray_code.h"
 #include "core/calib/homography.h"
 #include "core/calib/raw_rig.h"
+#include "core/engine/measurement.h"
 
 namespace sp::core {
 
@@ -279,6 +280,17 @@ struct SymmetryResult {
 };
 SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
                                const SymmetryOptions& options);
+// The blocks the check lights in a width x height ray space whose views are `tiles` (one tile:
+// a plain coaxial rig), chosen as RunSymmetryStep chooses them.
+std::vector<Block> SymmetryBlocks(const std::vector<Block>& tiles, int width, int height,
+                                  const SymmetryOptions& options);
+// The check over any measurement of the ray space (a calibrated one, or an uncalibrated rig's,
+// whose ray (x, y) is projector and camera pixel (x, y)): lights `blocks` one at a time and
+// compares a_ij with a_ji. `camera_pixels_per_ray` (the calibration's; 0: not known) lets a
+// failure on small blocks say how many camera pixels they cover. Called on the measurement's
+// thread.
+SymmetryResult MeasureSymmetry(Measurement& measurement, const std::vector<Block>& blocks,
+                               const SymmetryOptions& options, double camera_pixels_per_ray);
 
 // ---- 7. Projector response ------------------------------------------------------------------
 

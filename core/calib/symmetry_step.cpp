@@ -2,9 +2,9 @@
 #include <cmath>
 #include <set>
 
+#include "core/base/format.h"
 #include "core/calib/calibrated_measurement.h"
 #include "core/calib/calibration_steps.h"
-#include "core/base/format.h"
 
 namespace sp::core {
 
@@ -52,11 +52,13 @@ double CameraPixelsPerRay(const Calibration& c) {
 
 }  // namespace
 
-SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
-                               const SymmetryOptions& o) {
-  SymmetryResult r;
-  CalibratedMeasurement m(rig, calibration);
-  const int w = calibration.ray_width, h = calibration.ray_height;
+std::vector<Block> SymmetryBlocks(const std::vector<Block>& tiles, int w, int h,
+                                  const SymmetryOptions& o) {
+  auto view_of = [&](int x, int y) {
+    for (size_t v = 0; v < tiles.size(); ++v)
+      if (tiles[v].contains(x, y)) return int(v);
+    return -1;
+  };
   // Blocks on each tile's diagonal, and their point reflections through the ray space's centre
   // (a camera ghost couples a ray to its reflection, so both members of such pairs are sampled).
   // A plain coaxial rig has one view, whose reflection is its own diagonal: its blocks are put
@@ -65,7 +67,7 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   // the views) a view's own diagonal blocks and the reflections of its opposite view's fall one
   // ray apart, and such near twins add pairs that weigh the mapping's residual error (a fraction
   // of a ray), not the rig's asymmetry.
-  const bool single_view = calibration.views.size() == 1;
+  const bool single_view = tiles.size() == 1;
   std::vector<Block> chosen;
   auto add = [&](const Block& b) {
     for (const Block& c : chosen)
@@ -76,29 +78,33 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   auto add_with_reflection = [&](const Block& b) {
     if (!add(b)) return;
     const Block flip{w - b.x - b.w, h - b.y - b.h, b.w, b.h};
-    if (calibration.ViewOf(flip.x, flip.y) ==
-            calibration.ViewOf(flip.x + b.w - 1, flip.y + b.h - 1) &&
-        calibration.ViewOf(flip.x, flip.y) >= 0)
+    if (view_of(flip.x, flip.y) == view_of(flip.x + b.w - 1, flip.y + b.h - 1) &&
+        view_of(flip.x, flip.y) >= 0)
       add(flip);
   };
-  for (const ViewCalibration& v : calibration.views) {
-    const int side =
-        o.block_rays > 0 ? o.block_rays : std::max(1, std::min(v.tile.w, v.tile.h) / 3);
-    const int bw = std::min(side, v.tile.w), bh = std::min(side, v.tile.h);
+  for (const Block& tile : tiles) {
+    const int side = o.block_rays > 0 ? o.block_rays : std::max(1, std::min(tile.w, tile.h) / 3);
+    const int bw = std::min(side, tile.w), bh = std::min(side, tile.h);
     for (int k = 0; k < o.blocks_per_view; ++k) {
       const double f = (k + 1.0) / (o.blocks_per_view + 1.0);
-      const int x =
-          v.tile.x + std::clamp(int(std::lround(f * v.tile.w - bw / 2.0)), 0, v.tile.w - bw);
-      const int y =
-          v.tile.y + std::clamp(int(std::lround(f * v.tile.h - bh / 2.0)), 0, v.tile.h - bh);
+      const int x = tile.x + std::clamp(int(std::lround(f * tile.w - bw / 2.0)), 0, tile.w - bw);
+      const int y = tile.y + std::clamp(int(std::lround(f * tile.h - bh / 2.0)), 0, tile.h - bh);
       add_with_reflection(Block{x, y, bw, bh});
-      if (single_view)
-        add_with_reflection(Block{x, v.tile.y + v.tile.h - bh - (y - v.tile.y), bw, bh});
+      if (single_view) add_with_reflection(Block{x, tile.y + tile.h - bh - (y - tile.y), bw, bh});
     }
   }
   std::set<std::tuple<int, int, int, int>> unique;
   for (const Block& b : chosen) unique.insert({b.x, b.y, b.w, b.h});
-  for (const auto& [x, y, bw, bh] : unique) r.blocks.push_back(Block{x, y, bw, bh});
+  std::vector<Block> blocks;
+  for (const auto& [x, y, bw, bh] : unique) blocks.push_back(Block{x, y, bw, bh});
+  return blocks;
+}
+
+SymmetryResult MeasureSymmetry(Measurement& m, const std::vector<Block>& blocks,
+                               const SymmetryOptions& o, double camera_pixels_per_ray) {
+  SymmetryResult r;
+  const int w = m.width(), h = m.height();
+  r.blocks = blocks;
   const int n = int(r.blocks.size());
   r.transfer = Eigen::MatrixXd::Zero(n, n);
   r.transfer_sigma = Eigen::MatrixXd::Zero(n, n);
@@ -140,12 +146,12 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
     // more: with few camera pixels per ray it alone can exceed the tolerance.
     int smallest = 0;
     for (const Block& b : r.blocks) smallest = smallest ? std::min(smallest, b.w) : b.w;
-    if (smallest > 0 && smallest <= 3)
+    if (camera_pixels_per_ray > 0 && smallest > 0 && smallest <= 3)
       why += Format(
           "; its blocks are %d rays, %.0f camera pixels across: on so few, the calibration's "
           "mapping error alone can do this (blocks across more camera pixels, from larger views "
           "or fewer rays over them, lessen it)",
-          smallest, smallest * CameraPixelsPerRay(calibration));
+          smallest, smallest * camera_pixels_per_ray);
   }
   r.report.passed = why.empty();
   r.report.summary =
@@ -157,6 +163,15 @@ SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
   r.report.preview_width = w;
   r.report.preview_height = h;
   return r;
+}
+
+SymmetryResult RunSymmetryStep(RawRig& rig, const Calibration& calibration,
+                               const SymmetryOptions& o) {
+  CalibratedMeasurement m(rig, calibration);
+  std::vector<Block> tiles;
+  for (const ViewCalibration& v : calibration.views) tiles.push_back(v.tile);
+  return MeasureSymmetry(m, SymmetryBlocks(tiles, calibration.ray_width, calibration.ray_height, o),
+                         o, CameraPixelsPerRay(calibration));
 }
 
 }  // namespace sp::core
