@@ -21,6 +21,8 @@ sp_add_library(sp_ui
     acquisition/run_status_view.cpp
     acquisition/acquisition_panel.cpp
     acquisition/resume_offer.cpp
+    acquisition/setup_checklist.cpp
+    acquisition/setup_checklist_dialog.cpp
     preview/preview_controller.cpp
     preview/preview_patterns.cpp
     preview/histogram_widget.cpp
