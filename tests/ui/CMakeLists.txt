@@ -15,6 +15,8 @@ if(TARGET sp_hw)
   # The live preview on the fake GigE Vision camera (127.0.0.1, one at a time) and a second screen.
   sp_add_test(ui device_preview SOURCES test_device_preview.cpp DEPS sp_ui sp_hw LABELS x11 TIMEOUT 300)
   set_tests_properties(ui/device_preview PROPERTIES RESOURCE_LOCK gige_vision_loopback)
+  # The set-up checklist before a capture on devices, and the Start it gates.
+  sp_add_test(ui setup_checklist SOURCES test_setup_checklist.cpp DEPS sp_ui sp_hw TIMEOUT 300)
 endif()
 
 # The main window killed (SIGKILL) mid-run and started again: it resumes the run from its

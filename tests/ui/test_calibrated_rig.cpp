@@ -123,7 +123,7 @@ class TestCalibratedRig : public QObject {
     panel.setPace(0);
     panel.setDevices(VirtualRig(QStringLiteral("subsurface"), calibration));
     QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
-    panel.start();
+    panel.startAnyway();  // without the set-up checklist (its own test)
     QVERIFY2(panel.running(), "the run on the calibrated rig did not start");
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
     const auto o = finished.last().at(0).value<std::shared_ptr<const sp::core::RunOutcome>>();
@@ -136,7 +136,7 @@ class TestCalibratedRig : public QObject {
     // The same calibration with another scene in front of the virtual camera: the same
     // device, so it runs (cancelled here).
     panel.setDevices(VirtualRig(QStringLiteral("plane"), calibration));
-    panel.start();
+    panel.startAnyway();
     QVERIFY2(panel.running(), "the calibration was refused for the same camera before another scene");
     panel.cancel();
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 2, 60000);

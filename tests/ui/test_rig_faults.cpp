@@ -164,7 +164,7 @@ class TestRigFaults : public QObject {
       AcquisitionPanel panel;
       SetUp(panel, d);
       QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
-      panel.start();
+      panel.startAnyway();  // the test's devices, without the set-up checklist
       QVERIFY2(panel.running(), "the run on the test rig did not start");
       QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 20000);
       const auto o = Outcome(finished);
@@ -185,7 +185,7 @@ class TestRigFaults : public QObject {
     SetUp(panel, d);
     QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
     QSignalSpy faults(panel.session(), &AcquisitionSession::deviceFault);
-    panel.start();
+    panel.startAnyway();  // the test's devices, without the set-up checklist
     QTRY_VERIFY_WITH_TIMEOUT(panel.session()->pausedByFault(), 10000);
     QVERIFY(panel.running());
     auto* label = panel.findChild<QLabel*>(QStringLiteral("faultLabel"));
@@ -234,7 +234,7 @@ class TestRigFaults : public QObject {
     AcquisitionPanel panel;
     SetUp(panel, d);
     QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
-    panel.start();
+    panel.startAnyway();  // the test's devices, without the set-up checklist
     QTRY_VERIFY_WITH_TIMEOUT(panel.session()->pausedByFault(), 10000);
     d->back = true;
     panel.togglePause();  // the user's Resume: no wait for the next retry interval
@@ -253,7 +253,7 @@ class TestRigFaults : public QObject {
     AcquisitionPanel panel;
     SetUp(panel, d);
     QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
-    panel.start();
+    panel.startAnyway();  // the test's devices, without the set-up checklist
     QTRY_VERIFY_WITH_TIMEOUT(panel.session()->pausedByFault(), 10000);
     panel.cancel();
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 5000);

@@ -16,6 +16,7 @@
 #include "ui/acquisition/level_table_model.h"
 #include "ui/acquisition/levels_view.h"
 #include "ui/acquisition/run_status_view.h"
+#include "ui/acquisition/setup_checklist_dialog.h"
 #include "ui/devices/rig_measurement.h"
 
 namespace sp::ui {
@@ -31,6 +32,7 @@ AcquisitionPanel::AcquisitionPanel(QWidget* parent) : QWidget(parent) {
   rebuild_timer_->setSingleShot(true);
   rebuild_timer_->setInterval(400);
   connect(rebuild_timer_, &QTimer::timeout, this, &AcquisitionPanel::rebuildSource);
+  checklist_ = new SetupChecklistRunner(this);
   buildUi();
   connect(session_, &AcquisitionSession::started, this, &AcquisitionPanel::onStarted);
   connect(session_, &AcquisitionSession::levelFinished, this, &AcquisitionPanel::onLevel);
@@ -86,6 +88,35 @@ void AcquisitionPanel::buildUi() {
   connect(pause_button_, &QPushButton::clicked, this, &AcquisitionPanel::togglePause);
   connect(cancel_button_, &QPushButton::clicked, this, &AcquisitionPanel::cancel);
   connect(source_form_, &SourceForm::changed, this, &AcquisitionPanel::formChanged);
+
+  checklist_dialog_ = new SetupChecklistDialog(this);
+  connect(checklist_dialog_, &SetupChecklistDialog::runRequested, this,
+          &AcquisitionPanel::runChecklist);
+  connect(checklist_dialog_, &SetupChecklistDialog::itemRequested, this,
+          &AcquisitionPanel::runChecklistItem);
+  connect(checklist_dialog_, &SetupChecklistDialog::startRequested, this, [this] {
+    if (checklistPassed())
+      start();
+    else
+      startAnyway();
+  });
+  connect(checklist_dialog_, &SetupChecklistDialog::cancelRequested, checklist_,
+          &SetupChecklistRunner::cancel);
+  connect(checklist_, &SetupChecklistRunner::itemStarted, this,
+          [this](int item) { checklist_dialog_->setBusy(CheckItem(item)); });
+  connect(checklist_, &SetupChecklistRunner::itemFinished, this,
+          &AcquisitionPanel::refreshChecklist);
+  connect(checklist_, &SetupChecklistRunner::finished, this, [this] {
+    refreshChecklist();
+    updateEnabled();
+    const ChecklistResult& r = checklist_->result();
+    const QString failed = QString::fromStdString(r.FailedTitles());
+    emit statusMessage(r.passed() ? tr("The set-up checklist passed")
+                       : failed.isEmpty()
+                           ? tr("The set-up checklist is not complete")
+                           : tr("The set-up checklist failed: %1").arg(failed));
+    emit checklistFinished(checklistPassed());
+  });
 }
 
 SourceSpec AcquisitionPanel::sourceSpec() const {
@@ -129,6 +160,7 @@ QString AcquisitionPanel::validationText() const { return status_->validationTex
 void AcquisitionPanel::setPace(double pace) { method_form_->setPace(pace); }
 
 void AcquisitionPanel::formChanged() {
+  refreshChecklist();
   updateEnabled();
   if (loading_settings_) return;
   if (source_ && source_->spec() == sourceSpec()) return;
@@ -182,7 +214,8 @@ void AcquisitionPanel::rebuildSource() {
 
 void AcquisitionPanel::updateEnabled() {
   const bool run = session_ && session_->running();
-  start_button_->setEnabled(!run && !building_);
+  // The checklist holds the devices while it runs.
+  start_button_->setEnabled(!run && !building_ && !checklist_->running());
   pause_button_->setEnabled(run);
   cancel_button_->setEnabled(run);
   // The scene and the method are fixed while a run goes on.
@@ -192,6 +225,8 @@ void AcquisitionPanel::updateEnabled() {
 
 void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   devices_ = devices;
+  refreshChecklist();
+  if (devices_.virtual_lab()) checklist_dialog_->hide();
   if (devices_.virtual_lab()) {
     source_form_->setStatus(sourceText());
     formChanged();  // the calibration is part of what to measure
@@ -245,6 +280,26 @@ void AcquisitionPanel::start() {
     return;
   }
   if (!devices_.virtual_lab()) {
+    // A resumed run goes on with the devices of a run that started before: no checklist.
+    if (resume_dir_.isEmpty() && !start_anyway_ && !checklistPassed()) {
+      showChecklist();
+      const QString failed = QString::fromStdString(checklist_->result().FailedTitles());
+      const QString m =
+          failed.isEmpty()
+              ? tr("Check the set-up first: the capture on the devices starts from a passed "
+                   "checklist (Run), or with Start anyway.")
+              : tr("The set-up checklist failed (%1): fix it and run it again, or Start anyway.")
+                    .arg(failed);
+      status_->setSummary(m);
+      emit statusMessage(m);
+      return;
+    }
+    if (checklist_->running()) {
+      status_->setSummary(tr("The set-up checklist holds the devices: wait for it or stop it."));
+      resume_dir_.clear();
+      return;
+    }
+    checklist_dialog_->hide();
     startOnRig(o);
     return;
   }
@@ -268,6 +323,78 @@ void AcquisitionPanel::start() {
 
 void AcquisitionPanel::setRigOpener(RigOpener opener) {
   rig_opener_ = opener ? std::move(opener) : RigOpener(OpenRigForAcquisition);
+  checklist_->setRigOpener(rig_opener_);
+}
+
+void AcquisitionPanel::setExposure(double exposure_us) {
+  exposure_us_ = exposure_us;
+  refreshChecklist();
+}
+
+SetupChecklistOptions AcquisitionPanel::checklistOptions() const {
+  SetupChecklistOptions c;
+  const SourceSpec spec = source_form_->spec();
+  const core::RunOptions o = runOptions();
+  c.devices = devices_;
+  c.width = spec.width;
+  c.height = spec.height;
+  c.exposure_us = exposure_us_;
+  c.method = o.method.method;
+  c.lanczos_budget = o.method.lanczos.pattern_budget;
+  c.validation_captures = o.method.method == core::Method::kBrute ? 0 : o.validation.captures;
+  return c;
+}
+
+const ChecklistResult& AcquisitionPanel::checklistResult() const { return checklist_->result(); }
+
+bool AcquisitionPanel::checklistPassed() const {
+  const ChecklistResult& r = checklist_->result();
+  return !checklist_->running() && r.key == KeyOf(checklistOptions()) && r.passed();
+}
+
+bool AcquisitionPanel::checklistRunning() const { return checklist_->running(); }
+
+void AcquisitionPanel::refreshChecklist() {
+  if (!checklist_dialog_) return;  // building the form
+  const SetupChecklistOptions o = checklistOptions();
+  if (!checklist_->running() && checklist_->result().key != KeyOf(o))
+    checklist_->reset(KeyOf(o));
+  const QString exposure = o.exposure_us > 0 ? tr("exposure %1 us").arg(o.exposure_us)
+                                             : tr("the rig's default exposure");
+  checklist_dialog_->showState(
+      checklist_->result(), checklist_->running(),
+      tr("camera %1, %2 x %3 rays, %4").arg(devices_.camera).arg(o.width).arg(o.height).arg(exposure));
+}
+
+void AcquisitionPanel::showChecklist() {
+  if (devices_.virtual_lab()) return;
+  refreshChecklist();
+  checklist_dialog_->show();
+  checklist_dialog_->raise();
+}
+
+void AcquisitionPanel::runChecklist() { runChecklistItems(AllCheckItems()); }
+
+void AcquisitionPanel::runChecklistItem(int item) {
+  if (item < 0 || item >= kCheckItems) return;
+  runChecklistItems({CheckItem(item)});
+}
+
+void AcquisitionPanel::runChecklistItems(const std::vector<CheckItem>& items) {
+  if (devices_.virtual_lab() || checklist_->running()) return;
+  if (session_->running()) {
+    status_->setSummary(tr("The run holds the devices: the checklist runs once it has ended."));
+    return;
+  }
+  checklist_->run(checklistOptions(), items);
+  refreshChecklist();
+  updateEnabled();
+}
+
+void AcquisitionPanel::startAnyway() {
+  start_anyway_ = true;
+  start();
+  start_anyway_ = false;
 }
 
 QString AcquisitionPanel::faultMessage() const {

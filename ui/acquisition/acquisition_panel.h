@@ -5,6 +5,7 @@
 
 #include "ui/acquisition/acquisition_session.h"
 #include "ui/acquisition/method_form.h"
+#include "ui/acquisition/setup_checklist.h"
 #include "ui/acquisition/source_form.h"
 #include "ui/common/job_worker.h"
 #include "ui/common/metatypes.h"
@@ -23,6 +24,7 @@ namespace sp::ui {
 
 class LevelsView;
 class RunStatusView;
+class SetupChecklistDialog;
 
 // The acquisition panel: what to measure (a built-in virtual-lab scene or a .npy transport, its
 // size and channels, the noise seed), how (method, rank-1 test and tolerance, level limit,
@@ -36,6 +38,11 @@ class RunStatusView;
 // device fault there pauses the run, the panel says which device failed, what happened and
 // that the run waits for it to come back, and the run continues by itself once it is back
 // (Resume tries again at once, Cancel ends the wait).
+//
+// A capture on devices starts only from a passed set-up checklist (setup_checklist.h) for the
+// devices, size and exposure now chosen, or from startAnyway(): start() without one shows the
+// checklist (Run, Start anyway, Cancel) instead. A resumed run (resumeRun) needs none: it goes
+// on with the devices of a run that started before.
 //
 // Every run is journaled (see ui/session/run_record.h): its captures go to a session directory
 // under sessionsRoot() as they are taken, which the panel names under the progress. A run that
@@ -70,8 +77,22 @@ class AcquisitionPanel : public QWidget {
   // chosen camera and projector screen, at the form's size or in the calibration's ray space.
   void setDevices(const DeviceChoice& devices);
   const DeviceChoice& devices() const { return devices_; }
-  // How start opens the devices (default: OpenRigForAcquisition), e.g. devices of a test.
+  // How start opens the devices (default: OpenRigForAcquisition), e.g. devices of a test; the
+  // checklist's symmetry and capture-time items open them the same way.
   void setRigOpener(RigOpener opener);
+  // The HDR bracket's base exposure of a capture on devices, us (0: the rig's default), as the
+  // checklist checks it.
+  void setExposure(double exposure_us);
+  double exposure() const { return exposure_us_; }
+  // What the checklist checks now: the devices, the form's size and method, the exposure.
+  SetupChecklistOptions checklistOptions() const;
+  // The checklist's items as last checked (for the devices, size and exposure now chosen; all
+  // "not checked" after a change of any).
+  const ChecklistResult& checklistResult() const;
+  // True when every item passed for the devices, size and exposure now chosen.
+  bool checklistPassed() const;
+  bool checklistRunning() const;
+  SetupChecklistDialog* checklistDialog() const { return checklist_dialog_; }
   // While a capture waits for a device that failed: what happened and that the run waits for
   // it (as the panel shows it); else empty.
   QString faultMessage() const;
@@ -99,6 +120,14 @@ class AcquisitionPanel : public QWidget {
   void start();
   void togglePause();
   void cancel();
+  // Shows the set-up checklist (devices only).
+  void showChecklist();
+  // Checks every item of the checklist, or one on its own (a CheckItem), on the devices; the
+  // result arrives with checklistFinished. Not while a run holds the devices.
+  void runChecklist();
+  void runChecklistItem(int item);
+  // Starts the capture on devices without a passed checklist (the user's explicit choice).
+  void startAnyway();
   // Continues an interrupted run (FindInterruptedRuns): takes its settings and devices and
   // starts, replaying the frames of its session. The devices of a rig are opened as by start.
   void resumeRun(const sp::ui::InterruptedRun& run);
@@ -114,6 +143,8 @@ class AcquisitionPanel : public QWidget {
   void statusMessage(const QString& message);
   // The user asked to open a saved session (a tensor file and its sidecar).
   void openSessionRequested();
+  // The checklist ended; `passed`: every item passed.
+  void checklistFinished(bool passed);
 
  private:
   void buildUi();
@@ -135,6 +166,9 @@ class AcquisitionPanel : public QWidget {
   // After the run: a finished or cancelled run's session is removed, a failed one kept.
   void settleJournal(const core::RunOutcome& outcome);
   void startOnRig(const core::RunOptions& options);
+  // The checklist shown anew, its result forgotten when the devices, size or exposure changed.
+  void refreshChecklist();
+  void runChecklistItems(const std::vector<CheckItem>& items);
   // The source's description, and whether the devices' calibration applies to it.
   QString sourceText() const;
 
@@ -151,6 +185,10 @@ class AcquisitionPanel : public QWidget {
   bool session_new_ = false;   // session_dir_ was created for the current run
   QString resume_dir_;         // the next start resumes this session (resumeRun)
   bool cancel_requested_ = false;  // the user cancelled the current run
+  double exposure_us_ = 0;         // base exposure of a capture on devices (0: the default)
+  bool start_anyway_ = false;      // the start under way skips the checklist (startAnyway)
+  SetupChecklistRunner* checklist_ = nullptr;
+  SetupChecklistDialog* checklist_dialog_ = nullptr;
 
   SourceForm* source_form_ = nullptr;  // what to measure
   MethodForm* method_form_ = nullptr;  // how
