@@ -111,10 +111,9 @@ void AcquisitionPanel::buildUi() {
     updateEnabled();
     const ChecklistResult& r = checklist_->result();
     const QString failed = QString::fromStdString(r.FailedTitles());
-    emit statusMessage(r.passed() ? tr("The set-up checklist passed")
-                       : failed.isEmpty()
-                           ? tr("The set-up checklist is not complete")
-                           : tr("The set-up checklist failed: %1").arg(failed));
+    emit statusMessage(r.passed()         ? tr("The set-up checklist passed")
+                       : failed.isEmpty() ? tr("The set-up checklist is not complete")
+                                          : tr("The set-up checklist failed: %1").arg(failed));
     emit checklistFinished(checklistPassed());
   });
 }
@@ -357,13 +356,15 @@ bool AcquisitionPanel::checklistRunning() const { return checklist_->running(); 
 void AcquisitionPanel::refreshChecklist() {
   if (!checklist_dialog_) return;  // building the form
   const SetupChecklistOptions o = checklistOptions();
-  if (!checklist_->running() && checklist_->result().key != KeyOf(o))
-    checklist_->reset(KeyOf(o));
+  if (!checklist_->running() && checklist_->result().key != KeyOf(o)) checklist_->reset(KeyOf(o));
   const QString exposure = o.exposure_us > 0 ? tr("exposure %1 us").arg(o.exposure_us)
                                              : tr("the rig's default exposure");
-  checklist_dialog_->showState(
-      checklist_->result(), checklist_->running(),
-      tr("camera %1, %2 x %3 rays, %4").arg(devices_.camera).arg(o.width).arg(o.height).arg(exposure));
+  checklist_dialog_->showState(checklist_->result(), checklist_->running(),
+                               tr("camera %1, %2 x %3 rays, %4")
+                                   .arg(devices_.camera)
+                                   .arg(o.width)
+                                   .arg(o.height)
+                                   .arg(exposure));
 }
 
 void AcquisitionPanel::showChecklist() {
