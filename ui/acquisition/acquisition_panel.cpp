@@ -326,8 +326,9 @@ void AcquisitionPanel::setRigOpener(RigOpener opener) {
 }
 
 void AcquisitionPanel::setExposure(double exposure_us) {
-  exposure_us_ = exposure_us;
-  refreshChecklist();
+  DeviceChoice d = devices_;
+  d.exposure_us = exposure_us;
+  setDevices(d);
 }
 
 SetupChecklistOptions AcquisitionPanel::checklistOptions() const {
@@ -337,7 +338,7 @@ SetupChecklistOptions AcquisitionPanel::checklistOptions() const {
   c.devices = devices_;
   c.width = spec.width;
   c.height = spec.height;
-  c.exposure_us = exposure_us_;
+  c.exposure_us = devices_.exposure_us;
   c.method = o.method.method;
   c.lanczos_budget = o.method.lanczos.pattern_budget;
   c.validation_captures = o.method.method == core::Method::kBrute ? 0 : o.validation.captures;

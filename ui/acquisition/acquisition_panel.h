@@ -81,9 +81,9 @@ class AcquisitionPanel : public QWidget {
   // checklist's symmetry and capture-time items open them the same way.
   void setRigOpener(RigOpener opener);
   // The HDR bracket's base exposure of a capture on devices, us (0: the rig's default), as the
-  // checklist checks it.
+  // checklist checks it: the devices' DeviceChoice::exposure_us (setDevices), set here alone.
   void setExposure(double exposure_us);
-  double exposure() const { return exposure_us_; }
+  double exposure() const { return devices_.exposure_us; }
   // What the checklist checks now: the devices, the form's size and method, the exposure.
   SetupChecklistOptions checklistOptions() const;
   // The checklist's items as last checked (for the devices, size and exposure now chosen; all
@@ -185,7 +185,6 @@ class AcquisitionPanel : public QWidget {
   bool session_new_ = false;   // session_dir_ was created for the current run
   QString resume_dir_;         // the next start resumes this session (resumeRun)
   bool cancel_requested_ = false;  // the user cancelled the current run
-  double exposure_us_ = 0;         // base exposure of a capture on devices (0: the default)
   bool start_anyway_ = false;      // the start under way skips the checklist (startAnyway)
   SetupChecklistRunner* checklist_ = nullptr;
   SetupChecklistDialog* checklist_dialog_ = nullptr;

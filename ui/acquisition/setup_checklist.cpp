@@ -11,6 +11,7 @@
 #include "core/calib/calibration_file.h"
 #include "core/engine/forwarding_measurement.h"
 #include "ui/common/metatypes.h"
+#include "ui/devices/device_lease.h"
 
 #if defined(SP_UI_HAVE_HW)
 #include "hw/rig/loopback.h"
@@ -387,6 +388,9 @@ void SetupChecklistRunner::run(const SetupChecklistOptions& options,
     return;
   }
   pending_ = items;
+  // The live preview lets go of the camera and the projector's screen for the whole checklist
+  // (the loopback's window included, which rig_measurement.h does not open).
+  lease_ = std::make_unique<DeviceLease>();
   PostTo(this, [this] { next(); });
 }
 
@@ -550,6 +554,7 @@ void SetupChecklistRunner::runRigGroup(bool symmetry, bool timing) {
 
 void SetupChecklistRunner::done() {
   running_ = false;
+  lease_.reset();
   emit finished();
 }
 

@@ -17,6 +17,8 @@
 
 namespace sp::ui {
 
+class DeviceLease;
+
 // The set-up checklist run before an acquisition on devices (a camera other than the virtual
 // lab's): the items, their options and figures, the check of each item over the devices, and
 // the runner that takes the devices through them.
@@ -232,6 +234,7 @@ class SetupChecklistRunner : public QObject {
   RigOpener rig_opener_;
   std::shared_ptr<core::RawRig> raw_;  // the devices seen raw, while their items run
   RigMeasurement rig_;                 // the acquisition's rig, while its items run
+  std::unique_ptr<DeviceLease> lease_;  // while it runs: the live preview lets go of the devices
   JobWorker worker_;                   // last: joined first
 };
 
