@@ -11,6 +11,10 @@
 #   SHRINK      environment: a width in pixels; every PNG wider is scaled down to it and all are
 #               reduced to 256 colours (ImageMagick), as for the README's copies:
 #               SHRINK=1100 tools/screenshots.sh docs/screenshots
+#   FAKE_CAMERA environment: 1 shows the live preview and the set-up checklist on Aravis' fake
+#               GigE Vision camera (arv-fake-gv-camera-0.8 on 127.0.0.1, started and stopped
+#               here) with the projector on the display's second screen, instead of on the
+#               hardware layer's virtual camera
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -41,11 +45,20 @@ stop_xvfb() {
     wait "$xvfb_pid" 2>/dev/null || true
   fi
 }
-trap stop_xvfb EXIT
+camera_pid=""
+stop_all() {
+  if [[ -n $camera_pid ]]; then
+    kill "$camera_pid" 2>/dev/null || true
+    wait "$camera_pid" 2>/dev/null || true
+  fi
+  stop_xvfb
+}
+trap stop_all EXIT
 display=""
 for n in $(seq 95 140); do
   [[ -e /tmp/.X$n-lock || -e /tmp/.X11-unix/X$n ]] && continue
-  Xvfb ":$n" -screen 0 1920x1200x24 -nolisten tcp -noreset >"$out/.xvfb.log" 2>&1 &
+  # A second screen for the projector window (no Xinerama: Qt sees two screens).
+  Xvfb ":$n" -screen 0 1920x1200x24 -screen 1 1024x768x24 -nolisten tcp -noreset >"$out/.xvfb.log" 2>&1 &
   xvfb_pid=$!
   for _ in $(seq 1 100); do
     [[ -e /tmp/.X11-unix/X$n ]] && break
@@ -62,6 +75,14 @@ done
 if [[ -z $display ]]; then
   echo "screenshots.sh: no free X display between :95 and :140 (see $out/.xvfb.log)" >&2
   exit 2
+fi
+
+if [[ ${FAKE_CAMERA:-} == 1 ]]; then
+  serial=SHOTS$$
+  arv-fake-gv-camera-0.8 -i 127.0.0.1 -s "$serial" >/dev/null 2>&1 &
+  camera_pid=$!
+  sleep 1
+  extra+=(--screenshot-camera "Aravis-Fake-$serial" --screenshot-projector 1)
 fi
 
 echo "screenshots.sh: Xvfb on $display (pid $xvfb_pid), writing into $out"

@@ -170,6 +170,9 @@ void MainWindow::buildMenus() {
 
   QMenu* run = menuBar()->addMenu(tr("&Acquisition"));
   run->addAction(tr("&Start"), QKeySequence(Qt::Key_F5), acquisition_, &AcquisitionPanel::start);
+  run->addAction(tr("Set-up &checklist\u2026"), acquisition_, &AcquisitionPanel::showChecklist)
+      ->setToolTip(tr("Check exposure, settle delay, alignment and symmetry on the devices before "
+                      "a capture"));
   run->addAction(tr("Calibration &wizard\u2026"), this, [this] {
     const DeviceChoice choice = devices_->choice();
     CalibrationWizard* w = OpenCalibrationWizard(this, choice);

@@ -10,6 +10,7 @@
 #include "ui/acquisition/acquisition_panel.h"
 #include "ui/acquisition/error_chart.h"
 #include "ui/acquisition/levels_view.h"
+#include "ui/acquisition/setup_checklist_dialog.h"
 #include "ui/calibration/calibration_wizard.h"
 #include "ui/devices/devices_panel.h"
 #include "ui/hierarchy/hierarchy_view.h"
@@ -262,7 +263,7 @@ void ScreenshotTour::shootDocks() {
           if (options_.lightfield)
             acquireLightfield();
           else
-            done();
+            shootDevices();
         });
       });
 }
@@ -322,8 +323,40 @@ void ScreenshotTour::afterLightfieldRun() {
         r->setViewTile(4);
         QTimer::singleShot(200, this, [this, r] {
           grab(r->relitDisplay(), QStringLiteral("relight-3x3-view5"));
-          done();
+          shootDevices();
         });
+      });
+}
+
+void ScreenshotTour::shootDevices() {
+  if (options_.device_camera.empty()) {
+    done();
+    return;
+  }
+  DevicesPanel* d = window_->devicesPanel();
+  PreviewPanel* p = window_->previewPanel();
+  d->setProjectorScreen(QString::fromStdString(options_.device_screen));
+  d->setCameraId(QString::fromStdString(options_.device_camera));
+  p->setPattern(PreviewPatternKind::kFocusTarget);
+  window_->previewDock()->raise();
+  const int seen = p->framesShown();
+  waitFor(
+      tr("the live preview on camera %1").arg(QString::fromStdString(options_.device_camera)),
+      [p, seen] { return p->deviceMode() && p->framesShown() > seen + 5; },
+      [this, p] {
+        grab(window_->previewDock(), QStringLiteral("preview-devices"));
+        AcquisitionPanel* a = window_->acquisitionPanel();
+        a->showChecklist();
+        a->runChecklist();
+        waitFor(
+            tr("the set-up checklist"), [a] { return !a->checklistRunning(); },
+            [this, a] {
+              grab(a->checklistDialog(), QStringLiteral("checklist"));
+              a->checklistDialog()->hide();
+              window_->devicesPanel()->setCameraId(QString::fromLatin1(DeviceChoice::kLabCamera));
+              window_->devicesPanel()->setProjectorScreen(QStringLiteral("virtual"));
+              done();
+            });
       });
 }
 

@@ -24,13 +24,18 @@ struct TourOptions {
   int lightfield_size = 96;   // its ray image side (3 x 3 tiles)
   int lightfield_levels = 5;  // levels acquired for it (a progressive tensor)
   int timeout_s = 540;        // gives up after this long
+  // The live preview and the set-up checklist on a hardware camera: a hw::OpenCamera id
+  // ("virtual", the hardware layer's simulated camera with its own projector, or an Aravis id)
+  // and the projector's screen (an index, or "virtual" for none); empty camera: not shot.
+  std::string device_camera = "virtual";
+  std::string device_screen = "virtual";
 };
 
 // Drives the main window through every view and writes one PNG per view: a short acquisition
 // on a small scene (its live preview and the hierarchy mid-run, table and chart), the hierarchy
 // view on a scanline with a node picked, a painted relighting, the run's validation captures and
-// a validation against the virtual lab, the devices, and (optionally) the 3 x 3 light field
-// relit in one projector tile.
+// a validation against the virtual lab, the devices, (optionally) the 3 x 3 light field relit
+// in one projector tile, and the live preview and set-up checklist on a hardware camera.
 // Event-driven: each step starts when the previous one's result is shown (checked on a timer),
 // never by spinning an event loop. Emits finished() once.
 //
@@ -64,6 +69,7 @@ class ScreenshotTour : public QObject {
   void shootDocks();
   void acquireLightfield();
   void afterLightfieldRun();
+  void shootDevices();
   void done();
 
   MainWindow* window_;

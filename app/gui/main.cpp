@@ -35,12 +35,25 @@ int main(int argc, char** argv) {
   QCommandLineOption no_lightfield(
       QStringLiteral("no-lightfield"),
       QStringLiteral("Screenshot mode: skip the 3x3 light field (faster)."));
+  QCommandLineOption shot_camera(
+      QStringLiteral("screenshot-camera"),
+      QStringLiteral("Screenshot mode: the hardware camera the live preview and the set-up "
+                     "checklist are shown on (default: virtual, the hardware layer's simulated "
+                     "camera; none: skip them)."),
+      QStringLiteral("id"));
+  QCommandLineOption shot_screen(
+      QStringLiteral("screenshot-projector"),
+      QStringLiteral("Screenshot mode: that camera's projector screen, an index (default: "
+                     "virtual, the simulated camera's own projector)."),
+      QStringLiteral("screen"));
   QCommandLineOption settings_file(
       QStringLiteral("settings"),
       QStringLiteral("Keep window layout and session in this INI file instead of the user's."),
       QStringLiteral("file"));
   cli.addOption(shots);
   cli.addOption(no_lightfield);
+  cli.addOption(shot_camera);
+  cli.addOption(shot_screen);
   cli.addOption(settings_file);
   cli.process(app);
 
@@ -74,6 +87,10 @@ int main(int argc, char** argv) {
   sp::ui::TourOptions options;
   options.dir = dir;
   options.lightfield = !cli.isSet(no_lightfield);
+  if (cli.isSet(shot_camera))
+    options.device_camera =
+        cli.value(shot_camera) == QLatin1String("none") ? "" : cli.value(shot_camera).toStdString();
+  if (cli.isSet(shot_screen)) options.device_screen = cli.value(shot_screen).toStdString();
   sp::ui::ScreenshotTour tour(&window, options);
   QObject::connect(&tour, &sp::ui::ScreenshotTour::progress, &app, [](const QString& m) {
     std::printf("%s\n", qPrintable(m));

@@ -11,7 +11,8 @@ mkdir -p "$dir"
 "$script" "$dir"
 
 expected=(main-window relight hierarchy hierarchy-acquiring validation validation-captures acquisition acquisition-running
-          levels preview preview-acquiring devices relight-3x3 relight-3x3-view5)
+          levels preview preview-acquiring devices relight-3x3 relight-3x3-view5 preview-devices
+          checklist)
 status=0
 for name in "${expected[@]}"; do
   png=$dir/$name.png

@@ -126,6 +126,30 @@ class DevicePreviewTest : public QObject {
     QTest::qWait(500);
     QCOMPARE(ReadFeature(camera_.id(), QStringLiteral("GainRaw")).toInt(), 5);
 
+    // Frame rate and pixel format from the camera's own list, raw or demosaiced.
+    panel.setFrameRate(10);
+    QTest::qWait(300);
+    QCOMPARE(ReadFeature(camera_.id(), QStringLiteral("AcquisitionFrameRate")).toDouble(), 10.0);
+    panel.setRaw(true);
+    panel.setPixelFormat(QStringLiteral("BayerRG8"));
+    QVERIFY2(WaitUntil([&] {
+      auto g = panel.lastDeviceFrame();
+      return g && g->frame && g->frame->format == sp::hw::PixelFormat::kBayerRG8;
+    }, 10), qPrintable(panel.deviceStatus()));
+    QCOMPARE(ReadFeature(camera_.id(), QStringLiteral("PixelFormat")), QStringLiteral("BayerRG8"));
+    QCOMPARE(panel.lastDeviceFrame()->frame->channels, 1);  // the mosaic as it comes
+    panel.setRaw(false);
+    QVERIFY(WaitUntil([&] { return panel.lastDeviceFrame()->frame->channels == 3; }, 10));
+    panel.setPixelFormat(QStringLiteral("Mono8"));
+    QVERIFY(WaitUntil([&] {
+      return panel.lastDeviceFrame()->frame->format == sp::hw::PixelFormat::kMono8;
+    }, 10));
+    // A frame is shown within a display refresh of its arrival (the GUI thread is never held
+    // up by the camera); 60 Hz here.
+    qInfo("median display delay %.2f ms", panel.displayLatencyMs());
+    QVERIFY2(panel.displayLatencyMs() >= 0 && panel.displayLatencyMs() < 1000 / 60.0,
+             qPrintable(QString::number(panel.displayLatencyMs())));
+
     // The projector's screen shows the pattern pixel for pixel.
     PreviewProjector* projector = panel.projector();
     QVERIFY2(projector->open(), qPrintable(projector->status()));

@@ -369,7 +369,11 @@ void AcquisitionPanel::refreshChecklist() {
 }
 
 void AcquisitionPanel::showChecklist() {
-  if (devices_.virtual_lab()) return;
+  if (devices_.virtual_lab()) {
+    emit statusMessage(tr("The set-up checklist is for hardware devices: check a camera other "
+                          "than the virtual lab's in the Devices dock."));
+    return;
+  }
   refreshChecklist();
   checklist_dialog_->show();
   checklist_dialog_->raise();

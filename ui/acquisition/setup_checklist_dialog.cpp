@@ -4,6 +4,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QVBoxLayout>
 
 namespace sp::ui {
@@ -16,18 +17,24 @@ SetupChecklistDialog::SetupChecklistDialog(QWidget* parent) : QDialog(parent) {
   intro_ = new QLabel(this);
   intro_->setWordWrap(true);
   root->addWidget(intro_);
-  auto* grid = new QGridLayout;
+  // The items scroll when their figures (or a failure's reasons) are longer than the window.
+  auto* scroll = new QScrollArea(this);
+  scroll->setWidgetResizable(true);
+  scroll->setFrameShape(QFrame::NoFrame);
+  auto* items = new QWidget(scroll);
+  auto* grid = new QGridLayout(items);
+  grid->setContentsMargins(0, 0, 0, 0);
   grid->setColumnStretch(1, 1);
   for (int i = 0; i < kCheckItems; ++i) {
     Row& row = rows_[size_t(i)];
     auto* title =
-        new QLabel(QStringLiteral("<b>%1</b>").arg(tr(CheckItemTitle(CheckItem(i)))), this);
-    row.status = new QLabel(this);
+        new QLabel(QStringLiteral("<b>%1</b>").arg(tr(CheckItemTitle(CheckItem(i)))), items);
+    row.status = new QLabel(items);
     row.status->setObjectName(QStringLiteral("checklistStatus%1").arg(i));
-    row.redo = new QPushButton(tr("Redo"), this);
+    row.redo = new QPushButton(tr("Redo"), items);
     row.redo->setObjectName(QStringLiteral("checklistRedo%1").arg(i));
     row.redo->setToolTip(tr("Check this item again, on its own"));
-    row.summary = new QLabel(this);
+    row.summary = new QLabel(items);
     row.summary->setWordWrap(true);
     row.summary->setTextInteractionFlags(Qt::TextSelectableByMouse);
     row.summary->setObjectName(QStringLiteral("checklistSummary%1").arg(i));
@@ -37,7 +44,9 @@ SetupChecklistDialog::SetupChecklistDialog(QWidget* parent) : QDialog(parent) {
     grid->addWidget(row.summary, 2 * i + 1, 0, 1, 3);
     connect(row.redo, &QPushButton::clicked, this, [this, i] { emit itemRequested(i); });
   }
-  root->addLayout(grid);
+  grid->setRowStretch(2 * kCheckItems, 1);
+  scroll->setWidget(items);
+  root->addWidget(scroll, 1);
   auto* buttons = new QHBoxLayout;
   run_ = new QPushButton(tr("Run"), this);
   run_->setObjectName(QStringLiteral("checklistRunButton"));
@@ -60,7 +69,7 @@ SetupChecklistDialog::SetupChecklistDialog(QWidget* parent) : QDialog(parent) {
       hide();
   });
   setMinimumWidth(520);
-  resize(640, 480);
+  resize(640, 520);
 }
 
 void SetupChecklistDialog::showState(const ChecklistResult& r, bool running, const QString& what) {

@@ -279,7 +279,12 @@ void DevicesPanel::refresh() {
                          .arg(g.y())
                          .arg(s->refreshRate(), 0, 'f', 1)
                          .arg(s->manufacturer(), s->model()));
-    MakeChoice(item, kProjectorRow, s->name(), choice_.screen == s->name());
+    // The screen by name, which survives a change of order; by index where names repeat
+    // (a virtual X server calls every screen 'screen').
+    int same_name = 0;
+    for (QScreen* o : screens) same_name += o->name() == s->name() ? 1 : 0;
+    const QString id = same_name > 1 || s->name().isEmpty() ? QString::number(k) : s->name();
+    MakeChoice(item, kProjectorRow, id, choice_.screen == id);
   }
   QStandardItem* calibration = AddRow(root, tr("Calibration"));
   if (choice_.calibration.isEmpty())

@@ -444,6 +444,10 @@ void PreviewPanel::buildDeviceControls(QGridLayout* grid, int row) {
   grid->addWidget(device_row_, row, 0, 1, 3);
   stats_label_ = new QLabel(this);
   stats_label_->setWordWrap(true);
+  stats_label_->setToolTip(
+      tr("Frames the camera delivered; those it numbered but never delivered (lost by the camera "
+         "or its link); those replaced by newer ones before they were shown (the newest frame "
+         "wins); and the median delay from a frame's arrival to its display"));
   grid->addWidget(stats_label_, row + 1, 0, 1, 3);
   device_row_->setVisible(false);
   stats_label_->setVisible(false);
@@ -638,8 +642,8 @@ void PreviewPanel::deliverDevice() {
   camera_view_->setCaption(tr("Camera \u00b7 %1 \u00b7 %2 \u00b7 frame %3")
                                .arg(FormatExposure(frame.exposure_us), what)
                                .arg(frame.index));
-  stats_label_->setText(tr("Frames: %1 \u00b7 %2 lost by the camera or link \u00b7 %3 replaced by "
-                           "newer ones \u00b7 shown %4 ms after arrival")
+  stats_label_->setText(tr("Frame %1 \u00b7 lost %2 \u00b7 replaced %3 \u00b7 shown %4 ms after "
+                           "arrival")
                             .arg(frame.index + 1)
                             .arg(frame.device_gaps)
                             .arg(frame.replaced + gui_replaced_.load())

@@ -115,12 +115,14 @@ void PreviewProjector::update() {
                         : tr("Virtual camera's projector dark"));
     } else {
       window_->Post(shown_);
+      const QString where = tr("screen %1 '%2'")
+                                .arg(window_->screen_index())
+                                .arg(QString::fromStdString(window_->screen_name()));
       setStatus(active_ ? tr("Pattern full screen on %1 (%2 \u00d7 %3, pixel for pixel)")
-                              .arg(QString::fromStdString(window_->screen_name()))
+                              .arg(where)
                               .arg(w)
                               .arg(h)
-                        : tr("Projector screen %1 dark")
-                              .arg(QString::fromStdString(window_->screen_name())));
+                        : tr("Projector %1 dark").arg(where));
     }
   } catch (const std::exception& e) {
     window_.reset();
