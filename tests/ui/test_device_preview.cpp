@@ -14,6 +14,7 @@
 #include <QSignalSpy>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "hw/camera/frame.h"
@@ -22,6 +23,7 @@
 #include "tests/ui/ui_test_main.h"
 #include "ui/devices/device_lease.h"
 #include "ui/image/image_view.h"
+#include "ui/image/palette.h"
 #include "ui/preview/device_preview.h"
 #include "ui/preview/preview_panel.h"
 #include "ui/preview/preview_projector.h"
@@ -106,7 +108,7 @@ class DevicePreviewTest : public QObject {
     for (int y = 0; y < shown.height(); y += 7)
       for (int x = 0; x < shown.width(); x += 5) {
         const QRgb p = shown.pixel(x, y);
-        if (p == qRgb(255, 0, 0)) continue;  // saturated, marked red
+        if (p == SaturationColour().rgb()) continue;  // saturated, marked red
         if (std::abs(qRed(p) - SrgbLevel(f->frame->at(x, y))) > 1) ++off;
         if (qRed(p) != first) ++varied;
       }
@@ -224,6 +226,57 @@ class DevicePreviewTest : public QObject {
     QVERIFY2(panel.projector()->open(), qPrintable(panel.projector()->status()));
   }
 
+  void screenRemovedClosesTheProjectorUntilItIsBack() {
+    PreviewPanel panel;
+    panel.show();
+    DeviceChoice choice;
+    choice.camera = QString::fromStdString(camera_.id());
+    choice.screen = QStringLiteral("1");
+    panel.setDevices(choice);
+    PreviewProjector* projector = panel.projector();
+    QVERIFY2(WaitUntil([&] { return projector->open(); }, 10), qPrintable(projector->status()));
+    QScreen* second = QGuiApplication::screens().at(1);
+    emit qGuiApp->screenRemoved(second);  // what Qt sends when the cable is pulled
+    QVERIFY(WaitUntil([&] { return !projector->open(); }, 5));
+    QVERIFY2(projector->status().contains(QStringLiteral("gone")), qPrintable(projector->status()));
+    emit qGuiApp->screenAdded(second);  // plugged back in
+    QVERIFY2(WaitUntil([&] { return projector->open(); }, 5), qPrintable(projector->status()));
+    QCOMPARE(projector->shown().rows(), int64_t(second->geometry().width()) * second->geometry().height());
+  }
+
+  // Settings outside the camera's ranges are clamped to them, and the status says so.
+  void settingsOutsideTheRangesAreClampedAndSaid() {
+    std::mutex m;
+    DevicePreviewStatus last;
+    DeviceCameraPreview live(nullptr, [&](const DevicePreviewStatus& st) {
+      std::lock_guard<std::mutex> lock(m);
+      last = st;
+    });
+    DevicePreviewSettings s;
+    s.exposure_us = 5e7;  // the virtual camera: 1 us .. 10 s
+    s.gain = 40;          // 1 .. 16
+    s.frame_rate = 500;   // 1 .. 100
+    s.pixel_format = "RGB12";
+    live.SetSettings(s);
+    live.Open("virtual");
+    QVERIFY(WaitUntil([&] {
+      std::lock_guard<std::mutex> lock(m);
+      return last.state == DevicePreviewStatus::State::kLive;
+    }, 10));
+    std::lock_guard<std::mutex> lock(m);
+    QCOMPARE(last.exposure_us, 1e7);
+    QCOMPARE(last.gain, 16.0);
+    QCOMPARE(last.frame_rate, 100.0);
+    std::string notes;
+    for (const std::string& n : last.notes) notes += n + "\n";
+    QVERIFY2(notes.find("exposure 5e+07 us is outside the camera's range 1 .. 1e+07: set to 1e+07") !=
+                 std::string::npos, notes.c_str());
+    QVERIFY2(notes.find("gain 40") != std::string::npos, notes.c_str());
+    QVERIFY2(notes.find("frame rate 500") != std::string::npos, notes.c_str());
+    QVERIFY2(notes.find("pixel format RGB12 is not one this camera offers") != std::string::npos,
+             notes.c_str());
+  }
+
   void virtualCameraSeesThePatternOnItsProjector() {
     PreviewPanel panel;
     panel.show();
@@ -246,6 +299,25 @@ class DevicePreviewTest : public QObject {
     for (int i = 0; i < 64 * 64; ++i)
       (pattern(i, 0) > 0 ? lit : dark) += f->frame->at(i % 64, i / 64);
     QVERIFY2(lit > 3 * dark, qPrintable(QStringLiteral("lit %1, dark %2").arg(lit).arg(dark)));
+
+    // Too long an exposure: the saturated pixels are red in the view, and only they.
+    panel.setExposure(1e6);
+    QVERIFY(WaitUntil([&] {
+      auto g = panel.lastDeviceFrame();
+      return g && g->frame && g->frame->exposure_us == 1e6 && g->saturated > 0;
+    }, 10));
+    f = panel.lastDeviceFrame();
+    const QImage view = panel.cameraView()->image();
+    int64_t red = 0, mismatched = 0;
+    for (int i = 0; i < 64 * 64; ++i) {
+      const bool clipped = f->frame->raw(i % 64, i / 64) >= f->frame->full_scale();
+      const bool is_red = view.pixel(i % 64, i / 64) == SaturationColour().rgb();
+      red += is_red ? 1 : 0;
+      mismatched += clipped != is_red ? 1 : 0;
+    }
+    QCOMPARE(red, f->saturated);
+    QCOMPARE(mismatched, int64_t(0));
+    panel.setExposure(20000);
 
     // HDR through the rig's bracket and merge: radiance, with its white level.
     panel.setHdr(true);

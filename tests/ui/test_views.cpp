@@ -238,7 +238,8 @@ class TestViews : public QObject {
     QCOMPARE(chosen.count(), 1);
     QVERIFY(!d.choice().virtual_lab());
 
-    // Start goes through hw::Rig on that camera and its simulated projector.
+    // Start goes through hw::Rig on that camera and its simulated projector (explicitly without
+    // the set-up checklist, which tests/ui/test_setup_checklist.cpp covers).
     AcquisitionPanel panel;
     QSignalSpy finished(&panel, &AcquisitionPanel::runFinished);
     QSignalSpy status(&panel, &AcquisitionPanel::statusMessage);
@@ -246,7 +247,7 @@ class TestViews : public QObject {
     SourceSpec s = Groove16();
     s.width = s.height = 100;  // larger than the camera's 64 x 64: refused, nothing runs
     panel.setSourceSpec(s);
-    panel.start();
+    panel.startAnyway();
     QVERIFY(!panel.running());
     QVERIFY(!status.isEmpty());
     QVERIFY(
@@ -254,7 +255,7 @@ class TestViews : public QObject {
     s.width = s.height = 64;
     panel.setSourceSpec(s);
     panel.setMaxLevels(3);
-    panel.start();
+    panel.startAnyway();
     QVERIFY(panel.running());
     QCOMPARE(panel.session()->source(), nullptr);
     QVERIFY(finished.wait(240000));

@@ -283,7 +283,7 @@ void DevicesPanel::refresh() {
     // (a virtual X server calls every screen 'screen').
     int same_name = 0;
     for (QScreen* o : screens) same_name += o->name() == s->name() ? 1 : 0;
-    const QString id = same_name > 1 || s->name().isEmpty() ? QString::number(k) : s->name();
+    const QString id = same_name > 1 ? QString::number(k) : s->name();
     MakeChoice(item, kProjectorRow, id, choice_.screen == id);
   }
   QStandardItem* calibration = AddRow(root, tr("Calibration"));
