@@ -86,12 +86,9 @@ class DevicePreviewTest : public QObject {
     PreviewPanel panel;
     panel.resize(420, 720);
     panel.show();
-    DeviceChoice choice;
-    choice.camera = QString::fromStdString(camera_.id());
-    choice.screen = QStringLiteral("1");  // by index: Xvfb names every screen 'screen'
     panel.setPattern(PreviewPatternKind::kFocusTarget);
     panel.setExposure(10000);
-    panel.setDevices(choice);
+    panel.setDevices(FakeCamera());
     QVERIFY(panel.deviceMode());
     QVERIFY2(WaitUntil([&] { return panel.framesShown() >= 5; }, 20),
              qPrintable(panel.deviceStatus()));
@@ -180,10 +177,7 @@ class DevicePreviewTest : public QObject {
   void killedCameraPausesAndResumes() {
     PreviewPanel panel;
     panel.show();
-    DeviceChoice choice;
-    choice.camera = QString::fromStdString(camera_.id());
-    choice.screen = QStringLiteral("1");  // by index: Xvfb names every screen 'screen'
-    panel.setDevices(choice);
+    panel.setDevices(FakeCamera());
     QVERIFY2(WaitUntil([&] { return panel.framesShown() >= 3; }, 20),
              qPrintable(panel.deviceStatus()));
     camera_.Kill();
@@ -203,10 +197,7 @@ class DevicePreviewTest : public QObject {
   void aLeaseReleasesTheDevices() {
     PreviewPanel panel;
     panel.show();
-    DeviceChoice choice;
-    choice.camera = QString::fromStdString(camera_.id());
-    choice.screen = QStringLiteral("1");  // by index: Xvfb names every screen 'screen'
-    panel.setDevices(choice);
+    panel.setDevices(FakeCamera());
     QVERIFY2(WaitUntil([&] { return panel.framesShown() >= 3; }, 40),
              qPrintable(panel.deviceStatus()));
     QVERIFY2(panel.projector()->open(), qPrintable(panel.projector()->status()));
@@ -229,10 +220,7 @@ class DevicePreviewTest : public QObject {
   void screenRemovedClosesTheProjectorUntilItIsBack() {
     PreviewPanel panel;
     panel.show();
-    DeviceChoice choice;
-    choice.camera = QString::fromStdString(camera_.id());
-    choice.screen = QStringLiteral("1");
-    panel.setDevices(choice);
+    panel.setDevices(FakeCamera());
     PreviewProjector* projector = panel.projector();
     QVERIFY2(WaitUntil([&] { return projector->open(); }, 10), qPrintable(projector->status()));
     QScreen* second = QGuiApplication::screens().at(1);
@@ -330,6 +318,15 @@ class DevicePreviewTest : public QObject {
   }
 
  private:
+  // The fake camera, its projector on the second screen (by index: Xvfb names every screen
+  // 'screen').
+  DeviceChoice FakeCamera() const {
+    DeviceChoice choice;
+    choice.camera = QString::fromStdString(camera_.id());
+    choice.screen = QStringLiteral("1");
+    return choice;
+  }
+
   sp::test::FakeGvCamera camera_;
 };
 
