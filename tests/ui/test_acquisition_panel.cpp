@@ -483,6 +483,22 @@ class TestAcquisitionPanel : public QObject {
     QVERIFY(source != nullptr);
   }
 
+  // On devices the line under the form says what is measured, also once the scene (the live
+  // preview's and the validation's) has been built after the devices were chosen.
+  void theFormSaysWhatTheDevicesMeasure() {
+    AcquisitionPanel panel;
+    QSignalSpy ready(&panel, &AcquisitionPanel::sourceReady);
+    DeviceChoice d;
+    d.camera = QStringLiteral("virtual");
+    panel.setDevices(d);
+    panel.setSourceSpec(Groove16());
+    panel.rebuildSource();
+    QVERIFY(ready.wait(20000));
+    const QString line = panel.findChild<SourceForm*>()->status();
+    QVERIFY2(line.startsWith(QStringLiteral("Acquisitions run on the devices (camera virtual)")),
+             qPrintable(line));
+  }
+
   void badSceneSaysWhatIsWrong() {
     AcquisitionPanel panel;
     QSignalSpy failed(&panel, &AcquisitionPanel::sourceFailed);

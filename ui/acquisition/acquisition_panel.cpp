@@ -200,7 +200,7 @@ void AcquisitionPanel::rebuildSource() {
         emit statusMessage(error);
         return;
       }
-      source_form_->setStatus(sourceText());
+      showSourceStatus();
       updateEnabled();
       emit sourceReady(s);
       if (start_when_ready_) {
@@ -226,9 +226,13 @@ void AcquisitionPanel::setDevices(const DeviceChoice& devices) {
   devices_ = devices;
   refreshChecklist();
   if (devices_.virtual_lab()) checklist_dialog_->hide();
+  showSourceStatus();
+  if (devices_.virtual_lab()) formChanged();  // the calibration is part of what to measure
+}
+
+void AcquisitionPanel::showSourceStatus() {
   if (devices_.virtual_lab()) {
     source_form_->setStatus(sourceText());
-    formChanged();  // the calibration is part of what to measure
   } else if (devices_.calibration.isEmpty()) {
     source_form_->setStatus(
         tr("Acquisitions run on the devices (camera %1), at the size above; the scene is what "

@@ -171,6 +171,8 @@ class AcquisitionPanel : public QWidget {
   void runChecklistItems(const std::vector<CheckItem>& items);
   // The source's description, and whether the devices' calibration applies to it.
   QString sourceText() const;
+  // Under the form: the scene's description on the virtual lab, what the devices measure else.
+  void showSourceStatus();
 
   std::shared_ptr<const AcquisitionSource> source_;
   bool building_ = false;

@@ -137,6 +137,8 @@ void SourceForm::setSpec(const SourceSpec& s) {
   updateRows();
 }
 
+QString SourceForm::status() const { return status_->text(); }
+
 void SourceForm::setStatus(const QString& text) { status_->setText(text); }
 
 void SourceForm::updateRows() {

@@ -41,6 +41,7 @@ class SourceForm : public QGroupBox {
   void setSpec(const SourceSpec& spec);
   // The line below the form: the source's description, or why it cannot be built.
   void setStatus(const QString& text);
+  QString status() const;
  signals:
   // The user changed what to measure.
   void changed();
