@@ -457,6 +457,14 @@ void PreviewPanel::buildDeviceControls(QGridLayout* grid, int row) {
 }
 
 void PreviewPanel::setDevices(const DeviceChoice& devices) {
+  // The preview's own exposure, come back through the devices panel (exposureChosen): the
+  // camera has it already, and nothing else changed (no new pattern for the projector).
+  DeviceChoice others = devices;
+  others.exposure_us = devices_.exposure_us;
+  if (device_mode_ && others == devices_) {
+    devices_ = devices;
+    return;
+  }
   const bool was = device_mode_;
   devices_ = devices;
 #if defined(SP_UI_HAVE_HW)
