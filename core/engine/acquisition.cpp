@@ -554,7 +554,7 @@ void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
   // over a when the block is the node's b, its r over b when it is its a) less its lit siblings'.
   // A block whose image saturated has no sum to derive from: all of its children are lit.
   const bool always = o_.unlit_child == UnlitChild::kAlways;
-  if (!always) w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown);
+  if (!always) w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, {}, o_.recolour);
   if (always || (o_.unlit_child == UnlitChild::kWhenNeeded &&
                  int64_t(w.schedule.patterns.size()) > DerivableBlocks())) {
     std::unordered_set<BlockId> clipped;
@@ -576,12 +576,14 @@ void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
     }
     std::vector<uint8_t> lit_flag(w.lit.size(), 1);
     for (const auto& [block, child] : w.unlit_of) lit_flag[size_t(w.index_of.at(child))] = 0;
-    w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, lit_flag);
+    w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, lit_flag, o_.recolour);
     st.derived_blocks = int64_t(w.unlit_of.size());
   }
   st.lit_blocks = int64_t(w.lit.size()) - st.derived_blocks;
   st.conflict_edges = w.schedule.conflict_edges;
   st.square_edges = w.schedule.square_edges;
+  st.clique_bound = w.schedule.clique_bound;
+  st.dsatur_colours = w.schedule.dsatur_colours;
 }
 
 bool Engine::OverBudget(const LevelWork& w, LevelStats& st) {

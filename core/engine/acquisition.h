@@ -64,6 +64,10 @@ struct AcquisitionOptions {
   // When a level leaves one child of each block unlit (UnlitChild). Never by default: through
   // the virtual lab it costs patterns and error (docs/ENGINE.md, "The unlit child").
   UnlitChild unlit_child = UnlitChild::kNever;
+  // After DSatur, recolour G^2 by iterated greedy while its colours stand above the clique
+  // bound (ScheduleLitBlocks); never more patterns, a few less on some levels (docs/ENGINE.md,
+  // "Colouring"). False: DSatur alone, as before.
+  bool recolour = true;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
@@ -111,6 +115,10 @@ struct LevelStats {
                                  // also vertices of the conflict graph, as regions
   int64_t conflict_edges = 0;    // edges of G
   int64_t square_edges = 0;      // edges of G^2
+  // The colouring behind `patterns`: a clique of G^2 (no schedule of this level can take fewer
+  // patterns than its size) and the colours DSatur found before iterated greedy recoloured it.
+  int64_t clique_bound = 0;
+  int64_t dsatur_colours = 0;
   int64_t tested = 0;            // unresolved nodes tested at this level
   int64_t rank1 = 0;             // nodes that became rank-1 leaves (tested, or one ray wide)
   int64_t empty = 0;             // new nodes found below the noise floor

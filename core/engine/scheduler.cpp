@@ -1,6 +1,7 @@
 #include "core/engine/scheduler.h"
 
 #include <algorithm>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <tuple>
@@ -65,9 +66,122 @@ std::vector<int32_t> ColourDSatur(const std::vector<std::vector<int32_t>>& g) {
   return colour;
 }
 
+namespace {
+
+bool Adjacent(const std::vector<std::vector<int32_t>>& g, int32_t x, int32_t y) {
+  const std::vector<int32_t>& a = g[size_t(x)];
+  return std::binary_search(a.begin(), a.end(), y);
+}
+
+int32_t ColourCount(const std::vector<int32_t>& colour) {
+  int32_t count = 0;
+  for (int32_t c : colour) count = std::max(count, c + 1);
+  return count;
+}
+
+}  // namespace
+
+int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
+  const int32_t n = int32_t(g.size());
+  int32_t best = n > 0 ? 1 : 0;
+  // Starts: the vertices of highest degree first, at most kStarts of them (a large clique holds
+  // vertices of high degree; this keeps the search to a few ms on the largest levels).
+  constexpr int32_t kStarts = 2048;
+  std::vector<int32_t> starts(static_cast<size_t>(n));
+  for (int32_t v = 0; v < n; ++v) starts[size_t(v)] = v;
+  std::stable_sort(starts.begin(), starts.end(), [&](int32_t x, int32_t y) {
+    return g[size_t(x)].size() > g[size_t(y)].size();
+  });
+  if (n > kStarts) starts.resize(size_t(kStarts));
+  std::vector<int32_t> order, clique;
+  for (int32_t v : starts) {
+    const std::vector<int32_t>& nv = g[size_t(v)];
+    if (int32_t(nv.size()) + 1 <= best) continue;  // cannot beat the best clique found
+    order.assign(nv.begin(), nv.end());
+    std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) {
+      return g[size_t(x)].size() > g[size_t(y)].size();
+    });
+    clique.assign(1, v);
+    for (int32_t u : order) {
+      bool all = true;
+      for (int32_t k : clique)
+        if (k != v && !Adjacent(g, u, k)) {
+          all = false;
+          break;
+        }
+      if (all) clique.push_back(u);
+    }
+    best = std::max(best, int32_t(clique.size()));
+  }
+  return best;
+}
+
+std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
+                                    std::vector<int32_t> colour, int32_t lower_bound, int rounds,
+                                    int patience) {
+  const size_t n = g.size();
+  if (colour.size() != n) throw std::invalid_argument("IteratedGreedy: one colour per vertex expected");
+  int32_t colours = ColourCount(colour);
+  std::vector<int32_t> best = colour;
+  int32_t best_colours = colours;
+  // A fixed generator, drawn from by hand so that the order does not depend on the library.
+  std::mt19937_64 rng(20061);
+  std::vector<int32_t> next(n);
+  size_t max_degree = 0;
+  for (const auto& adj : g) max_degree = std::max(max_degree, adj.size());
+  std::vector<int32_t> used;  // used[c] == v: colour c is taken by a neighbour of v
+  int stale = 0;
+  for (int round = 0; round < rounds && best_colours > lower_bound && stale < patience; ++round) {
+    // The colour classes, and their order for this round.
+    std::vector<std::vector<int32_t>> classes(static_cast<size_t>(colours));
+    for (size_t v = 0; v < n; ++v) classes[size_t(colour[v])].push_back(int32_t(v));
+    std::vector<int32_t> order(static_cast<size_t>(colours));
+    for (int32_t c = 0; c < colours; ++c) order[size_t(c)] = c;
+    auto by = [&](auto key) {
+      std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) { return key(x) > key(y); });
+    };
+    switch (round % 4) {
+      case 0: std::reverse(order.begin(), order.end()); break;
+      case 1: by([&](int32_t c) { return classes[size_t(c)].size(); }); break;
+      case 2:
+        by([&](int32_t c) {
+          int64_t degree = 0;
+          for (int32_t v : classes[size_t(c)]) degree += int64_t(g[size_t(v)].size());
+          return degree;
+        });
+        break;
+      default:
+        for (size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[size_t(rng() % k)]);
+    }
+    // First fit in that order.
+    std::fill(next.begin(), next.end(), -1);
+    used.assign(max_degree + 1, -1);  // first fit takes a colour <= the vertex's degree
+    int32_t count = 0;
+    for (int32_t c : order)
+      for (int32_t v : classes[size_t(c)]) {
+        for (int32_t u : g[size_t(v)])
+          if (next[size_t(u)] >= 0) used[size_t(next[size_t(u)])] = v;
+        int32_t k = 0;
+        while (used[size_t(k)] == v) ++k;
+        next[size_t(v)] = k;
+        count = std::max(count, k + 1);
+      }
+    colour.swap(next);
+    colours = count;
+    if (colours < best_colours) {
+      best = colour;
+      best_colours = colours;
+      stale = 0;
+    } else {
+      ++stale;
+    }
+  }
+  return best;
+}
+
 Schedule ScheduleLitBlocks(int32_t vertex_count,
                            const std::vector<std::pair<int32_t, int32_t>>& unknown,
-                           const std::vector<uint8_t>& lit) {
+                           const std::vector<uint8_t>& lit, bool recolour) {
   if (!lit.empty() && lit.size() != size_t(vertex_count))
     throw std::invalid_argument("ScheduleLitBlocks: one lit flag per vertex expected");
   std::vector<std::vector<int32_t>> g(static_cast<size_t>(vertex_count));
@@ -103,9 +217,11 @@ Schedule ScheduleLitBlocks(int32_t vertex_count,
   }
   for (const auto& adj : sq) s.square_edges += int64_t(adj.size());
   s.square_edges /= 2;
-  const std::vector<int32_t> colour = ColourDSatur(sq);
-  int32_t count = 0;
-  for (int32_t c : colour) count = std::max(count, c + 1);
+  std::vector<int32_t> colour = ColourDSatur(sq);
+  s.dsatur_colours = ColourCount(colour);
+  s.clique_bound = GreedyCliqueSize(sq);
+  if (recolour && s.dsatur_colours > s.clique_bound) colour = IteratedGreedy(sq, std::move(colour), s.clique_bound);
+  const int32_t count = ColourCount(colour);
   s.patterns.resize(size_t(count));
   for (size_t k = 0; k < vertex.size(); ++k) s.patterns[size_t(colour[k])].push_back(vertex[k]);
   return s;

@@ -135,6 +135,8 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"unresolved", l.unresolved},
                       {"conflict_edges", l.conflict_edges},
                       {"square_edges", l.square_edges},
+                      {"clique_bound", l.clique_bound},
+                      {"dsatur_colours", l.dsatur_colours},
                       {"storage_bytes", l.storage_bytes},
                       {"missing_light", l.missing_light},
                       {"saturated", l.saturated},

@@ -1,9 +1,13 @@
 // The G^2 scheduler: colourings are proper and economical on graphs of known chromatic number.
 
+#include <random>
+
 #include "core/engine/scheduler.h"
 #include "tests/test_main.h"
 
 using sp::core::ColourDSatur;
+using sp::core::GreedyCliqueSize;
+using sp::core::IteratedGreedy;
 using sp::core::ScheduleLitBlocks;
 using sp::core::SquareGraph;
 
@@ -17,6 +21,17 @@ std::vector<std::vector<int32_t>> Graph(int n, const std::vector<std::pair<int32
   }
   for (auto& adj : g) std::sort(adj.begin(), adj.end());
   return g;
+}
+
+// A random graph on n vertices with a planted k-colouring (vertex v in class v % k): each pair of
+// vertices in different classes is an edge with probability `density`. Seeded, so fixed.
+std::vector<std::vector<int32_t>> Planted(int n, int k, double density, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::pair<int32_t, int32_t>> e;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (i % k != j % k && double(rng() >> 11) * 0x1.0p-53 < density) e.emplace_back(i, j);
+  return Graph(n, e);
 }
 
 int Colours(const std::vector<int32_t>& c) { return 1 + *std::max_element(c.begin(), c.end()); }
@@ -63,6 +78,48 @@ class TestScheduler : public QObject {
     const auto c = ColourDSatur(g);
     QVERIFY(Proper(g, c));
     QCOMPARE(Colours(c), expected);
+    // The clique bound is a clique's size: at most the chromatic number, equal to it on these.
+    QCOMPARE(GreedyCliqueSize(g), kind == "cycle" && n % 2 ? 2 : expected);
+  }
+
+  void cliqueBoundFindsAPlantedClique() {
+    // A sparse random graph with a clique on 9 of its 80 vertices added.
+    auto g = Planted(80, 80, 0.05, 7);
+    std::vector<std::pair<int32_t, int32_t>> e;
+    for (size_t v = 0; v < g.size(); ++v)
+      for (int32_t u : g[v])
+        if (int32_t(v) < u) e.emplace_back(int32_t(v), u);
+    const std::vector<int32_t> members = {3, 11, 17, 29, 40, 41, 55, 62, 78};
+    for (size_t i = 0; i < members.size(); ++i)
+      for (size_t j = i + 1; j < members.size(); ++j) e.emplace_back(members[i], members[j]);
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+    g = Graph(80, e);
+    const int clique = GreedyCliqueSize(g);
+    QVERIFY2(clique >= 9, qPrintable(QString::number(clique)));
+    QVERIFY(clique <= Colours(ColourDSatur(g)));
+    QCOMPARE(GreedyCliqueSize({}), 0);
+  }
+
+  void iteratedGreedyNeverAddsColours() {
+    // Graphs with a planted 5-colouring, where DSatur often needs more: iterated greedy keeps
+    // the colouring proper, never takes more colours than DSatur's, and saves some over them.
+    int dsatur_total = 0, greedy_total = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      const auto g = Planted(150, 5, 0.25, seed);
+      const auto start = ColourDSatur(g);
+      const int clique = GreedyCliqueSize(g);
+      const auto c = IteratedGreedy(g, start, clique);
+      QVERIFY(Proper(g, c));
+      QVERIFY(Colours(c) <= Colours(start));
+      QVERIFY(Colours(c) >= clique);
+      dsatur_total += Colours(start);
+      greedy_total += Colours(c);
+    }
+    qInfo("planted 5-colourable graphs, 20 seeds: DSatur %d colours, iterated greedy %d", dsatur_total,
+          greedy_total);
+    QVERIFY(greedy_total < dsatur_total);
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, IteratedGreedy(Graph(3, {}), {0, 0}));
   }
 
   void squareOfAPath() {
@@ -80,6 +137,8 @@ class TestScheduler : public QObject {
     QCOMPARE(int(s.patterns.size()), 4);
     QCOMPARE(s.conflict_edges, int64_t(3));
     QCOMPARE(s.square_edges, int64_t(6));
+    QCOMPARE(s.clique_bound, 4);
+    QCOMPARE(s.dsatur_colours, 4);
     std::vector<int> seen(5, 0);
     for (const auto& p : s.patterns)
       for (int32_t v : p) ++seen[size_t(v)];

@@ -31,6 +31,7 @@ LevelStats Level(int l) {
   s.storage_bytes = 1500 * l;
   s.missing_light = 0.001 * l;
   s.saturated = l == 0 ? 1234 : 0;
+  s.clique_bound = 3 * l;
   if (l == 0) return s;
   s.error.classes[size_t(LightClass::kPoint)].rms = 0.4 / l;
   s.error.classes[size_t(LightClass::kLine)].rms = 0.25 / l;
@@ -72,6 +73,7 @@ class TestLevelModel : public QObject {
     QCOMPARE(model.data(model.index(3, LevelTableModel::kMissingLight), Qt::UserRole).toDouble(), 0.003);
     QCOMPARE(model.data(model.index(0, LevelTableModel::kSaturated)).toString(), QLocale().toString(1234));
     QCOMPARE(model.data(model.index(1, LevelTableModel::kSaturated)).toString(), QStringLiteral("0"));
+    QCOMPARE(model.data(model.index(3, LevelTableModel::kCliqueBound), Qt::UserRole).toDouble(), 9.0);
     QVERIFY(!model.headerData(LevelTableModel::kRank1, Qt::Horizontal, Qt::ToolTipRole)
                  .toString()
                  .isEmpty());

@@ -21,6 +21,9 @@ const ColumnInfo kColumns[LevelTableModel::kColumnCount] = {
     {"Lit blocks", "Projector blocks lit at this level: the vertices of the conflict graph G"},
     {"G edges", "Edges of G: pairs of blocks whose transport is still unknown"},
     {"G\u00b2 edges", "Edges of G\u00b2: pairs of blocks that may not share a pattern"},
+    {"Clique bound",
+     "Size of a clique found in G\u00b2: blocks that pairwise may not share a pattern, so no "
+     "schedule of this level takes fewer patterns than this"},
     {"Tested", "Unresolved nodes tested at this level"},
     {"Rank-1", "Nodes that became rank-1 leaves"},
     {"Empty", "New nodes found below the noise floor (empty leaves)"},
@@ -91,6 +94,8 @@ double LevelTableModel::Raw(const core::LevelStats& s, int column) {
       return double(s.conflict_edges);
     case kSquareEdges:
       return double(s.square_edges);
+    case kCliqueBound:
+      return double(s.clique_bound);
     case kTested:
       return double(s.tested);
     case kRank1:

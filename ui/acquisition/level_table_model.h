@@ -29,6 +29,7 @@ class LevelTableModel : public QAbstractTableModel {
     kLitBlocks,
     kConflictEdges,
     kSquareEdges,
+    kCliqueBound,  // a clique of G^2: no schedule of the level takes fewer patterns
     kTested,
     kRank1,
     kEmpty,

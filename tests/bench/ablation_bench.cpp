@@ -1,0 +1,113 @@
+// Ablation benchmark of the acquisition engine: each idea of the engine's pattern economy turned
+// on and off alone, from the default options, on scenes through the virtual lab. Prints, per
+// scene and setting, the patterns against brute force and the error by class of light (the
+// headline, point, line and broad light), then per level the patterns beside the clique bound
+// of G^2 and DSatur's colours. Not a test: it asserts nothing and prints figures.
+//
+//   ablation_bench [--scenes groove-textured,groove-white,groove-mixed,book] [--size 128x128]
+//                  [--channels 1|3] [--seed 1]
+//
+// The ideas: "iterated greedy" (AcquisitionOptions::recolour) and "unlit child when needed"
+// (AcquisitionOptions::unlit_child = kWhenNeeded).
+
+#include <cstdio>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/engine/acquisition.h"
+#include "core/lab/scenes.h"
+#include "core/lab/virtual_lab.h"
+#include "tests/bench/bench_args.h"
+
+namespace {
+
+using namespace sp::core;
+
+struct Setting {
+  const char* name;
+  std::function<void(AcquisitionOptions&)> apply;  // from the defaults
+};
+
+std::string Pct(double e) {
+  char buf[32];
+  if (e < 0) return "-";
+  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * e);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> scenes = {"groove-textured", "groove-white", "groove-mixed", "book"};
+  int width = 128, height = 128, channels = 1;
+  uint64_t seed = 1;
+  const bool parsed = sp::bench::ParseArgs(
+      argc, argv,
+      {{"--scenes",
+        [&](const std::string& v) {
+          scenes.clear();
+          std::stringstream ss(v);
+          for (std::string s; std::getline(ss, s, ',');) scenes.push_back(s);
+          if (scenes.empty()) throw std::invalid_argument("no scene");
+        }},
+       {"--size", [&](const std::string& v) { sp::bench::ParseSize(v, width, height); }},
+       {"--channels",
+        [&](const std::string& v) {
+          channels = std::stoi(v);
+          if (channels != 1 && channels != 3) throw std::invalid_argument("channels");
+        }},
+       {"--seed", [&](const std::string& v) { seed = std::stoull(v); }}});
+  if (!parsed) {
+    std::fprintf(stderr,
+                 "usage: %s [--scenes a,b,...] [--size WxH] [--channels 1|3] [--seed S]\n", argv[0]);
+    return 2;
+  }
+  const std::vector<Setting> settings = {
+      {"defaults", [](AcquisitionOptions&) {}},
+      {"iterated greedy off", [](AcquisitionOptions& o) { o.recolour = false; }},
+      {"unlit child when needed", [](AcquisitionOptions& o) { o.unlit_child = UnlitChild::kWhenNeeded; }},
+  };
+  std::printf("ablation at %dx%d, %d channel(s), virtual lab seed %llu\n", width, height, channels,
+              static_cast<unsigned long long>(seed));
+  for (const std::string& scene : scenes) {
+    SceneOptions so;
+    so.width = width;
+    so.height = height;
+    so.channels = channels;
+    std::shared_ptr<const SceneTransport> transport;
+    try {
+      transport = MakeScene(scene, so);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+    std::printf("\n%s\n", scene.c_str());
+    std::printf("  %-26s %9s %7s %9s %9s %9s %9s %9s %10s  %s\n", "setting", "patterns", "ratio",
+                "headline", "point", "line", "broad", "engine_s", "schedule_s",
+                "per level: patterns/clique bound/DSatur");
+    int64_t base = 0;
+    for (const Setting& s : settings) {
+      VirtualLab lab(transport, CameraModelOptions{}, seed);
+      AcquisitionOptions o;
+      s.apply(o);
+      const AcquisitionResult r = Acquire(lab, o);
+      if (base == 0) base = r.patterns;
+      std::string levels;
+      for (const LevelStats& l : r.levels)
+        if (l.level > 0)
+          levels += " " + std::to_string(l.patterns) + "/" + std::to_string(l.clique_bound) + "/" +
+                    std::to_string(l.dsatur_colours);
+      std::printf("  %-26s %9lld %6.1fx %9s %9s %9s %9s %9.2f %10.2f %s\n", s.name,
+                  static_cast<long long>(r.patterns), double(r.brute_force_patterns) / double(r.patterns),
+                  Pct(r.error.headline).c_str(), Pct(r.error.of(LightClass::kPoint).rms).c_str(),
+                  Pct(r.error.of(LightClass::kLine).rms).c_str(), Pct(r.error.broad).c_str(), r.engine_s,
+                  r.phases.schedule_s, levels.c_str());
+      if (s.name != settings.front().name)
+        std::printf("  %-26s %+9lld patterns against the defaults\n", "", static_cast<long long>(r.patterns - base));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
