@@ -65,9 +65,10 @@ struct AcquisitionOptions {
   // the virtual lab it costs patterns and error (docs/ENGINE.md, "The unlit child").
   UnlitChild unlit_child = UnlitChild::kNever;
   // After DSatur, recolour G^2 by iterated greedy while its colours stand above the clique
-  // bound (ScheduleLitBlocks); never more patterns, a few less on some levels (docs/ENGINE.md,
-  // "Colouring"). False: DSatur alone, as before.
-  bool recolour = true;
+  // bound (ScheduleLitBlocks). It never takes more patterns at that level, but a level packed
+  // tighter can cost more at the next ones, and over the two-plane scenes it does not pay, so
+  // it is off (docs/ENGINE.md, "Colouring"; ablation_bench).
+  bool recolour = false;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).

@@ -68,11 +68,6 @@ std::vector<int32_t> ColourDSatur(const std::vector<std::vector<int32_t>>& g) {
 
 namespace {
 
-bool Adjacent(const std::vector<std::vector<int32_t>>& g, int32_t x, int32_t y) {
-  const std::vector<int32_t>& a = g[size_t(x)];
-  return std::binary_search(a.begin(), a.end(), y);
-}
-
 int32_t ColourCount(const std::vector<int32_t>& colour) {
   int32_t count = 0;
   for (int32_t c : colour) count = std::max(count, c + 1);
@@ -83,35 +78,37 @@ int32_t ColourCount(const std::vector<int32_t>& colour) {
 
 int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
   const int32_t n = int32_t(g.size());
-  int32_t best = n > 0 ? 1 : 0;
-  // Starts: the vertices of highest degree first, at most kStarts of them (a large clique holds
-  // vertices of high degree; this keeps the search to a few ms on the largest levels).
-  constexpr int32_t kStarts = 2048;
+  if (n == 0) return 0;
+  // Starts: the vertices of highest degree, at most kStarts of them (a large clique holds
+  // vertices of high degree), which keeps the search to O(kStarts * clique * degree).
+  constexpr int32_t kStarts = 64;
+  auto by_degree = [&](int32_t x, int32_t y) { return g[size_t(x)].size() > g[size_t(y)].size(); };
   std::vector<int32_t> starts(static_cast<size_t>(n));
   for (int32_t v = 0; v < n; ++v) starts[size_t(v)] = v;
-  std::stable_sort(starts.begin(), starts.end(), [&](int32_t x, int32_t y) {
-    return g[size_t(x)].size() > g[size_t(y)].size();
-  });
+  std::stable_sort(starts.begin(), starts.end(), by_degree);
   if (n > kStarts) starts.resize(size_t(kStarts));
-  std::vector<int32_t> order, clique;
+  // adjacent[x]: how many members of the clique so far x is adjacent to.
+  std::vector<int32_t> adjacent(static_cast<size_t>(n), 0), order, touched;
+  int32_t best = 1;
   for (int32_t v : starts) {
     const std::vector<int32_t>& nv = g[size_t(v)];
-    if (int32_t(nv.size()) + 1 <= best) continue;  // cannot beat the best clique found
+    if (int32_t(nv.size()) + 1 <= best) break;  // no later start can beat the best clique
     order.assign(nv.begin(), nv.end());
-    std::stable_sort(order.begin(), order.end(), [&](int32_t x, int32_t y) {
-      return g[size_t(x)].size() > g[size_t(y)].size();
-    });
-    clique.assign(1, v);
+    std::stable_sort(order.begin(), order.end(), by_degree);
+    int32_t size = 1;
+    touched.assign(nv.begin(), nv.end());
+    for (int32_t x : nv) adjacent[size_t(x)] = 1;
+    // One pass: a neighbour that misses a member now misses it for good, as members only join.
     for (int32_t u : order) {
-      bool all = true;
-      for (int32_t k : clique)
-        if (k != v && !Adjacent(g, u, k)) {
-          all = false;
-          break;
-        }
-      if (all) clique.push_back(u);
+      if (adjacent[size_t(u)] != size) continue;
+      ++size;
+      for (int32_t y : g[size_t(u)]) {
+        if (adjacent[size_t(y)] == 0) touched.push_back(y);
+        ++adjacent[size_t(y)];
+      }
     }
-    best = std::max(best, int32_t(clique.size()));
+    for (int32_t x : touched) adjacent[size_t(x)] = 0;
+    best = std::max(best, size);
   }
   return best;
 }

@@ -22,16 +22,15 @@ struct Schedule {
 // blocks whose transport is not yet known (the edges of the conflict graph G; self pairs are
 // ignored). Two blocks may share a pattern iff no block has unknown transport to both, i.e. iff
 // they are not adjacent in G^2, so the patterns are the colour classes of G^2. Colours with
-// DSatur (Brelaz 1979), ties broken by degree and then by index, then recolours by iterated
-// greedy (IteratedGreedy) while the colours stand above the clique bound; the result is
-// deterministic.
+// DSatur (Brelaz 1979), ties broken by degree and then by index, and with `recolour` then by
+// iterated greedy (IteratedGreedy) while the colours stand above the clique bound; the result
+// is deterministic.
 // `lit` (one flag per vertex; empty: all) names the blocks to light: a block that is not lit
 // (its image is derived from others) still joins two neighbours as a region of G, but gets no
 // colour and is in no pattern.
-// `recolour` false: DSatur alone.
 Schedule ScheduleLitBlocks(int32_t vertex_count,
                            const std::vector<std::pair<int32_t, int32_t>>& unknown,
-                           const std::vector<uint8_t>& lit = {}, bool recolour = true);
+                           const std::vector<uint8_t>& lit = {}, bool recolour = false);
 
 // Adjacency lists of the square of a graph given by adjacency lists (sorted, no self loops).
 std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int32_t>>& g);
@@ -49,8 +48,8 @@ std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
                                     std::vector<int32_t> colour, int32_t lower_bound = 0,
                                     int rounds = 16, int patience = 8);
 
-// Size of a clique found greedily: from each of the 2048 vertices of highest degree (all of
-// them in smaller graphs), its neighbours are added in order of falling degree when they are
+// Size of a clique found greedily: from each of the 64 vertices of highest degree (all of them
+// in smaller graphs), its neighbours are added in order of falling degree when they are
 // adjacent to the whole clique so far. A lower bound on the colours of any proper colouring.
 // Sorted adjacency lists, no self loops.
 int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g);

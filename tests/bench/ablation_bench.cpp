@@ -7,8 +7,8 @@
 //   ablation_bench [--scenes groove-textured,groove-white,groove-mixed,book] [--size 128x128]
 //                  [--channels 1|3] [--seed 1]
 //
-// The ideas: "iterated greedy" (AcquisitionOptions::recolour) and "unlit child when needed"
-// (AcquisitionOptions::unlit_child = kWhenNeeded).
+// The ideas: iterated greedy recolouring (AcquisitionOptions::recolour) and the unlit child
+// where the bound of n patterns needs it (AcquisitionOptions::unlit_child = kWhenNeeded).
 
 #include <cstdio>
 #include <functional>
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   }
   const std::vector<Setting> settings = {
       {"defaults", [](AcquisitionOptions&) {}},
-      {"iterated greedy off", [](AcquisitionOptions& o) { o.recolour = false; }},
+      {"iterated greedy on", [](AcquisitionOptions& o) { o.recolour = true; }},
       {"unlit child when needed", [](AcquisitionOptions& o) { o.unlit_child = UnlitChild::kWhenNeeded; }},
   };
   std::printf("ablation at %dx%d, %d channel(s), virtual lab seed %llu\n", width, height, channels,

@@ -158,6 +158,40 @@ class TestScheduler : public QObject {
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ScheduleLitBlocks(3, {{0, 1}}, {1, 1}));
   }
 
+  void recolouredScheduleStaysSeparable() {
+    // A random sparse G on 300 vertices: with recolouring the schedule keeps every block in one
+    // pattern, no two blocks of a pattern adjacent in G^2, and takes no more patterns than
+    // DSatur's, nor fewer than the clique bound.
+    std::mt19937_64 rng(3);
+    std::vector<std::pair<int32_t, int32_t>> e;
+    for (int k = 0; k < 1500; ++k) e.emplace_back(int32_t(rng() % 300), int32_t(rng() % 300));
+    const auto plain = ScheduleLitBlocks(300, e);
+    const auto recoloured = ScheduleLitBlocks(300, e, {}, true);
+    QCOMPARE(int(plain.patterns.size()), plain.dsatur_colours);
+    QCOMPARE(recoloured.dsatur_colours, plain.dsatur_colours);
+    QVERIFY(int(recoloured.patterns.size()) <= plain.dsatur_colours);
+    QVERIFY(int(recoloured.patterns.size()) >= recoloured.clique_bound);
+    qInfo("random G: clique bound %d, DSatur %d, recoloured %d", recoloured.clique_bound, plain.dsatur_colours,
+          int(recoloured.patterns.size()));
+    std::vector<std::pair<int32_t, int32_t>> undirected = e;
+    const auto sq = SquareGraph(Graph(300, [&] {
+      std::vector<std::pair<int32_t, int32_t>> d;
+      for (auto [x, y] : undirected)
+        if (x != y) d.emplace_back(std::min(x, y), std::max(x, y));
+      std::sort(d.begin(), d.end());
+      d.erase(std::unique(d.begin(), d.end()), d.end());
+      return d;
+    }()));
+    std::vector<int32_t> colour(300, -1);
+    for (size_t p = 0; p < recoloured.patterns.size(); ++p)
+      for (int32_t v : recoloured.patterns[p]) {
+        QCOMPARE(colour[size_t(v)], -1);
+        colour[size_t(v)] = int32_t(p);
+      }
+    QVERIFY(std::find(colour.begin(), colour.end(), -1) == colour.end());
+    QVERIFY(Proper(sq, colour));
+  }
+
   void rejectsOutOfRangeEdges() {
     QVERIFY_THROWS_EXCEPTION(std::out_of_range, ScheduleLitBlocks(3, {{0, 3}}));
   }
