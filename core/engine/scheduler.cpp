@@ -81,7 +81,7 @@ int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
   if (n == 0) return 0;
   // Starts: the vertices of highest degree, at most kStarts of them (a large clique holds
   // vertices of high degree), which keeps the search to O(kStarts * clique * degree).
-  constexpr int32_t kStarts = 64;
+  constexpr int32_t kStarts = 512;
   auto by_degree = [&](int32_t x, int32_t y) { return g[size_t(x)].size() > g[size_t(y)].size(); };
   std::vector<int32_t> starts(static_cast<size_t>(n));
   for (int32_t v = 0; v < n; ++v) starts[size_t(v)] = v;

@@ -48,7 +48,7 @@ std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
                                     std::vector<int32_t> colour, int32_t lower_bound = 0,
                                     int rounds = 16, int patience = 8);
 
-// Size of a clique found greedily: from each of the 64 vertices of highest degree (all of them
+// Size of a clique found greedily: from each of the 512 vertices of highest degree (all of them
 // in smaller graphs), its neighbours are added in order of falling degree when they are
 // adjacent to the whole clique so far. A lower bound on the colours of any proper colouring.
 // Sorted adjacency lists, no self loops.
