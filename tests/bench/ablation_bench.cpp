@@ -1,4 +1,4 @@
-// Ablation benchmark of the acquisition engine: each idea of the engine's pattern economy turned
+// Ablation benchmark of the acquisition engine: each idea of the engine's pattern economy switched
 // on and off alone, from the default options, on scenes through the virtual lab. Prints, per
 // scene and setting, the patterns against brute force and the error by class of light (the
 // headline, point, line and broad light), then per level the patterns beside the clique bound
