@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -170,6 +171,9 @@ struct LevelWork {
   std::unordered_map<BlockId, BlockId> unlit_of;     // block -> its unlit child
   std::vector<Derivation> derivations;               // the unlit children's images to make
   std::unordered_map<uint64_t, Observation> obs;     // Key(lit, region) -> the residual image
+  // Per pending node, its child pairs left out by their bounds (prune_by_bounds), as
+  // pruned[p][i * |children of b| + j]; empty: none.
+  std::vector<std::vector<uint8_t>> pruned;
 };
 
 // Diagonal blocks of at least this many rays accepted as rank 1 over a structured floodlit image
@@ -196,6 +200,9 @@ class Engine {
   bool RunLevel(int level, LevelStats& st);
   // 1-2: the blocks to light, the regions to observe while each is lit, and G's edges.
   void PlanLevel(LevelWork& w) const;
+  // The child pairs of a pending node that its bounds leave out (prune_by_bounds), as
+  // out[i * |children of b| + j]; empty when none is.
+  std::vector<uint8_t> PrunedPairs(const Node& n, const Estimate& est) const;
   // 3: the colours of G^2 (the patterns), with one child of each block left unlit where the
   // options ask for it.
   void ScheduleLevel(LevelWork& w, LevelStats& st);
@@ -531,16 +538,87 @@ void Engine::PlanLevel(LevelWork& w) const {
       if (y == region) return;
     r.push_back(region);
   };
-  for (const auto& [node, est] : pending_) {
-    const Node& n = t_->node(node);
+  const bool prune = o_.prune_by_bounds && o_.method == Method::kSymmetric && o_.unlit_child == UnlitChild::kNever;
+  if (prune) w.pruned.resize(pending_.size());
+  for (size_t p = 0; p < pending_.size(); ++p) {
+    const Node& n = t_->node(pending_[p].first);
     const auto ca = tree.children(n.a), cb = tree.children(n.b);
-    for (BlockId bj : cb) need(lit_index(bj), n.a);
+    std::vector<uint8_t> none;
+    const std::vector<uint8_t>& out = prune ? (w.pruned[p] = PrunedPairs(n, pending_[p].second)) : none;
+    auto kept = [&](size_t i, size_t j) { return out.empty() || !out[i * cb.size() + j]; };
+    // A lit block is observed over a region only where some of its pairs remain.
+    for (size_t j = 0; j < cb.size(); ++j)
+      for (size_t i = 0; i < ca.size(); ++i)
+        if (kept(i, j)) {
+          need(lit_index(cb[j]), n.a);
+          break;
+        }
     if (!n.diagonal())
-      for (BlockId ai : ca) need(lit_index(ai), n.b);
-    // 2. Every child pair (a_i, b_j) has unknown transport: an edge of G.
-    for (BlockId ai : ca)
-      for (BlockId bj : cb) w.unknown.emplace_back(lit_index(ai), lit_index(bj));
+      for (size_t i = 0; i < ca.size(); ++i)
+        for (size_t j = 0; j < cb.size(); ++j)
+          if (kept(i, j)) {
+            need(lit_index(ca[i]), n.b);
+            break;
+          }
+    // 2. Every child pair (a_i, b_j) left has unknown transport: an edge of G.
+    for (size_t i = 0; i < ca.size(); ++i)
+      for (size_t j = 0; j < cb.size(); ++j)
+        if (kept(i, j)) w.unknown.emplace_back(lit_index(ca[i]), lit_index(cb[j]));
   }
+}
+
+std::vector<uint8_t> Engine::PrunedPairs(const Node& n, const Estimate& est) const {
+  const BlockTree& tree = t_->tree();
+  const Block a = tree.block(n.a), b = tree.block(n.b);
+  const auto ca = tree.children(n.a), cb = tree.children(n.b);
+  const int C = int(est.c.cols());
+  // The candidate lines: child rows a_i (their light is at most c summed over a_i) and, off the
+  // diagonal, child columns b_j (at most r summed over b_j); on the diagonal a row also stands
+  // for its mirrored column, so its light counts twice. A candidate is below the noise in
+  // every channel.
+  struct Line {
+    bool row;
+    size_t index;
+    Eigen::RowVectorXd sum, var;
+    double order;
+  };
+  std::vector<Line> lines;
+  auto add = [&](bool row, size_t index, const Image& side, const Image& var, const Block& parent, BlockId child) {
+    const Eigen::RowVectorXd s = SumSubBlock(side, parent, tree.block(child));
+    const Eigen::RowVectorXd v = SumSubBlock(var, parent, tree.block(child));
+    const double weight = n.diagonal() ? 2.0 : 1.0;
+    double order = 0;
+    for (int k = 0; k < C; ++k) {
+      if (s[k] > o_.empty_significance * std::sqrt(v[k])) return;
+      order += std::max(0.0, s[k]);
+    }
+    lines.push_back({row, index, weight * s.cwiseMax(0.0), weight * weight * v, order});
+  };
+  for (size_t i = 0; i < ca.size(); ++i) add(true, i, est.c, est.var_c, a, ca[i]);
+  if (!n.diagonal())
+    for (size_t j = 0; j < cb.size(); ++j) add(false, j, est.r, est.var_r, b, cb[j]);
+  std::vector<uint8_t> out;
+  if (lines.empty()) return out;
+  // Their light together must stay below the noise too: the dimmest first, while the total
+  // of what is left out is not significant in any channel.
+  std::stable_sort(lines.begin(), lines.end(), [](const Line& x, const Line& y) { return x.order < y.order; });
+  out.assign(ca.size() * cb.size(), 0);
+  Eigen::RowVectorXd total = Eigen::RowVectorXd::Zero(C), var = total;
+  for (const Line& l : lines) {
+    const Eigen::RowVectorXd t = total + l.sum, v = var + l.var;
+    bool significant = false;
+    for (int k = 0; k < C; ++k) significant = significant || t[k] > o_.empty_significance * std::sqrt(v[k]);
+    if (significant) break;
+    total = t;
+    var = v;
+    for (size_t m = 0; m < (l.row ? cb.size() : ca.size()); ++m) {
+      const size_t i = l.row ? l.index : m, j = l.row ? m : l.index;
+      out[i * cb.size() + j] = 1;
+      // On the diagonal, pair (a_i, a_j) is also pair (a_j, a_i).
+      if (n.diagonal()) out[j * cb.size() + i] = 1;
+    }
+  }
+  return out;
 }
 
 void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
@@ -612,6 +690,14 @@ void Engine::ReportPlan(int level, const LevelWork& w) const {
     for (int32_t v : pat) plan.patterns.back().push_back(tree.block(w.lit[size_t(v)]));
   }
   for (const auto& [block, child] : w.unlit_of) plan.derived.push_back(tree.block(child));
+  for (size_t p = 0; p < w.pruned.size(); ++p) {
+    if (w.pruned[p].empty()) continue;
+    const Node& n = t_->node(pending_[p].first);
+    const auto ca = tree.children(n.a), cb = tree.children(n.b);
+    for (size_t i = 0; i < ca.size(); ++i)
+      for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j)
+        if (w.pruned[p][i * cb.size() + j]) plan.pruned.emplace_back(tree.block(ca[i]), tree.block(cb[j]));
+  }
   cb_.on_plan(plan);
 }
 
@@ -702,35 +788,62 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
   const int W = m_.width();
   // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
   const bool symmetric = o_.method == Method::kSymmetric;
-  for (auto& [node, est] : pending_) {
+  for (size_t p = 0; p < pending_.size(); ++p) {
+    const int32_t node = pending_[p].first;
+    Estimate& est = pending_[p].second;
     ++st.tested;
     const Node n = t_->node(node);  // a copy: Subdivide() grows the node array
     const Block a = tree.block(n.a), b = tree.block(n.b);
     const auto ca = tree.children(n.a), cb = tree.children(n.b);
     const Eigen::RowVectorXd inv_s =
         (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+    // Pairs its bounds left out: their blocks were lit with others that may light them, so
+    // an observation holds nothing of them, and is left out of the tests there.
+    const std::vector<uint8_t> none;
+    const std::vector<uint8_t>& out = w.pruned.empty() ? none : w.pruned[p];
+    auto left_out = [&](size_t i, size_t j) { return !out.empty() && out[i * cb.size() + j] != 0; };
+    // The observation's excluded values: saturated ones, and the sub-blocks of `region` whose
+    // pair with the lit block was left out (`of(m)` says whether sub-block m's is).
+    auto excluded = [&](const Observation& o, const Block& region, const std::vector<BlockId>& parts,
+                        const std::function<bool(size_t)>& of) {
+      Image ex = o.saturated;
+      for (size_t m = 0; m < parts.size(); ++m) {
+        if (!of(m)) continue;
+        if (ex.size() == 0) ex = Image::Zero(o.value.rows(), o.value.cols());
+        const Block& part = tree.block(parts[m]);
+        for (int y = part.y; y < part.y + part.h; ++y)
+          ex.middleRows(int64_t(y - region.y) * region.w + (part.x - region.x), part.w).setOnes();
+      }
+      return ex;
+    };
     bool accept = false;
     if (symmetric) {
       // One piece of evidence per observed image (per lit child).
       std::vector<Rank1Evidence> per_child;
       // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
-      for (BlockId bj : cb) {
-        const Observation& o = w.obs.at(Key(bj, n.a));
+      for (size_t j = 0; j < cb.size(); ++j) {
+        const auto it = w.obs.find(Key(cb[j], n.a));
+        if (it == w.obs.end()) continue;  // every pair of b_j was left out
+        const Observation& o = it->second;
         const Eigen::RowVectorXd frac =
-            SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)).cwiseProduct(inv_s);
+            SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(cb[j])).cwiseProduct(inv_s);
         per_child.emplace_back();
         per_child.back().Add(o.value, est.c * frac.asDiagonal(),
                              o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(),
-                             CropToBlock(contrast_, W, a), o.saturated);
+                             CropToBlock(contrast_, W, a),
+                             excluded(o, a, ca, [&](size_t i) { return left_out(i, j); }));
       }
       if (!n.diagonal()) {
-        for (BlockId ai : ca) {
-          const Observation& o = w.obs.at(Key(ai, n.b));
-          const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ai)).cwiseProduct(inv_s);
+        for (size_t i = 0; i < ca.size(); ++i) {
+          const auto it = w.obs.find(Key(ca[i], n.b));
+          if (it == w.obs.end()) continue;
+          const Observation& o = it->second;
+          const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ca[i])).cwiseProduct(inv_s);
           per_child.emplace_back();
           per_child.back().Add(o.value, est.r * frac.asDiagonal(),
                                o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
-                               CropToBlock(contrast_, W, b), o.saturated);
+                               CropToBlock(contrast_, W, b),
+                               excluded(o, b, cb, [&](size_t j) { return left_out(i, j); }));
         }
       }
       Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
@@ -747,9 +860,11 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
       ++st.rank1;
       continue;
     }
-    std::vector<std::pair<BlockId, BlockId>> pairs;
+    // The children measured (pairs, kids) and those left out by their bounds (empty leaves).
+    std::vector<std::pair<BlockId, BlockId>> pairs, dropped;
     for (size_t i = 0; i < ca.size(); ++i)
-      for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j) pairs.emplace_back(ca[i], cb[j]);
+      for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j)
+        (left_out(i, j) ? dropped : pairs).emplace_back(ca[i], cb[j]);
     std::vector<Estimate> kids(pairs.size());
     bool any_significant = false;
     for (size_t k = 0; k < pairs.size(); ++k) {
@@ -789,8 +904,15 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
       ++st.coarse;
       continue;
     }
-    const int32_t first = t_->Subdivide(node, pairs);
+    std::vector<std::pair<BlockId, BlockId>> all = pairs;
+    all.insert(all.end(), dropped.begin(), dropped.end());
+    const int32_t first = t_->Subdivide(node, all);
     ++st.subdivided;
+    for (size_t k = 0; k < dropped.size(); ++k) {
+      t_->SetEmpty(first + int32_t(pairs.size() + k));
+      ++st.empty;
+      ++st.pruned;
+    }
     // With keep_dim_light, children below the noise one by one may hold significant light
     // together: the sum of their totals says how much light culling them all would remove.
     const int C = t_->channels();

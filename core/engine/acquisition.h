@@ -69,6 +69,13 @@ struct AcquisitionOptions {
   // tighter can cost more at the next ones, and over the two-plane scenes it does not pay, so
   // it is off (docs/ENGINE.md, "Colouring"; ablation_bench).
   bool recolour = false;
+  // T >= 0, so the light of a pending node's child pairs (a_i, b_j) is bounded by the sums of
+  // the node's own images over a_i (c) and over b_j (r). Child rows and columns whose sums are
+  // below the noise, as long as their total stays below it too, are left out before the level
+  // is scheduled: their pairs are empty leaves, they are no edges of G, and the lit blocks are
+  // observed only where pairs remain (docs/ENGINE.md, "Bounds"). Symmetric method with every
+  // child lit (unlit_child kNever) only.
+  bool prune_by_bounds = false;
   int max_levels = -1;         // stop after this many levels below level 0 (-1: until done)
   // Pattern budget (-1: none): a level whose schedule would take the total above it is not
   // captured; its unresolved nodes keep their coarse estimates (rank-1 from the parent's sums).
@@ -120,6 +127,8 @@ struct LevelStats {
   // patterns than its size) and the colours DSatur found before iterated greedy recoloured it.
   int64_t clique_bound = 0;
   int64_t dsatur_colours = 0;
+  int64_t pruned = 0;            // child pairs left out by their bounds (prune_by_bounds), as
+                                 // empty leaves; also counted in `empty`
   int64_t tested = 0;            // unresolved nodes tested at this level
   int64_t rank1 = 0;             // nodes that became rank-1 leaves (tested, or one ray wide)
   int64_t empty = 0;             // new nodes found below the noise floor
@@ -167,6 +176,9 @@ struct LevelPlan {
   std::vector<std::vector<Block>> patterns;
   // Children needed but not lit: their images are their parent's image less their siblings'.
   std::vector<Block> derived;
+  // Child pairs of the unresolved nodes left out by their bounds (prune_by_bounds), each also
+  // standing for its mirror: known to be empty, so no edge of G and no observation needed.
+  std::vector<std::pair<Block, Block>> pruned;
 };
 
 // Callbacks of an acquisition; all are called on the engine's thread and may be empty.

@@ -128,6 +128,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                       {"tested", l.tested},
                       {"rank1", l.rank1},
                       {"empty", l.empty},
+                      {"pruned", l.pruned},
                       {"dim_kept", l.dim_kept},
                       {"pixel", l.pixel},
                       {"subdivided", l.subdivided},

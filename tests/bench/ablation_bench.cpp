@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   const std::vector<Setting> settings = {
       {"defaults", [](AcquisitionOptions&) {}},
       {"iterated greedy on", [](AcquisitionOptions& o) { o.recolour = true; }},
+      {"bounds on", [](AcquisitionOptions& o) { o.prune_by_bounds = true; }},
       {"unlit child when needed", [](AcquisitionOptions& o) { o.unlit_child = UnlitChild::kWhenNeeded; }},
   };
   std::printf("ablation at %dx%d, %d channel(s), virtual lab seed %llu\n", width, height, channels,

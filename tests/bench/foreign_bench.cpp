@@ -9,7 +9,7 @@
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
 //                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
 //                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
-//                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]
+//                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1] [--bounds 0|1]
 //                 [--unlit-child never|when-needed|always]
 
 #include <algorithm>
@@ -125,6 +125,7 @@ int Usage(const char* argv0) {
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
                "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
                "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n"
+               "          [--bounds 0|1]\n"
                "          [--unlit-child never|when-needed|always]\n",
                argv0);
   return 2;
@@ -150,6 +151,7 @@ int main(int argc, char** argv) {
        {"--shrink", [&](const std::string& v) { options.shrink_children = v == "1"; }},
        {"--keep-dim", [&](const std::string& v) { options.keep_dim_light = v == "1"; }},
        {"--rescale", [&](const std::string& v) { options.rescale_sides = v == "1"; }},
+       {"--bounds", [&](const std::string& v) { options.prune_by_bounds = v == "1"; }},
        {"--unlit-child",
         [&](const std::string& v) {
           if (v != "when-needed" && v != "always" && v != "never") throw std::invalid_argument(v);
@@ -179,6 +181,7 @@ int main(int argc, char** argv) {
               options.keep_dim_light ? ", dim children kept together" : ", dim children culled one by one",
               options.shrink_children ? ", children shrunk toward the parent" : "",
               options.rescale_sides ? ", sides scaled to the combined total" : "", unlit);
+  if (options.prune_by_bounds) std::printf("child pairs below the noise by their bounds left out\n");
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;

@@ -55,6 +55,33 @@ double FloodMax(const DenseTransport& t) {
   return DenseMeasurement(t, {}).Exact(Image::Ones(t.rays(), 1)).maxCoeff();
 }
 
+// A bright blurred diagonal and two dim off-diagonal patches: most block pairs hold no light,
+// which the non-negativity bounds see from the parents' images.
+DenseTransport SparseGlow(int w, int h) {
+  DenseTransport t;
+  t.width = w;
+  t.height = h;
+  const int64_t n = t.rays();
+  Eigen::MatrixXf m = Eigen::MatrixXf::Zero(n, n);
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t j = 0; j < n; ++j) {
+      const int dx = int(i % w - j % w), dy = int(i / w - j / w);
+      if (std::abs(dx) <= 1 && std::abs(dy) <= 1) m(i, j) = (dx == 0 && dy == 0) ? 1.0f : 0.15f;
+    }
+  auto patch = [&](int x0, int y0, int x1, int y1, float v) {  // rays in [x0,x0+3]x[y0,y0+3] to [x1..]
+    for (int a = 0; a < 16; ++a)
+      for (int b = 0; b < 16; ++b) {
+        const int64_t i = int64_t(y0 + a / 4) * w + x0 + a % 4, j = int64_t(y1 + b / 4) * w + x1 + b % 4;
+        m(i, j) += v;
+        m(j, i) += v;
+      }
+  };
+  patch(1, 1, 10, 9, 0.02f);
+  patch(9, 2, 3, 11, 0.01f);
+  t.channel.push_back(m);
+  return t;
+}
+
 bool TensorFinite(const HierarchicalTensor& t) {
   for (float f : t.factors())
     if (!std::isfinite(f)) return false;
@@ -79,19 +106,37 @@ struct Halves {
 };
 
 QString CheckSeparable(const LevelPlan& plan) {
-  // Needed observations: lit child of B over A, lit child of A over B.
+  // Pairs known empty by their bounds (either way round).
+  auto inside = [](const Block& outer, const Block& inner) {
+    return inner.x >= outer.x && inner.y >= outer.y && inner.x + inner.w <= outer.x + outer.w &&
+           inner.y + inner.h <= outer.y + outer.h;
+  };
+  auto pruned = [&](const Block& cam, const Block& proj) {
+    for (const auto& [p, q] : plan.pruned)
+      if ((inside(p, cam) && inside(q, proj)) || (inside(q, cam) && inside(p, proj))) return true;
+    return false;
+  };
+  // Needed observations: lit child of B over each child of A whose pair with it is not known
+  // empty, and lit child of A over the children of B likewise.
   struct Need {
     Block lit, region;
   };
   std::vector<Need> needs;
   for (const auto& [a, b] : plan.unresolved) {
-    for (const Block& bj : Halves::Split(b)) needs.push_back({bj, a});
+    for (const Block& bj : Halves::Split(b))
+      for (const Block& ai : Halves::Split(a))
+        if (!pruned(ai, bj)) needs.push_back({bj, ai});
     if (!(a == b))
-      for (const Block& ai : Halves::Split(a)) needs.push_back({ai, b});
+      for (const Block& ai : Halves::Split(a))
+        for (const Block& bj : Halves::Split(b))
+          if (!pruned(ai, bj)) needs.push_back({ai, bj});
   }
+  // Unknown transport between camera block `cam` and projector block `proj` (children-level
+  // blocks): inside an unresolved pair, and not in one of its pairs known empty.
   auto unknown = [&](const Block& cam, const Block& proj) {
     for (const auto& [a, b] : plan.unresolved)
-      if ((cam.intersects(a) && proj.intersects(b)) || (cam.intersects(b) && proj.intersects(a))) return true;
+      if ((cam.intersects(a) && proj.intersects(b)) || (cam.intersects(b) && proj.intersects(a)))
+        if (!pruned(cam, proj)) return true;
     return false;
   };
   std::vector<int> times(needs.size(), 0);
@@ -256,6 +301,75 @@ class TestEngine : public QObject {
           100 * k.missing_light);
     QVERIFY(dim_kept > 0);
     QVERIFY(std::abs(k.missing_light) < std::abs(r.missing_light));
+  }
+
+  void boundsSavePatternsAndKeepTheLight() {
+    // Sparse transport: the bounds leave most dark pairs out before they are lit, which saves
+    // patterns at the same error (same noise draws). On the dim uniform background of
+    // missingLightIsWhatTheTensorLacks, where every small pair is below the noise but their
+    // total is not, what is left out must stay below the noise in total: the tensor may lack no
+    // more light than without the bounds, within the floodlit sum's noise.
+    struct Case {
+      DenseTransport t;
+      double noise;
+    };
+    DenseTransport haze;
+    haze.width = haze.height = 16;
+    Eigen::MatrixXf hm = Eigen::MatrixXf::Constant(256, 256, 2e-4f);
+    for (int64_t i = 0; i < 256; ++i) hm(i, i) = 1.0f;
+    haze.channel.push_back(hm);
+    const std::vector<Case> cases = {{SparseGlow(16, 16), 1e-3}, {haze, 1e-2}};
+    for (size_t c = 0; c < cases.size(); ++c) {
+      const DenseTransport& t = cases[c].t;
+      const int64_t n = t.rays();
+      const double truth = t.channel[0].cast<double>().sum();
+      double lacks[2] = {0, 0}, err[2] = {0, 0}, in_pruned = 0;
+      int64_t patterns[2] = {0, 0}, pruned = 0;
+      // The true light of the pairs the plans leave out (mirrors counted).
+      const Eigen::MatrixXd exact = t.channel[0].cast<double>();
+      AcquisitionCallbacks cb;
+      cb.on_plan = [&](const LevelPlan& plan) {
+        for (const auto& [p, q] : plan.pruned) {
+          double s = 0;
+          for (int y = p.y; y < p.y + p.h; ++y)
+            for (int x = p.x; x < p.x + p.w; ++x)
+              for (int yy = q.y; yy < q.y + q.h; ++yy)
+                for (int xx = q.x; xx < q.x + q.w; ++xx) s += exact(int64_t(y) * t.width + x, int64_t(yy) * t.width + xx);
+          in_pruned += (p == q ? 1.0 : 2.0) * s;
+        }
+      };
+      for (int on = 0; on < 2; ++on) {
+        DenseMeasurementOptions mo;
+        mo.noise_sigma = cases[c].noise;
+        mo.seed = sp::test::kSeed;
+        DenseMeasurement m(t, mo);
+        AcquisitionOptions o;
+        o.prune_by_bounds = on == 1;
+        const AcquisitionResult r = Acquire(m, o, on ? cb : AcquisitionCallbacks{});
+        QVERIFY(r.complete);
+        patterns[on] = r.patterns;
+        err[on] = r.error.entrywise;
+        lacks[on] = (truth - r.tensor->Render(Image::Ones(n, 1)).sum()) / truth;
+        if (on)
+          for (const LevelStats& l : r.levels) pruned += l.pruned;
+      }
+      qInfo("case %zu: %lld -> %lld patterns, %lld pairs left out holding %.4f%% of the light, entry-wise "
+            "error %.3f%% -> %.3f%%, light lacking %.3f%% -> %.3f%%",
+            c, static_cast<long long>(patterns[0]), static_cast<long long>(patterns[1]),
+            static_cast<long long>(pruned), 100 * in_pruned / truth, 100 * err[0], 100 * err[1], 100 * lacks[0],
+            100 * lacks[1]);
+      QVERIFY(pruned > 0);
+      if (c == 0) {
+        QVERIFY(in_pruned < 1e-9 * truth);  // only dark pairs were left out
+        QVERIFY(patterns[1] < patterns[0]);
+        QVERIFY(err[1] <= 1.1 * err[0]);
+      } else {
+        // The haze's pairs left out hold real light, but no more goes missing than culling
+        // alone loses, within the noise of the floodlit sum (16 sigma over 256 pixels).
+        QVERIFY(in_pruned > 0);
+        QVERIFY(lacks[1] <= lacks[0] + 3 * 16 * cases[c].noise / truth);
+      }
+    }
   }
 
   void shrinkingChildrenLowersTheirError() {
@@ -521,6 +635,9 @@ class TestEngine : public QObject {
         << "groove" << 1e-4 << int(UnlitChild::kAlways);
     QTest::newRow("glow 13x11, a child unlit where needed")
         << "glow" << 0.0 << int(UnlitChild::kWhenNeeded);
+    // -1: every child lit, and pairs below the noise by their bounds left out.
+    QTest::newRow("groove, noisy, bounds") << "groove" << 1e-4 << -1;
+    QTest::newRow("sparse, noisy, bounds") << "sparse" << 1e-3 << -1;
   }
   void everyPatternIsSeparable() {
     QFETCH(QString, scene);
@@ -529,16 +646,19 @@ class TestEngine : public QObject {
     DenseTransport t;
     if (scene == "groove") {
       t = sp::test::LabScene("groove-textured", 16, 16);
+    } else if (scene == "sparse") {
+      t = SparseGlow(16, 16);
     } else {
       t = sp::test::SmoothGlow(13, 11, 0.5, 3.0, sp::test::kSeed);
     }
     int levels_checked = 0;
-    int64_t derived = 0;
+    int64_t derived = 0, pruned = 0;
     QString fault;
     AcquisitionCallbacks cb;
     cb.on_plan = [&](const LevelPlan& plan) {
       ++levels_checked;
       derived += int64_t(plan.derived.size());
+      pruned += int64_t(plan.pruned.size());
       if (fault.isEmpty()) fault = CheckSeparable(plan);
     };
     DenseMeasurementOptions mo;
@@ -547,12 +667,19 @@ class TestEngine : public QObject {
     DenseMeasurement m(t, mo);
     AcquisitionOptions o;
     o.test.tolerance = 0.1;
-    o.unlit_child = UnlitChild(unlit);
+    o.unlit_child = unlit < 0 ? UnlitChild::kNever : UnlitChild(unlit);
+    o.prune_by_bounds = unlit < 0;
     const AcquisitionResult r = Acquire(m, o, cb);
     QVERIFY2(fault.isEmpty(), qPrintable(fault));
     QCOMPARE(levels_checked, int(r.levels.size()) - 1);
     QVERIFY(levels_checked >= 3);
     QCOMPARE(derived > 0, o.unlit_child != UnlitChild::kNever);
+    int64_t reported = 0;
+    for (const LevelStats& l : r.levels) reported += l.pruned;
+    // The plans leave pairs out of every unresolved node; those of the nodes that split become
+    // empty leaves (the others became leaves whole).
+    QVERIFY(reported <= pruned);
+    QCOMPARE(reported > 0, o.prune_by_bounds);
   }
 
   void neverMorePatternsThanRays_data() {
