@@ -5,7 +5,11 @@
 // of G^2 and DSatur's colours. Not a test: it asserts nothing and prints figures.
 //
 //   ablation_bench [--scenes groove-textured,groove-white,groove-mixed,book] [--size 128x128]
-//                  [--channels 1|3] [--seed 1]
+//                  [--channels 1|3] [--seed 1] [--levels 0|1]
+//
+// With --levels 1, also one line per level and setting: its patterns, the nodes tested, the new
+// rank-1, empty (of them left out by the bounds), pixel leaves and splits, and the point error
+// and missing light after it.
 //
 // The ideas: iterated greedy recolouring (AcquisitionOptions::recolour) and the unlit child
 // where the bound of n patterns needs it (AcquisitionOptions::unlit_child = kWhenNeeded).
@@ -43,6 +47,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes = {"groove-textured", "groove-white", "groove-mixed", "book"};
   int width = 128, height = 128, channels = 1;
   uint64_t seed = 1;
+  bool levels_too = false;
   const bool parsed = sp::bench::ParseArgs(
       argc, argv,
       {{"--scenes",
@@ -58,10 +63,12 @@ int main(int argc, char** argv) {
           channels = std::stoi(v);
           if (channels != 1 && channels != 3) throw std::invalid_argument("channels");
         }},
-       {"--seed", [&](const std::string& v) { seed = std::stoull(v); }}});
+       {"--seed", [&](const std::string& v) { seed = std::stoull(v); }},
+       {"--levels", [&](const std::string& v) { levels_too = v == "1"; }}});
   if (!parsed) {
     std::fprintf(stderr,
-                 "usage: %s [--scenes a,b,...] [--size WxH] [--channels 1|3] [--seed S]\n", argv[0]);
+                 "usage: %s [--scenes a,b,...] [--size WxH] [--channels 1|3] [--seed S] [--levels 0|1]\n",
+                 argv[0]);
     return 2;
   }
   const std::vector<Setting> settings = {
@@ -107,6 +114,15 @@ int main(int argc, char** argv) {
                   r.phases.schedule_s, levels.c_str());
       if (s.name != settings.front().name)
         std::printf("  %-26s %+9lld patterns against the defaults\n", "", static_cast<long long>(r.patterns - base));
+      if (levels_too)
+        for (const LevelStats& l : r.levels)
+          std::printf("    level %2d: %5lld patterns, %7lld tested, %7lld rank-1, %8lld empty (%7lld by bounds), "
+                      "%8lld pixel, %7lld split; point %s, missing light %.4f%%\n",
+                      l.level, static_cast<long long>(l.patterns), static_cast<long long>(l.tested),
+                      static_cast<long long>(l.rank1), static_cast<long long>(l.empty),
+                      static_cast<long long>(l.pruned), static_cast<long long>(l.pixel),
+                      static_cast<long long>(l.subdivided), Pct(l.error.of(LightClass::kPoint).rms).c_str(),
+                      100 * l.missing_light);
       std::fflush(stdout);
     }
   }
