@@ -797,8 +797,9 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
     const auto ca = tree.children(n.a), cb = tree.children(n.b);
     const Eigen::RowVectorXd inv_s =
         (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
-    // Pairs its bounds left out: their blocks were lit with others that may light them, so
-    // an observation holds nothing of them, and is left out of the tests there.
+    // Pairs its bounds left out: their lit block may share a pattern with blocks whose light
+    // reaches the left-out sub-block, so an observation there is not the pair's, and stays out
+    // of the tests.
     const std::vector<uint8_t> none;
     const std::vector<uint8_t>& out = w.pruned.empty() ? none : w.pruned[p];
     auto left_out = [&](size_t i, size_t j) { return !out.empty() && out[i * cb.size() + j] != 0; };

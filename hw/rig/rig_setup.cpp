@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/base/format.h"
 #include "hw/camera/screen_grab_camera.h"
 #include "hw/camera/virtual_camera.h"
 #include "hw/projector/screen_projector.h"
@@ -126,11 +127,34 @@ CameraNoise RigCameraModel(Camera& camera, const RigSetup& setup) {
     m.max_exposures = setup.exposures;
     m.exposures_above_base = std::min(m.exposures_above_base, setup.exposures - 1);
   }
-  if (!camera.capabilities().has_exposure) {
+  const CameraCapabilities caps = camera.capabilities();
+  if (!caps.has_exposure) {
     m.max_exposures = 1;
     m.exposures_above_base = 0;
   }
-  return ResolveCameraNoise(camera, setup, m);
+  // The default bracket loses the exposures the camera cannot take (9.77 us, the shortest of
+  // the default, is below the 10 us of many cameras); one set explicitly stays as it is.
+  bool trimmed = false;
+  if (caps.has_exposure && setup.exposures <= 0 && caps.exposure_max_us >= caps.exposure_min_us) {
+    while (m.max_exposures > 1 && m.exposures_above_base < m.max_exposures - 1 &&
+           m.exposure_us(m.max_exposures - 1) < caps.exposure_min_us) {
+      --m.max_exposures;
+      trimmed = true;
+    }
+    while (m.max_exposures > 1 && m.exposures_above_base > 0 && m.exposure_us(0) > caps.exposure_max_us) {
+      --m.max_exposures;
+      --m.exposures_above_base;
+      trimmed = true;
+    }
+  }
+  CameraNoise out = ResolveCameraNoise(camera, setup, m);
+  if (trimmed)
+    out.bracket_note = "HDR bracket of " + std::to_string(m.max_exposures) + " exposures, " +
+                       core::ShortNumber(m.exposure_us(m.max_exposures - 1)) + " .. " +
+                       core::ShortNumber(m.exposure_us(0)) + " us (the camera takes " +
+                       core::ShortNumber(caps.exposure_min_us) + " .. " +
+                       core::ShortNumber(caps.exposure_max_us) + " us)";
+  return out;
 }
 
 OpenedRig OpenRig(const RigSetup& setup) {
@@ -167,6 +191,7 @@ OpenedRig OpenRig(const RigSetup& setup) {
   ro.camera = noise.model;
   out.noise = noise.source;
   out.noise_nominal = noise.nominal;
+  out.bracket_note = noise.bracket_note;
   ro.frame_timeout_ms = setup.frame_timeout_ms;
   ro.noise_repeats = setup.noise_repeats;
   const PixelMap map =
@@ -186,6 +211,7 @@ OpenedRig OpenRig(const RigSetup& setup) {
                 PixelFormatName(format) + "), " + projector_name;
   out.label = out.devices + ", " + std::to_string(out.rig->width()) + "x" +
               std::to_string(out.rig->height()) + " rays";
+  if (!out.bracket_note.empty()) out.label += ", " + out.bracket_note;
   return out;
 }
 

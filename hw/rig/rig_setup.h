@@ -59,6 +59,7 @@ struct OpenedRig {
   // How the rig knows its camera's noise: "the simulated camera's own", "measured (FILE)", ...
   std::string noise;
   bool noise_nominal = false;  // the nominal model (unknown to be this camera's)
+  std::string bracket_note;    // CameraNoise::bracket_note; also at the end of `label`
 };
 
 // How a rig knows its camera's noise: the model it measures with, where the model comes
@@ -69,6 +70,9 @@ struct CameraNoise {
   core::CameraModelOptions model;
   std::string source;
   bool nominal = false;
+  // Set when the default HDR bracket was trimmed to the camera's exposure range: "HDR bracket
+  // of 8 exposures, 39 .. 6.4e+05 us (the camera takes 10 .. 1e+06 us)".
+  std::string bracket_note;
 };
 // The noise model of `camera` under `setup` (RigSetup::noise and the rules beside it), from the
 // nominal one at the pixel format's bits. Throws std::invalid_argument when the camera's noise
@@ -80,7 +84,10 @@ CameraNoise ResolveCameraNoise(Camera& camera, const RigSetup& setup,
 // The camera model a rig of `setup` measures `camera` with: the nominal sensor at the pixel
 // format's bits (setup.pixel_format, else the camera's), the bracket of setup.base_exposure_us
 // and setup.exposures (one exposure for a camera without exposure control), and the noise
-// that ResolveCameraNoise finds. Throws std::invalid_argument for a pixel format hw does not
+// that ResolveCameraNoise finds. When setup.exposures is the default (0), the bracket drops the
+// exposures that fall outside the camera's range, the shortest and the longest first, and says
+// so in bracket_note; a bracket set explicitly is kept as set (the rig then refuses a camera it
+// leaves). Throws std::invalid_argument for a pixel format hw does not
 // convert, and what ResolveCameraNoise throws.
 CameraNoise RigCameraModel(Camera& camera, const RigSetup& setup);
 

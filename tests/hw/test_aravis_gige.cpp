@@ -25,6 +25,7 @@
 #include "hw/projector/virtual_projector.h"
 #include "hw/rig/rig.h"
 #include "hw/rig/rig_reconnector.h"
+#include "hw/rig/rig_setup.h"
 #include "tests/hw/hw_test_util.h"
 #include "tests/test_main.h"
 
@@ -175,6 +176,35 @@ class TestAravisGige : public QObject {
     QCOMPARE(s.exposures_skipped, int64_t(0));  // the full bracket, four times
     QVERIFY(s.repeat_model_variance > 0 && s.repeat_measured_variance > 0);
     QVERIFY(core::AllFinite(c.variance) && (c.variance.array() > 0).all());
+  }
+
+  // The default bracket reaches down to 9.77 us, below the fake camera's shortest exposure: it
+  // is trimmed to the camera's range, says so, and the rig takes it. A bracket set explicitly
+  // stays as set, and the rig refuses it with the ranges in the message.
+  void defaultBracketFitsTheCamera() {
+    auto cam = Open();
+    const CameraCapabilities caps = cam->capabilities();
+    RigSetup setup;
+    setup.camera = fake_.id();
+    setup.pixel_format = "Mono8";
+    setup.nominal_noise = true;
+    const CameraNoise trimmed = RigCameraModel(*cam, setup);
+    const std::vector<double> bracket = trimmed.model.Bracket();
+    qInfo("camera %g .. %g us: %s", caps.exposure_min_us, caps.exposure_max_us, trimmed.bracket_note.c_str());
+    QVERIFY(!trimmed.bracket_note.empty());
+    QVERIFY(bracket.size() < size_t(core::CameraModelOptions{}.max_exposures));
+    for (double e : bracket) QVERIFY(e >= caps.exposure_min_us && e <= caps.exposure_max_us);
+    auto projector = std::make_shared<VirtualProjector>(8, 8, 0);
+    RigOptions ro;
+    ro.pixel_format = "Mono8";
+    ro.camera = trimmed.model;
+    { Rig rig(projector, cam, ro); }
+    setup.exposures = core::CameraModelOptions{}.max_exposures;
+    const CameraNoise asked = RigCameraModel(*cam, setup);
+    QVERIFY(asked.bracket_note.empty());
+    QCOMPARE(int(asked.model.Bracket().size()), setup.exposures);
+    ro.camera = asked.model;
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, Rig(projector, cam, ro));
   }
 
   void pixelFormats() {

@@ -285,7 +285,7 @@ class DevicePreviewTest : public QObject {
     QVERIFY(f && f->frame);
     double lit = 0, dark = 0;
     for (int i = 0; i < 64 * 64; ++i)
-      (pattern(i, 0) > 0 ? lit : dark) += f->frame->at(i % 64, i / 64);
+      (pattern(i, 0) > 0 ? lit : dark) += double(f->frame->at(i % 64, i / 64));
     QVERIFY2(lit > 3 * dark, qPrintable(QStringLiteral("lit %1, dark %2").arg(lit).arg(dark)));
 
     // Too long an exposure: the saturated pixels are red in the view, and only they.
