@@ -21,7 +21,9 @@ void AddRigOptions(CLI::App* cmd, hw::RigSetup* setup, const std::string& what) 
   cmd->add_option("--exposure-us", setup->base_exposure_us,
                   "Rig: reference exposure of the HDR bracket, microseconds (default 10000)")
       ->check(kPositive);
-  cmd->add_option("--exposures", setup->exposures, "Rig: exposures in the HDR bracket, 2 stops apart (default 9)")
+  cmd->add_option("--exposures", setup->exposures,
+                  "Rig: exposures in the HDR bracket, 2 stops apart (default 9, less those outside the "
+                  "camera's exposure range; a bracket set here that leaves the range is refused)")
       ->check(CLI::Range(1, 16));
   cmd->add_option("--settle-ms", setup->settle_ms,
                   "Rig: projector settle delay after each pattern, ms (`symphoto-cli loopback` measures the "
