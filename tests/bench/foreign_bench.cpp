@@ -4,17 +4,24 @@
 // worst) of each class's error, of the patterns, and of the validation estimate against the truth.
 // With --decompose 1, also where each member's point-light error lies: the RMS over all rays of
 // the part of ||T_hat[:,j] - T[:,j]|| / ||T[:,j]|| that each kind of leaf holds (the parts add
-// in quadrature to the whole). Not a test: it asserts nothing and prints figures.
+// in quadrature to the whole). With --without-band R, each member's entries within R rays
+// (Chebyshev, in the ray image) of the diagonal are taken out of the scene before it is measured,
+// at the full scene's noise: the patterns the hierarchy would still take for the rest if the
+// direct band were known beforehand at no cost (an oracle, for judging a band scan). Not a
+// test: it asserts nothing and prints figures.
 //
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
 //                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
 //                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
 //                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1] [--bounds 0|1]
-//                 [--unlit-child never|when-needed|always]
+//                 [--unlit-child never|when-needed|always] [--without-band R]
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -120,13 +127,33 @@ std::array<double, kLeafKinds> PointErrorByLeaf(const HierarchicalTensor& t, con
   return out;
 }
 
+// Takes the entries of T within `radius` rays (Chebyshev, in the ray image) of the diagonal out
+// of `t`; returns their share of T's energy (sum of squares) and of its total (sum).
+std::pair<double, double> RemoveBand(DenseTransport& t, int radius) {
+  const int W = t.width;
+  double band2 = 0, all2 = 0, band = 0, all = 0;
+  for (Eigen::MatrixXf& x : t.channel)
+    for (Eigen::Index j = 0; j < x.cols(); ++j)
+      for (Eigen::Index i = 0; i < x.rows(); ++i) {
+        const double v = double(x(i, j));
+        all2 += v * v;
+        all += v;
+        if (std::abs(int(i % W) - int(j % W)) <= radius && std::abs(int(i / W) - int(j / W)) <= radius) {
+          band2 += v * v;
+          band += v;
+          x(i, j) = 0;
+        }
+      }
+  return {all2 > 0 ? band2 / all2 : 0.0, all > 0 ? band / all : 0.0};
+}
+
 int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
                "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
                "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n"
                "          [--bounds 0|1]\n"
-               "          [--unlit-child never|when-needed|always]\n",
+               "          [--unlit-child never|when-needed|always] [--without-band R]\n",
                argv0);
   return 2;
 }
@@ -134,7 +161,7 @@ int Usage(const char* argv0) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int width = 64, height = 64, members = 12, channels = 3, validate = 32;
+  int width = 64, height = 64, members = 12, channels = 3, validate = 32, without_band = -1;
   uint64_t family_seed = 1;
   double noise_relative = -1;  // -1: each member's drawn noise
   bool decompose = false;
@@ -160,6 +187,7 @@ int main(int argc, char** argv) {
                                                : UnlitChild::kWhenNeeded;
         }},
        {"--decompose", [&](const std::string& v) { decompose = v == "1"; }},
+       {"--without-band", [&](const std::string& v) { without_band = std::stoi(v); }},
        {"--validate", [&](const std::string& v) { validate = std::stoi(v); }},
        {"--pooled-test", [&](const std::string& v) { options.test.per_child = v == "0"; }},
        {"--noise-relative", [&](const std::string& v) { noise_relative = std::stod(v); }}});
@@ -182,6 +210,9 @@ int main(int argc, char** argv) {
               options.shrink_children ? ", children shrunk toward the parent" : "",
               options.rescale_sides ? ", sides scaled to the combined total" : "", unlit);
   if (options.prune_by_bounds) std::printf("child pairs below the noise by their bounds left out\n");
+  if (without_band >= 0)
+    std::printf("entries within %d rays of the diagonal taken out of each scene, noise as the whole scene's\n",
+                without_band);
   std::printf("%-58s %8s %7s %8s %8s %8s %8s %8s %9s %9s %9s\n", "member", "patterns", "ratio", "point",
               "line", "edge", "broad", "floodlit", "entrywise", "estimate", "truth");
   std::vector<Row> rows;
@@ -189,6 +220,15 @@ int main(int argc, char** argv) {
     sp::foreign::ForeignSceneParams p = sp::foreign::Draw(family_seed, k, width, height, channels);
     if (noise_relative >= 0) p.noise_relative = noise_relative;
     DenseMeasurement m = sp::foreign::MakeForeignMeasurement(p);
+    if (without_band >= 0) {
+      DenseTransport t = m.transport();
+      const auto [energy, total] = RemoveBand(t, without_band);
+      std::printf("  the band holds %.2f%% of the energy and %.2f%% of the total\n", 100 * energy, 100 * total);
+      DenseMeasurementOptions mo;
+      mo.noise_sigma = sp::foreign::NoiseSigma(m.transport(), p.noise_relative);
+      mo.seed = p.seed;
+      m = DenseMeasurement(std::move(t), mo);
+    }
     const AcquisitionResult r = Acquire(m, options);
     ValidationReport v;
     if (validate > 0) {
