@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/base/check.h"
+#include "core/base/parallel.h"
 #include "core/engine/scheduler.h"
 
 namespace sp::core {
@@ -25,6 +26,7 @@ void AcquisitionOptions::Check() const {
               precision_floor);
   CheckOption(max_levels >= -1, "max_levels", "-1 (no limit) or >= 0", max_levels);
   CheckOption(max_patterns >= -1, "max_patterns", "-1 (no limit) or >= 0", max_patterns);
+  CheckOption(threads >= 0, "threads", "0 (one per core) or more", threads);
   CheckOption(guard == GuardAction::kReport || guard == GuardAction::kTighten ||
                   guard == GuardAction::kStop,
               "guard", "report, tighten or stop", static_cast<int>(guard));
@@ -217,6 +219,19 @@ class Engine {
   // 5-6: the rank-1 test of every unresolved node; the ones that fail are split, their
   // children shrunk, culled, settled or left for the next level.
   void TestAndSplit(int level, const LevelWork& w, LevelStats& st);
+  // What the tests say of pending node p, from the level's images alone (nothing is changed):
+  // whether it is rank 1, and if not its children's estimates (measured, shrunk, with totals).
+  struct Judgement {
+    bool accept = false;
+    bool children = false;  // pairs, dropped, kids and any_significant are set
+    bool any_significant = false;
+    std::vector<std::pair<BlockId, BlockId>> pairs, dropped;  // measured; left out by bounds
+    std::vector<Estimate> kids;                              // one per measured pair
+  };
+  Judgement Judge(size_t p, const LevelWork& w) const;
+  void Children(size_t p, const LevelWork& w, Judgement& j) const;
+  // The judgement applied to the tensor: the guard, then a leaf, or the children settled.
+  void Apply(int level, size_t p, const LevelWork& w, Judgement& j, LevelStats& st);
   // Sets e.s per channel: the total where it is significantly positive, else 0.
   void Totals(Estimate& e, bool diagonal) const;
   void RescaleSides(Estimate& e) const;
@@ -632,7 +647,7 @@ void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
   // over a when the block is the node's b, its r over b when it is its a) less its lit siblings'.
   // A block whose image saturated has no sum to derive from: all of its children are lit.
   const bool always = o_.unlit_child == UnlitChild::kAlways;
-  if (!always) w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, {}, o_.recolour);
+  if (!always) w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, {}, o_.recolour, o_.threads);
   if (always || (o_.unlit_child == UnlitChild::kWhenNeeded &&
                  int64_t(w.schedule.patterns.size()) > DerivableBlocks())) {
     std::unordered_set<BlockId> clipped;
@@ -654,7 +669,7 @@ void Engine::ScheduleLevel(LevelWork& w, LevelStats& st) {
     }
     std::vector<uint8_t> lit_flag(w.lit.size(), 1);
     for (const auto& [block, child] : w.unlit_of) lit_flag[size_t(w.index_of.at(child))] = 0;
-    w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, lit_flag, o_.recolour);
+    w.schedule = ScheduleLitBlocks(int32_t(w.lit.size()), w.unknown, lit_flag, o_.recolour, o_.threads);
     st.derived_blocks = int64_t(w.unlit_of.size());
   }
   st.lit_blocks = int64_t(w.lit.size()) - st.derived_blocks;
@@ -783,179 +798,214 @@ void Engine::DeriveUnlit(LevelWork& w) const {
   }
 }
 
-void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
+// The child pairs of pending node p that its bounds left out: their lit block may share a
+// pattern with blocks whose light reaches the left-out sub-block, so an observation there is not
+// the pair's, and stays out of the tests.
+bool LeftOut(const LevelWork& w, size_t p, size_t i, size_t j, size_t children_of_b) {
+  return !w.pruned.empty() && !w.pruned[p].empty() && w.pruned[p][i * children_of_b + j] != 0;
+}
+
+Engine::Judgement Engine::Judge(size_t p, const LevelWork& w) const {
   const BlockTree& tree = t_->tree();
   const int W = m_.width();
-  // 5. Rank-1 test of every unresolved node; subdivide the ones that fail.
-  const bool symmetric = o_.method == Method::kSymmetric;
-  for (size_t p = 0; p < pending_.size(); ++p) {
-    const int32_t node = pending_[p].first;
-    Estimate& est = pending_[p].second;
-    ++st.tested;
-    const Node n = t_->node(node);  // a copy: Subdivide() grows the node array
-    const Block a = tree.block(n.a), b = tree.block(n.b);
-    const auto ca = tree.children(n.a), cb = tree.children(n.b);
-    const Eigen::RowVectorXd inv_s =
-        (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
-    // Pairs its bounds left out: their lit block may share a pattern with blocks whose light
-    // reaches the left-out sub-block, so an observation there is not the pair's, and stays out
-    // of the tests.
-    const std::vector<uint8_t> none;
-    const std::vector<uint8_t>& out = w.pruned.empty() ? none : w.pruned[p];
-    auto left_out = [&](size_t i, size_t j) { return !out.empty() && out[i * cb.size() + j] != 0; };
-    // The observation's excluded values: saturated ones, and the sub-blocks of `region` whose
-    // pair with the lit block was left out (`of(m)` says whether sub-block m's is).
-    auto excluded = [&](const Observation& o, const Block& region, const std::vector<BlockId>& parts,
-                        const std::function<bool(size_t)>& of) {
-      Image ex = o.saturated;
-      for (size_t m = 0; m < parts.size(); ++m) {
-        if (!of(m)) continue;
-        if (ex.size() == 0) ex = Image::Zero(o.value.rows(), o.value.cols());
-        const Block& part = tree.block(parts[m]);
-        for (int y = part.y; y < part.y + part.h; ++y)
-          ex.middleRows(int64_t(y - region.y) * region.w + (part.x - region.x), part.w).setOnes();
-      }
-      return ex;
-    };
-    bool accept = false;
-    if (symmetric) {
-      // One piece of evidence per observed image (per lit child).
-      std::vector<Rank1Evidence> per_child;
-      // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
-      for (size_t j = 0; j < cb.size(); ++j) {
-        const auto it = w.obs.find(Key(cb[j], n.a));
-        if (it == w.obs.end()) continue;  // every pair of b_j was left out
-        const Observation& o = it->second;
-        const Eigen::RowVectorXd frac =
-            SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(cb[j])).cwiseProduct(inv_s);
-        per_child.emplace_back();
-        per_child.back().Add(o.value, est.c * frac.asDiagonal(),
-                             o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(),
-                             CropToBlock(contrast_, W, a),
-                             excluded(o, a, ca, [&](size_t i) { return left_out(i, j); }));
-      }
-      if (!n.diagonal()) {
-        for (size_t i = 0; i < ca.size(); ++i) {
-          const auto it = w.obs.find(Key(ca[i], n.b));
-          if (it == w.obs.end()) continue;
-          const Observation& o = it->second;
-          const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ca[i])).cwiseProduct(inv_s);
-          per_child.emplace_back();
-          per_child.back().Add(o.value, est.r * frac.asDiagonal(),
-                               o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
-                               CropToBlock(contrast_, W, b),
-                               excluded(o, b, cb, [&](size_t j) { return left_out(i, j); }));
-        }
-      }
-      Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
-      // When every child is settled from the images just taken (single rays on a side: pixel
-      // or exact one-ray-wide leaves), splitting costs no pattern and gives the block exactly:
-      // a rank-1 fit is then kept only where it is within noise (where it averages the noise
-      // of its pixels away), never for being within tolerance.
-      if (verdict.accept && !verdict.within_noise && ChildrenAreTerminal(tree, n)) verdict.accept = false;
-      accept = verdict.accept;
+  Judgement j;
+  if (o_.method != Method::kSymmetric) {  // dual photography has no rank-1 leaves
+    Children(p, w, j);
+    return j;
+  }
+  const Estimate& est = pending_[p].second;
+  const Node& n = t_->node(pending_[p].first);
+  const Block a = tree.block(n.a), b = tree.block(n.b);
+  const auto ca = tree.children(n.a), cb = tree.children(n.b);
+  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  // The observation's excluded values: saturated ones, and the sub-blocks of `region` whose
+  // pair with the lit block was left out (`of(m)` says whether sub-block m's is).
+  auto excluded = [&](const Observation& o, const Block& region, const std::vector<BlockId>& parts,
+                      const std::function<bool(size_t)>& of) {
+    Image ex = o.saturated;
+    for (size_t m = 0; m < parts.size(); ++m) {
+      if (!of(m)) continue;
+      if (ex.size() == 0) ex = Image::Zero(o.value.rows(), o.value.cols());
+      const Block& part = tree.block(parts[m]);
+      for (int y = part.y; y < part.y + part.h; ++y)
+        ex.middleRows(int64_t(y - region.y) * region.w + (part.x - region.x), part.w).setOnes();
     }
-    if (accept && n.diagonal() && Guard(a, level, false, st)) accept = false;
-    if (accept) {
-      t_->Resolve(node);
+    return ex;
+  };
+  // One piece of evidence per observed image (per lit child).
+  std::vector<Rank1Evidence> per_child;
+  // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
+  for (size_t jj = 0; jj < cb.size(); ++jj) {
+    const auto it = w.obs.find(Key(cb[jj], n.a));
+    if (it == w.obs.end()) continue;  // every pair of b_j was left out
+    const Observation& o = it->second;
+    const Eigen::RowVectorXd frac =
+        SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(cb[jj])).cwiseProduct(inv_s);
+    per_child.emplace_back();
+    per_child.back().Add(o.value, est.c * frac.asDiagonal(),
+                         o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, a),
+                         excluded(o, a, ca, [&](size_t i) { return LeftOut(w, p, i, jj, cb.size()); }));
+  }
+  if (!n.diagonal()) {
+    for (size_t i = 0; i < ca.size(); ++i) {
+      const auto it = w.obs.find(Key(ca[i], n.b));
+      if (it == w.obs.end()) continue;
+      const Observation& o = it->second;
+      const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ca[i])).cwiseProduct(inv_s);
+      per_child.emplace_back();
+      per_child.back().Add(o.value, est.r * frac.asDiagonal(),
+                           o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
+                           CropToBlock(contrast_, W, b),
+                           excluded(o, b, cb, [&](size_t jj) { return LeftOut(w, p, i, jj, cb.size()); }));
+    }
+  }
+  Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
+  // When every child is settled from the images just taken (single rays on a side: pixel or
+  // exact one-ray-wide leaves), splitting costs no pattern and gives the block exactly: a rank-1
+  // fit is then kept only where it is within noise (where it averages the noise of its pixels
+  // away), never for being within tolerance.
+  if (verdict.accept && !verdict.within_noise && ChildrenAreTerminal(tree, n)) verdict.accept = false;
+  j.accept = verdict.accept;
+  if (!j.accept) Children(p, w, j);
+  return j;
+}
+
+void Engine::Children(size_t p, const LevelWork& w, Judgement& j) const {
+  const BlockTree& tree = t_->tree();
+  const Estimate& est = pending_[p].second;
+  const Node& n = t_->node(pending_[p].first);
+  const Block a = tree.block(n.a), b = tree.block(n.b);
+  const auto ca = tree.children(n.a), cb = tree.children(n.b);
+  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  // The children measured (pairs, kids) and those left out by their bounds (empty leaves).
+  for (size_t i = 0; i < ca.size(); ++i)
+    for (size_t jj = n.diagonal() ? i : 0; jj < cb.size(); ++jj)
+      (LeftOut(w, p, i, jj, cb.size()) ? j.dropped : j.pairs).emplace_back(ca[i], cb[jj]);
+  j.kids.resize(j.pairs.size());
+  for (size_t k = 0; k < j.pairs.size(); ++k) {
+    const auto [ai, bj] = j.pairs[k];
+    // c = T[a_i, b_j] 1: lit b_j, seen over a. r = T[b_j, a_i] 1: lit a_i, seen over b.
+    const Observation& oc = w.obs.at(Key(bj, n.a));
+    const Observation& orr = w.obs.at(Key(ai, n.b));
+    Estimate& e = j.kids[k];
+    e.c = CropSubBlock(oc.value, a, tree.block(ai));
+    e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
+    e.r = CropSubBlock(orr.value, b, tree.block(bj));
+    e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
+    if (oc.saturated.size() > 0 || orr.saturated.size() > 0) {
+      // A saturated value is a lower bound, not a measurement: it takes the parent's prediction
+      // (at least the bound), and is flagged so that shrinkage and the pixel leaves'
+      // combination leave it out.
+      Image pc, pr, var_pc, var_pr;
+      PredictChild(tree, n, est, inv_s, ai, bj, &pc, &pr, &var_pc, &var_pr);
+      if (oc.saturated.size() > 0)
+        e.sat_c = FillSaturated(CropSubBlock(oc.saturated, a, tree.block(ai)), pc, var_pc, e.c, e.var_c);
+      if (orr.saturated.size() > 0)
+        e.sat_r = FillSaturated(CropSubBlock(orr.saturated, b, tree.block(bj)), pr, var_pr, e.r, e.var_r);
+    }
+  }
+  for (Estimate& e : j.kids) e.clipped = e.sat_c.size() > 0 || e.sat_r.size() > 0;
+  // Shrinkage weighs misfit by the noise model; the RMS test is for when that model is not
+  // trusted, and then the images are kept as measured.
+  if (o_.shrink_children && o_.test.kind == Rank1TestKind::kNoiseAware) ShrinkChildren(n, est, inv_s, j.pairs, j.kids);
+  for (size_t k = 0; k < j.pairs.size(); ++k) {
+    const bool significant = Significant(j.kids[k], j.pairs[k].first == j.pairs[k].second);  // sets s, total
+    j.any_significant = j.any_significant || significant;
+  }
+  j.children = true;
+}
+
+void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
+  // 5-6. The tests and the children's estimates read the level's images and change nothing, so
+  // they run for a chunk of the pending nodes at a time on the engine's threads; what they
+  // decided is then applied to the tensor in the nodes' order, which makes the tensor the same
+  // on any number of threads. The chunk bounds the children's estimates held at once.
+  constexpr size_t kChunk = 4096;
+  const int threads = pending_.size() >= 64 ? ThreadsFor(o_.threads, kMostThreads) : 1;
+  std::vector<Judgement> judged;
+  for (size_t begin = 0; begin < pending_.size(); begin += kChunk) {
+    const size_t end = std::min(pending_.size(), begin + kChunk);
+    judged.assign(end - begin, Judgement{});
+    ParallelFor(end - begin, threads, [&](size_t k) { judged[k] = Judge(begin + k, w); }, 32);
+    for (size_t p = begin; p < end; ++p) Apply(level, p, w, judged[p - begin], st);
+  }
+}
+
+void Engine::Apply(int level, size_t p, const LevelWork& w, Judgement& j, LevelStats& st) {
+  const BlockTree& tree = t_->tree();
+  const int32_t node = pending_[p].first;
+  const Estimate& est = pending_[p].second;
+  ++st.tested;
+  const Node n = t_->node(node);  // a copy: Subdivide() grows the node array
+  const Block a = tree.block(n.a), b = tree.block(n.b);
+  bool accept = j.accept;
+  if (accept && n.diagonal() && Guard(a, level, false, st)) accept = false;
+  if (accept) {
+    t_->Resolve(node);
+    ++st.rank1;
+    return;
+  }
+  if (!j.children) Children(p, w, j);  // accepted by the tests, doubted by the guard
+  const std::vector<std::pair<BlockId, BlockId>>& pairs = j.pairs;
+  std::vector<Estimate>& kids = j.kids;
+  if (o_.method != Method::kSymmetric && !j.any_significant) {
+    // Dual photography below the noise floor: the node's light is real but none of its
+    // children's is measurable on its own, so keep the coarse estimate instead of losing it.
+    t_->Resolve(node);
+    ++st.coarse;
+    return;
+  }
+  std::vector<std::pair<BlockId, BlockId>> all = pairs;
+  all.insert(all.end(), j.dropped.begin(), j.dropped.end());
+  const int32_t first = t_->Subdivide(node, all);
+  ++st.subdivided;
+  for (size_t k = 0; k < j.dropped.size(); ++k) {
+    t_->SetEmpty(first + int32_t(pairs.size() + k));
+    ++st.empty;
+    ++st.pruned;
+  }
+  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  // With keep_dim_light, children below the noise one by one may hold significant light
+  // together: the sum of their totals says how much light culling them all would remove.
+  const int C = t_->channels();
+  Eigen::RowVectorXd dim_scale = Eigen::RowVectorXd::Zero(C);  // of the parent's estimate
+  if (o_.keep_dim_light) {
+    Eigen::RowVectorXd dim_total = Eigen::RowVectorXd::Zero(C), dim_var = dim_total, dim_predicted = dim_total;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      if ((kids[k].s.array() > 0).any()) continue;
+      const double mirror = pairs[k].first == pairs[k].second ? 1.0 : (n.diagonal() ? 2.0 : 1.0);
+      dim_total += mirror * kids[k].total;
+      dim_var += mirror * mirror * kids[k].var_total;
+      // The parent's estimate of the child, c[a_i] r[b_j]^T / s, summed.
+      dim_predicted += mirror * SumSubBlock(est.c, a, tree.block(pairs[k].first))
+                                    .cwiseProduct(SumSubBlock(n.diagonal() ? est.c : est.r, b,
+                                                              tree.block(pairs[k].second)))
+                                    .cwiseProduct(inv_s);
+    }
+    for (int ch = 0; ch < C; ++ch)
+      if (dim_total[ch] > 0 && dim_total[ch] > o_.empty_significance * std::sqrt(dim_var[ch]) &&
+          dim_predicted[ch] > 0)
+        dim_scale[ch] = dim_total[ch] / dim_predicted[ch];
+  }
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const auto [ai, bj] = pairs[k];
+    const int32_t child = first + int32_t(k);
+    if ((kids[k].s.array() > 0).any() || !(dim_scale.array() > 0).any()) {
+      Settle(child, std::move(kids[k]), ai == bj, st);
+      continue;
+    }
+    // Kept at the parent's shape, scaled so that the dim children together hold their total.
+    Eigen::RowVectorXd g = (dim_scale.cwiseProduct(inv_s).array().max(0.0)).sqrt().matrix();
+    const Image u = CropSubBlock(est.c, a, tree.block(ai)) * g.asDiagonal();
+    const Image v = CropSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)) * g.asDiagonal();
+    if (tree.block(ai).is_pixel() && tree.block(bj).is_pixel()) {
+      t_->SetPixel(child, u.row(0).cwiseProduct(v.row(0)));
+      ++st.pixel;
+    } else {
+      t_->SetRank1(child, u, v, NodeKind::kRank1);
       ++st.rank1;
-      continue;
     }
-    // The children measured (pairs, kids) and those left out by their bounds (empty leaves).
-    std::vector<std::pair<BlockId, BlockId>> pairs, dropped;
-    for (size_t i = 0; i < ca.size(); ++i)
-      for (size_t j = n.diagonal() ? i : 0; j < cb.size(); ++j)
-        (left_out(i, j) ? dropped : pairs).emplace_back(ca[i], cb[j]);
-    std::vector<Estimate> kids(pairs.size());
-    bool any_significant = false;
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const auto [ai, bj] = pairs[k];
-      // c = T[a_i, b_j] 1: lit b_j, seen over a. r = T[b_j, a_i] 1: lit a_i, seen over b.
-      const Observation& oc = w.obs.at(Key(bj, n.a));
-      const Observation& orr = w.obs.at(Key(ai, n.b));
-      Estimate& e = kids[k];
-      e.c = CropSubBlock(oc.value, a, tree.block(ai));
-      e.var_c = CropSubBlock(oc.variance, a, tree.block(ai));
-      e.r = CropSubBlock(orr.value, b, tree.block(bj));
-      e.var_r = CropSubBlock(orr.variance, b, tree.block(bj));
-      if (oc.saturated.size() > 0 || orr.saturated.size() > 0) {
-        // A saturated value is a lower bound, not a measurement: it takes the parent's
-        // prediction (at least the bound), and is flagged so that shrinkage and the pixel
-        // leaves' combination leave it out.
-        Image pc, pr, var_pc, var_pr;
-        PredictChild(tree, n, est, inv_s, ai, bj, &pc, &pr, &var_pc, &var_pr);
-        if (oc.saturated.size() > 0)
-          e.sat_c = FillSaturated(CropSubBlock(oc.saturated, a, tree.block(ai)), pc, var_pc, e.c, e.var_c);
-        if (orr.saturated.size() > 0)
-          e.sat_r = FillSaturated(CropSubBlock(orr.saturated, b, tree.block(bj)), pr, var_pr, e.r, e.var_r);
-      }
-    }
-    for (Estimate& e : kids) e.clipped = e.sat_c.size() > 0 || e.sat_r.size() > 0;
-    // Shrinkage weighs misfit by the noise model; the RMS test is for when that model is not
-    // trusted, and then the images are kept as measured.
-    if (o_.shrink_children && o_.test.kind == Rank1TestKind::kNoiseAware) ShrinkChildren(n, est, inv_s, pairs, kids);
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const bool significant = Significant(kids[k], pairs[k].first == pairs[k].second);  // sets s, total
-      any_significant = any_significant || significant;
-    }
-    if (!symmetric && !any_significant) {
-      // Dual photography below the noise floor: the node's light is real but none of its
-      // children's is measurable on its own, so keep the coarse estimate instead of losing it.
-      t_->Resolve(node);
-      ++st.coarse;
-      continue;
-    }
-    std::vector<std::pair<BlockId, BlockId>> all = pairs;
-    all.insert(all.end(), dropped.begin(), dropped.end());
-    const int32_t first = t_->Subdivide(node, all);
-    ++st.subdivided;
-    for (size_t k = 0; k < dropped.size(); ++k) {
-      t_->SetEmpty(first + int32_t(pairs.size() + k));
-      ++st.empty;
-      ++st.pruned;
-    }
-    // With keep_dim_light, children below the noise one by one may hold significant light
-    // together: the sum of their totals says how much light culling them all would remove.
-    const int C = t_->channels();
-    Eigen::RowVectorXd dim_scale = Eigen::RowVectorXd::Zero(C);  // of the parent's estimate
-    if (o_.keep_dim_light) {
-      Eigen::RowVectorXd dim_total = Eigen::RowVectorXd::Zero(C), dim_var = dim_total, dim_predicted = dim_total;
-      for (size_t k = 0; k < pairs.size(); ++k) {
-        if ((kids[k].s.array() > 0).any()) continue;
-        const double mirror = pairs[k].first == pairs[k].second ? 1.0 : (n.diagonal() ? 2.0 : 1.0);
-        dim_total += mirror * kids[k].total;
-        dim_var += mirror * mirror * kids[k].var_total;
-        // The parent's estimate of the child, c[a_i] r[b_j]^T / s, summed.
-        dim_predicted += mirror * SumSubBlock(est.c, a, tree.block(pairs[k].first))
-                                      .cwiseProduct(SumSubBlock(n.diagonal() ? est.c : est.r, b,
-                                                                tree.block(pairs[k].second)))
-                                      .cwiseProduct(inv_s);
-      }
-      for (int ch = 0; ch < C; ++ch)
-        if (dim_total[ch] > 0 && dim_total[ch] > o_.empty_significance * std::sqrt(dim_var[ch]) &&
-            dim_predicted[ch] > 0)
-          dim_scale[ch] = dim_total[ch] / dim_predicted[ch];
-    }
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const auto [ai, bj] = pairs[k];
-      const int32_t child = first + int32_t(k);
-      if ((kids[k].s.array() > 0).any() || !(dim_scale.array() > 0).any()) {
-        Settle(child, std::move(kids[k]), ai == bj, st);
-        continue;
-      }
-      // Kept at the parent's shape, scaled so that the dim children together hold their total.
-      Eigen::RowVectorXd g = (dim_scale.cwiseProduct(inv_s).array().max(0.0)).sqrt().matrix();
-      const Image u = CropSubBlock(est.c, a, tree.block(ai)) * g.asDiagonal();
-      const Image v = CropSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(bj)) * g.asDiagonal();
-      if (tree.block(ai).is_pixel() && tree.block(bj).is_pixel()) {
-        t_->SetPixel(child, u.row(0).cwiseProduct(v.row(0)));
-        ++st.pixel;
-      } else {
-        t_->SetRank1(child, u, v, NodeKind::kRank1);
-        ++st.rank1;
-      }
-      ++st.dim_kept;
-    }
+    ++st.dim_kept;
   }
 }
 

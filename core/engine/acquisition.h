@@ -36,6 +36,9 @@ enum class GuardAction {
   kStop,     // mark it suspect and stop after the level
 };
 
+// The most threads an acquisition's tests run on (AcquisitionOptions::threads).
+constexpr int kMostThreads = 8;
+
 // Options of a hierarchical acquisition.
 struct AcquisitionOptions {
   Method method = Method::kSymmetric;  // kSymmetric or kDual
@@ -89,6 +92,10 @@ struct AcquisitionOptions {
   // marks the result suspect. Quiet on every built-in scene and on the foreign family
   // (docs/ENGINE.md, "The guard").
   GuardAction guard = GuardAction::kTighten;
+  // Threads for the rank-1 tests and the children's estimates (0: one per core, at most
+  // kMostThreads). The tensor is the same, bit for bit, on any number of them; the renders take
+  // theirs from HierarchicalTensor::SetRenderThreads.
+  int threads = 0;
   bool evaluate_error = true;  // error by class of light after each level, with ground truth
   LightProbeOptions probes;    // the probes of that error (core/engine/light_classes.h)
   void Check() const;

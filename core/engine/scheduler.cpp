@@ -1,18 +1,31 @@
 #include "core/engine/scheduler.h"
 
 #include <algorithm>
+#include <atomic>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <tuple>
 
+#include "core/base/parallel.h"
+
 namespace sp::core {
 
-std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int32_t>>& g) {
+namespace {
+
+// The most threads G^2 and the clique search run on.
+constexpr int kMostSchedulerThreads = 8;
+
+}  // namespace
+
+std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int32_t>>& g, int threads) {
   const size_t n = g.size();
   std::vector<std::vector<int32_t>> sq(n);
-  std::vector<int32_t> mark(n, -1);
-  for (size_t x = 0; x < n; ++x) {
+  threads = n >= 1024 ? ThreadsFor(threads, kMostSchedulerThreads) : 1;
+  // Each thread's marks: mark[y] == x once y is listed for x.
+  std::vector<std::vector<int32_t>> marks(size_t(threads), std::vector<int32_t>(n, -1));
+  ParallelForOnThreads(n, threads, [&](size_t x, int t) {
+    std::vector<int32_t>& mark = marks[size_t(t)];
     std::vector<int32_t>& out = sq[x];
     mark[x] = int32_t(x);
     for (int32_t k : g[x]) {
@@ -28,7 +41,7 @@ std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int3
       }
     }
     std::sort(out.begin(), out.end());
-  }
+  }, 64);
   return sq;
 }
 
@@ -76,7 +89,7 @@ int32_t ColourCount(const std::vector<int32_t>& colour) {
 
 }  // namespace
 
-int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
+int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g, int threads) {
   const int32_t n = int32_t(g.size());
   if (n == 0) return 0;
   // Starts: the vertices of highest degree, at most kStarts of them (a large clique holds
@@ -87,12 +100,24 @@ int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
   for (int32_t v = 0; v < n; ++v) starts[size_t(v)] = v;
   std::stable_sort(starts.begin(), starts.end(), by_degree);
   if (n > kStarts) starts.resize(size_t(kStarts));
-  // adjacent[x]: how many members of the clique so far x is adjacent to.
-  std::vector<int32_t> adjacent(static_cast<size_t>(n), 0), order, touched;
-  int32_t best = 1;
-  for (int32_t v : starts) {
+  // Per thread: adjacent[x], how many members of the clique so far x is adjacent to (zero
+  // between starts), and the scratch lists.
+  threads = n >= 1024 ? ThreadsFor(threads, kMostSchedulerThreads) : 1;
+  struct Scratch {
+    std::vector<int32_t> adjacent, order, touched;
+  };
+  std::vector<Scratch> scratch(static_cast<size_t>(threads));
+  for (Scratch& sc : scratch) sc.adjacent.assign(static_cast<size_t>(n), 0);
+  // The largest clique so far: a start whose degree cannot beat it is skipped, which changes
+  // which starts are searched but not the largest size found.
+  std::atomic<int32_t> best{1};
+  ParallelForOnThreads(starts.size(), threads, [&](size_t k, int t) {
+    const int32_t v = starts[k];
+    std::vector<int32_t>& adjacent = scratch[size_t(t)].adjacent;
+    std::vector<int32_t>& order = scratch[size_t(t)].order;
+    std::vector<int32_t>& touched = scratch[size_t(t)].touched;
     const std::vector<int32_t>& nv = g[size_t(v)];
-    if (int32_t(nv.size()) + 1 <= best) break;  // no later start can beat the best clique
+    if (int32_t(nv.size()) + 1 <= best.load()) return;  // no clique from v can beat the best
     order.assign(nv.begin(), nv.end());
     std::stable_sort(order.begin(), order.end(), by_degree);
     int32_t size = 1;
@@ -108,9 +133,10 @@ int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g) {
       }
     }
     for (int32_t x : touched) adjacent[size_t(x)] = 0;
-    best = std::max(best, size);
-  }
-  return best;
+    for (int32_t seen = best.load(); size > seen && !best.compare_exchange_weak(seen, size);) {
+    }
+  }, 4);
+  return best.load();
 }
 
 std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
@@ -178,7 +204,7 @@ std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
 
 Schedule ScheduleLitBlocks(int32_t vertex_count,
                            const std::vector<std::pair<int32_t, int32_t>>& unknown,
-                           const std::vector<uint8_t>& lit, bool recolour) {
+                           const std::vector<uint8_t>& lit, bool recolour, int threads) {
   if (!lit.empty() && lit.size() != size_t(vertex_count))
     throw std::invalid_argument("ScheduleLitBlocks: one lit flag per vertex expected");
   std::vector<std::vector<int32_t>> g(static_cast<size_t>(vertex_count));
@@ -196,7 +222,7 @@ Schedule ScheduleLitBlocks(int32_t vertex_count,
     s.conflict_edges += int64_t(adj.size());
   }
   s.conflict_edges /= 2;
-  auto sq = SquareGraph(g);
+  auto sq = SquareGraph(g, threads);
   // G^2 among the lit vertices only, renumbered in order.
   std::vector<int32_t> vertex;  // lit vertex k is vertex[k]
   std::vector<int32_t> index(size_t(vertex_count), -1);
@@ -216,7 +242,7 @@ Schedule ScheduleLitBlocks(int32_t vertex_count,
   s.square_edges /= 2;
   std::vector<int32_t> colour = ColourDSatur(sq);
   s.dsatur_colours = ColourCount(colour);
-  s.clique_bound = GreedyCliqueSize(sq);
+  s.clique_bound = GreedyCliqueSize(sq, threads);
   if (recolour && s.dsatur_colours > s.clique_bound) colour = IteratedGreedy(sq, std::move(colour), s.clique_bound);
   const int32_t count = ColourCount(colour);
   s.patterns.resize(size_t(count));

@@ -24,16 +24,19 @@ struct Schedule {
 // they are not adjacent in G^2, so the patterns are the colour classes of G^2. Colours with
 // DSatur (Brelaz 1979), ties broken by degree and then by index, and with `recolour` then by
 // iterated greedy (IteratedGreedy) while the colours stand above the clique bound; the result
-// is deterministic.
+// is deterministic: the same on any number of `threads` (G^2 and the clique search run on
+// them; 0: one per core).
 // `lit` (one flag per vertex; empty: all) names the blocks to light: a block that is not lit
 // (its image is derived from others) still joins two neighbours as a region of G, but gets no
 // colour and is in no pattern.
 Schedule ScheduleLitBlocks(int32_t vertex_count,
                            const std::vector<std::pair<int32_t, int32_t>>& unknown,
-                           const std::vector<uint8_t>& lit = {}, bool recolour = false);
+                           const std::vector<uint8_t>& lit = {}, bool recolour = false,
+                           int threads = 1);
 
-// Adjacency lists of the square of a graph given by adjacency lists (sorted, no self loops).
-std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int32_t>>& g);
+// Adjacency lists of the square of a graph given by adjacency lists (sorted, no self loops),
+// each vertex's on one of `threads` threads (0: one per core).
+std::vector<std::vector<int32_t>> SquareGraph(const std::vector<std::vector<int32_t>>& g, int threads = 1);
 
 // DSatur colouring of a graph given by sorted adjacency lists; returns one colour per vertex.
 std::vector<int32_t> ColourDSatur(const std::vector<std::vector<int32_t>>& g);
@@ -51,7 +54,8 @@ std::vector<int32_t> IteratedGreedy(const std::vector<std::vector<int32_t>>& g,
 // Size of a clique found greedily: from each of the 512 vertices of highest degree (all of them
 // in smaller graphs), its neighbours are added in order of falling degree when they are
 // adjacent to the whole clique so far. A lower bound on the colours of any proper colouring.
-// Sorted adjacency lists, no self loops.
-int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g);
+// Sorted adjacency lists, no self loops. The starts are searched on `threads` threads (0: one
+// per core); the size found does not depend on them.
+int32_t GreedyCliqueSize(const std::vector<std::vector<int32_t>>& g, int threads = 1);
 
 }  // namespace sp::core

@@ -235,7 +235,31 @@ void HierarchicalTensor::RenderInto(const Image& pattern, const Coverage& roi,
     RenderPlanned(p, include_unresolved, out);
     return;
   }
-  RenderNode(0, p, lit, roi, include_unresolved, false, out);
+  const int threads = factors_.size() >= kThreadedFactors && nodes_[0].kind == NodeKind::kSubdivided
+                          ? RenderThreads()
+                          : 1;
+  const std::vector<BlockId> quadrants = tree_.children(nodes_[0].a);
+  if (threads <= 1 || quadrants.size() < 2) {
+    RenderNode(0, p, lit, roi, include_unresolved, false, out);
+    return;
+  }
+  // Quadrant q is written by thread q % threads; each pixel gets its terms in the walk's order.
+  const int parts = std::min(threads, int(quadrants.size()));
+  std::vector<Quadrants> owned(static_cast<size_t>(parts));
+  for (Quadrants& o : owned)
+    for (BlockId q : quadrants) o.blocks.push_back(tree_.block(q));
+  for (size_t q = 0; q < quadrants.size(); ++q) owned[q % size_t(parts)].mine |= 1u << q;
+  std::vector<std::thread> pool;
+  for (int t = 1; t < parts; ++t)
+    pool.emplace_back([&, t] { RenderNode(0, p, lit, roi, include_unresolved, false, out, &owned[size_t(t)]); });
+  RenderNode(0, p, lit, roi, include_unresolved, false, out, &owned[0]);
+  for (std::thread& t : pool) t.join();
+}
+
+bool HierarchicalTensor::Quadrants::owns(const Block& b) const {
+  for (size_t q = 0; q < blocks.size(); ++q)
+    if (blocks[q].contains(b.x, b.y)) return blocks[q].contains(b.x + b.w - 1, b.y + b.h - 1) ? (mine >> q & 1u) != 0 : true;
+  return true;
 }
 
 // --- The flat render ---
@@ -454,19 +478,19 @@ Image HierarchicalTensor::RenderTranspose(const Image& pattern) const {
 
 void HierarchicalTensor::RenderNode(int32_t i, const Image& p, const Coverage& lit,
                                     const Coverage& roi, bool include_unresolved, bool transpose,
-                                    Image& out) const {
+                                    Image& out, const Quadrants* part) const {
   const Node& n = nodes_[size_t(i)];
   const Block& a = tree_.block(n.a);
   const Block& b = tree_.block(n.b);
   // The node adds light to a from b; its mirror (b, a) adds light to b from a.
-  const bool forward = lit.any(b) && roi.any(a);
-  const bool mirror = !n.diagonal() && lit.any(a) && roi.any(b);
+  const bool forward = lit.any(b) && roi.any(a) && (!part || part->owns(a));
+  const bool mirror = !n.diagonal() && lit.any(a) && roi.any(b) && (!part || part->owns(b));
   if (!forward && !mirror) return;
   const int w = width();
   switch (n.kind) {
     case NodeKind::kSubdivided:
       for (int32_t k = 0; k < n.child_count; ++k)
-        RenderNode(n.first_child + k, p, lit, roi, include_unresolved, transpose, out);
+        RenderNode(n.first_child + k, p, lit, roi, include_unresolved, transpose, out, part);
       return;
     case NodeKind::kEmpty: return;
     case NodeKind::kPixel:

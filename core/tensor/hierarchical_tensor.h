@@ -67,7 +67,12 @@ struct TensorCounts {
 // stream and the interior nodes are not visited; the list is built at the first such render
 // after the tensor changed. It is cut into kRenderParts fixed parts, rendered on up to that many
 // threads into their own images and added in order, so the image is the same for any number
-// of threads (SetRenderThreads), bit for bit.
+// of threads (SetRenderThreads), bit for bit. Any other render walks the tree and prunes the
+// nodes whose blocks miss the light or the pixels wanted. With more than one thread, each
+// thread walks it for the pixels of its own quadrants of the ray image (a node adds light to
+// its camera block from a thread that owns that block, and its mirror to its projector block),
+// so every pixel receives the same terms in the same order as on one thread: the same image, bit
+// for bit.
 class HierarchicalTensor {
  public:
   HierarchicalTensor() = default;
@@ -168,8 +173,17 @@ class HierarchicalTensor {
   void RenderPlanned(const Image& p, bool include_unresolved, Image& out) const;
 
   Image Broadcast(const Image& pattern) const;
+  // Which quadrants of the ray image (the root's children) a thread of the tree walk writes to.
+  struct Quadrants {
+    std::vector<Block> blocks;  // the root's children
+    unsigned mine = 0;          // bit q: this thread adds light to the pixels of blocks[q]
+    // Whether the thread owns `b`: the root, or a block inside one of its quadrants.
+    bool owns(const Block& b) const;
+  };
+  // `part`: the quadrants this walk writes to (null: all of them, on the calling thread).
   void RenderNode(int32_t i, const Image& p, const Coverage& lit, const Coverage& roi,
-                  bool include_unresolved, bool transpose, Image& out) const;
+                  bool include_unresolved, bool transpose, Image& out,
+                  const Quadrants* part = nullptr) const;
   int64_t FactorSize(const Node& n) const;
 
   BlockTree tree_;

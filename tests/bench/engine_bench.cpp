@@ -7,7 +7,9 @@
 // and against the capture time.
 //
 //   engine_bench [--scene groove-textured] [--sizes 16,32,64,128] [--lab 310x350,...]
-//                [--channels 1|3] [--tolerance 0.05] [--levels]
+//                [--channels 1|3] [--tolerance 0.05] [--threads N] [--levels]
+// --threads N: the engine's tests and the renders on N threads (0, the default: one per core);
+// the tensor is the same on any number.
 
 #include <chrono>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/parallel.h"
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/lab/scenes.h"
@@ -42,7 +45,7 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = {16, 32, 64, 128};
   std::vector<std::pair<int, int>> lab_sizes;
   double tolerance = sp::core::Rank1TestOptions{}.tolerance;
-  int channels = 1;
+  int channels = 1, threads = 0;
   bool levels = false;
   for (int i = 1; i < argc; i += 2) {
     if (!std::strcmp(argv[i], "--levels")) {
@@ -55,6 +58,13 @@ int main(int argc, char** argv) {
       scene = argv[i + 1];
     else if (!std::strcmp(argv[i], "--tolerance"))
       tolerance = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--threads")) {
+      threads = std::atoi(argv[i + 1]);
+      if (threads < 0) {
+        std::fprintf(stderr, "--threads takes 0 (one per core) or more, not '%s'\n", argv[i + 1]);
+        return 2;
+      }
+    }
     else if (!std::strcmp(argv[i], "--channels")) {
       channels = std::atoi(argv[i + 1]);
       if (channels != 1 && channels != 3) {
@@ -80,7 +90,7 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: %s [--scene NAME] [--sizes 16,32,64] [--lab 310x350,...] [--channels 1|3] "
-          "[--tolerance X] [--levels]\n",
+          "[--tolerance X] [--threads N] [--levels]\n",
           argv[0]);
       return 2;
     }
@@ -98,7 +108,9 @@ int main(int argc, char** argv) {
         l.phases.plan_s, l.phases.schedule_s, l.phases.predict_s, l.phases.subtract_s,
         l.phases.test_s, 100 * l.relit_error);
   };
-  std::printf("scene %s, tolerance %g, %d channel(s)\n", scene.c_str(), tolerance, channels);
+  sp::core::HierarchicalTensor::SetRenderThreads(threads);
+  std::printf("scene %s, tolerance %g, %d channel(s), %d thread(s)\n", scene.c_str(), tolerance, channels,
+              sp::core::ThreadsFor(threads, sp::core::kMostThreads));
   std::printf("%9s %10s %9s %9s %7s %10s %10s %10s\n", "size", "noise", "patterns", "brute",
               "ratio", "storage_MB", "engine_s", "relit_err");
   auto print_row = [](int w, int h, const char* noise, const sp::core::AcquisitionResult& r) {
@@ -111,6 +123,7 @@ int main(int argc, char** argv) {
   };
   sp::core::AcquisitionOptions ao;
   ao.test.tolerance = tolerance;
+  ao.threads = threads;
   sp::core::AcquisitionCallbacks cb;
   cb.on_level = on_level;
   // Through the virtual lab: its camera's noise, HDR and capture time, at any size.

@@ -1,6 +1,8 @@
 // The acquisition engine on dense transports of known structure.
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -1016,6 +1018,42 @@ class TestEngine : public QObject {
         QCOMPARE(copies[l]->counts().unresolved > 0, l + 1 < copies.size());
       }
       QVERIFY(copies.back()->factors() == r.tensor->factors());
+    }
+  }
+
+  // The rank-1 tests and the children's estimates run on the engine's threads, and the renders
+  // on theirs; what the threads decide is applied in the nodes' order, so one thread or four
+  // give the same acquisition, bit for bit. Through the virtual lab at 64x64 RGB, whose last
+  // level tests more nodes than one chunk holds and whose tensor is large enough for threaded
+  // renders.
+  void tensorIsTheSameOnAnyNumberOfThreads() {
+    std::vector<AcquisitionResult> runs;
+    for (const int threads : {1, 2, 4}) {
+      HierarchicalTensor::SetRenderThreads(threads);
+      VirtualLab lab(MakeScene("groove-textured", SceneSize(64, 64)), CameraModelOptions{}, sp::test::kSeed);
+      AcquisitionOptions o;
+      o.evaluate_error = false;
+      o.threads = threads;
+      runs.push_back(Acquire(lab, o));
+    }
+    HierarchicalTensor::SetRenderThreads(0);
+    const HierarchicalTensor& one = *runs[0].tensor;
+    QVERIFY(one.factors().size() >= HierarchicalTensor::kThreadedFactors);
+    int64_t most_tested = 0;
+    for (const LevelStats& l : runs[0].levels) most_tested = std::max(most_tested, l.tested);
+    QVERIFY2(most_tested > 4096, qPrintable(QString("at most %1 nodes tested in a level").arg(most_tested)));
+    for (const AcquisitionResult& r : runs) {
+      QVERIFY(r.complete);
+      QCOMPARE(r.patterns, runs[0].patterns);
+      const HierarchicalTensor& t = *r.tensor;
+      QCOMPARE(t.nodes().size(), one.nodes().size());
+      for (size_t i = 0; i < t.nodes().size(); ++i) {
+        const Node &x = t.nodes()[i], &y = one.nodes()[i];
+        QVERIFY(x.a == y.a && x.b == y.b && x.kind == y.kind && x.first_child == y.first_child &&
+                x.child_count == y.child_count && x.factor == y.factor);
+      }
+      QCOMPARE(t.factors().size(), one.factors().size());
+      QVERIFY(std::memcmp(t.factors().data(), one.factors().data(), t.factors().size() * sizeof(float)) == 0);
     }
   }
 

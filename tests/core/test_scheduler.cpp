@@ -1,5 +1,6 @@
 // The G^2 scheduler: colourings are proper and economical on graphs of known chromatic number.
 
+#include <algorithm>
 #include <random>
 
 #include "core/engine/scheduler.h"
@@ -99,6 +100,39 @@ class TestScheduler : public QObject {
     QVERIFY2(clique >= 9, qPrintable(QString::number(clique)));
     QVERIFY(clique <= Colours(ColourDSatur(g)));
     QCOMPARE(GreedyCliqueSize({}), 0);
+  }
+
+  // G^2 and the clique search run on threads; the schedule is the same on any number of them.
+  // Graphs of 3,000 vertices, above the size from which the threads are used.
+  void scheduleIsTheSameOnAnyNumberOfThreads() {
+    for (const uint64_t seed : {3u, 4u}) {
+      std::mt19937_64 rng(seed);
+      std::vector<std::pair<int32_t, int32_t>> e;
+      const int n = 3000;
+      for (int k = 0; k < 6 * n; ++k) e.emplace_back(int32_t(rng() % n), int32_t(rng() % n));
+      std::vector<sp::core::Schedule> runs;
+      for (const int threads : {1, 2, 4}) runs.push_back(ScheduleLitBlocks(n, e, {}, false, threads));
+      QVERIFY(runs[0].clique_bound >= 3);
+      for (const sp::core::Schedule& s : runs) {
+        QCOMPARE(s.patterns, runs[0].patterns);
+        QCOMPARE(s.square_edges, runs[0].square_edges);
+        QCOMPARE(s.clique_bound, runs[0].clique_bound);
+        QCOMPARE(s.dsatur_colours, runs[0].dsatur_colours);
+      }
+      std::vector<std::vector<int32_t>> g(static_cast<size_t>(n));
+      for (auto [a, b] : e)
+        if (a != b) {
+          g[size_t(a)].push_back(b);
+          g[size_t(b)].push_back(a);
+        }
+      for (auto& adj : g) {
+        std::sort(adj.begin(), adj.end());
+        adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+      }
+      const auto sq = SquareGraph(g, 1);
+      QCOMPARE(SquareGraph(g, 4), sq);
+      QCOMPARE(GreedyCliqueSize(sq, 4), GreedyCliqueSize(sq, 1));
+    }
   }
 
   void iteratedGreedyNeverAddsColours() {

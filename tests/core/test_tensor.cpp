@@ -235,23 +235,45 @@ class TestTensor : public QObject {
     }
   }
 
-  // The parts of a full render are fixed and added in order: one thread or four give the same
-  // image bit for bit, on a tensor large enough to be rendered on threads.
+  // The parts of a full render are fixed and added in order, and the tree walk's threads each
+  // write their own quadrants in the walk's order: one thread or four give the same image bit
+  // for bit, on a tensor large enough to be rendered on threads. The walk is taken for sparse
+  // light (a few blocks lit, as the engine's patterns) and for a region of the pixels.
   void renderIsTheSameOnAnyNumberOfThreads() {
     const HierarchicalTensor t = RandomTensor(48, 40, 3, 8, 7);
     QVERIFY(t.factors().size() >= HierarchicalTensor::kThreadedFactors);
     const Image p = RandomPattern(t.rays(), 3, 8);
-    std::vector<Image> images;
+    Image sparse = Image::Zero(t.rays(), 3);
+    std::vector<uint8_t> region(size_t(t.rays()), 0);
+    for (int y = 0; y < t.height(); ++y)
+      for (int x = 0; x < t.width(); ++x) {
+        const int64_t r = t.tree().ray(x, y);
+        if ((x / 6 + y / 5) % 7 == 0) sparse.row(r) = p.row(r);
+        if ((x / 4 + 2 * (y / 4)) % 3 == 1) region[size_t(r)] = 1;
+      }
+    QVERIFY(4 * (sparse.array() != 0).rowwise().any().count() < t.rays());
+    std::vector<Image> images, walks, regions;
     for (int threads : {1, 2, 3, 4}) {
       HierarchicalTensor::SetRenderThreads(threads);
       QCOMPARE(HierarchicalTensor::RenderThreads(), threads);
       images.push_back(t.Render(p));
+      walks.push_back(t.Render(sparse));
+      regions.push_back(Image::Zero(t.rays(), 3));
+      t.RenderInto(sparse, Coverage(region.data(), t.width(), t.height()), false, regions.back());
     }
     HierarchicalTensor::SetRenderThreads(0);
-    for (const Image& im : images)
-      QVERIFY(std::memcmp(im.data(), images[0].data(), size_t(im.size()) * sizeof(double)) == 0);
+    for (const std::vector<Image>* set : {&images, &walks, &regions})
+      for (const Image& im : *set)
+        QVERIFY(std::memcmp(im.data(), (*set)[0].data(), size_t(im.size()) * sizeof(double)) == 0);
     const Image walked = PrunedRender(t, p, true);
     QVERIFY((images[0] - walked).norm() <= 1e-12 * walked.norm());
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::VectorXd want = Dense(t, c, true) * sparse.col(c);
+      QVERIFY((walks[0].col(c) - want).norm() <= 1e-6 * want.norm());
+      const Eigen::VectorXd known = Dense(t, c, false) * sparse.col(c);
+      for (int64_t r = 0; r < t.rays(); ++r)
+        if (region[size_t(r)]) QVERIFY(std::abs(regions[0](r, c) - known[r]) <= 1e-6 * known.norm());
+    }
   }
 
   // The flat render's list of leaves is rebuilt after any change, and a copy of the tensor
