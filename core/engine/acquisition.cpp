@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <future>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -719,41 +720,59 @@ void Engine::ReportPlan(int level, const LevelWork& w) const {
 bool Engine::CaptureLevel(int level, LevelWork& w, LevelStats& st, PhaseClock& clock) {
   const BlockTree& tree = t_->tree();
   const int W = m_.width(), H = m_.height();
-  // 4. Capture each pattern and subtract the known transport of the other lit blocks.
-  std::vector<uint8_t> mask(size_t(int64_t(W) * H));
+  // 4. Capture each pattern and subtract the known transport of the other lit blocks. The
+  // tensor does not change during the captures, so each pattern's renders (its predicted image
+  // for the exposure plan, and the known leaves' light over its observed regions) are made on a
+  // thread of their own while the pattern before it is captured; only what they take beyond
+  // that capture is engine time.
   const int64_t level_patterns = int64_t(w.schedule.patterns.size());
-  for (int64_t k = 0; k < level_patterns; ++k) {
-    if (StopRequested()) return false;
-    const auto& members = w.schedule.patterns[size_t(k)];
+  const bool predict = m_.wants_prediction();
+  struct Renders {
+    Pattern pattern;
+    Image lit_image, known;
+  };
+  auto render = [&](int64_t k) {
+    Renders r;
     std::vector<Block> blocks;
+    const auto& members = w.schedule.patterns[size_t(k)];
     for (int32_t v : members) blocks.push_back(tree.block(w.lit[size_t(v)]));
-    Pattern pattern = Pattern::Blocks(blocks);
-    const Image lit_image = pattern.Rasterize(W, H);
-    clock.End(st.phases.subtract_s);
-    if (m_.wants_prediction()) pattern.predicted = t_->Render(lit_image, true);
-    clock.End(st.phases.predict_s);
-    const Capture cap = CaptureChecked(std::move(pattern), level);
-    clock.Restart();  // the capture is not engine time
-    st.capture_s += cap.simulated_s;
-    ++st.patterns;
-    const int64_t saturated = (cap.saturated != 0).count();
-    st.saturated += saturated;
-    const Image flags = saturated > 0 ? Image(cap.saturated.cast<double>()) : Image();
-
-    std::fill(mask.begin(), mask.end(), 0);
+    r.pattern = Pattern::Blocks(blocks);
+    r.lit_image = r.pattern.Rasterize(W, H);
+    if (predict) r.pattern.predicted = t_->Render(r.lit_image, true);
+    std::vector<uint8_t> mask(size_t(int64_t(W) * H), 0);
     for (int32_t v : members)
       for (BlockId y : w.regions[size_t(v)]) {
         const Block& yb = tree.block(y);
         for (int yy = 0; yy < yb.h; ++yy)
           std::fill_n(mask.begin() + (int64_t(yb.y + yy) * W + yb.x), yb.w, uint8_t(1));
       }
-    Image known = Image::Zero(int64_t(W) * H, t_->channels());
-    t_->RenderInto(lit_image, Coverage(mask.data(), W, H), false, known);
-    for (int32_t v : members)
+    r.known = Image::Zero(int64_t(W) * H, t_->channels());
+    t_->RenderInto(r.lit_image, Coverage(mask.data(), W, H), false, r.known);
+    return r;
+  };
+  size_t observations = 0;
+  for (const auto& members : w.schedule.patterns)
+    for (int32_t v : members) observations += w.regions[size_t(v)].size();
+  w.obs.reserve(w.obs.size() + observations);
+  std::future<Renders> next;
+  if (level_patterns > 0) next = std::async(std::launch::async, render, int64_t(0));
+  for (int64_t k = 0; k < level_patterns; ++k) {
+    if (StopRequested()) return false;  // `next` is waited for as it goes
+    Renders r = next.get();
+    if (k + 1 < level_patterns) next = std::async(std::launch::async, render, k + 1);
+    clock.End(st.phases.predict_s);
+    const Capture cap = CaptureChecked(std::move(r.pattern), level);
+    clock.Restart();  // the capture is not engine time
+    st.capture_s += cap.simulated_s;
+    ++st.patterns;
+    const int64_t saturated = (cap.saturated != 0).count();
+    st.saturated += saturated;
+    const Image flags = saturated > 0 ? Image(cap.saturated.cast<double>()) : Image();
+    for (int32_t v : w.schedule.patterns[size_t(k)])
       for (BlockId y : w.regions[size_t(v)]) {
         const Block& yb = tree.block(y);
         Observation o;
-        o.value = CropToBlock(cap.value, W, yb) - CropToBlock(known, W, yb);
+        o.value = CropToBlock(cap.value, W, yb) - CropToBlock(r.known, W, yb);
         o.variance = CropToBlock(cap.variance, W, yb).array() + floor_var_;
         if (flags.size() > 0) {
           Image f = CropToBlock(flags, W, yb);

@@ -106,8 +106,11 @@ struct AcquisitionOptions {
 struct EnginePhases {
   double plan_s = 0;           // the blocks to light, their regions and G (steps 1-2)
   double schedule_s = 0;       // colouring G^2 (step 3)
-  double predict_s = 0;        // each pattern's predicted image, for the exposure plan (step 4)
-  double subtract_s = 0;       // the known leaves' image, taken off the observed regions (step 4)
+  // Each pattern's renders (step 4): its predicted image, for the exposure plan, and the known
+  // leaves' light over its observed regions. They are made while the pattern before it is
+  // captured, so this is only the wait for what that capture did not cover.
+  double predict_s = 0;
+  double subtract_s = 0;       // the known light taken off the observed regions (step 4)
   double test_s = 0;           // rank-1 tests, shrinkage, settling, subdivision (steps 5-6)
   double missing_light_s = 0;  // the floodlit rendering behind missing_light
   EnginePhases& operator+=(const EnginePhases& o) {
