@@ -8,6 +8,8 @@
 #include <string>
 #include <thread>
 
+#include "core/base/parallel.h"
+
 namespace sp::core {
 
 const char* NodeKindName(NodeKind kind) {
@@ -249,11 +251,8 @@ void HierarchicalTensor::RenderInto(const Image& pattern, const Coverage& roi,
   for (Quadrants& o : owned)
     for (BlockId q : quadrants) o.blocks.push_back(tree_.block(q));
   for (size_t q = 0; q < quadrants.size(); ++q) owned[q % size_t(parts)].mine |= 1u << q;
-  std::vector<std::thread> pool;
-  for (int t = 1; t < parts; ++t)
-    pool.emplace_back([&, t] { RenderNode(0, p, lit, roi, include_unresolved, false, out, &owned[size_t(t)]); });
-  RenderNode(0, p, lit, roi, include_unresolved, false, out, &owned[0]);
-  for (std::thread& t : pool) t.join();
+  ParallelFor(owned.size(), parts,
+              [&](size_t t) { RenderNode(0, p, lit, roi, include_unresolved, false, out, &owned[t]); }, 1);
 }
 
 bool HierarchicalTensor::Quadrants::owns(const Block& b) const {

@@ -17,7 +17,7 @@ namespace {
 
 // core's folders from the bottom up: each may include only itself and those before it.
 const std::vector<std::string> kCoreOrder = {
-    "base",       // formatting shared by every layer
+    "base",       // formatting, option checks and threads, shared by every layer
     "tensor",     // images, the ray space, the hierarchical tensor
     "sensor",     // camera response and noise, Bayer mosaic, HDR merge
     "engine",     // the measurement interface, the acquisition engine, error by class of light
