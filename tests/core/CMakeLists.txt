@@ -4,7 +4,9 @@ sp_add_test(core tensor SOURCES test_tensor.cpp DEPS sp_core LABELS tsan)
 sp_add_test(core scheduler SOURCES test_scheduler.cpp DEPS sp_core)
 # The suite's own skip policy: skipped outside CI, failed under CI=true.
 sp_add_test(core skip_policy SOURCES test_skip_policy.cpp)
-sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core sp_lab LABELS stability)
+# engine: about 35 s here, but several minutes under AddressSanitizer (three 64x64 acquisitions
+# through the virtual lab in tensorIsTheSameOnAnyNumberOfThreads alone), hence the timeout.
+sp_add_test(core engine SOURCES test_engine.cpp DEPS sp_core sp_lab LABELS stability TIMEOUT 900)
 # engine_threads: the engine's tests and renders on 1, 2 and 4 threads, alone, so that it also
 # runs under the tsan preset (the whole engine suite would take too long there).
 add_test(NAME core/engine_threads COMMAND test_core_engine tensorIsTheSameOnAnyNumberOfThreads)
