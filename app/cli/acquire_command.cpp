@@ -62,6 +62,7 @@ struct AcquireArgs {
   double symmetry_tolerance = core::kSymmetryTolerance;
   int max_levels = -1;
   int64_t max_patterns = -1;
+  int threads = 0;  // --threads
   std::string guard = "tighten";  // --guard: report, tighten or stop
   std::string unlit_child = "never";  // --unlit-child: never, when-needed or always
   int64_t budget = core::LanczosOptions{}.pattern_budget;
@@ -468,6 +469,8 @@ void RunAcquire(const AcquireArgs& args) {
   options.hierarchical.test.rms_threshold = args.rms_threshold;
   options.hierarchical.max_levels = args.max_levels;
   options.hierarchical.max_patterns = args.max_patterns;
+  options.hierarchical.threads = args.threads;
+  core::HierarchicalTensor::SetRenderThreads(args.threads);
   options.hierarchical.guard = args.guard == "report" ? core::GuardAction::kReport
                                : args.guard == "stop" ? core::GuardAction::kStop
                                                       : core::GuardAction::kTighten;
@@ -793,6 +796,7 @@ void AddAcquireCommand(CLI::App& app) {
       ->check(CLI::IsMember({"never", "when-needed", "always"}))
       ->capture_default_str();
   AddMaxPatternsOption(cmd, &args->max_patterns);
+  AddThreadsOption(cmd, &args->threads);
   cmd->add_option("--tensor", args->tensor_out, "Write the hierarchical tensor (HDF5) to this file");
   cmd->add_option("--json", args->json_out, "Write the report (JSON: totals and one object per level)");
   cmd->add_option("--session", args->session,

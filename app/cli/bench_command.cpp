@@ -17,6 +17,7 @@
 #include "core/eval/bench.h"
 #include "core/io/atomic_file.h"
 #include "core/lab/stability_suite.h"
+#include "core/tensor/hierarchical_tensor.h"
 #include "ui/plots/curve_plot.h"
 
 namespace sp::app {
@@ -33,6 +34,7 @@ struct BenchArgs {
   int64_t lanczos_budget = 0;
   int64_t brute_measure_max_rays = core::BenchOptions{}.brute_measure_max_rays;
   int64_t max_patterns = -1;
+  int threads = 0;  // --threads
   double noise_relative = 1e-4;
   uint64_t seed = 1;
   std::string out;
@@ -115,6 +117,8 @@ void RunBenchCommand(const BenchArgs& args, const std::string& command_line) {
   for (const auto& m : args.methods) o.methods.push_back(core::ParseMethod(m));
   o.hierarchical.test.tolerance = args.tolerance;
   o.hierarchical.max_patterns = args.max_patterns;
+  o.hierarchical.threads = args.threads;
+  core::HierarchicalTensor::SetRenderThreads(args.threads);
   o.hierarchical.Check();
   o.lanczos_budget = args.lanczos_budget;
   o.brute_measure_max_rays = args.brute_measure_max_rays;
@@ -211,6 +215,7 @@ void AddBenchCommand(CLI::App& app) {
                   "Lanczos pattern budget (0: the symmetric run's count on the same scene)")
       ->capture_default_str();
   AddMaxPatternsOption(cmd, &args->max_patterns);
+  AddThreadsOption(cmd, &args->threads);
   cmd->add_option("--brute-measure-max-rays", args->brute_measure_max_rays,
                   "Brute force measures every column up to this many rays, and only counts above")
       ->capture_default_str();

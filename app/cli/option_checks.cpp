@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "core/engine/acquisition.h"
+
 namespace sp::app {
 
 namespace {
@@ -114,6 +116,15 @@ CLI::Option* AddMaxPatternsOption(CLI::App* cmd, int64_t* max_patterns) {
                    "Symmetric and dual: pattern budget of an acquisition; a level that would exceed "
                    "it is not captured and the unresolved blocks keep their coarse estimates (-1: "
                    "no budget)")
+      ->capture_default_str();
+}
+
+CLI::Option* AddThreadsOption(CLI::App* cmd, int* threads) {
+  return cmd
+      ->add_option("--threads", *threads,
+                   "Symmetric and dual: threads of the engine's tests, schedule and renders (0: one "
+                   "per core; at most 8, renders at most 4); the tensor is the same on any number")
+      ->check(CLI::Range(0, core::kMostThreads))
       ->capture_default_str();
 }
 

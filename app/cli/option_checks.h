@@ -17,6 +17,7 @@ extern const CLI::Validator kPositive;     // a finite number > 0
 CLI::Option* AddToleranceOption(CLI::App* cmd, double* tolerance);
 CLI::Option* AddChannelsOption(CLI::App* cmd, int* channels);
 CLI::Option* AddMaxPatternsOption(CLI::App* cmd, int64_t* max_patterns);
+CLI::Option* AddThreadsOption(CLI::App* cmd, int* threads);
 CLI::Option* AddNoiseRelativeOption(CLI::App* cmd, double* relative);
 CLI::Option* AddNoiseSeedOption(CLI::App* cmd, uint64_t* seed);
 

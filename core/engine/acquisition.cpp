@@ -72,6 +72,11 @@ struct Observation {
   Image saturated;  // 1 where the capture saturated; empty when nothing did
 };
 
+// 1 / s per channel, 0 where s is not significant (the estimate c r^T / s has nothing there).
+Eigen::RowVectorXd InverseTotals(const Estimate& e) {
+  return (e.s.array() > 0).select(e.s.array().inverse(), 0.0).matrix();
+}
+
 bool Flagged(const Image& mask, Eigen::Index i, Eigen::Index ch) { return mask.size() > 0 && mask(i, ch) != 0; }
 
 uint64_t Key(BlockId lit, BlockId region) {
@@ -112,14 +117,22 @@ void PredictChild(const BlockTree& tree, const Node& n, const Estimate& parent, 
   const Block& b = tree.block(n.b);
   const Block& a_i = tree.block(ai);
   const Block& b_j = tree.block(bj);
-  const Image ci = CropSubBlock(parent.c, a, a_i);
-  const Image rj = CropSubBlock(n.diagonal() ? parent.c : parent.r, b, b_j);
-  const Eigen::RowVectorXd frac_c = rj.colwise().sum().cwiseProduct(inv_s);
-  const Eigen::RowVectorXd frac_r = ci.colwise().sum().cwiseProduct(inv_s);
-  *pc = ci * frac_c.asDiagonal();
-  *pr = rj * frac_r.asDiagonal();
-  if (var_pc) *var_pc = CropSubBlock(parent.var_c, a, a_i) * frac_c.cwiseAbs2().asDiagonal();
-  if (var_pr) *var_pr = CropSubBlock(n.diagonal() ? parent.var_c : parent.var_r, b, b_j) * frac_r.cwiseAbs2().asDiagonal();
+  const Image& r = n.diagonal() ? parent.c : parent.r;
+  const Eigen::RowVectorXd frac_c = SumSubBlock(r, b, b_j).cwiseProduct(inv_s);
+  const Eigen::RowVectorXd frac_r = SumSubBlock(parent.c, a, a_i).cwiseProduct(inv_s);
+  // Cropped, then scaled in place: this runs for every child, and most children are pixels.
+  *pc = CropSubBlock(parent.c, a, a_i);
+  pc->array().rowwise() *= frac_c.array();
+  *pr = CropSubBlock(r, b, b_j);
+  pr->array().rowwise() *= frac_r.array();
+  if (var_pc) {
+    *var_pc = CropSubBlock(parent.var_c, a, a_i);
+    var_pc->array().rowwise() *= frac_c.array().square();
+  }
+  if (var_pr) {
+    *var_pr = CropSubBlock(n.diagonal() ? parent.var_c : parent.var_r, b, b_j);
+    var_pr->array().rowwise() *= frac_r.array().square();
+  }
 }
 
 // Replaces each flagged value by the prediction, or by the value itself where that is higher
@@ -723,8 +736,9 @@ bool Engine::CaptureLevel(int level, LevelWork& w, LevelStats& st, PhaseClock& c
   // 4. Capture each pattern and subtract the known transport of the other lit blocks. The
   // tensor does not change during the captures, so each pattern's renders (its predicted image
   // for the exposure plan, and the known leaves' light over its observed regions) are made on a
-  // thread of their own while the pattern before it is captured; only what they take beyond
-  // that capture is engine time.
+  // thread of their own while the pattern before it is captured, and its observations are cut
+  // from its capture while the pattern after it is captured (on more than one engine thread);
+  // only what they take beyond those captures is engine time.
   const int64_t level_patterns = int64_t(w.schedule.patterns.size());
   const bool predict = m_.wants_prediction();
   struct Renders {
@@ -750,40 +764,61 @@ bool Engine::CaptureLevel(int level, LevelWork& w, LevelStats& st, PhaseClock& c
     t_->RenderInto(r.lit_image, Coverage(mask.data(), W, H), false, r.known);
     return r;
   };
-  size_t observations = 0;
-  for (const auto& members : w.schedule.patterns)
-    for (int32_t v : members) observations += w.regions[size_t(v)].size();
-  w.obs.reserve(w.obs.size() + observations);
-  std::future<Renders> next;
-  if (level_patterns > 0) next = std::async(std::launch::async, render, int64_t(0));
-  for (int64_t k = 0; k < level_patterns; ++k) {
-    if (StopRequested()) return false;  // `next` is waited for as it goes
-    Renders r = next.get();
-    if (k + 1 < level_patterns) next = std::async(std::launch::async, render, k + 1);
-    clock.End(st.phases.predict_s);
-    const Capture cap = CaptureChecked(std::move(r.pattern), level);
-    clock.Restart();  // the capture is not engine time
-    st.capture_s += cap.simulated_s;
-    ++st.patterns;
+  // Pattern k's observations: each region's capture less the known light, with its noise.
+  using Observed = std::vector<std::pair<uint64_t, Observation>>;
+  auto subtract = [&](int64_t k, Capture cap, Image known) {
+    Observed out;
     const int64_t saturated = (cap.saturated != 0).count();
-    st.saturated += saturated;
     const Image flags = saturated > 0 ? Image(cap.saturated.cast<double>()) : Image();
     for (int32_t v : w.schedule.patterns[size_t(k)])
       for (BlockId y : w.regions[size_t(v)]) {
         const Block& yb = tree.block(y);
         Observation o;
-        o.value = CropToBlock(cap.value, W, yb) - CropToBlock(r.known, W, yb);
+        o.value = CropToBlock(cap.value, W, yb) - CropToBlock(known, W, yb);
         o.variance = CropToBlock(cap.variance, W, yb).array() + floor_var_;
         if (flags.size() > 0) {
           Image f = CropToBlock(flags, W, yb);
           if ((f.array() != 0).any()) o.saturated = std::move(f);
         }
-        w.obs.emplace(Key(w.lit[size_t(v)], y), std::move(o));
+        out.emplace_back(Key(w.lit[size_t(v)], y), std::move(o));
       }
+    return out;
+  };
+  auto keep = [&](Observed observed) {
+    for (auto& [key, o] : observed) w.obs.emplace(key, std::move(o));
+  };
+  size_t observations = 0;
+  for (const auto& members : w.schedule.patterns)
+    for (int32_t v : members) observations += w.regions[size_t(v)].size();
+  w.obs.reserve(w.obs.size() + observations);
+  // On more than one thread, pattern k + 1's renders and pattern k - 1's subtraction run while
+  // pattern k is captured.
+  const bool ahead = result_.threads > 1;
+  std::future<Renders> next;
+  std::future<Observed> previous;
+  if (ahead && level_patterns > 0) next = std::async(std::launch::async, render, int64_t(0));
+  for (int64_t k = 0; k < level_patterns; ++k) {
+    if (StopRequested()) return false;  // the futures are waited for as they go
+    Renders r = ahead ? next.get() : render(k);
+    if (ahead && k + 1 < level_patterns) next = std::async(std::launch::async, render, k + 1);
+    clock.End(st.phases.predict_s);
+    Capture cap = CaptureChecked(std::move(r.pattern), level);
+    clock.Restart();  // the capture is not engine time
+    st.capture_s += cap.simulated_s;
+    ++st.patterns;
+    st.saturated += (cap.saturated != 0).count();
+    if (ahead) {
+      if (previous.valid()) keep(previous.get());
+      previous = std::async(std::launch::async, subtract, k, std::move(cap), std::move(r.known));
+    } else {
+      keep(subtract(k, std::move(cap), std::move(r.known)));
+    }
     clock.End(st.phases.subtract_s);
     if (cb_.on_progress) cb_.on_progress({level, k + 1, level_patterns, patterns_});
     clock.Restart();  // nor is what the caller does with the progress
   }
+  if (previous.valid()) keep(previous.get());
+  clock.End(st.phases.subtract_s);
   return true;
 }
 
@@ -836,7 +871,7 @@ Engine::Judgement Engine::Judge(size_t p, const LevelWork& w) const {
   const Node& n = t_->node(pending_[p].first);
   const Block a = tree.block(n.a), b = tree.block(n.b);
   const auto ca = tree.children(n.a), cb = tree.children(n.b);
-  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  const Eigen::RowVectorXd inv_s = InverseTotals(est);
   // The observation's excluded values: saturated ones, and the sub-blocks of `region` whose
   // pair with the lit block was left out (`of(m)` says whether sub-block m's is).
   auto excluded = [&](const Observation& o, const Block& region, const std::vector<BlockId>& parts,
@@ -895,7 +930,7 @@ void Engine::Children(size_t p, const LevelWork& w, Judgement& j) const {
   const Node& n = t_->node(pending_[p].first);
   const Block a = tree.block(n.a), b = tree.block(n.b);
   const auto ca = tree.children(n.a), cb = tree.children(n.b);
-  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  const Eigen::RowVectorXd inv_s = InverseTotals(est);
   // The children measured (pairs, kids) and those left out by their bounds (empty leaves).
   for (size_t i = 0; i < ca.size(); ++i)
     for (size_t jj = n.diagonal() ? i : 0; jj < cb.size(); ++jj)
@@ -940,7 +975,7 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
   // decided is then applied to the tensor in the nodes' order, which makes the tensor the same
   // on any number of threads. The chunk bounds the children's estimates held at once.
   constexpr size_t kChunk = 4096;
-  const int threads = pending_.size() >= 64 ? ThreadsFor(o_.threads, kMostThreads) : 1;
+  const int threads = pending_.size() >= 64 ? result_.threads : 1;
   std::vector<Judgement> judged;
   for (size_t begin = 0; begin < pending_.size(); begin += kChunk) {
     const size_t end = std::min(pending_.size(), begin + kChunk);
@@ -983,7 +1018,7 @@ void Engine::Apply(int level, size_t p, const LevelWork& w, Judgement& j, LevelS
     ++st.empty;
     ++st.pruned;
   }
-  const Eigen::RowVectorXd inv_s = (est.s.array() > 0).select(est.s.array().inverse(), 0.0).matrix();
+  const Eigen::RowVectorXd inv_s = InverseTotals(est);
   // With keep_dim_light, children below the noise one by one may hold significant light
   // together: the sum of their totals says how much light culling them all would remove.
   const int C = t_->channels();
@@ -1189,6 +1224,7 @@ AcquisitionResult Engine::Run() {
   have_ref_ = o_.evaluate_error && m_.has_ground_truth();
   if (have_ref_) ref_ = ErrorReference::From(m_, o_.probes);
   result_.brute_force_patterns = t_->rays();
+  result_.threads = ThreadsFor(o_.threads, kMostThreads);
 
   bool complete = true;
   for (int level = 0; !(level > 0 && pending_.empty()); ++level) {

@@ -216,6 +216,7 @@ struct AcquisitionResult {
   ErrorByClass error;                // of the last level; see LevelStats::error
   double relit_error = -1;           // its headline; -1 without ground truth
   double engine_s = 0;
+  int threads = 1;      // the engine's threads (AcquisitionOptions::threads resolved)
   EnginePhases phases;  // engine_s by phase, over all levels
   double capture_s = 0;
   bool complete = false;

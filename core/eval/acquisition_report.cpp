@@ -105,6 +105,7 @@ std::string AcquisitionReportJson(const AcquisitionSetup& setup, int width, int 
                 {"stopped", r.guard_stopped},
                 {"reason", r.suspect_reason}};
   j["engine_s"] = r.engine_s;
+  j["threads"] = r.threads;
   j["engine_phases_s"] = PhasesJson(r.phases);
   j["capture_s"] = r.capture_s;
   j["complete"] = r.complete;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "core/base/parallel.h"
 
@@ -368,11 +367,7 @@ std::array<size_t, HierarchicalTensor::kRenderParts + 1> Cuts(const std::vector<
 
 void HierarchicalTensor::SetRenderThreads(int threads) { g_render_threads = std::max(0, threads); }
 
-int HierarchicalTensor::RenderThreads() {
-  const int set = g_render_threads;
-  const int cores = int(std::thread::hardware_concurrency());
-  return std::clamp(set > 0 ? set : cores, 1, kRenderParts);
-}
+int HierarchicalTensor::RenderThreads() { return ThreadsFor(g_render_threads, kRenderParts); }
 
 std::shared_ptr<const HierarchicalTensor::RenderPlan> HierarchicalTensor::Plan() const {
   if (std::shared_ptr<const RenderPlan> plan = plan_.get()) return plan;
@@ -442,13 +437,7 @@ void HierarchicalTensor::RenderPlanned(const Image& p, bool include_unresolved, 
     }
   };
   const int threads = factors_.size() >= kThreadedFactors ? RenderThreads() : 1;
-  auto run = [&](int t) {
-    for (int k = t; k < kRenderParts; k += threads) render_part(k);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
-  run(0);
-  for (std::thread& t : pool) t.join();
+  ParallelFor(size_t(kRenderParts), threads, [&](size_t k) { render_part(int(k)); }, 1);
   // The parts are added in a fixed order: the image does not depend on the threads.
   for (int64_t r = 0; r < n; ++r)
     for (int c = 0; c < C; ++c) {

@@ -149,9 +149,29 @@ class TestCli : public QObject {
     QTest::newRow("more validation captures than rays")
         << "validate" << "--validate: captures must be at most the rays (64)";
     QTest::newRow("unknown class of light") << "class" << "unknown class of light 'spot'";
+    QTest::newRow("too many threads") << "threads" << "--threads";
     QTest::newRow("floodlit validation")
         << "floodlit" << "--validate-classes: classes must be classes other than floodlit";
   }
+  // --threads reaches the engine, and the tensor does not depend on it.
+  void sameResultOnOneThreadAsOnTwo() {
+    const QString npy = Dir() + "/threads16.npy";
+    QCOMPARE(Cli({"export-scene", "--scene", "groove-textured", "--size", "16x16", "--out", npy}).code, 0);
+    QJsonObject j[2];
+    for (int t = 1; t <= 2; ++t) {
+      const QString json = Dir() + QString("/threads%1.json").arg(t);
+      QFile::remove(json);
+      const Run r = Cli({"acquire", "--scene", npy, "--width", "16", "--height", "16", "--noise-relative", "1e-4",
+                         "--validate", "0", "--threads", QString::number(t), "--json", json});
+      QVERIFY2(r.code == 0, qPrintable(r.err));
+      j[t - 1] = ReadJson(json);
+      QCOMPARE(j[t - 1]["threads"].toInt(), t);
+    }
+    QCOMPARE(j[0]["patterns"].toInt(), j[1]["patterns"].toInt());
+    QCOMPARE(j[0]["storage_bytes"].toDouble(), j[1]["storage_bytes"].toDouble());
+    QCOMPARE(j[0]["relit_error"].toDouble(), j[1]["relit_error"].toDouble());
+  }
+
   void progressBetweenLevelLines() {
     // Not on a terminal (a pipe here), --progress-every 0 prints a progress line after every
     // pattern: each level's lines count 1 to its pattern count, before its level line, and the
@@ -236,6 +256,7 @@ class TestCli : public QObject {
     if (fault == "tolerance") args << "--tolerance" << "-1";
     if (fault == "validate") args << "--validate" << "65";
     if (fault == "class") args << "--validate-classes" << "point,spot";
+    if (fault == "threads") args << "--threads" << "9";
     if (fault == "floodlit") args << "--validate-classes" << "line,floodlit";
     const Run r = Cli(args);
     QVERIFY2(r.code != 0, qPrintable(r.out));

@@ -44,6 +44,35 @@ bool Proper(const std::vector<std::vector<int32_t>>& g, const std::vector<int32_
   return true;
 }
 
+// DSatur as written down: among the uncoloured vertices, the one with the most distinct colours
+// among its neighbours, then the highest degree, then the lowest index, takes the smallest colour
+// none of its neighbours has. A plain O(n^2) scan, for checking the fast one against.
+std::vector<int32_t> ReferenceDSatur(const std::vector<std::vector<int32_t>>& g) {
+  const size_t n = g.size();
+  std::vector<int32_t> colour(n, -1);
+  for (size_t step = 0; step < n; ++step) {
+    size_t best = n;
+    size_t best_saturation = 0;
+    for (size_t v = 0; v < n; ++v) {
+      if (colour[v] >= 0) continue;
+      std::vector<int32_t> seen;
+      for (int32_t u : g[v])
+        if (colour[size_t(u)] >= 0) seen.push_back(colour[size_t(u)]);
+      std::sort(seen.begin(), seen.end());
+      const size_t saturation = size_t(std::unique(seen.begin(), seen.end()) - seen.begin());
+      if (best == n || saturation > best_saturation ||
+          (saturation == best_saturation && g[v].size() > g[best].size())) {
+        best = v;
+        best_saturation = saturation;
+      }
+    }
+    int32_t c = 0;
+    while (std::any_of(g[best].begin(), g[best].end(), [&](int32_t u) { return colour[size_t(u)] == c; })) ++c;
+    colour[best] = c;
+  }
+  return colour;
+}
+
 }  // namespace
 
 class TestScheduler : public QObject {
@@ -132,6 +161,25 @@ class TestScheduler : public QObject {
       const auto sq = SquareGraph(g, 1);
       QCOMPARE(SquareGraph(g, 4), sq);
       QCOMPARE(GreedyCliqueSize(sq, 4), GreedyCliqueSize(sq, 1));
+    }
+  }
+
+  void dsaturTakesTheVerticesInDSaturOrder() {
+    // Random graphs with many ties in saturation and degree: the colouring is the reference's,
+    // vertex for vertex.
+    for (const uint64_t seed : {5u, 6u, 7u}) {
+      std::mt19937_64 rng(seed);
+      const int n = 300;
+      std::vector<std::pair<int32_t, int32_t>> e;
+      for (int k = 0; k < 3 * n; ++k) {
+        const int32_t a = int32_t(rng() % n), b = int32_t(rng() % n);
+        if (a != b) e.emplace_back(a, b);
+      }
+      auto g = Graph(n, e);
+      for (auto& adj : g) adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+      QCOMPARE(ColourDSatur(g), ReferenceDSatur(g));
+      const auto sq = SquareGraph(g, 1);
+      QCOMPARE(ColourDSatur(sq), ReferenceDSatur(sq));
     }
   }
 
