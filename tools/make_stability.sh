@@ -46,8 +46,8 @@ strip() { sed "s|$build/app/||; s|$out|results/stability|g"; }
   echo "## Why hdr-extreme's error rises at level 2"
   echo
   echo "The rise is that of the progressive estimate, not of the tensor the acquisition ends with."
-  echo "At 3938b67, \\`symphoto-cli acquire --scene hdr-extreme --size 32x32 --json R.json\\` (the"
-  echo "levels' \\`error.classes.block16\\`): light in 16x16 tiles is 102% off after level 0, 101% after"
+  echo "At 3938b67, \`symphoto-cli acquire --scene hdr-extreme --size 32x32 --json R.json\` (the"
+  echo "levels' \`error.classes.block16\`): light in 16x16 tiles is 102% off after level 0, 101% after"
   echo "level 1, 174% after level 2, then 47%, 2.9% and 0.7%. An unresolved block stands for its"
   echo "images' rank-1 estimate c c^T / s. On the diagonal block that holds the retroreflective spot,"
   echo "c is nearly all spot, so the light of a tile that falls on the block's other rays is put on"
