@@ -420,7 +420,10 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
 // p + max(0, 1 - (d - 2) / z) (m - p), with z the misfit sum_i (m_i - p_i)^2 / var_i, has a lower
 // expected squared error than the measured values m whatever the truth is (d >= 3, Gaussian
 // noise): noise is pulled toward the prediction, and a misfit far above the noise (an edge the
-// parent could not see) is kept almost whole. The groups: the children that become leaves from
+// parent could not see) is kept almost whole. With shrink_keeps_totals the target is the
+// prediction scaled to the group's measured total, beta p with beta = max(0, sum m) / sum p, and
+// the rule takes d - 3: the estimate's total is then the measured one, which a sum over many
+// pixels knows far better than z (dominated by the pixels' noise) can tell. The groups: the children that become leaves from
 // this level's images alone (pixels, and in symmetric mode rows one ray wide) together, and
 // each other child on its own (its c and r), so that one child's edge leaves the others shrunk.
 void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
@@ -479,24 +482,42 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
   };
   for (const std::vector<Part>& group : groups)
     for (int ch = 0; ch < C; ++ch) {
-      double z = 0;
+      // The group's measured and predicted totals: where both are positive and the measured
+      // one is significant, the target is the prediction scaled to the measured total.
+      double sum_m = 0, sum_p = 0, var_m = 0;
       int64_t d = 0;
       for (const Part& part : group)
         for (int64_t i = 0; i < part.predicted.rows(); ++i) {
           double m = 0, var = 0;
           if (measured(part, i, ch, m, var) && var > 0) {
-            z += (m - part.predicted(i, ch)) * (m - part.predicted(i, ch)) / var;
+            sum_m += m;
+            sum_p += part.predicted(i, ch);
+            var_m += var;
             ++d;
           }
         }
-      if (d < 3 || !(z > 0)) continue;
-      const double keep = std::max(0.0, 1.0 - double(d - 2) / z);
+      const bool scaled = o_.shrink_keeps_totals && d >= 4 && sum_p > 0;
+      const double beta = scaled ? std::max(0.0, sum_m) / sum_p : 1.0;
+      double z = 0;
+      for (const Part& part : group)
+        for (int64_t i = 0; i < part.predicted.rows(); ++i) {
+          double m = 0, var = 0;
+          if (measured(part, i, ch, m, var) && var > 0) {
+            const double miss = m - beta * part.predicted(i, ch);
+            z += miss * miss / var;
+          }
+        }
+      // One parameter fitted (the scale) costs one degree of freedom: d - 3 in place of d - 2.
+      const int64_t dof = scaled ? d - 3 : d - 2;
+      if (dof < 1 || !(z > 0)) continue;
+      const double keep = std::max(0.0, 1.0 - double(dof) / z);
       for (const Part& part : group) {
         Estimate& e = kids[part.kid];
         for (int64_t i = 0; i < part.predicted.rows(); ++i) {
           double m = 0, var = 0;
           if (!measured(part, i, ch, m, var)) continue;
-          const double shrunk = part.predicted(i, ch) + keep * (m - part.predicted(i, ch));
+          const double target = beta * part.predicted(i, ch);
+          const double shrunk = target + keep * (m - target);
           if (part.side == kPixel) {
             e.c(0, ch) = shrunk;
             e.r(0, ch) = shrunk;

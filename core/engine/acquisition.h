@@ -59,6 +59,12 @@ struct AcquisitionOptions {
   // whatever the scene (false: the measured images as they are; docs/ENGINE.md, "Shrinkage").
   // It weighs misfit by the noise model, so only the noise-aware rank-1 test uses it.
   bool shrink_children = true;
+  // Shrinkage pulls a group of images toward the parent's prediction scaled to their measured
+  // total (James-Stein toward a fitted scale, d - 3 degrees of freedom), so that only their
+  // profile is shrunk: the total is measured far better than the pixels, and near the noise
+  // floor the unscaled rule pulls every child toward the parent's total and the tensor's energy
+  // with it (docs/ENGINE.md, "Shrinkage"). False: toward the prediction as it is.
+  bool shrink_keeps_totals = true;
   // Off the diagonal, each side of an unresolved node's estimate (c over a, r over b) is scaled
   // so that its sum is s, the two sums combined by their noise: the estimate's total then
   // follows the better-measured side instead of the noisier one, and a side whose own sum is

@@ -13,7 +13,8 @@
 //   foreign_bench [--size 64x64] [--members 12] [--family-seed 1] [--channels 3]
 //                 [--tolerance X] [--significance K] [--corrected 0|1] [--validate K]
 //                 [--noise-relative R] [--pooled-test 0|1] [--decompose 0|1]
-//                 [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1] [--bounds 0|1]
+//                 [--keep-dim 0|1] [--shrink 0|1] [--shrink-totals 0|1] [--rescale 0|1]
+//                 [--bounds 0|1]
 //                 [--unlit-child never|when-needed|always] [--without-band R]
 
 #include <algorithm>
@@ -151,8 +152,8 @@ int Usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--size WxH] [--members N] [--family-seed S] [--channels 1|3] [--tolerance X]\n"
                "          [--significance K] [--corrected 0|1] [--validate K] [--noise-relative R]\n"
-               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1] [--rescale 0|1]\n"
-               "          [--bounds 0|1]\n"
+               "          [--pooled-test 0|1] [--decompose 0|1] [--keep-dim 0|1] [--shrink 0|1]\n"
+               "          [--shrink-totals 0|1] [--rescale 0|1] [--bounds 0|1]\n"
                "          [--unlit-child never|when-needed|always] [--without-band R]\n",
                argv0);
   return 2;
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
        {"--corrected", [&](const std::string& v) { options.test.corrected = v == "1"; }},
        {"--significance", [&](const std::string& v) { options.test.significance = std::stod(v); }},
        {"--shrink", [&](const std::string& v) { options.shrink_children = v == "1"; }},
+       {"--shrink-totals", [&](const std::string& v) { options.shrink_keeps_totals = v == "1"; }},
        {"--keep-dim", [&](const std::string& v) { options.keep_dim_light = v == "1"; }},
        {"--rescale", [&](const std::string& v) { options.rescale_sides = v == "1"; }},
        {"--bounds", [&](const std::string& v) { options.prune_by_bounds = v == "1"; }},
@@ -207,7 +209,9 @@ int main(int argc, char** argv) {
               options.test.significance, options.test.corrected ? " (shared over images)" : "",
               options.test.per_child ? "per-child" : "pooled",
               options.keep_dim_light ? ", dim children kept together" : ", dim children culled one by one",
-              options.shrink_children ? ", children shrunk toward the parent" : "",
+              !options.shrink_children         ? ""
+              : options.shrink_keeps_totals ? ", children's profiles shrunk toward the parent's"
+                                            : ", children shrunk toward the parent",
               options.rescale_sides ? ", sides scaled to the combined total" : "", unlit);
   if (options.prune_by_bounds) std::printf("child pairs below the noise by their bounds left out\n");
   if (without_band >= 0)

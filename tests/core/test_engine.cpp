@@ -405,6 +405,65 @@ class TestEngine : public QObject {
     QVERIFY(err[1] < err[0]);
   }
 
+  void shrunkChildrenKeepTheirMeasuredTotals() {
+    // Signal at the noise floor (the dark scene: each pixel about as noisy as it is bright),
+    // where a child's total over its block is measured far better than its pixels. Shrinking
+    // the pixels toward the parent's rank-1 estimate must not shrink the total with them: a
+    // quadrant's light in a quadrant is what its images sum to. After level 1, the 16 quadrant
+    // pairs' sums in the tensor against the exact ones; then, over a whole acquisition, no
+    // class of light worse than the floodlit image alone gives (level 0).
+    SceneOptions so;
+    so.width = so.height = 64;
+    so.channels = 1;
+    const std::shared_ptr<const SceneTransport> scene = MakeScene("dark", so);
+    // 0: images as measured, 1: shrunk, totals kept (the default), 2: shrunk whole.
+    double share[3] = {0, 0, 0};
+    for (const int mode : {0, 1, 2}) {
+      VirtualLab lab(scene, CameraModelOptions{}, sp::test::kSeed);
+      AcquisitionOptions o;
+      o.shrink_keeps_totals = mode == 1;
+      o.shrink_children = mode != 0;
+      o.max_levels = 1;
+      o.evaluate_error = false;
+      const AcquisitionResult r = Acquire(lab, o);
+      auto quadrant = [&](int i) {
+        Image m = Image::Zero(64 * 64, 1);
+        for (int y = 0; y < 32; ++y)
+          for (int x = 0; x < 32; ++x) m((i / 2 * 32 + y) * 64 + i % 2 * 32 + x, 0) = 1;
+        return m;
+      };
+      double off = 0, total = 0;
+      for (int j = 0; j < 4; ++j) {
+        const Image lit = quadrant(j), got = r.tensor->Render(lit), exact = lab.Exact(lit);
+        for (int i = 0; i < 4; ++i) {
+          const Image seen = quadrant(i);
+          off += std::abs(got.cwiseProduct(seen).sum() - exact.cwiseProduct(seen).sum());
+          total += exact.cwiseProduct(seen).sum();
+        }
+      }
+      qInfo("quadrant sums after level 1, %s: %.2f%% off", mode == 0 ? "as measured" : mode == 1 ? "totals kept" : "shrunk whole",
+            100 * off / total);
+      share[mode] = off / total;
+    }
+    // Kept totals are as far off as the measured images' own sums (their noise), where shrinking
+    // the totals with the pixels (the rule without the scale) puts them far off.
+    QVERIFY2(share[1] <= 1.05 * share[0], qPrintable(QString("%1 against %2 as measured").arg(share[1]).arg(share[0])));
+    QVERIFY(share[2] > 5 * share[1]);
+    VirtualLab lab(scene, CameraModelOptions{}, sp::test::kSeed);
+    const AcquisitionResult r = Acquire(lab, AcquisitionOptions{});
+    QVERIFY(r.complete && TensorFinite(*r.tensor) && r.levels.size() > 3);
+    const ErrorByClass& first = r.levels.front().error;
+    qInfo("point, line, block4, floodlit light after level 0: %.4f %.4f %.4f %.4f, at the end: %.4f %.4f %.4f %.4f",
+          first.of(LightClass::kPoint).rms, first.of(LightClass::kLine).rms, first.of(LightClass::kBlock4).rms,
+          first.of(LightClass::kFloodlit).rms, r.error.of(LightClass::kPoint).rms, r.error.of(LightClass::kLine).rms,
+          r.error.of(LightClass::kBlock4).rms, r.error.of(LightClass::kFloodlit).rms);
+    for (const LevelStats& l : r.levels)
+      for (const LightClass c : {LightClass::kPoint, LightClass::kLine, LightClass::kBlock4, LightClass::kFloodlit})
+        QVERIFY2(l.error.of(c).rms <= first.of(c).rms,
+                 qPrintable(QString("%1 light after level %2: %3, after level 0: %4")
+                                .arg(LightClassName(c)).arg(l.level).arg(l.error.of(c).rms).arg(first.of(c).rms)));
+  }
+
   void noisyPixelDoesNotSpoilItsNeighbours() {
     // Off the diagonal a pixel leaf T[i,j] is measured twice: at i while j is lit, and at j
     // while i is lit. One ray that is far noisier than the rest (a bright pixel's shot noise)
