@@ -7,7 +7,8 @@
 // and against the capture time.
 //
 //   engine_bench [--scene groove-textured] [--sizes 16,32,64,128] [--lab 310x350,...]
-//                [--channels 1|3] [--tolerance 0.05] [--threads N] [--levels]
+//                [--channels 1|3] [--tolerance 0.05] [--threads N] [--shrink-totals 0|1]
+//                [--levels]
 // --threads N: the engine's tests and the renders on N threads (0, the default: one per core);
 // the tensor is the same on any number.
 
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<int, int>> lab_sizes;
   double tolerance = sp::core::Rank1TestOptions{}.tolerance;
   int channels = 1, threads = 0;
-  bool levels = false;
+  bool levels = false, shrink_totals = true;
   for (int i = 1; i < argc; i += 2) {
     if (!std::strcmp(argv[i], "--levels")) {
       levels = true;
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    else if (!std::strcmp(argv[i], "--shrink-totals"))
+      shrink_totals = std::strcmp(argv[i + 1], "0") != 0;
     else if (!std::strcmp(argv[i], "--channels")) {
       channels = std::atoi(argv[i + 1]);
       if (channels != 1 && channels != 3) {
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: %s [--scene NAME] [--sizes 16,32,64] [--lab 310x350,...] [--channels 1|3] "
-          "[--tolerance X] [--threads N] [--levels]\n",
+          "[--tolerance X] [--threads N] [--shrink-totals 0|1] [--levels]\n",
           argv[0]);
       return 2;
     }
@@ -124,6 +127,7 @@ int main(int argc, char** argv) {
   sp::core::AcquisitionOptions ao;
   ao.test.tolerance = tolerance;
   ao.threads = threads;
+  ao.shrink_keeps_totals = shrink_totals;
   sp::core::AcquisitionCallbacks cb;
   cb.on_level = on_level;
   // Through the virtual lab: its camera's noise, HDR and capture time, at any size.
