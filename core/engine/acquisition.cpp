@@ -423,9 +423,10 @@ void Engine::Settle(int32_t node, Estimate e, bool diagonal, LevelStats& st) {
 // parent could not see) is kept almost whole. With shrink_keeps_totals the target is the
 // prediction scaled to the group's measured total, beta p with beta = max(0, sum m) / sum p, and
 // the rule takes d - 3: the estimate's total is then the measured one, which a sum over many
-// pixels knows far better than z (dominated by the pixels' noise) can tell. The groups: the children that become leaves from
-// this level's images alone (pixels, and in symmetric mode rows one ray wide) together, and
-// each other child on its own (its c and r), so that one child's edge leaves the others shrunk.
+// pixels knows far better than z (dominated by the pixels' noise) can tell. The groups: the
+// children that become leaves from this level's images alone (pixels, and in symmetric mode
+// rows one ray wide) together, and each other child on its own (its c and r), so that one
+// child's edge leaves the others shrunk.
 void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::RowVectorXd& inv_s,
                             const std::vector<std::pair<BlockId, BlockId>>& pairs,
                             std::vector<Estimate>& kids) const {
@@ -482,8 +483,9 @@ void Engine::ShrinkChildren(const Node& n, const Estimate& parent, const Eigen::
   };
   for (const std::vector<Part>& group : groups)
     for (int ch = 0; ch < C; ++ch) {
-      // The group's measured and predicted totals: where both are positive and the measured
-      // one is significant, the target is the prediction scaled to the measured total.
+      // The group's measured and predicted totals: where the predicted one is positive, the
+      // target is the prediction scaled to the measured total (to zero where that is not
+      // positive).
       double sum_m = 0, sum_p = 0, var_m = 0;
       int64_t d = 0;
       for (const Part& part : group)

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       }
     }
     else if (!std::strcmp(argv[i], "--shrink-totals"))
-      shrink_totals = std::strcmp(argv[i + 1], "0") != 0;
+      shrink_totals = std::strcmp(argv[i + 1], "1") == 0;
     else if (!std::strcmp(argv[i], "--channels")) {
       channels = std::atoi(argv[i + 1]);
       if (channels != 1 && channels != 3) {
