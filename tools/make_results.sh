@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # Generates docs/RESULTS.md from real benchmark runs: never edit RESULTS.md by hand.
 #
-#   tools/make_results.sh [BUILD_DIR] [MATRIX_SIZE] [PAPER_SCENES]
+#   tools/make_results.sh [BUILD_DIR] [MATRIX_SIZE|none] [PAPER_SCENES]
 #
-# BUILD_DIR defaults to build/dev (as built by ./symphoto), MATRIX_SIZE to 128x128, and
-# PAPER_SCENES (comma-separated) to every built-in scene. Runs, in order: the paper scenes at
-# 310x350 (symmetric photography, and brute force's exact count), dual photography at 310x350
-# on the book (the paper's Fig. 8) with a pattern budget, and the full matrix at MATRIX_SIZE for
-# every scene (four methods, tolerance sweep, plots). The stability suite has its own document,
-# docs/STABILITY.md (tools/make_stability.sh, seconds to run), whose table RESULTS.md repeats. DUAL_SCENES
-# (comma-separated, default book; empty to skip) chooses the dual-photography scenes at 310x350
-# and DUAL_BUDGET (default 3000) their pattern budget. With REUSE=1, a run whose report.md
-# already exists is not run again.
+# BUILD_DIR defaults to build/dev (as built by ./symphoto), MATRIX_SIZE to 128x128 (none: no
+# matrix), and PAPER_SCENES (comma-separated) to every built-in scene. Runs, in order: the paper
+# scenes at 310x350 (symmetric photography, and brute force's exact count), dual photography at
+# 310x350 on the book (the paper's Fig. 8) with a pattern budget, and the full matrix at
+# MATRIX_SIZE for every scene (four methods, tolerance sweep, plots). The stability suite has
+# its own document, docs/STABILITY.md (tools/make_stability.sh, seconds to run), whose table
+# RESULTS.md repeats. DUAL_SCENES (comma-separated, default book; empty to skip) chooses the
+# dual-photography scenes at 310x350 and DUAL_BUDGET (default 3000) their pattern budget. With
+# REUSE=1, a run whose report.md already exists is not run again.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$root/build/dev}
@@ -29,6 +29,9 @@ dual_cmd=("$cli" bench --size 310x350 --scenes "$dual_scenes" --methods dual --m
   --sweep "" --no-plots --out "$out/310x350-dual")
 # The matrix runs as two processes (one per core), each on half of the scenes; the hierarchical
 # methods get a budget of a quarter of brute force's patterns (MATRIX_BUDGET overrides it).
+# MATRIX_SIZE "none" leaves the matrix out (the 310x350 runs alone).
+with_matrix=1
+[ "$matrix_size" = none ] && with_matrix=0 && matrix_size=128x128
 rays=$(( ${matrix_size%x*} * ${matrix_size#*x} ))
 matrix_budget=${MATRIX_BUDGET:-$(( rays / 4 ))}
 matrix_scenes_1=white,plane,groove-white,groove-mixed,groove-textured,book,blocker
@@ -53,10 +56,12 @@ provenance() {
 }
 run "$out/310x350" "${paper_cmd[@]}"
 [ -n "$dual_scenes" ] && run "$out/310x350-dual" "${dual_cmd[@]}"
-run "$out/matrix-1" "${matrix_cmd_1[@]}" &
-first=$!
-run "$out/matrix-2" "${matrix_cmd_2[@]}"
-wait "$first"
+if [ "$with_matrix" = 1 ]; then
+  run "$out/matrix-1" "${matrix_cmd_1[@]}" &
+  first=$!
+  run "$out/matrix-2" "${matrix_cmd_2[@]}"
+  wait "$first"
+fi
 
 strip() { sed "s|$build/app/||; s|$out|results|g"; }
 {
@@ -71,8 +76,10 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   cmds=("${paper_cmd[*]}")
   dirs=("$out/310x350")
   if [ -n "$dual_scenes" ]; then cmds+=("${dual_cmd[*]}"); dirs+=("$out/310x350-dual"); fi
-  cmds+=("${matrix_cmd_1[*]}" "${matrix_cmd_2[*]}")
-  dirs+=("$out/matrix-1" "$out/matrix-2")
+  if [ "$with_matrix" = 1 ]; then
+    cmds+=("${matrix_cmd_1[*]}" "${matrix_cmd_2[*]}")
+    dirs+=("$out/matrix-1" "$out/matrix-2")
+  fi
   for i in "${!cmds[@]}"; do
     echo "  - \`$(echo "${cmds[$i]}" | strip)\` ($(provenance "${dirs[$i]}"))"
   done
@@ -103,18 +110,23 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   sed -n '/^| scene | size | patterns/,/^$/p' "$root/../shared/docs/ALGORITHM.md" 2>/dev/null ||
     echo "(the paper's table is in ../shared/docs/ALGORITHM.md)"
   echo
-  echo "## All methods at $matrix_size"
-  echo
-  echo "Plots: [docs/results/](results/) (\`error_vs_patterns_<scene>.png\`, \`error_vs_time_<scene>.png\`,"
-  echo "\`sweep-1.png\` and \`sweep-2.png\` for the two halves of the scenes). Symmetric and dual photography"
-  echo "have a budget of $matrix_budget patterns here, a quarter of brute force's (\`--max-patterns\`); a row"
-  echo "that reached it is marked \`(budget reached)\`."
-  for part in 1 2; do
+  if [ "$with_matrix" = 1 ]; then
+    echo "## All methods at $matrix_size"
     echo
-    echo "### Scenes $(eval echo "\$matrix_scenes_$part" | sed 's/,/, /g')"
-    echo
-    sed -n '/^## Patterns/,$p' "$out/matrix-$part/report.md" | sed 's/^### /#### /; s/^## /#### /' | strip
-  done
+    echo "Plots: [docs/results/](results/) (\`error_vs_patterns_<scene>.png\`, \`error_vs_time_<scene>.png\`,"
+    echo "\`sweep-1.png\` and \`sweep-2.png\` for the two halves of the scenes). Symmetric and dual photography"
+    echo "have a budget of $matrix_budget patterns here, a quarter of brute force's (\`--max-patterns\`); a row"
+    echo "that reached it is marked \`(budget reached)\`."
+    for part in 1 2; do
+      echo
+      echo "### Scenes $(eval echo "\$matrix_scenes_$part" | sed 's/,/, /g')"
+      echo
+      sed -n '/^## Patterns/,$p' "$out/matrix-$part/report.md" | sed 's/^### /#### /; s/^## /#### /' | strip
+    done
+  else
+    echo "This edition leaves out the comparison of all methods at a smaller size (\`MATRIX_SIZE=none\`);"
+    echo "\`tools/make_results.sh\` with a size, 128x128 by default, adds it."
+  fi
   echo
   echo "## Stability on stiff and extreme cases"
   echo
@@ -126,13 +138,16 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
   echo
   sed -n '/^| case | input/,/^$/p' "$root/docs/STABILITY.md"
 } > "$root/docs/RESULTS.md"
+# The plots are the matrix's: without it there are none.
 rm -rf "$root/docs/results"
-mkdir -p "$root/docs/results"
-for part in 1 2; do
-  for f in "$out/matrix-$part"/*.png; do
-    name=$(basename "$f")
-    [ "$name" = sweep.png ] && name=sweep-$part.png
-    cp "$f" "$root/docs/results/$name"
+if [ "$with_matrix" = 1 ]; then
+  mkdir -p "$root/docs/results"
+  for part in 1 2; do
+    for f in "$out/matrix-$part"/*.png; do
+      name=$(basename "$f")
+      [ "$name" = sweep.png ] && name=sweep-$part.png
+      cp "$f" "$root/docs/results/$name"
+    done
   done
-done
+fi
 echo "wrote $root/docs/RESULTS.md"
