@@ -124,8 +124,8 @@ strip() { sed "s|$build/app/||; s|$out|results|g"; }
       sed -n '/^## Patterns/,$p' "$out/matrix-$part/report.md" | sed 's/^### /#### /; s/^## /#### /' | strip
     done
   else
-    echo "This edition leaves out the comparison of all methods at a smaller size (\`MATRIX_SIZE=none\`);"
-    echo "\`tools/make_results.sh\` with a size, 128x128 by default, adds it."
+    echo "This edition leaves out the comparison of all methods at a smaller size (a MATRIX_SIZE of"
+    echo "\`none\`); \`tools/make_results.sh\` with a size, 128x128 by default, adds it."
   fi
   echo
   echo "## Stability on stiff and extreme cases"
