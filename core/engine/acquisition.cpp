@@ -909,8 +909,10 @@ Engine::Judgement Engine::Judge(size_t p, const LevelWork& w) const {
     }
     return ex;
   };
-  // One piece of evidence per observed image (per lit child).
+  // One piece of evidence per observed image (per lit child), each weighed by the contrast
+  // over its region.
   std::vector<Rank1Evidence> per_child;
+  const Image contrast_a = CropToBlock(contrast_, W, a);
   // Lighting b_j, the estimate predicts c (r . 1_bj) / s over a; and the mirror.
   for (size_t jj = 0; jj < cb.size(); ++jj) {
     const auto it = w.obs.find(Key(cb[jj], n.a));
@@ -919,21 +921,19 @@ Engine::Judgement Engine::Judge(size_t p, const LevelWork& w) const {
     const Eigen::RowVectorXd frac =
         SumSubBlock(n.diagonal() ? est.c : est.r, b, tree.block(cb[jj])).cwiseProduct(inv_s);
     per_child.emplace_back();
-    per_child.back().Add(o.value, est.c * frac.asDiagonal(),
-                         o.variance + est.var_c * frac.cwiseProduct(frac).asDiagonal(), CropToBlock(contrast_, W, a),
-                         excluded(o, a, ca, [&](size_t i) { return LeftOut(w, p, i, jj, cb.size()); }));
+    per_child.back().AddScaled(o.value, o.variance, est.c, est.var_c, frac, contrast_a,
+                               excluded(o, a, ca, [&](size_t i) { return LeftOut(w, p, i, jj, cb.size()); }));
   }
   if (!n.diagonal()) {
+    const Image contrast_b = CropToBlock(contrast_, W, b);
     for (size_t i = 0; i < ca.size(); ++i) {
       const auto it = w.obs.find(Key(ca[i], n.b));
       if (it == w.obs.end()) continue;
       const Observation& o = it->second;
       const Eigen::RowVectorXd frac = SumSubBlock(est.c, a, tree.block(ca[i])).cwiseProduct(inv_s);
       per_child.emplace_back();
-      per_child.back().Add(o.value, est.r * frac.asDiagonal(),
-                           o.variance + est.var_r * frac.cwiseProduct(frac).asDiagonal(),
-                           CropToBlock(contrast_, W, b),
-                           excluded(o, b, cb, [&](size_t jj) { return LeftOut(w, p, i, jj, cb.size()); }));
+      per_child.back().AddScaled(o.value, o.variance, est.r, est.var_r, frac, contrast_b,
+                                 excluded(o, b, cb, [&](size_t jj) { return LeftOut(w, p, i, jj, cb.size()); }));
     }
   }
   Rank1Verdict verdict = Rank1JudgeAll(per_child, o_.test);
@@ -998,12 +998,15 @@ void Engine::TestAndSplit(int level, const LevelWork& w, LevelStats& st) {
   // decided is then applied to the tensor in the nodes' order, which makes the tensor the same
   // on any number of threads. The chunk bounds the children's estimates held at once.
   constexpr size_t kChunk = 4096;
-  const int threads = pending_.size() >= 64 ? result_.threads : 1;
+  const int threads = result_.threads;
   std::vector<Judgement> judged;
   for (size_t begin = 0; begin < pending_.size(); begin += kChunk) {
     const size_t end = std::min(pending_.size(), begin + kChunk);
     judged.assign(end - begin, Judgement{});
-    ParallelFor(end - begin, threads, [&](size_t k) { judged[k] = Judge(begin + k, w); }, 32);
+    // Runs of up to 32 nodes, but at least a few per thread: the coarse levels have few nodes,
+    // each over many rays.
+    const size_t grain = std::clamp<size_t>((end - begin) / (8 * size_t(threads)), 1, 32);
+    ParallelFor(end - begin, threads, [&](size_t k) { judged[k] = Judge(begin + k, w); }, grain);
     for (size_t p = begin; p < end; ++p) Apply(level, p, w, judged[p - begin], st);
   }
 }

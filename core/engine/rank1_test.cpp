@@ -35,6 +35,29 @@ void Rank1Evidence::Add(const Image& measured, const Image& predicted, const Ima
   }
 }
 
+void Rank1Evidence::AddScaled(const Image& measured, const Image& var, const Image& profile,
+                              const Image& profile_var, const Eigen::RowVectorXd& frac, const Image& weight,
+                              const Image& exclude) {
+  const bool weighted = weight.size() == measured.size();
+  const bool masked = exclude.size() == measured.size();
+  const Eigen::Index rows = measured.rows();
+  // Column by column, as Add walks the images (column-major).
+  for (Eigen::Index k = 0; k < measured.cols(); ++k) {
+    const double f = frac[k], f2 = f * f;
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const Eigen::Index i = k * rows + r;
+      if (masked && exclude.data()[i] != 0) continue;
+      const double m = measured.data()[i], d = m - profile.data()[i] * f;
+      const double v = var.data()[i] + profile_var.data()[i] * f2;
+      const double w = weighted ? weight.data()[i] : 1.0;
+      misfit2 += w * d * d;
+      signal2 += w * m * m;
+      chi2 += v > 0 ? d * d / v : (d != 0 ? std::numeric_limits<double>::infinity() : 0.0);
+      ++count;
+    }
+  }
+}
+
 double ChiSquareBound(int64_t count, double z, bool corrected) {
   const double nu = double(count);
   if (!corrected) return nu * (1.0 + z * std::sqrt(2.0 / nu));

@@ -47,6 +47,11 @@ struct Rank1Evidence {
   // is non-zero are left out: they were not measured (saturated).
   void Add(const Image& measured, const Image& predicted, const Image& variance,
            const Image& weight = Image(), const Image& exclude = Image());
+  // The same for the prediction profile * diag(frac) (each channel k of `profile` scaled by
+  // frac[k]) with the variance variance + profile_variance * diag(frac^2), without forming
+  // either image: the same sums, value for value.
+  void AddScaled(const Image& measured, const Image& variance, const Image& profile, const Image& profile_variance,
+                 const Eigen::RowVectorXd& frac, const Image& weight = Image(), const Image& exclude = Image());
 };
 
 // The verdict of the test on one piece of evidence. Noise-aware test: accepts when
