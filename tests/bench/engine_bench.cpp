@@ -8,13 +8,17 @@
 //
 //   engine_bench [--scene groove-textured] [--sizes 16,32,64,128] [--lab 310x350,...]
 //                [--channels 1|3] [--tolerance 0.05] [--threads N] [--shrink-totals 0|1]
-//                [--levels]
+//                [--patches N] [--levels]
 // --threads N: the engine's tests and the renders on N threads (0, the default: one per core);
 // the tensor is the same on any number.
+// --patches N: with --lab, the most coarse patches that carry the scene's inter-reflection
+// (SceneOptions::max_patches, 16 to 16384; the lab's default 4096); the run prints how many it
+// made and their side.
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,6 +27,7 @@
 #include "core/engine/acquisition.h"
 #include "core/engine/dense_measurement.h"
 #include "core/lab/scenes.h"
+#include "core/lab/surface_transport.h"
 #include "core/lab/virtual_lab.h"
 
 namespace {
@@ -46,7 +51,7 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = {16, 32, 64, 128};
   std::vector<std::pair<int, int>> lab_sizes;
   double tolerance = sp::core::Rank1TestOptions{}.tolerance;
-  int channels = 1, threads = 0;
+  int channels = 1, threads = 0, patches = sp::core::SceneOptions{}.max_patches;
   bool levels = false, shrink_totals = true;
   for (int i = 1; i < argc; i += 2) {
     if (!std::strcmp(argv[i], "--levels")) {
@@ -63,6 +68,13 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[i + 1]);
       if (threads < 0) {
         std::fprintf(stderr, "--threads takes 0 (one per core) or more, not '%s'\n", argv[i + 1]);
+        return 2;
+      }
+    }
+    else if (!std::strcmp(argv[i], "--patches")) {
+      patches = std::atoi(argv[i + 1]);
+      if (patches < 16 || patches > 16384) {
+        std::fprintf(stderr, "--patches takes 16 to 16384, not '%s'\n", argv[i + 1]);
         return 2;
       }
     }
@@ -93,7 +105,7 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: %s [--scene NAME] [--sizes 16,32,64] [--lab 310x350,...] [--channels 1|3] "
-          "[--tolerance X] [--threads N] [--shrink-totals 0|1] [--levels]\n",
+          "[--tolerance X] [--threads N] [--shrink-totals 0|1] [--patches N] [--levels]\n",
           argv[0]);
       return 2;
     }
@@ -136,7 +148,12 @@ int main(int argc, char** argv) {
     so.width = w;
     so.height = h;
     so.channels = channels;
-    sp::core::VirtualLab lab(sp::core::MakeScene(scene, so), sp::core::CameraModelOptions{}, 1);
+    so.max_patches = patches;
+    std::unique_ptr<sp::core::SurfaceTransport> transport = sp::core::MakeSurfaceScene(scene, so);
+    const sp::core::TransportSummary& summary = transport->summary();
+    std::printf("    inter-reflection on %lld patches of side %.4g (at most %d asked for)\n",
+                static_cast<long long>(summary.patches), summary.patch_size, patches);
+    sp::core::VirtualLab lab(std::move(transport), sp::core::CameraModelOptions{}, 1);
     print_row(w, h, "camera", sp::core::Acquire(lab, ao, cb));
   }
   // Dense scenes (exact transport in memory: up to about 128x128).
