@@ -253,6 +253,44 @@ class TestEngine : public QObject {
     QVERIFY(split_plain > 0.03 * nodes);
   }
 
+  void scaledEvidenceIsThePredictionsEvidence() {
+    // AddScaled takes the prediction profile * diag(frac) and its variance without forming
+    // them: the same four sums as Add on the formed images, bit for bit, with weights, with
+    // excluded values and with a zero variance that misses (chi^2 infinite).
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 2.0);
+    const Eigen::Index rows = 37, cols = 3;
+    auto random_image = [&] {
+      Image m(rows, cols);
+      for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = u(rng);
+      return m;
+    };
+    const Image measured = random_image(), var = random_image(), profile = random_image(),
+                profile_var = random_image(), weight = random_image();
+    Image exclude = Image::Zero(rows, cols);
+    for (Eigen::Index i = 0; i < exclude.size(); i += 5) exclude.data()[i] = 1;
+    Image var0 = var;
+    var0(4, 1) = 0;  // value 41: not excluded
+    Image profile_var0 = profile_var;
+    profile_var0(4, 1) = 0;
+    const Eigen::RowVectorXd frac = Eigen::RowVector3d(0.25, 0.5, 1.5);
+    for (int variant = 0; variant < 3; ++variant) {
+      const Image& v = variant == 2 ? var0 : var;
+      const Image& pv = variant == 2 ? profile_var0 : profile_var;
+      const Image w = variant >= 1 ? weight : Image();
+      const Image ex = variant >= 1 ? exclude : Image();
+      Rank1Evidence formed, scaled;
+      formed.Add(measured, profile * frac.asDiagonal(), v + pv * frac.cwiseProduct(frac).asDiagonal(), w, ex);
+      scaled.AddScaled(measured, v, profile, pv, frac, w, ex);
+      QCOMPARE(scaled.count, formed.count);
+      QVERIFY(scaled.misfit2 == formed.misfit2);
+      QVERIFY(scaled.signal2 == formed.signal2);
+      QVERIFY(scaled.chi2 == formed.chi2);
+      QVERIFY(formed.count > 0 && formed.misfit2 > 0);
+      if (variant == 2) QVERIFY(std::isinf(scaled.chi2));
+    }
+  }
+
   void missingLightIsWhatTheTensorLacks() {
     // A bright diagonal on a dim uniform background whose entries, and the sums of its small
     // blocks, are below the noise: empty leaves cut part of it away. The report's missing light,
